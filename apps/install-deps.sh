@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Installs the Debian packages tubetree builds, tests and benchmarks with.
+# Idempotent: installs only what is missing.  Uses sudo when not root.
+set -euo pipefail
+pkgs=(
+  build-essential cmake pkg-config git
+  libinsighttoolkit5-dev libvtk9-dev libgdcm-dev libgdcm-tools libosd-dev
+  libcjson-dev libspng-dev zlib1g-dev
+  dicom3tools dcmtk
+  clang-14 libclang-rt-14-dev valgrind
+)
+missing=()
+for p in "${pkgs[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+echo "install-deps: installing ${missing[*]}" >&2
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2

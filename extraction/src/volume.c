@@ -1,0 +1,2 @@
+/* tt_volume helpers. */
+#include "tubetree/extraction.h"

@@ -1,0 +1,352 @@
+/*
+ * tubetree mesher — the ground floor: pure C11, libc and libm only.
+ *
+ * This header is the whole public contract of libtt_mesher:
+ *   - tt_status and tt_context (error message, warnings, limits, allocator),
+ *   - tt_tree   (vessel-centerline tree: segments of circular cross-sections),
+ *   - tt_mesh   (points and faces; quads from the tiler),
+ *   - tiling    (Felkel, Wegenkittl, Bühler: Surface Models of Tube Trees, §2),
+ *   - the mesh checker, SWC and OBJ/PLY I/O, atomic output files.
+ *
+ * Conventions (the same across all tubetree headers)
+ *   - Every fallible function returns tt_status.  On failure the context holds a
+ *     message naming the input and the problem (tt_context_message()); outputs
+ *     are left untouched or empty, never half-filled.
+ *   - Who allocates frees.  create/destroy for heap objects (destroy accepts
+ *     NULL), init/free for caller-owned structs (free accepts a zeroed struct).
+ *   - Coordinates are millimetres in LPS (DICOM/ITK patient space) unless a
+ *     function says otherwise; conversion happens only at export.
+ *   - Indices are 0-based uint32_t; sizes are size_t.
+ *   - No function keeps a pointer to its arguments after it returns.
+ */
+#ifndef TUBETREE_MESHER_H
+#define TUBETREE_MESHER_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define TT_VERSION_MAJOR 0
+#define TT_VERSION_MINOR 1
+#define TT_VERSION_PATCH 0
+#define TT_VERSION_STRING "0.1.0"
+
+/* ------------------------------------------------------------------------ */
+/* Status codes.  APPEND ONLY: values are stable across releases and are    */
+/* the process exit codes of the tubetree CLI (documented in the README).   */
+/* ------------------------------------------------------------------------ */
+typedef enum tt_status {
+    TT_OK = 0,
+    TT_ERR_USAGE = 1,       /* bad arguments to a function or a command      */
+    TT_ERR_IO = 2,          /* a file could not be opened, read or written    */
+    TT_ERR_PARSE = 3,       /* malformed input file (message names the line)  */
+    TT_ERR_INVALID = 4,     /* well-formed input with invalid values          */
+    TT_ERR_TOPOLOGY = 5,    /* tree structure invalid: cycle, missing parent  */
+    TT_ERR_NOMEM = 6,       /* allocation failed                              */
+    TT_ERR_LIMIT = 7,       /* a configured limit (nodes, voxels, output)     */
+    TT_ERR_UNSUPPORTED = 8, /* valid input this build cannot handle           */
+    TT_ERR_NOT_FOUND = 9,   /* nothing to work on: no series, no vessel, ...  */
+    TT_ERR_MESH = 10,       /* a mesh check failed (not a 2-manifold, ...)    */
+    TT_ERR_EXISTS = 11,     /* output exists and overwriting was not allowed  */
+    TT_ERR_INTERNAL = 12    /* a bug: please report with the input            */
+} tt_status;
+
+/* Stable short name of a status ("TT_ERR_PARSE"); never NULL. */
+const char *tt_status_name(tt_status status);
+
+/* ------------------------------------------------------------------------ */
+/* Context: one per thread of use.  Holds the last error message, a list of */
+/* warnings, limits and the allocator.  Never global.                        */
+/* ------------------------------------------------------------------------ */
+typedef struct tt_allocator {
+    void *(*alloc)(void *user, size_t size);            /* like malloc  */
+    void *(*realloc)(void *user, void *p, size_t size); /* like realloc */
+    void (*free)(void *user, void *p);                  /* like free    */
+    void *user;
+} tt_allocator;
+
+typedef enum tt_limit {
+    TT_LIMIT_TREE_NODES = 0,   /* cross-sections in a tree      (default 5e7)  */
+    TT_LIMIT_MESH_FACES = 1,   /* faces of any produced mesh    (default 4e8)  */
+    TT_LIMIT_VOXELS = 2,       /* voxels of a volume            (default 2e9)  */
+    TT_LIMIT_OUTPUT_BYTES = 3, /* bytes of one output file      (default 16e9) */
+    TT_LIMIT_COUNT_ = 4
+} tt_limit;
+
+typedef struct tt_context tt_context;
+
+/* NULL allocator = malloc/realloc/free.  Returns NULL only when out of memory. */
+tt_context *tt_context_create(const tt_allocator *allocator);
+void tt_context_destroy(tt_context *ctx);
+
+/* Last error message ("" when none).  Valid until the next call on ctx. */
+const char *tt_context_message(const tt_context *ctx);
+/* Status of the last error recorded (TT_OK when none). */
+tt_status tt_context_status(const tt_context *ctx);
+/* Record an error: formats the message, returns `status` for `return tt_error(...)`. */
+tt_status tt_error(tt_context *ctx, tt_status status, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+void tt_clear_error(tt_context *ctx);
+
+/* Warnings: non-fatal findings ("repaired 3 duplicate points"), kept in order. */
+void tt_warn(tt_context *ctx, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+size_t tt_warning_count(const tt_context *ctx);
+const char *tt_warning(const tt_context *ctx, size_t i); /* NULL if i out of range */
+void tt_clear_warnings(tt_context *ctx);
+
+void tt_context_set_limit(tt_context *ctx, tt_limit which, uint64_t value);
+uint64_t tt_context_limit(const tt_context *ctx, tt_limit which);
+
+/* Allocation through the context's allocator (size 0 returns NULL, not an error). */
+void *tt_alloc(tt_context *ctx, size_t size);
+void *tt_calloc(tt_context *ctx, size_t count, size_t size); /* overflow-checked */
+void *tt_realloc(tt_context *ctx, void *p, size_t size);
+void tt_free(tt_context *ctx, void *p);
+
+/* ------------------------------------------------------------------------ */
+/* The tree (paper §2.1).  A tree is a set of segments.  A segment is a     */
+/* list of circular cross-sections from its start node to its end node.      */
+/* A child segment's first cross-section IS its parent's last one (the      */
+/* joint), stored again so that every segment is contiguous.  Several roots */
+/* are several trees ("components"), meshed separately.                      */
+/* ------------------------------------------------------------------------ */
+typedef struct tt_section {
+    double c[3]; /* centre, mm */
+    double r;    /* radius, mm, > 0 */
+} tt_section;
+
+typedef struct tt_segment {
+    int32_t parent;       /* parent segment, -1 for a root segment           */
+    int32_t first_child;  /* first child segment, -1 for a leaf              */
+    int32_t next_sibling; /* next child of the same parent, -1 at the end    */
+    int32_t component;    /* which tree (0-based, in order of roots)         */
+    uint32_t first;       /* index of its first section in tt_tree_sections  */
+    uint32_t count;       /* number of sections, >= 2 (first is the joint)   */
+    int64_t source_id;    /* id of the end node in the source (SWC id), or -1 */
+} tt_segment;
+
+typedef struct tt_tree tt_tree;
+
+tt_status tt_tree_create(tt_context *ctx, tt_tree **out);
+void tt_tree_destroy(tt_tree *tree);
+
+/* Append a segment.  parent = -1 starts a new tree: `sections` holds n >= 2
+ * cross-sections.  Otherwise parent is an existing segment index and
+ * `sections` holds the n >= 1 cross-sections AFTER the joint; the joint
+ * (the parent's last section) is prepended.  *index receives the new segment
+ * index (may be NULL).  Checks finiteness and r > 0. */
+tt_status tt_tree_add_segment(tt_context *ctx, tt_tree *tree, int32_t parent,
+                              size_t n, const tt_section *sections, int32_t *index);
+
+/* Build a tree from SWC-like points: point i has centre xyz[3i..3i+2],
+ * radius[i] and parent[i] (an index into the same arrays, or -1 for a root).
+ * A point with one child is an ordinary cross-section; a point with >= 2
+ * children (or none) ends a segment.  Points may be in any order.  Errors:
+ * parent out of range, cycles (including self-parent), r <= 0 or not finite,
+ * coordinates not finite, a root without children (message names the point
+ * by ids[i] when ids != NULL, else by index). */
+tt_status tt_tree_from_points(tt_context *ctx, size_t n, const double *xyz,
+                              const double *radius, const int64_t *parent,
+                              const int64_t *ids, tt_tree **out);
+
+size_t tt_tree_segment_count(const tt_tree *tree);
+size_t tt_tree_section_count(const tt_tree *tree); /* including joint copies */
+size_t tt_tree_component_count(const tt_tree *tree);
+const tt_segment *tt_tree_segments(const tt_tree *tree); /* [segment_count] */
+const tt_section *tt_tree_sections(const tt_tree *tree); /* [section_count] */
+/* Slabs S = sum over segments of (count - 1). */
+size_t tt_tree_slab_count(const tt_tree *tree);
+/* Deep copy. */
+tt_status tt_tree_clone(tt_context *ctx, const tt_tree *tree, tt_tree **out);
+/* Multiply every coordinate and radius by s (units: cm -> mm is s = 10). */
+void tt_tree_scale(tt_tree *tree, double s);
+
+/* ------------------------------------------------------------------------ */
+/* The mesh.  A caller-owned struct: tt_mesh_init, then a producer fills it, */
+/* tt_mesh_free releases it.  Faces are all quads (face_size 4) or all      */
+/* triangles (face_size 3), counter-clockwise seen from outside.            */
+/* ------------------------------------------------------------------------ */
+typedef struct tt_mesh {
+    size_t point_count;
+    size_t face_count;
+    unsigned face_size;    /* 4 (quads) or 3 (triangles) */
+    double *points;        /* [3 * point_count], mm */
+    uint32_t *faces;       /* [face_size * face_count] */
+    float *normals;        /* [3 * point_count] unit, or NULL */
+    int32_t *face_segment; /* [face_count] tree segment a face came from, or NULL */
+    size_t point_capacity, face_capacity;
+    tt_context *ctx_; /* allocator owner, set by tt_mesh_reserve; private */
+} tt_mesh;
+
+void tt_mesh_init(tt_mesh *mesh);
+void tt_mesh_free(tt_mesh *mesh);
+/* Make room for at least the given numbers of points and faces (keeps data).
+ * with_normals / with_face_segment allocate those arrays too. */
+tt_status tt_mesh_reserve(tt_context *ctx, tt_mesh *mesh, size_t points, size_t faces,
+                          unsigned face_size, int with_normals, int with_face_segment);
+/* Split every quad (a,b,c,d) into (a,b,c),(a,c,d) along its shorter diagonal. */
+tt_status tt_mesh_triangulate(tt_context *ctx, const tt_mesh *in, tt_mesh *out);
+
+/* ------------------------------------------------------------------------ */
+/* Tiling (paper §2.2–§2.3).                                                 */
+/* ------------------------------------------------------------------------ */
+typedef enum tt_straightest {
+    TT_STRAIGHTEST_DIRECTION = 0, /* forward child whose dir0 is closest to n_avg (paper) */
+    TT_STRAIGHTEST_DIAMETER = 1,  /* widest forward child                                */
+    TT_STRAIGHTEST_SUBTREE = 2    /* forward child with the most sections below it      */
+} tt_straightest;
+
+typedef struct tt_tile_options {
+    tt_straightest straightest; /* default TT_STRAIGHTEST_DIRECTION */
+    int caps;                   /* close root and leaf ends with one quad each (default 0) */
+    /* Square vertices are placed at ring_scale * r from the centre.  1.0 puts
+     * them on the measured circle (default); a subdivision stage that wants
+     * a radius-true limit surface passes its own factor (about 1.5). */
+    double ring_scale;
+} tt_tile_options;
+
+void tt_tile_options_default(tt_tile_options *opt);
+
+typedef struct tt_tile_stats {
+    size_t components;       /* trees (roots) meshed                             */
+    size_t segments;         /* n, root segments included                        */
+    size_t joints;           /* nodes with >= 1 child (chain joints included)    */
+    size_t branching_joints; /* nodes with >= 2 children                         */
+    size_t chains;           /* children that are the only child of their joint  */
+    size_t straightest;      /* straightest children of branching joints         */
+    size_t branches;         /* B: children that are not the straightest         */
+    size_t backward;         /* children classified backward                     */
+    size_t all_backward_joints; /* joints without a forward child (capped there) */
+    size_t leaves;
+    size_t cross_sections;   /* sum of m_i (joint copies included)               */
+    size_t slabs;            /* S                                                */
+    size_t vertices;         /* V                                                */
+    size_t quads;            /* Q                                                */
+    size_t tilejoint_visits; /* quadrant visits of TileJoint()                   */
+    double max_twist_deg;    /* largest rotation between consecutive squares     */
+    double seconds;          /* wall time of tt_tile (no file I/O)               */
+} tt_tile_stats;
+
+/* Exact output sizes of tt_tile for this tree and options (meshoptimizer-style
+ * sizing): points = 4S + 4 per component; faces = 4S - B + caps terms. */
+tt_status tt_tile_bound(tt_context *ctx, const tt_tree *tree, const tt_tile_options *opt,
+                        size_t *points, size_t *faces);
+
+/* Tile the tree into a quad base mesh with outward normals.  `mesh` must be
+ * initialised; its previous content is replaced.  stats may be NULL.
+ * Uses no recursion on the C stack: any depth of tree is fine. */
+tt_status tt_tile(tt_context *ctx, const tt_tree *tree, const tt_tile_options *opt,
+                  tt_mesh *mesh, tt_tile_stats *stats);
+
+/* ------------------------------------------------------------------------ */
+/* The ideal surface: the boundary of the union of round cones (a sphere of  */
+/* radius r swept linearly along every slab).  The reference that fidelity  */
+/* is measured against and that the radius-exact fit projects onto.         */
+/* ------------------------------------------------------------------------ */
+typedef struct tt_ideal tt_ideal; /* spatial index over the round cones of a tree */
+
+typedef struct tt_ideal_info {
+    double radius;         /* radius of the closest round cone at the closest point */
+    double closest[3];     /* closest point on the ideal surface */
+    int32_t segment;       /* segment of the closest round cone */
+    uint32_t slab;         /* slab index within that segment */
+    double joint_distance; /* distance from p to the nearest joint centre (mm), INFINITY if none */
+    double joint_radius;   /* radius of that joint's cross-section */
+} tt_ideal_info;
+
+tt_status tt_ideal_create(tt_context *ctx, const tt_tree *tree, tt_ideal **out);
+void tt_ideal_destroy(tt_ideal *ideal);
+/* Signed distance (mm) from p to the ideal surface, negative inside.
+ * info may be NULL.  Thread-safe for concurrent calls on one tt_ideal. */
+double tt_ideal_distance(const tt_ideal *ideal, const double p[3], tt_ideal_info *info);
+
+/* ------------------------------------------------------------------------ */
+/* Mesh checker.                                                             */
+/* ------------------------------------------------------------------------ */
+typedef struct tt_check_options {
+    int self_intersections; /* also run the triangle-triangle test (slower) */
+} tt_check_options;
+
+typedef struct tt_mesh_report {
+    size_t vertices, faces, edges;
+    size_t unused_vertices;      /* referenced by no face                    */
+    size_t degenerate_faces;     /* repeated index or zero area              */
+    size_t boundary_edges;       /* edges in exactly one face                */
+    size_t nonmanifold_edges;    /* edges in three or more faces             */
+    size_t misoriented_edges;    /* edges used twice in the same direction   */
+    size_t nonmanifold_vertices; /* faces around a vertex are not one fan    */
+    size_t boundary_loops;
+    size_t components;           /* face-connected components               */
+    long euler;                  /* V - E + F over used vertices             */
+    size_t self_intersections;   /* intersecting face pairs (if requested), */
+    int self_intersections_checked;
+    int manifold;                /* no nonmanifold edge/vertex, no degenerate */
+    int oriented;                /* manifold and no misoriented edge          */
+    int closed;                  /* oriented and no boundary edge             */
+} tt_mesh_report;
+
+tt_status tt_mesh_check(tt_context *ctx, const tt_mesh *mesh, const tt_check_options *opt,
+                        tt_mesh_report *report);
+
+/* ------------------------------------------------------------------------ */
+/* Files.  Readers never modify their input; writers write to a temporary    */
+/* name beside the target and rename it at the end, so a failure leaves no  */
+/* partial file.                                                              */
+/* ------------------------------------------------------------------------ */
+
+/* SWC: "id type x y z radius parent" per line, '#' comments.  Errors name the
+ * file and the line.  Several roots give several components. */
+tt_status tt_swc_read(tt_context *ctx, const char *path, tt_tree **out);
+/* The same from memory; `name` is used in messages. */
+tt_status tt_swc_parse(tt_context *ctx, const char *name, const char *data, size_t size,
+                       tt_tree **out);
+/* Writes one SWC point per section (joint copies merged); header_comment
+ * lines (may be NULL) are written after '# ' at the top. */
+tt_status tt_swc_write(tt_context *ctx, const tt_tree *tree, const char *path,
+                       const char *header_comment);
+
+typedef struct tt_write_options {
+    int ascii;          /* PLY: ascii instead of binary little-endian */
+    int triangles;      /* write triangles even if the mesh has quads */
+    const char *space;  /* "LPS" or "RAS" written as a comment; NULL = "LPS" */
+    const char *comment;/* extra comment line, or NULL */
+} tt_write_options;
+
+/* By extension: .obj or .ply.  opt may be NULL (defaults). */
+tt_status tt_mesh_write(tt_context *ctx, const tt_mesh *mesh, const char *path,
+                        const tt_write_options *opt);
+/* Reads .obj or .ply (ascii or binary, polygons of 3 or 4 vertices).
+ * Refuses files whose header declares more data than they hold. */
+tt_status tt_mesh_read(tt_context *ctx, const char *path, tt_mesh *mesh);
+
+/* Atomic output: tt_output_open creates "<path>.tmp-XXXXXX" and returns it as
+ * a FILE* (void* here to keep <stdio.h> out); tt_output_commit closes and
+ * renames it onto path; tt_output_abort closes and removes it. */
+typedef struct tt_output {
+    void *file;       /* FILE* */
+    char *path;       /* final path  */
+    char *tmp_path;   /* temporary path */
+    tt_context *ctx;
+} tt_output;
+tt_status tt_output_open(tt_context *ctx, const char *path, tt_output *out);
+tt_status tt_output_commit(tt_output *out);
+void tt_output_abort(tt_output *out);
+/* For writers that cannot take a FILE* (VTK, GDCM): a fresh temporary name
+ * beside `path` (caller frees with tt_free) and a rename that reports errors. */
+tt_status tt_temp_path(tt_context *ctx, const char *path, char **tmp_path);
+tt_status tt_rename_into_place(tt_context *ctx, const char *tmp_path, const char *path);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* TUBETREE_MESHER_H */

@@ -1,0 +1,9 @@
+# The third floor: the stage interface and registry, and the adapters to
+# OpenSubdiv, VTK and GDCM (each one .cxx behind one C header).
+add_library(tt_modules STATIC
+  src/registry.c
+)
+target_include_directories(tt_modules PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(tt_modules PUBLIC tt_extraction tt_mesher)
+tt_strict(tt_modules)

@@ -1,0 +1,2 @@
+/* The static stage registry (FFmpeg-style list). */
+#include "tubetree/modules.h"

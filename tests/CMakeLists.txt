@@ -1,0 +1,33 @@
+# One test binary (tt_tests) with a list of tests; ctest runs each test in its
+# own process so a crash fails one test, not the suite.  Exit 77 = skipped.
+set(TT_TEST_LISTS list_mesher.h)
+file(GLOB TT_TEST_SOURCES_MESHER CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mesher/test_*.c)
+set(TT_TEST_SOURCES runner.c ${TT_TEST_SOURCES_MESHER})
+set(TT_TEST_LIBS tt_mesher)
+if(NOT TT_MESHER_ONLY)
+  list(APPEND TT_TEST_LISTS list_extraction.h list_modules.h list_apps.h)
+  file(GLOB TT_TEST_SOURCES_REST CONFIGURE_DEPENDS
+       ${CMAKE_CURRENT_SOURCE_DIR}/extraction/test_*.c
+       ${CMAKE_CURRENT_SOURCE_DIR}/modules/test_*.c
+       ${CMAKE_CURRENT_SOURCE_DIR}/apps/test_*.c)
+  list(APPEND TT_TEST_SOURCES ${TT_TEST_SOURCES_REST})
+  list(APPEND TT_TEST_LIBS ${TT_TEST_LIBS_EXTRA})
+endif()
+
+add_executable(tt_tests ${TT_TEST_SOURCES})
+target_include_directories(tt_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(tt_tests PRIVATE
+  TT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" TT_BIN_DIR="${CMAKE_RUNTIME_OUTPUT_DIRECTORY}"
+  $<$<BOOL:${TT_MESHER_ONLY}>:TT_MESHER_ONLY>)
+target_link_libraries(tt_tests PRIVATE ${TT_TEST_LIBS})
+tt_strict(tt_tests)
+
+foreach(list ${TT_TEST_LISTS})
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${list})
+  file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/${list} lines REGEX "^TT_TEST\\(")
+  foreach(line ${lines})
+    string(REGEX REPLACE "^TT_TEST\\(([A-Za-z0-9_]+)\\).*" "\\1" name "${line}")
+    add_test(NAME ${name} COMMAND tt_tests ${name})
+    set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+  endforeach()
+endforeach()

@@ -1,0 +1,1 @@
+/* Tests of the apps floor: one TT_TEST(name) per line. */

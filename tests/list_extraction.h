@@ -1,0 +1,1 @@
+/* Tests of the extraction floor: one TT_TEST(name) per line. */
