@@ -4,6 +4,7 @@ add_library(tt_mesher
   src/tree.c
   src/mesh.c
   src/output.c
+  src/ideal.c
 )
 target_include_directories(tt_mesher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
