@@ -5,5 +5,14 @@ add_library(tt_extraction STATIC
 )
 target_include_directories(tt_extraction PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                          PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(tt_extraction PUBLIC tt_mesher)
+target_link_libraries(tt_extraction PUBLIC tt_mesher PRIVATE tt_extraction_itk)
 tt_strict(tt_extraction)
+
+# The ITK adapters (extern "C" headers, no own algorithms): the only
+# translation units that see ITK headers, in one target.
+add_library(tt_extraction_itk STATIC
+  src/itk_filters.cxx
+)
+target_include_directories(tt_extraction_itk SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
+target_link_libraries(tt_extraction_itk PRIVATE ${ITK_LIBRARIES})
+tt_strict(tt_extraction_itk)
