@@ -5,6 +5,7 @@ add_library(tt_mesher
   src/mesh.c
   src/output.c
   src/ideal.c
+  src/selfint.c
 )
 target_include_directories(tt_mesher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -1,0 +1,361 @@
+/* Self-intersections of a mesh: exact-in-sign triangle-triangle tests over
+ * the triangulated faces, with a uniform grid on the face bounding boxes.
+ *
+ * Predicates: orient3d / orient2d in double with a forward error bound
+ * (Shewchuk's static filter); an uncertain sign is recomputed in long
+ * double, and a value still within that bound is taken as 0 (touching).
+ * Two triangles meet iff an edge of one meets the other (closed sets); this
+ * covers the coplanar case through 2-D tests in the plane's dominant
+ * projection.  Shared vertices (by index) are handled as contacts:
+ *   1 shared vertex v: they meet elsewhere iff the edge opposite v of either
+ *     triangle meets the other (the intersection of two triangles through v
+ *     is a segment from v whose far end lies on one of those edges);
+ *   2 shared (an edge): they meet elsewhere only when coplanar and folded
+ *     onto the same side of the edge;
+ *   3 shared: a duplicate face, counted. */
+#include "selfint.h"
+
+#include <float.h>
+#include <math.h>
+#include <string.h>
+
+#define EPS3 (8.0 * DBL_EPSILON)
+#define EPS3L (8.0L * LDBL_EPSILON)
+
+static int sgn_ld(long double v, long double bound)
+{
+    return v > bound ? 1 : v < -bound ? -1 : 0;
+}
+
+static int orient3(const double *a, const double *b, const double *c, const double *d)
+{
+    double adx = a[0] - d[0], ady = a[1] - d[1], adz = a[2] - d[2];
+    double bdx = b[0] - d[0], bdy = b[1] - d[1], bdz = b[2] - d[2];
+    double cdx = c[0] - d[0], cdy = c[1] - d[1], cdz = c[2] - d[2];
+    double t1 = bdx * cdy - bdy * cdx, t2 = cdx * ady - cdy * adx, t3 = adx * bdy - ady * bdx;
+    double det = adz * t1 + bdz * t2 + cdz * t3;
+    double perm = (fabs(bdx * cdy) + fabs(bdy * cdx)) * fabs(adz) +
+                  (fabs(cdx * ady) + fabs(cdy * adx)) * fabs(bdz) +
+                  (fabs(adx * bdy) + fabs(ady * bdx)) * fabs(cdz);
+    if (det > EPS3 * perm)
+        return 1;
+    if (-det > EPS3 * perm)
+        return -1;
+    long double Adx = (long double)a[0] - d[0], Ady = (long double)a[1] - d[1], Adz = (long double)a[2] - d[2];
+    long double Bdx = (long double)b[0] - d[0], Bdy = (long double)b[1] - d[1], Bdz = (long double)b[2] - d[2];
+    long double Cdx = (long double)c[0] - d[0], Cdy = (long double)c[1] - d[1], Cdz = (long double)c[2] - d[2];
+    long double D = Adz * (Bdx * Cdy - Bdy * Cdx) + Bdz * (Cdx * Ady - Cdy * Adx) +
+                    Cdz * (Adx * Bdy - Ady * Bdx);
+    return sgn_ld(D, EPS3L * (long double)perm);
+}
+
+/* 2-D orientation in the plane of axes (i, j). */
+static int orient2(const double *a, const double *b, const double *c, int i, int j)
+{
+    double l = (a[i] - c[i]) * (b[j] - c[j]), r = (a[j] - c[j]) * (b[i] - c[i]);
+    double det = l - r, perm = fabs(l) + fabs(r);
+    if (det > EPS3 * perm)
+        return 1;
+    if (-det > EPS3 * perm)
+        return -1;
+    long double L = ((long double)a[i] - c[i]) * ((long double)b[j] - c[j]);
+    long double R = ((long double)a[j] - c[j]) * ((long double)b[i] - c[i]);
+    return sgn_ld(L - R, EPS3L * (long double)perm);
+}
+
+static int between(const double *p, const double *q, const double *x, int i, int j)
+{
+    return fmin(p[i], q[i]) <= x[i] && x[i] <= fmax(p[i], q[i]) && fmin(p[j], q[j]) <= x[j] &&
+           x[j] <= fmax(p[j], q[j]);
+}
+
+static int seg_seg_2d(const double *p, const double *q, const double *a, const double *b, int i, int j)
+{
+    int d1 = orient2(p, q, a, i, j), d2 = orient2(p, q, b, i, j);
+    int d3 = orient2(a, b, p, i, j), d4 = orient2(a, b, q, i, j);
+    if (d1 * d2 < 0 && d3 * d4 < 0)
+        return 1;
+    if (d1 == 0 && between(p, q, a, i, j)) return 1;
+    if (d2 == 0 && between(p, q, b, i, j)) return 1;
+    if (d3 == 0 && between(a, b, p, i, j)) return 1;
+    if (d4 == 0 && between(a, b, q, i, j)) return 1;
+    return 0;
+}
+
+static int point_in_tri_2d(const double *p, const double *a, const double *b, const double *c, int i, int j)
+{
+    int o1 = orient2(a, b, p, i, j), o2 = orient2(b, c, p, i, j), o3 = orient2(c, a, p, i, j);
+    int pos = o1 > 0 || o2 > 0 || o3 > 0, neg = o1 < 0 || o2 < 0 || o3 < 0;
+    return !(pos && neg);
+}
+
+static void drop_axes(const double *a, const double *b, const double *c, int *i, int *j)
+{
+    double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    double n[3] = {fabs(u[1] * v[2] - u[2] * v[1]), fabs(u[2] * v[0] - u[0] * v[2]), fabs(u[0] * v[1] - u[1] * v[0])};
+    int k = n[0] >= n[1] ? (n[0] >= n[2] ? 0 : 2) : (n[1] >= n[2] ? 1 : 2);
+    *i = (k + 1) % 3;
+    *j = (k + 2) % 3;
+}
+
+/* Does the closed segment pq meet the closed triangle abc? */
+static int seg_tri(const double *p, const double *q, const double *a, const double *b, const double *c)
+{
+    int op = orient3(a, b, c, p), oq = orient3(a, b, c, q);
+    if (op == oq && op != 0)
+        return 0;
+    if (op == 0 && oq == 0) {
+        int i, j;
+        drop_axes(a, b, c, &i, &j);
+        return point_in_tri_2d(p, a, b, c, i, j) || point_in_tri_2d(q, a, b, c, i, j) ||
+               seg_seg_2d(p, q, a, b, i, j) || seg_seg_2d(p, q, b, c, i, j) ||
+               seg_seg_2d(p, q, c, a, i, j);
+    }
+    int s1 = orient3(p, q, a, b), s2 = orient3(p, q, b, c), s3 = orient3(p, q, c, a);
+    int pos = s1 > 0 || s2 > 0 || s3 > 0, neg = s1 < 0 || s2 < 0 || s3 < 0;
+    return !(pos && neg);
+}
+
+/* Triangles given by vertex indices ta, tb into pts. */
+static int tri_tri(const double *pts, const uint32_t *ta, const uint32_t *tb)
+{
+    int ia = -1, ib = -1, shared = 0;
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            if (ta[i] == tb[j]) {
+                shared++;
+                ia = i;
+                ib = j;
+            }
+#define P(t, k) (pts + 3 * (size_t)(t)[(k) % 3])
+    if (shared >= 3)
+        return 1;
+    if (shared == 2) {
+        int oa = -1, ob = -1; /* the unshared vertices */
+        for (int i = 0; i < 3; i++) {
+            if (ta[i] != tb[0] && ta[i] != tb[1] && ta[i] != tb[2]) oa = i;
+            if (tb[i] != ta[0] && tb[i] != ta[1] && tb[i] != ta[2]) ob = i;
+        }
+        const double *u = P(ta, oa + 1), *v = P(ta, oa + 2), *a = P(ta, oa), *b = P(tb, ob);
+        if (orient3(u, v, a, b) != 0)
+            return 0;
+        int i, j;
+        drop_axes(u, v, a, &i, &j);
+        int sa = orient2(u, v, a, i, j), sb = orient2(u, v, b, i, j);
+        return sa != 0 && sa == sb;
+    }
+    if (shared == 1)
+        return seg_tri(P(ta, ia + 1), P(ta, ia + 2), P(tb, 0), P(tb, 1), P(tb, 2)) ||
+               seg_tri(P(tb, ib + 1), P(tb, ib + 2), P(ta, 0), P(ta, 1), P(ta, 2));
+    /* no shared vertex: plane rejection, then the six edge tests */
+    int o0 = orient3(P(ta, 0), P(ta, 1), P(ta, 2), P(tb, 0));
+    int o1 = orient3(P(ta, 0), P(ta, 1), P(ta, 2), P(tb, 1));
+    int o2 = orient3(P(ta, 0), P(ta, 1), P(ta, 2), P(tb, 2));
+    if (o0 == o1 && o1 == o2 && o0 != 0)
+        return 0;
+    o0 = orient3(P(tb, 0), P(tb, 1), P(tb, 2), P(ta, 0));
+    o1 = orient3(P(tb, 0), P(tb, 1), P(tb, 2), P(ta, 1));
+    o2 = orient3(P(tb, 0), P(tb, 1), P(tb, 2), P(ta, 2));
+    if (o0 == o1 && o1 == o2 && o0 != 0)
+        return 0;
+    for (int k = 0; k < 3; k++)
+        if (seg_tri(P(ta, k), P(ta, k + 1), P(tb, 0), P(tb, 1), P(tb, 2)) ||
+            seg_tri(P(tb, k), P(tb, k + 1), P(ta, 0), P(ta, 1), P(ta, 2)))
+            return 1;
+    return 0;
+#undef P
+}
+
+static double dist2(const double *a, const double *b)
+{
+    return (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]);
+}
+
+/* The triangles of face f: 1 or 2, into t[2][3]; degenerate ones dropped. */
+static int face_tris(const tt_mesh *m, size_t f, uint32_t t[2][3])
+{
+    const uint32_t *v = m->faces + (size_t)m->face_size * f;
+    uint32_t raw[2][3];
+    int n;
+    if (m->face_size == 3) {
+        memcpy(raw[0], v, sizeof raw[0]);
+        n = 1;
+    } else {
+        /* shorter diagonal, like tt_mesh_triangulate */
+        const double *p = m->points;
+        if (dist2(p + 3 * (size_t)v[0], p + 3 * (size_t)v[2]) <= dist2(p + 3 * (size_t)v[1], p + 3 * (size_t)v[3])) {
+            raw[0][0] = v[0]; raw[0][1] = v[1]; raw[0][2] = v[2];
+            raw[1][0] = v[0]; raw[1][1] = v[2]; raw[1][2] = v[3];
+        } else {
+            raw[0][0] = v[0]; raw[0][1] = v[1]; raw[0][2] = v[3];
+            raw[1][0] = v[1]; raw[1][1] = v[2]; raw[1][2] = v[3];
+        }
+        n = 2;
+    }
+    int k = 0;
+    for (int i = 0; i < n; i++) {
+        uint32_t *r = raw[i];
+        if (r[0] == r[1] || r[1] == r[2] || r[0] == r[2])
+            continue;
+        const double *a = m->points + 3 * (size_t)r[0], *b = m->points + 3 * (size_t)r[1],
+                     *c = m->points + 3 * (size_t)r[2];
+        double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+        double n2 = (u[1] * w[2] - u[2] * w[1]) * (u[1] * w[2] - u[2] * w[1]) +
+                    (u[2] * w[0] - u[0] * w[2]) * (u[2] * w[0] - u[0] * w[2]) +
+                    (u[0] * w[1] - u[1] * w[0]) * (u[0] * w[1] - u[1] * w[0]);
+        if (!(n2 > 0))
+            continue; /* zero area: the checker counts it as degenerate */
+        memcpy(t[k++], r, sizeof t[0]);
+    }
+    return k;
+}
+
+static int faces_meet(const tt_mesh *m, size_t f, size_t g)
+{
+    uint32_t tf[2][3], tg[2][3];
+    int nf = face_tris(m, f, tf), ng = face_tris(m, g, tg);
+    for (int i = 0; i < nf; i++)
+        for (int j = 0; j < ng; j++)
+            if (tri_tri(m->points, tf[i], tg[j]))
+                return 1;
+    return 0;
+}
+
+tt_status tt_mesh_self_intersection_pairs_(tt_context *ctx, const tt_mesh *m, size_t *count,
+                                           uint32_t *pairs, size_t max_pairs)
+{
+    *count = 0;
+    size_t nf = m->face_count;
+    if (nf < 2)
+        return TT_OK;
+    if (m->face_size != 3 && m->face_size != 4)
+        return tt_error(ctx, TT_ERR_USAGE, "self-intersections: faces of %u vertices are not supported",
+                        m->face_size);
+    for (size_t i = 0; i < nf * m->face_size; i++)
+        if (m->faces[i] >= m->point_count)
+            return tt_error(ctx, TT_ERR_INVALID, "self-intersections: face %zu refers to point %u of %zu",
+                            i / m->face_size, m->faces[i], m->point_count);
+    tt_status st = TT_OK;
+    double *box = tt_calloc(ctx, 6 * nf, sizeof(double));
+    size_t *start = NULL;
+    uint32_t *cellf = NULL;
+    if (!box)
+        return tt_error(ctx, TT_ERR_NOMEM, "self-intersections: out of memory for %zu faces", nf);
+    double glo[3] = {INFINITY, INFINITY, INFINITY}, ghi[3] = {-INFINITY, -INFINITY, -INFINITY}, ext = 0;
+    for (size_t f = 0; f < nf; f++) {
+        double *b = box + 6 * f;
+        for (int k = 0; k < 3; k++) {
+            b[k] = INFINITY;
+            b[3 + k] = -INFINITY;
+        }
+        for (unsigned v = 0; v < m->face_size; v++) {
+            const double *p = m->points + 3 * (size_t)m->faces[m->face_size * f + v];
+            for (int k = 0; k < 3; k++) {
+                if (p[k] < b[k]) b[k] = p[k];
+                if (p[k] > b[3 + k]) b[3 + k] = p[k];
+            }
+        }
+        double e = 0;
+        for (int k = 0; k < 3; k++) {
+            if (b[k] < glo[k]) glo[k] = b[k];
+            if (b[3 + k] > ghi[k]) ghi[k] = b[3 + k];
+            if (b[3 + k] - b[k] > e) e = b[3 + k] - b[k];
+        }
+        if (!isfinite(e)) {
+            tt_free(ctx, box);
+            return tt_error(ctx, TT_ERR_INVALID, "self-intersections: face %zu has a point that is not finite", f);
+        }
+        ext += e;
+    }
+    /* cell size: the mean face extent, but no more than ~2 cells per face */
+    double h = ext / (double)nf, vol = 1;
+    for (int k = 0; k < 3; k++)
+        vol *= fmax(ghi[k] - glo[k], 1e-300);
+    double hmin = cbrt(vol / (2.0 * (double)nf));
+    if (!(h > hmin)) h = hmin;
+    if (!(h > 0)) h = 1;
+    size_t dim[3];
+    for (int k = 0; k < 3; k++) {
+        double d = floor((ghi[k] - glo[k]) / h) + 1;
+        dim[k] = d > 4096 ? 4096 : (size_t)d;
+    }
+    double hk[3];
+    for (int k = 0; k < 3; k++)
+        hk[k] = fmax((ghi[k] - glo[k]) / (double)dim[k], 1e-300);
+    size_t ncell = dim[0] * dim[1] * dim[2];
+#define CELL(k, x) ((size_t)fmin((double)(dim[k] - 1), fmax(0.0, floor(((x) - glo[k]) / hk[k]))))
+    start = tt_calloc(ctx, ncell + 1, sizeof *start);
+    if (!start) {
+        st = tt_error(ctx, TT_ERR_NOMEM, "self-intersections: out of memory for %zu grid cells", ncell);
+        goto done;
+    }
+    for (int pass = 0; pass < 2; pass++) {
+        for (size_t f = 0; f < nf; f++) {
+            const double *b = box + 6 * f;
+            size_t l[3], u[3];
+            for (int k = 0; k < 3; k++) {
+                l[k] = CELL(k, b[k]);
+                u[k] = CELL(k, b[3 + k]);
+            }
+            for (size_t z = l[2]; z <= u[2]; z++)
+                for (size_t y = l[1]; y <= u[1]; y++)
+                    for (size_t x = l[0]; x <= u[0]; x++) {
+                        size_t c = (z * dim[1] + y) * dim[0] + x;
+                        if (pass == 0) start[c + 1]++;
+                        else cellf[start[c]++] = (uint32_t)f;
+                    }
+        }
+        if (pass == 0) {
+            for (size_t c = 0; c < ncell; c++)
+                start[c + 1] += start[c];
+            cellf = tt_calloc(ctx, start[ncell] ? start[ncell] : 1, sizeof *cellf);
+            if (!cellf) {
+                st = tt_error(ctx, TT_ERR_NOMEM, "self-intersections: out of memory for the grid");
+                goto done;
+            }
+        } else {
+            for (size_t c = ncell; c > 0; c--)
+                start[c] = start[c - 1];
+            start[0] = 0;
+        }
+    }
+    for (size_t z = 0; z < dim[2]; z++)
+        for (size_t y = 0; y < dim[1]; y++)
+            for (size_t x = 0; x < dim[0]; x++) {
+                size_t c = (z * dim[1] + y) * dim[0] + x;
+                for (size_t i = start[c]; i < start[c + 1]; i++)
+                    for (size_t j = i + 1; j < start[c + 1]; j++) {
+                        uint32_t f = cellf[i], g = cellf[j];
+                        const double *bf = box + 6 * (size_t)f, *bg = box + 6 * (size_t)g;
+                        int overlap = 1;
+                        double lo[3];
+                        for (int k = 0; k < 3; k++) {
+                            if (bf[k] > bg[3 + k] || bg[k] > bf[3 + k]) overlap = 0;
+                            lo[k] = fmax(bf[k], bg[k]);
+                        }
+                        if (!overlap)
+                            continue;
+                        /* test each pair once: in the cell of its overlap's low corner */
+                        if (CELL(0, lo[0]) != x || CELL(1, lo[1]) != y || CELL(2, lo[2]) != z)
+                            continue;
+                        if (faces_meet(m, f, g)) {
+                            if (pairs && *count < max_pairs) {
+                                pairs[2 * *count] = f < g ? f : g;
+                                pairs[2 * *count + 1] = f < g ? g : f;
+                            }
+                            (*count)++;
+                        }
+                    }
+            }
+#undef CELL
+done:
+    tt_free(ctx, box);
+    tt_free(ctx, start);
+    tt_free(ctx, cellf);
+    return st;
+}
+
+tt_status tt_mesh_self_intersections_(tt_context *ctx, const tt_mesh *m, size_t *count)
+{
+    return tt_mesh_self_intersection_pairs_(ctx, m, count, NULL, 0);
+}
