@@ -2,8 +2,10 @@
 # OpenSubdiv, VTK and GDCM (each one .cxx behind one C header).
 add_library(tt_modules STATIC
   src/registry.c
+  src/osd_adapter.cxx src/subdivide.c src/fit.c
 )
 target_include_directories(tt_modules PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tt_modules PUBLIC tt_extraction tt_mesher)
+target_link_libraries(tt_modules PRIVATE tt_osd)
 tt_strict(tt_modules)

@@ -1,0 +1,187 @@
+/* tt_subdivide: Catmull–Clark refinement through the OpenSubdiv adapter, the
+ * radius-true ring scale, vertex normals, and the radius-exact fit (fit.c). */
+#define _POSIX_C_SOURCE 200809L
+#include "tubetree/modules.h"
+
+#include "fit.h"
+#include "osd_adapter.h"
+
+#include <math.h>
+#include <string.h>
+#include <time.h>
+
+static double now_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Mean radius of the closed uniform cubic B-spline whose 4 control points are
+ * the corners of the unit square at radius 1 (the Catmull–Clark limit of a
+ * straight 4-ring tube, and of its open end rings with VTX_BOUNDARY_EDGE_ONLY).
+ * By symmetry one span suffices; midpoint rule in the curve parameter, which
+ * is how a uniformly refined mesh samples the limit. */
+static double unit_square_limit_mean_radius(void)
+{
+    const double P[4][2] = {{0, -1}, {1, 0}, {0, 1}, {-1, 0}}; /* P_{i-1} .. P_{i+2} */
+    const int n = 4096;
+    double sum = 0.0;
+    for (int s = 0; s < n; s++) {
+        double u = (s + 0.5) / n, v = 1.0 - u;
+        double b[4] = {v * v * v / 6.0, (3 * u * u * u - 6 * u * u + 4) / 6.0,
+                       (-3 * u * u * u + 3 * u * u + 3 * u + 1) / 6.0, u * u * u / 6.0};
+        double x = 0, y = 0;
+        for (int k = 0; k < 4; k++)
+            x += b[k] * P[k][0], y += b[k] * P[k][1];
+        sum += sqrt(x * x + y * y);
+    }
+    return sum / n;
+}
+
+double tt_ring_scale_for_limit(void)
+{
+    return 1.0 / unit_square_limit_mean_radius();
+}
+
+void tt_subdivide_options_default(tt_subdivide_options *opt)
+{
+    memset(opt, 0, sizeof *opt);
+    opt->level = 2;
+    opt->limit = 0;
+    opt->fit = TT_FIT_IDEAL;
+    opt->fit_blend_start = 0.8;
+    opt->fit_blend_end = 2.0;
+    opt->fit_max_step = 0.2;
+    opt->fit_iterations = 3;
+}
+
+/* Area-weighted face normals summed into double accumulators. */
+static void accumulate_face_normals(const tt_mesh *m, double *acc)
+{
+    const double *p = m->points;
+    memset(acc, 0, 3 * m->point_count * sizeof *acc);
+    for (size_t f = 0; f < m->face_count; f++) {
+        const uint32_t *q = &m->faces[(size_t)m->face_size * f];
+        double n[3];
+        const double *a = &p[3 * q[0]], *b = &p[3 * q[1]], *c = &p[3 * q[2]];
+        if (m->face_size == 4) { /* cross of the diagonals = 2 × vector area */
+            const double *d = &p[3 * q[3]];
+            double e[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+            double g[3] = {d[0] - b[0], d[1] - b[1], d[2] - b[2]};
+            n[0] = e[1] * g[2] - e[2] * g[1], n[1] = e[2] * g[0] - e[0] * g[2],
+            n[2] = e[0] * g[1] - e[1] * g[0];
+        } else {
+            double e[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+            double g[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+            n[0] = e[1] * g[2] - e[2] * g[1], n[1] = e[2] * g[0] - e[0] * g[2],
+            n[2] = e[0] * g[1] - e[1] * g[0];
+        }
+        for (unsigned k = 0; k < m->face_size; k++)
+            for (int j = 0; j < 3; j++)
+                acc[3 * q[k] + j] += n[j];
+    }
+}
+
+tt_status tt_mesh_compute_normals(tt_context *ctx, tt_mesh *m)
+{
+    if (!m->normals) {
+        tt_status st = tt_mesh_reserve(ctx, m, m->point_count, m->face_count, m->face_size, 1,
+                                       m->face_segment != NULL);
+        if (st)
+            return st;
+    }
+    double *acc = tt_calloc(ctx, 3 * (m->point_count ? m->point_count : 1), sizeof *acc);
+    if (!acc)
+        return tt_error(ctx, TT_ERR_NOMEM, "subdivide.c: out of memory for %zu normals",
+                        m->point_count);
+    accumulate_face_normals(m, acc);
+    for (size_t i = 0; i < m->point_count; i++) {
+        double *n = &acc[3 * i], len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        double s = len > 0 ? 1.0 / len : 0.0;
+        for (int j = 0; j < 3; j++)
+            m->normals[3 * i + j] = (float)(n[j] * s);
+    }
+    tt_free(ctx, acc);
+    return TT_OK;
+}
+
+/* Limit normals are tan1 × tan2; make them agree with the face orientation
+ * and replace degenerate ones by the face-based normal. */
+static tt_status orient_limit_normals(tt_context *ctx, tt_mesh *m)
+{
+    double *acc = tt_calloc(ctx, 3 * (m->point_count ? m->point_count : 1), sizeof *acc);
+    if (!acc)
+        return tt_error(ctx, TT_ERR_NOMEM, "subdivide.c: out of memory for %zu normals",
+                        m->point_count);
+    accumulate_face_normals(m, acc);
+    for (size_t i = 0; i < m->point_count; i++) {
+        float *n = &m->normals[3 * i];
+        double *a = &acc[3 * i];
+        double dot = n[0] * a[0] + n[1] * a[1] + n[2] * a[2];
+        double nn = (double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2];
+        if (nn < 0.25) { /* degenerate tangents */
+            double len = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+            double s = len > 0 ? 1.0 / len : 0.0;
+            for (int j = 0; j < 3; j++)
+                n[j] = (float)(a[j] * s);
+        } else if (dot < 0) {
+            for (int j = 0; j < 3; j++)
+                n[j] = -n[j];
+        }
+    }
+    tt_free(ctx, acc);
+    return TT_OK;
+}
+
+tt_status tt_subdivide(tt_context *ctx, const tt_mesh *base, const tt_tree *tree,
+                       const tt_subdivide_options *opt_in, tt_mesh *out, tt_subdivide_stats *stats)
+{
+    tt_subdivide_options opt;
+    if (opt_in)
+        opt = *opt_in;
+    else
+        tt_subdivide_options_default(&opt);
+    if (!base || !out)
+        return tt_error(ctx, TT_ERR_USAGE, "tt_subdivide: base and out are required");
+    if (opt.fit != TT_FIT_NONE && opt.fit != TT_FIT_IDEAL)
+        return tt_error(ctx, TT_ERR_USAGE, "tt_subdivide: unknown fit mode %d", (int)opt.fit);
+    if (opt.fit == TT_FIT_IDEAL &&
+        !(opt.fit_blend_start >= 0 && opt.fit_blend_end > opt.fit_blend_start &&
+          opt.fit_max_step > 0 && opt.fit_iterations >= 1))
+        return tt_error(ctx, TT_ERR_USAGE,
+                        "tt_subdivide: fit needs 0 <= blend_start < blend_end, max_step > 0, "
+                        "iterations >= 1");
+    tt_subdivide_stats local;
+    tt_subdivide_stats *s = stats ? stats : &local;
+    memset(s, 0, sizeof *s);
+    s->level = opt.level;
+    s->base_faces = base->face_count;
+
+    double t0 = now_seconds();
+    tt_status st = tt_osd_refine(ctx, base, opt.level, opt.limit, out);
+    if (st)
+        return st;
+    st = opt.limit ? orient_limit_normals(ctx, out) : tt_mesh_compute_normals(ctx, out);
+    double t1 = now_seconds();
+    s->seconds_refine = t1 - t0;
+    if (!st && opt.fit == TT_FIT_IDEAL) {
+        if (!tree) {
+            tt_warn(ctx, "tt_subdivide: no tree given, radius-exact fit skipped");
+        } else {
+            st = tt_fit_ideal(ctx, out, tree, &opt, s);
+            if (!st && s->moved_vertices)
+                st = tt_mesh_compute_normals(ctx, out);
+            s->fitted = st == TT_OK;
+        }
+    }
+    if (st) {
+        tt_mesh_free(out);
+        return st;
+    }
+    s->seconds_fit = now_seconds() - t1;
+    s->seconds = now_seconds() - t0;
+    s->faces = out->face_count;
+    s->points = out->point_count;
+    return TT_OK;
+}

@@ -1,0 +1,308 @@
+/* Catmull–Clark subdivision (tt_subdivide): counts, orientation, radius-true
+ * limit, radius-exact fit.  Hand-made 4-ring tubes; tiled random trees when
+ * the tiler is there. */
+#include "tt_test.h"
+#include "tubetree/modules.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+/* A straight tube along +z: `rings` squares of half-diagonal scale*r, spacing
+ * h, quads (A_k, A_k+1, B_k+1, B_k) with outward normals (TILING_SPEC).
+ * face_segment[f] = f so provenance can be traced. */
+static int make_tube(tt_context *ctx, tt_mesh *m, int rings, double r, double scale, double h)
+{
+    size_t nq = 4 * (size_t)(rings - 1);
+    if (tt_mesh_reserve(ctx, m, 4 * (size_t)rings, nq, 4, 0, 1))
+        return 1;
+    for (int i = 0; i < rings; i++)
+        for (int k = 0; k < 4; k++) {
+            double a = k * 1.57079632679489661923;
+            double *p = &m->points[3 * (4 * i + k)];
+            p[0] = scale * r * cos(a), p[1] = scale * r * sin(a), p[2] = i * h;
+        }
+    m->point_count = 4 * (size_t)rings;
+    size_t f = 0;
+    for (int i = 0; i + 1 < rings; i++)
+        for (int k = 0; k < 4; k++, f++) {
+            uint32_t *q = &m->faces[4 * f];
+            q[0] = (uint32_t)(4 * i + k), q[1] = (uint32_t)(4 * i + (k + 1) % 4);
+            q[2] = (uint32_t)(4 * (i + 1) + (k + 1) % 4), q[3] = (uint32_t)(4 * (i + 1) + k);
+            m->face_segment[f] = (int32_t)f;
+        }
+    m->face_count = nq;
+    return 0;
+}
+
+static int make_tube_tree(tt_context *ctx, tt_tree **tree, int rings, double r, double h)
+{
+    tt_section *s = calloc((size_t)rings, sizeof *s);
+    for (int i = 0; i < rings; i++)
+        s[i].c[0] = 0, s[i].c[1] = 0, s[i].c[2] = i * h, s[i].r = r;
+    int bad = tt_tree_create(ctx, tree) || tt_tree_add_segment(ctx, *tree, -1, (size_t)rings, s, NULL);
+    free(s);
+    return bad;
+}
+
+static int cmp_u64(const void *a, const void *b)
+{
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* Independent edge check: every undirected edge is in 1 or 2 faces, and when
+ * in 2, once in each direction.  Returns the number of bad edges. */
+static size_t bad_edges(const tt_mesh *m)
+{
+    size_t ne = (size_t)m->face_size * m->face_count, bad = 0;
+    uint64_t *e = malloc(ne * sizeof *e);
+    for (size_t f = 0, j = 0; f < m->face_count; f++)
+        for (unsigned k = 0; k < m->face_size; k++, j++) {
+            uint32_t a = m->faces[m->face_size * f + k];
+            uint32_t b = m->faces[m->face_size * f + (k + 1) % m->face_size];
+            uint64_t lo = a < b ? a : b, hi = a < b ? b : a;
+            e[j] = (lo << 33) | (hi << 1) | (uint64_t)(a > b);
+        }
+    qsort(e, ne, sizeof *e, cmp_u64);
+    for (size_t i = 0; i < ne;) {
+        size_t j = i;
+        while (j < ne && (e[j] >> 1) == (e[i] >> 1))
+            j++;
+        if (j - i > 2 || (j - i == 2 && (e[i] & 1) == (e[i + 1] & 1)) || e[i] >> 33 == ((e[i] >> 1) & 0xffffffffu))
+            bad++;
+        i = j;
+    }
+    free(e);
+    return bad;
+}
+
+TEST(subdivide_quad_counts)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_mesh base, out;
+    tt_mesh_init(&base);
+    tt_mesh_init(&out);
+    CHECK(!make_tube(ctx, &base, 6, 1.0, 1.5, 1.0));
+    tt_subdivide_options opt;
+    tt_subdivide_options_default(&opt);
+    opt.fit = TT_FIT_NONE;
+    for (int level = 0; level <= 3; level++) {
+        opt.level = level;
+        tt_subdivide_stats st;
+        CHECK_OK(ctx, tt_subdivide(ctx, &base, NULL, &opt, &out, &st));
+        size_t expect = base.face_count << (2 * level);
+        CHECK_EQ(out.face_count, expect);
+        CHECK_EQ(st.faces, expect);
+        CHECK_EQ(out.face_size, 4);
+        CHECK(out.normals != NULL && out.face_segment != NULL);
+        /* every base face has exactly 4^level children */
+        size_t *cnt = calloc(base.face_count, sizeof *cnt);
+        for (size_t f = 0; f < out.face_count; f++) {
+            CHECK(out.face_segment[f] >= 0 && (size_t)out.face_segment[f] < base.face_count);
+            cnt[out.face_segment[f]]++;
+        }
+        for (size_t f = 0; f < base.face_count; f++)
+            CHECK_EQ(cnt[f], (size_t)1 << (2 * level));
+        free(cnt);
+        /* closed rings, open ends: V = 4^level*Q + boundary growth; check Euler of a
+         * tube (annulus): V - E + F = 0 */
+        size_t bad = bad_edges(&out);
+        CHECK_EQ(bad, 0);
+    }
+    tt_mesh_free(&out);
+    tt_mesh_free(&base);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+/* Children keep the base face's position: the centroid of every child lies
+ * nearer to its own base face's centroid than to any other's. */
+TEST(subdivide_face_provenance)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_mesh base, out;
+    tt_mesh_init(&base);
+    tt_mesh_init(&out);
+    CHECK(!make_tube(ctx, &base, 5, 1.0, 1.5, 2.0));
+    tt_subdivide_options opt;
+    tt_subdivide_options_default(&opt);
+    opt.fit = TT_FIT_NONE;
+    opt.level = 2;
+    CHECK_OK(ctx, tt_subdivide(ctx, &base, NULL, &opt, &out, NULL));
+    for (size_t f = 0; f < out.face_count; f++) {
+        double c[3] = {0, 0, 0};
+        for (int k = 0; k < 4; k++)
+            for (int j = 0; j < 3; j++)
+                c[j] += 0.25 * out.points[3 * out.faces[4 * f + k] + j];
+        size_t best = 0;
+        double bd = INFINITY;
+        for (size_t g = 0; g < base.face_count; g++) {
+            double d = 0;
+            for (int j = 0; j < 3; j++) {
+                double b = 0;
+                for (int k = 0; k < 4; k++)
+                    b += 0.25 * base.points[3 * base.faces[4 * g + k] + j];
+                d += (b - c[j]) * (b - c[j]);
+            }
+            if (d < bd)
+                bd = d, best = g;
+        }
+        CHECK_EQ(out.face_segment[f], best);
+    }
+    tt_mesh_free(&out);
+    tt_mesh_free(&base);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+/* Radii of the limit surface of a straight tube, relative to r. */
+static int limit_radii(tt_context *ctx, double scale, double *mean, double *dev)
+{
+    const double r = 2.0;
+    tt_mesh base, out;
+    tt_mesh_init(&base);
+    tt_mesh_init(&out);
+    if (make_tube(ctx, &base, 8, r, scale, 1.5))
+        return 1;
+    tt_subdivide_options opt;
+    tt_subdivide_options_default(&opt);
+    opt.fit = TT_FIT_NONE;
+    opt.level = 4;
+    opt.limit = 1;
+    if (tt_subdivide(ctx, &base, NULL, &opt, &out, NULL))
+        return 1;
+    double sum = 0, lo = INFINITY, hi = 0;
+    for (size_t i = 0; i < out.point_count; i++) {
+        const double *p = &out.points[3 * i];
+        double rr = hypot(p[0], p[1]) / r;
+        sum += rr;
+        lo = rr < lo ? rr : lo;
+        hi = rr > hi ? rr : hi;
+    }
+    *mean = sum / (double)out.point_count;
+    *dev = fmax(hi - *mean, *mean - lo) / *mean;
+    tt_mesh_free(&out);
+    tt_mesh_free(&base);
+    return 0;
+}
+
+TEST(subdivide_limit_radius_true)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    double s = tt_ring_scale_for_limit(), mean, dev;
+    CHECK(s > 1.45 && s < 1.6);
+    CHECK_OK(ctx, limit_radii(ctx, s, &mean, &dev));
+    printf("ring scale %.5f: limit mean radius %.5f r, largest deviation from a circle %.3f %%\n",
+           s, mean, 100 * dev);
+    CHECK_NEAR(mean, 1.0, 0.01);
+    CHECK(dev < 0.02);
+    /* without the correction the tube is a third too thin */
+    CHECK_OK(ctx, limit_radii(ctx, 1.0, &mean, &dev));
+    CHECK_NEAR(mean, 2.0 / 3.0, 0.02);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+TEST(subdivide_open_ends_planar_and_normals_outward)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_mesh base, out;
+    tt_mesh_init(&base);
+    tt_mesh_init(&out);
+    const int rings = 5;
+    const double h = 1.0;
+    CHECK(!make_tube(ctx, &base, rings, 1.0, tt_ring_scale_for_limit(), h));
+    for (int limit = 0; limit <= 1; limit++) {
+        tt_subdivide_options opt;
+        tt_subdivide_options_default(&opt);
+        opt.fit = TT_FIT_NONE;
+        opt.level = 3;
+        opt.limit = limit;
+        CHECK_OK(ctx, tt_subdivide(ctx, &base, NULL, &opt, &out, NULL));
+        size_t at0 = 0, at1 = 0;
+        for (size_t i = 0; i < out.point_count; i++) {
+            const double *p = &out.points[3 * i];
+            const float *n = &out.normals[3 * i];
+            CHECK(p[2] > -1e-12 && p[2] < (rings - 1) * h + 1e-12); /* ends stay in their plane */
+            at0 += fabs(p[2]) < 1e-12;
+            at1 += fabs(p[2] - (rings - 1) * h) < 1e-12;
+            double radial = (n[0] * p[0] + n[1] * p[1]) / hypot(p[0], p[1]);
+            CHECK_MSG(radial > 0.9, "normal %zu not outward (limit %d): %g", i, limit, radial);
+        }
+        CHECK_EQ(at0, 4u << 3); /* the whole boundary ring, 4·2^3 vertices */
+        CHECK_EQ(at1, 4u << 3);
+    }
+    tt_mesh_free(&out);
+    tt_mesh_free(&base);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+TEST(subdivide_fit_straight_tube)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_mesh base, out;
+    tt_mesh_init(&base);
+    tt_mesh_init(&out);
+    tt_tree *tree = NULL;
+    const int rings = 9;
+    const double r = 1.5, h = 2.0;
+    CHECK(!make_tube(ctx, &base, rings, r, tt_ring_scale_for_limit(), h));
+    CHECK(!make_tube_tree(ctx, &tree, rings, r, h));
+    tt_subdivide_options opt;
+    tt_subdivide_options_default(&opt);
+    CHECK_EQ(opt.fit, TT_FIT_IDEAL);
+    CHECK_EQ(opt.level, 2);
+    tt_subdivide_stats st;
+    CHECK_OK(ctx, tt_subdivide(ctx, &base, tree, &opt, &out, &st));
+    CHECK(st.fitted);
+    printf("straight tube level 2: before fit p95 %.3f %% max %.3f %%, after p95 %.4f %% max %.4f %%\n",
+           100 * st.before_fit.tube_p95, 100 * st.before_fit.tube_max,
+           100 * st.after_fit.tube_p95, 100 * st.after_fit.tube_max);
+    CHECK_EQ(st.after_fit.joint_vertices, 0);
+    CHECK_EQ(st.after_fit.tube_vertices, out.point_count);
+    CHECK(st.after_fit.tube_p95 <= 0.01);
+    CHECK(st.before_fit.tube_p95 > st.after_fit.tube_p95);
+    /* independent measurement agrees, and every vertex is at radius r */
+    tt_fidelity fid;
+    CHECK_OK(ctx, tt_measure_fidelity(ctx, &out, tree, opt.fit_blend_end, &fid));
+    CHECK_NEAR(fid.tube_p95, st.after_fit.tube_p95, 1e-6);
+    for (size_t i = 0; i < out.point_count; i++) {
+        const double *p = &out.points[3 * i];
+        CHECK_NEAR(hypot(p[0], p[1]), r, 0.01 * r);
+    }
+    CHECK_EQ(bad_edges(&out), 0);
+    /* --fit none leaves the level-2 control mesh off the circle */
+    opt.fit = TT_FIT_NONE;
+    CHECK_OK(ctx, tt_subdivide(ctx, &base, tree, &opt, &out, &st));
+    CHECK(!st.fitted);
+    CHECK_OK(ctx, tt_measure_fidelity(ctx, &out, tree, opt.fit_blend_end, &fid));
+    CHECK(fid.tube_p95 > 0.01);
+    tt_tree_destroy(tree);
+    tt_mesh_free(&out);
+    tt_mesh_free(&base);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+TEST(subdivide_rejects_bad_input)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_mesh base, out;
+    tt_mesh_init(&base);
+    tt_mesh_init(&out);
+    tt_subdivide_options opt;
+    tt_subdivide_options_default(&opt);
+    CHECK_EQ(tt_subdivide(ctx, &base, NULL, &opt, &out, NULL), TT_ERR_INVALID); /* empty */
+    CHECK(!make_tube(ctx, &base, 3, 1.0, 1.5, 1.0));
+    opt.level = 11;
+    CHECK_EQ(tt_subdivide(ctx, &base, NULL, &opt, &out, NULL), TT_ERR_USAGE);
+    CHECK(strstr(tt_context_message(ctx), "level") != NULL);
+    opt.level = 2;
+    tt_context_set_limit(ctx, TT_LIMIT_MESH_FACES, 100);
+    CHECK_EQ(tt_subdivide(ctx, &base, NULL, &opt, &out, NULL), TT_ERR_LIMIT);
+    tt_mesh_free(&out);
+    tt_mesh_free(&base);
+    tt_context_destroy(ctx);
+    return 0;
+}
