@@ -25,7 +25,7 @@ static const char *const status_names[] = {
     "TT_OK",           "TT_ERR_USAGE",       "TT_ERR_IO",        "TT_ERR_PARSE",
     "TT_ERR_INVALID",  "TT_ERR_TOPOLOGY",    "TT_ERR_NOMEM",     "TT_ERR_LIMIT",
     "TT_ERR_UNSUPPORTED", "TT_ERR_NOT_FOUND", "TT_ERR_MESH",     "TT_ERR_EXISTS",
-    "TT_ERR_INTERNAL",
+    "TT_ERR_INTERNAL", "TT_ERR_CANCELLED",
 };
 
 const char *tt_status_name(tt_status s)

@@ -51,7 +51,8 @@ typedef enum tt_status {
     TT_ERR_NOT_FOUND = 9,   /* nothing to work on: no series, no vessel, ...  */
     TT_ERR_MESH = 10,       /* a mesh check failed (not a 2-manifold, ...)    */
     TT_ERR_EXISTS = 11,     /* output exists and overwriting was not allowed  */
-    TT_ERR_INTERNAL = 12    /* a bug: please report with the input            */
+    TT_ERR_INTERNAL = 12,   /* a bug: please report with the input            */
+    TT_ERR_CANCELLED = 13   /* the caller cancelled the run (progress callback) */
 } tt_status;
 
 /* Stable short name of a status ("TT_ERR_PARSE"); never NULL. */

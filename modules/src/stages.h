@@ -1,0 +1,19 @@
+/* Private: the stage definitions (one stage_<name>.c each) and helpers the
+ * stage wrappers share.  The registry lists them in pipeline order. */
+#ifndef TT_MODULES_STAGES_H
+#define TT_MODULES_STAGES_H
+
+#include "tubetree/modules.h"
+
+extern const tt_stage tt_stage_read;
+extern const tt_stage tt_stage_extract;
+extern const tt_stage tt_stage_prepare;
+extern const tt_stage tt_stage_tile;
+extern const tt_stage tt_stage_subdivide;
+extern const tt_stage tt_stage_export;
+
+/* The stage tt_pipeline_run is running (for tt_job_fact's group); set by the
+ * runner. */
+void tt_job_begin_stage_(tt_job *job, const tt_stage *stage, int index, int count);
+
+#endif
