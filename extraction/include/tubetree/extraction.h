@@ -27,9 +27,142 @@ typedef struct tt_volume {
     double spacing[3];
     double direction[9];
     float *data;
-    tt_volume_meta *meta; /* NULL for volumes that are not from DICOM */
+    tt_volume_meta *meta; /* source identity (tt_volume_read), or NULL     */
     tt_context *ctx_;     /* allocator owner; private */
 } tt_volume;
+
+/* ---- Volumes (extraction/src/volume.c) ---------------------------------- */
+/* A zeroed struct; tt_volume_free accepts it. */
+void tt_volume_init(tt_volume *vol);
+/* Allocate a zero-filled volume (previous content is freed).  direction NULL
+ * = identity, origin NULL = 0.  Fails with TT_ERR_LIMIT (before allocating)
+ * when dim[0]*dim[1]*dim[2] exceeds tt_context_limit(ctx, TT_LIMIT_VOXELS),
+ * TT_ERR_INVALID for a zero dimension, spacing <= 0 or a singular direction. */
+tt_status tt_volume_alloc(tt_context *ctx, tt_volume *vol, const size_t dim[3],
+                          const double origin[3], const double spacing[3],
+                          const double direction[9]);
+/* Frees data and meta; leaves a zeroed struct. */
+void tt_volume_free(tt_volume *vol);
+/* Deep copy (meta included) into an initialised dst. */
+tt_status tt_volume_copy(tt_context *ctx, const tt_volume *src, tt_volume *dst);
+size_t tt_volume_voxel_count(const tt_volume *vol);
+/* Continuous index (i,j,k) <-> LPS mm.  lps_to_index returns 0 when the
+ * direction matrix is singular (out untouched), else 1. */
+void tt_volume_index_to_lps(const tt_volume *vol, const double ijk[3], double lps[3]);
+int tt_volume_lps_to_index(const tt_volume *vol, const double lps[3], double ijk[3]);
+/* Trilinear sample at a continuous index; `outside` beyond the voxel centres
+ * of the border (no extrapolation). */
+float tt_volume_sample(const tt_volume *vol, const double ijk[3], float outside);
+float tt_volume_sample_lps(const tt_volume *vol, const double lps[3], float outside);
+/* Value of voxel (i,j,k), no bounds check. */
+#define TT_VOXEL(vol, i, j, k) \
+    ((vol)->data[(size_t)(i) + (vol)->dim[0] * ((size_t)(j) + (vol)->dim[1] * (size_t)(k))])
+
+/* Where a volume came from (DICOM identity for derived objects such as a   */
+/* Surface Segmentation).  Strings are NUL-terminated, "" when absent.       */
+#define TT_UID_SIZE 65 /* a DICOM UI value (64) + NUL */
+struct tt_volume_meta {
+    char modality[17];
+    char patient_name[325], patient_id[65], patient_birth_date[9], patient_sex[17];
+    char study_uid[TT_UID_SIZE], series_uid[TT_UID_SIZE], frame_of_reference_uid[TT_UID_SIZE];
+    char study_date[9], study_time[17], study_description[65], study_id[17];
+    char series_description[65], series_number[13], manufacturer[65];
+    char sop_class_uid[TT_UID_SIZE];
+    /* SOP Instance UIDs of the source slices in slice order (k = 0 first):
+     * sop_instance_uids + TT_UID_SIZE * s; count 0 for non-DICOM input. */
+    size_t instance_count;
+    char *sop_instance_uids;
+    double rescale_slope, rescale_intercept; /* of the first slice (1, 0 if none) */
+    int rescale_varies;                      /* slices had different rescales */
+    double gantry_tilt_deg;                  /* (0018,1120), 0 if absent */
+    int resampled;        /* the voxels were resampled onto a regular grid */
+    size_t source_slices; /* slices (or frames) read */
+    char *source_path;    /* the file or directory read */
+    char *notes;          /* "; "-separated: series choice, resampling, repairs */
+    tt_context *ctx_;     /* allocator owner; private */
+};
+tt_status tt_volume_meta_create(tt_context *ctx, tt_volume_meta **out);
+tt_status tt_volume_meta_copy(tt_context *ctx, const tt_volume_meta *src, tt_volume_meta **out);
+/* Append a note (also used for warnings that belong to the volume). */
+tt_status tt_volume_meta_note(tt_volume_meta *meta, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+void tt_volume_meta_free(tt_volume_meta *meta); /* accepts NULL */
+
+/* ---- Reading and writing volumes (read.c, dicom_series.c, itk_io.cxx) --- */
+typedef struct tt_read_options {
+    const char *series_uid;   /* take this SeriesInstanceUID; NULL = the CT series
+                                 with the most slices */
+    int any_modality;         /* accept non-CT series (default 0: refused) */
+    int allow_single_slice;   /* accept a one-slice volume (default 0: refused) */
+    int refuse_irregular;     /* refuse uneven/tilted/gapped series instead of
+                                 resampling them (default 0: resample + warning) */
+} tt_read_options;
+void tt_read_options_default(tt_read_options *opt);
+
+/* Read a CT volume: a DICOM directory (or one DICOM file of it), or a .nii,
+ * .nii.gz, .nrrd, .nhdr, .mha or .mhd file.  Values in HU for CT, geometry in
+ * LPS mm.  A directory holding several series: the one taken is named by a
+ * warning and in meta->notes.  Irregular series (uneven steps, missing or
+ * duplicate slices, gantry tilt) are resampled in physical space onto a
+ * regular grid, with a warning.  `out` must be initialised; opt may be NULL. */
+tt_status tt_volume_read(tt_context *ctx, const char *path, const tt_read_options *opt,
+                         tt_volume *out);
+/* Write .nii, .nii.gz, .nrrd, .nhdr, .mha or .mhd (float32), atomically. */
+tt_status tt_volume_write(tt_context *ctx, const tt_volume *vol, const char *path);
+
+typedef struct tt_dicom_write_options {
+    uint64_t uid_seed;           /* reproducible UIDs from this seed when reproducible */
+    int reproducible;            /* 1: UIDs (and dates) derived from uid_seed */
+    const char *patient_name;    /* NULL = "Phantom^TubeTree" */
+    const char *patient_id;      /* NULL = "TT-PHANTOM" */
+    const char *series_description; /* NULL = "tubetree volume" */
+    const char *modality;        /* NULL = "CT" */
+} tt_dicom_write_options;
+void tt_dicom_write_options_default(tt_dicom_write_options *opt);
+/* Write `vol` as a CT series into directory `dir` (created if absent; it must
+ * not hold files named like ours unless they are replaced): one file per
+ * slice "IM0001.dcm"..., int16 with rescale slope/intercept chosen to cover
+ * the value range, IPP/IOP from the geometry (oblique allowed), one Frame of
+ * Reference.  Each file is written to a temporary name and renamed.
+ * *written (may be NULL) receives the identity written (UIDs of the slices
+ * in slice order); free it with tt_volume_meta_free. */
+tt_status tt_volume_write_dicom(tt_context *ctx, const tt_volume *vol, const char *dir,
+                                const tt_dicom_write_options *opt, tt_volume_meta **written);
+
+/* ---- Phantom with known truth (extraction/src/phantom.c) ---------------- */
+typedef struct tt_phantom_options {
+    uint64_t seed;           /* tree shape and noise (default 1) */
+    size_t dim[3];           /* voxels (default 160 x 160 x 128) */
+    double spacing[3];       /* mm (default 0.8 isotropic) */
+    double direction[9];     /* index axes in LPS (default identity); the volume
+                                is centred on LPS (0,0,0) */
+    double noise_sigma;      /* HU (default 20) */
+    double vessel_hu;        /* default 350 */
+    double tissue_hu;        /* default 60 */
+    double blur_mm;          /* Gaussian sigma of the scanner's blur (default 0.5 mm) */
+    int bone;                /* add a bright non-tubular distractor (default 1) */
+    double bone_hu;          /* default 1000 */
+    double r_max, r_min;     /* root and smallest radii, mm (default 8 and 0.5) */
+    size_t max_segments;     /* cap on segments (default 80) */
+} tt_phantom_options;
+void tt_phantom_options_default(tt_phantom_options *opt);
+/* An oblique direction matrix: rotation by the angles (degrees) about L, P, S. */
+void tt_phantom_oblique_direction(double rx_deg, double ry_deg, double rz_deg,
+                                  double direction[9]);
+/* A liver-like portal tree (LPS mm, fits in the ball inscribed in the
+ * volume the same options describe): the root trifurcates, further joints
+ * bifurcate; radii from r_max down to r_min.  Deterministic in opt->seed. */
+tt_status tt_phantom_tree(tt_context *ctx, const tt_phantom_options *opt, tt_tree **out);
+/* Voxelize the tree's round-cone union with partial volume, blur, noise and
+ * the bone distractor into `out` (initialised).  Deterministic. */
+tt_status tt_phantom_volume(tt_context *ctx, const tt_phantom_options *opt,
+                            const tt_tree *tree, tt_volume *out);
+/* The distractor's box (LPS, axis-aligned, rounded edges): returns 0 when
+ * opt->bone is 0. */
+int tt_phantom_bone_box(const tt_phantom_options *opt, double center[3], double half[3]);
 
 #ifdef __cplusplus
 }
