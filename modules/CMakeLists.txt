@@ -13,3 +13,12 @@ tt_strict(tt_modules)
 target_sources(tt_modules PRIVATE src/params.c src/job.c src/pipeline.c
   src/stage_read.c src/stage_extract.c src/stage_prepare.c src/stage_tile.c
   src/stage_subdivide.c src/stage_export.c)
+
+# Output pieces (owner: seg), each in its own target so only it sees its
+# library's headers: the preview picture (libspng) and the DICOM Surface
+# Segmentation (GDCM); tt_modules carries them to its users.
+add_library(tt_preview STATIC src/preview.c)
+target_include_directories(tt_preview PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(tt_preview PUBLIC tt_extraction tt_mesher PRIVATE tt_spng m)
+tt_strict(tt_preview)
+target_link_libraries(tt_modules PUBLIC tt_preview)

@@ -305,14 +305,29 @@ tt_status tt_mesh_check(tt_context *ctx, const tt_mesh *mesh, const tt_check_opt
 /* partial file.                                                              */
 /* ------------------------------------------------------------------------ */
 
+/* Readers refuse coordinates and radii beyond +-1e6 mm (1 km): such values
+ * are a unit error or garbage (an SWC "1e30"), and they would ruin the
+ * precision of later geometry. */
+#define TT_COORD_MAX_MM 1e6
+
 /* SWC: "id type x y z radius parent" per line, '#' comments.  Errors name the
- * file and the line.  Several roots give several components. */
+ * file and the line.  Several roots give several components.
+ * ids: any int64 but -1, in any order (parents may follow children); parent -1
+ * marks a root; a '#' anywhere starts a comment; LF or CRLF; the type column
+ * must be an integer and is ignored.  Errors: TT_ERR_PARSE (fields missing,
+ * not numeric or extra, binary data, empty file), TT_ERR_INVALID (radius not
+ * > 0, values not finite or beyond TT_COORD_MAX_MM), TT_ERR_TOPOLOGY (missing
+ * parent, duplicate id, self-parent, cycle), TT_ERR_LIMIT (more points than
+ * TT_LIMIT_TREE_NODES; memory never grows beyond that). */
 tt_status tt_swc_read(tt_context *ctx, const char *path, tt_tree **out);
 /* The same from memory; `name` is used in messages. */
 tt_status tt_swc_parse(tt_context *ctx, const char *name, const char *data, size_t size,
                        tt_tree **out);
 /* Writes one SWC point per section (joint copies merged); header_comment
- * lines (may be NULL) are written after '# ' at the top. */
+ * lines (may be NULL) are written after '# ' at the top.  Ids 1..N in segment
+ * order, type 0, numbers in the shortest form that reads back exactly: a
+ * tree read from SWC is read back identical (a tree built with single-child
+ * joints comes back with those segments merged, as SWC cannot tell them). */
 tt_status tt_swc_write(tt_context *ctx, const tt_tree *tree, const char *path,
                        const char *header_comment);
 
@@ -323,11 +338,25 @@ typedef struct tt_write_options {
     const char *comment;/* extra comment line, or NULL */
 } tt_write_options;
 
-/* By extension: .obj or .ply.  opt may be NULL (defaults). */
+/* By extension: .obj or .ply.  opt may be NULL (defaults).
+ * Coordinates and normals are written in single precision (float32: 0.06 um
+ * at 1 m, far below any CT resolution): binary PLY as float, OBJ and ascii
+ * PLY as the shortest decimal that reads back as the same float.  PLY faces:
+ * "property list uchar int vertex_indices".  Both formats carry a comment
+ * "SPACE=LPS" (or opt->space), opt->comment and the tubetree version.
+ * OBJ normals: "vn" lines and "f a//a ..." corners. */
 tt_status tt_mesh_write(tt_context *ctx, const tt_mesh *mesh, const char *path,
                         const tt_write_options *opt);
 /* Reads .obj or .ply (ascii or binary, polygons of 3 or 4 vertices).
- * Refuses files whose header declares more data than they hold. */
+ * Refuses files whose header declares more data than they hold.
+ * OBJ: v, vn, f (a, a/b, a//c, a/b/c, negative = relative); vt, o, g, s,
+ * usemtl, mtllib ignored; other statements ignored with one warning.
+ * PLY: ascii, binary_little_endian, binary_big_endian; any scalar types for
+ * x y z (nx ny nz read as normals), face list "vertex_indices" or
+ * "vertex_index" with integer count and index types; other elements skipped.
+ * Faces: all triangles or all quads are kept as they are; a file mixing
+ * sizes, or with larger polygons, is fan-triangulated (with a warning).
+ * Coordinates must be finite and within TT_COORD_MAX_MM. */
 tt_status tt_mesh_read(tt_context *ctx, const char *path, tt_mesh *mesh);
 
 /* Atomic output: tt_output_open creates "<path>.tmp-XXXXXX" and returns it as
@@ -346,6 +375,13 @@ void tt_output_abort(tt_output *out);
  * beside `path` (caller frees with tt_free) and a rename that reports errors. */
 tt_status tt_temp_path(tt_context *ctx, const char *path, char **tmp_path);
 tt_status tt_rename_into_place(tt_context *ctx, const char *tmp_path, const char *path);
+
+/* ------------------------------------------------------------------------ */
+/* Example tree (mesher/src/example_tree.c): a small liver-portal-like tree  */
+/* in LPS mm — 13 segments, a bifurcation, two trifurcations, radii 1–8 mm — */
+/* the embedded default input until the phantom exists.                      */
+/* ------------------------------------------------------------------------ */
+tt_status tt_tree_example(tt_context *ctx, tt_tree **out);
 
 #ifdef __cplusplus
 }

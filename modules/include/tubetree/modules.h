@@ -326,6 +326,279 @@ int tt_is_tree_path(const char *path);
 tt_status tt_tree_read_any(tt_context *ctx, const tt_params *params, const char *path,
                            tt_tree **out);
 
+/* ======================================================================== */
+/* Preview picture (owner: seg): the surface over a maximum-intensity       */
+/* projection of the volume, coronal (seen from the front: patient's right  */
+/* on the left of the picture, head at the top), made without a display.    */
+/* Own rasterizer (preview.c), PNG through libspng.                          */
+/* ======================================================================== */
+typedef struct tt_preview_options {
+    unsigned max_size;            /* longest side in pixels (default 1024, >= 16)        */
+    double window_center;         /* HU (default 400: CTA)                                */
+    double window_width;          /* HU (default 1400); <= 0: from the projection's
+                                     0.5 / 99.5 percentiles                              */
+    unsigned char color[3];       /* surface colour (default 235, 90, 60)                */
+    double opacity;               /* surface over the projection, 0..1 (default 0.55)    */
+    int outline;                  /* draw the silhouette opaque (default 1)              */
+    double margin_mm;             /* around the surface when there is no volume (10)     */
+} tt_preview_options;
+
+void tt_preview_options_default(tt_preview_options *opt);
+
+/* Where the picture lies in patient space: pixel (col,row) has its centre at
+ * L = x0 + (col + 0.5) * mm_per_pixel,  S = z0 - (row + 0.5) * mm_per_pixel
+ * (LPS x and z; the projection runs along y, anterior to posterior). */
+typedef struct tt_preview_layout {
+    unsigned width, height;
+    double mm_per_pixel;
+    double x0, z0;                /* left edge (min x) and top edge (max z), mm */
+} tt_preview_layout;
+
+/* The layout tt_render_preview uses: the volume's physical extent when vol is
+ * given (projected along y), else the surface's bounding box plus margin. */
+tt_status tt_preview_layout_for(tt_context *ctx, const tt_volume *vol, const tt_mesh *surface,
+                                const tt_preview_options *opt, tt_preview_layout *layout);
+
+/* Render and write an RGB PNG (temporary name, renamed).  vol may be NULL
+ * (surface only, on black); surface may be NULL or empty (projection only);
+ * not both.  opt may be NULL.  The projection follows the volume's direction
+ * cosines: an oblique or tilted volume is projected along the patient's
+ * anterior–posterior axis, not along an index axis. */
+tt_status tt_render_preview(tt_context *ctx, const tt_volume *vol, const tt_mesh *surface,
+                            const tt_preview_options *opt, const char *path);
+
+/* The same into memory: rgb[3 * width * height] (tt_alloc'ed; caller tt_frees). */
+tt_status tt_render_preview_rgb(tt_context *ctx, const tt_volume *vol, const tt_mesh *surface,
+                                const tt_preview_options *opt, unsigned char **rgb,
+                                tt_preview_layout *layout);
+
+/* ======================================================================== */
+/* Stages (owner: pipeline).  The pipeline as a list of replaceable stages:  */
+/*                                                                          */
+/*   read      path   -> volume   DICOM series / NIfTI / NRRD / MHA          */
+/*   extract   volume -> tree     vessel tracking: the raw centerline tree   */
+/*   prepare   tree   -> tree     down-sampling, clean joints (--no-prepare) */
+/*   tile      tree   -> mesh     the paper's quad base mesh                 */
+/*   subdivide mesh   -> mesh     Catmull–Clark, radius-true fit             */
+/*   export    mesh   -> path     mesh files, DICOM SEG, preview, checks     */
+/*                                                                          */
+/* Each stage declares its parameters in a table (tt_param_def).  The CLI's */
+/* options and help, the 3D Slicer XML and the C API all read the same      */
+/* tables and parse values with the same function (tt_params_set), so a     */
+/* range or a choice is checked in one place.                               */
+/*                                                                          */
+/* A tt_job carries the data between the stages.  A run may start at any   */
+/* stage whose input the job can supply: a job holding only an input path  */
+/* starts at "read" for volumes and at "prepare" for centerline files       */
+/* (SWC, VMTK .vtp, TubeTK .tre: the path is read into the raw tree first), */
+/* and it may stop after any stage ("extract" gives just the tree).         */
+/* ======================================================================== */
+
+/* The kind of data a stage reads or writes. */
+typedef enum tt_kind {
+    TT_KIND_NONE = 0,
+    TT_KIND_PATH = 1,   /* a file or directory name                 */
+    TT_KIND_VOLUME = 2, /* tt_volume                                 */
+    TT_KIND_TREE = 3,   /* tt_tree (raw from extract, or prepared)   */
+    TT_KIND_MESH = 4    /* tt_mesh (base mesh or surface)            */
+} tt_kind;
+
+const char *tt_kind_name(tt_kind kind); /* "path", "volume", ...; never NULL */
+
+typedef enum tt_param_type {
+    TT_PARAM_BOOL = 0,   /* "true|false|1|0|yes|no|on|off"; CLI: --name / --no-name  */
+    TT_PARAM_INT = 1,    /* decimal integer, range [min, max] when min < max         */
+    TT_PARAM_DOUBLE = 2, /* finite number, range [min, max] when min < max          */
+    TT_PARAM_STRING = 3, /* any text                                                 */
+    TT_PARAM_ENUM = 4,   /* one of choices "a|b|c" (case-insensitive on input)       */
+    TT_PARAM_POINT = 5,  /* "x,y,z", LPS mm                                          */
+    TT_PARAM_PATH = 6    /* a file or directory name                                 */
+} tt_param_type;
+
+/* Flags of a parameter definition. */
+enum {
+    TT_PARAM_NO_SLICER = 1u << 0, /* not offered in the Slicer CLI module        */
+    TT_PARAM_NO_CLI = 1u << 1,    /* not offered on the command line             */
+    TT_PARAM_ADVANCED = 1u << 2   /* Slicer: in a collapsed "advanced" group     */
+};
+
+/* One parameter.  Tables are static arrays terminated by an entry whose name
+ * is NULL.  Names are lowercase words joined by '-' ("spacing-factor"); they
+ * are the long option (--spacing-factor) and, with '-' -> '_', the Slicer
+ * parameter name.  Names are unique across all stages of the registry. */
+typedef struct tt_param_def {
+    const char *name;
+    tt_param_type type;
+    const char *default_value; /* as text, parsed like user input; NULL = unset */
+    double min, max;           /* INT/DOUBLE range, inclusive, used when min < max */
+    const char *choices;       /* ENUM: "direction|diameter|subtree"             */
+    const char *help;          /* one sentence for --help and the Slicer tooltip  */
+    const char *label;         /* Slicer label ("Spacing factor"); NULL = name    */
+    char flag;                 /* short option letter ('o') or 0                  */
+    unsigned flags;            /* TT_PARAM_* flags                                */
+} tt_param_def;
+
+typedef struct tt_job tt_job;
+typedef struct tt_params tt_params;
+
+/* A stage.  run() reads the job's input kind and stores its output kind in
+ * the job (tt_job_set_*); it reports progress with tt_job_progress() and
+ * must return promptly when that returns TT_ERR_CANCELLED. */
+typedef struct tt_stage {
+    const char *name;    /* "read", "extract", "prepare", "tile", "subdivide", "export" */
+    const char *summary; /* one line */
+    tt_kind input, output;
+    const tt_param_def *params; /* table, terminated by {NULL} */
+    tt_status (*run)(tt_context *ctx, const tt_params *params, tt_job *job);
+} tt_stage;
+
+/* The registry: the stages in pipeline order, terminated by NULL. */
+const tt_stage *const *tt_stages(void);
+size_t tt_stage_count(void);
+const tt_stage *tt_stage_find(const char *name); /* NULL if unknown */
+/* Position of a stage in the pipeline order (0 = read), -1 if not registered. */
+int tt_stage_index(const tt_stage *stage);
+
+/* ---- Parameter values ---------------------------------------------------- */
+/* A tt_params holds values for the parameters of one or more tables (the    */
+/* stages a command runs, plus a command's own table).  Every value starts   */
+/* at its table default.  Getters of a name that the set does not hold       */
+/* return the registry default (so a stage always reads a sane value).       */
+
+tt_status tt_params_create(tt_context *ctx, tt_params **out); /* empty set */
+void tt_params_destroy(tt_params *params);
+/* Add the parameters of a table; `group` names it in help, XML and reports
+ * (a stage name, or the command).  A name already in the set is TT_ERR_INTERNAL. */
+tt_status tt_params_add(tt_context *ctx, tt_params *params, const char *group,
+                        const tt_param_def *table);
+/* Add the tables of the stages first..last in pipeline order (NULL = from the
+ * first / to the last stage).  Unknown names are TT_ERR_USAGE. */
+tt_status tt_params_add_stages(tt_context *ctx, tt_params *params, const char *first,
+                               const char *last);
+
+/* THE parser.  Sets `name` from `text`, checking type, range and choices.
+ * Errors are TT_ERR_USAGE with a message naming the option, e.g.
+ * "--level: 9 is out of range [0, 10]", "--straightest: 'x' is not one of
+ * direction|diameter|subtree", "unknown option --lvel".  text NULL resets
+ * the value to its default. */
+tt_status tt_params_set(tt_context *ctx, tt_params *params, const char *name, const char *text);
+/* Parse command-line arguments: "--name value", "--name=value", "-f value",
+ * bool "--name" / "--no-name", "--" ends options.  Arguments that are not
+ * options are stored in order into positional[0..max_positional-1] (pointers
+ * into argv) and counted in *n_positional; more than max_positional is
+ * TT_ERR_USAGE.  "--help" is not handled here. */
+tt_status tt_params_parse_args(tt_context *ctx, tt_params *params, int argc, char **argv,
+                               const char **positional, int max_positional, int *n_positional);
+
+int tt_params_has(const tt_params *params, const char *name); /* in this set */
+int tt_params_is_set(const tt_params *params, const char *name); /* explicitly set */
+int tt_params_bool(const tt_params *params, const char *name);
+long tt_params_int(const tt_params *params, const char *name);
+double tt_params_double(const tt_params *params, const char *name);
+/* STRING, PATH and ENUM (the canonical choice); NULL when unset. */
+const char *tt_params_string(const tt_params *params, const char *name);
+int tt_params_enum(const tt_params *params, const char *name); /* index in choices, -1 unset */
+int tt_params_point(const tt_params *params, const char *name, double xyz[3]); /* 1 when set */
+/* The value as canonical text ("2", "true", "1.5,0,-3"); NULL when unset. */
+const char *tt_params_text(const tt_params *params, const char *name);
+
+/* Iterate over a set (help, XML, report): i in [0, tt_params_count). */
+size_t tt_params_count(const tt_params *params);
+const tt_param_def *tt_params_def(const tt_params *params, size_t i);
+const char *tt_params_group(const tt_params *params, size_t i);
+/* The definition of `name` in any registered stage table, NULL if none. */
+const tt_param_def *tt_param_find(const char *name, const tt_stage **stage);
+
+/* ---- Jobs ------------------------------------------------------------------ */
+/* A job owns the data it holds; tt_job_set_* take ownership of the object
+ * (and destroy what the slot held before).  Getters return NULL when empty. */
+tt_status tt_job_create(tt_context *ctx, tt_job **out);
+void tt_job_destroy(tt_job *job);
+
+tt_status tt_job_set_input(tt_job *job, const char *path); /* copied */
+const char *tt_job_input(const tt_job *job);
+/* Output: a file (one mesh or tree, by extension) and/or a directory that
+ * export fills with the standard set (surface.vtp, surface.stl, ...). */
+tt_status tt_job_set_output(tt_job *job, const char *path);
+const char *tt_job_output(const tt_job *job);
+tt_status tt_job_set_outdir(tt_job *job, const char *dir);
+const char *tt_job_outdir(const tt_job *job);
+
+/* The volume lives inside the job (initialised; empty until read fills it). */
+tt_volume *tt_job_volume(tt_job *job);
+/* 1 when the job holds data of that kind (PATH: an input path; VOLUME: voxels;
+ * TREE: a raw or prepared tree; MESH: a base mesh or surface with faces). */
+int tt_job_has(const tt_job *job, tt_kind kind);
+void tt_job_set_raw_tree(tt_job *job, tt_tree *tree);   /* from extract or a file */
+const tt_tree *tt_job_raw_tree(const tt_job *job);
+void tt_job_set_tree(tt_job *job, tt_tree *tree);       /* prepared (input of tile) */
+/* The prepared tree, or the raw tree when preparation has not run. */
+const tt_tree *tt_job_tree(const tt_job *job);
+/* Meshes live inside the job: a stage fills the struct the job returns. */
+tt_mesh *tt_job_base_mesh(tt_job *job);    /* from tile */
+tt_mesh *tt_job_surface(tt_job *job);      /* from subdivide */
+/* The final mesh: the surface when subdivide ran, else the base mesh; NULL if none. */
+const tt_mesh *tt_job_final_mesh(const tt_job *job);
+void tt_job_set_tile_stats(tt_job *job, const tt_tile_stats *stats);
+const tt_tile_stats *tt_job_tile_stats(const tt_job *job); /* NULL before tile */
+void tt_job_set_check(tt_job *job, const tt_mesh_report *report);
+const tt_mesh_report *tt_job_check(const tt_job *job);    /* NULL before export */
+
+/* Facts for the report: per stage, in the order recorded.  Numbers ("branches"
+ * = 12) and strings ("series_uid").  The current stage is the group. */
+tt_status tt_job_fact(tt_job *job, const char *key, double value);
+tt_status tt_job_fact_text(tt_job *job, const char *key, const char *value);
+/* Files the run wrote (final paths), for the summary and the report. */
+tt_status tt_job_add_file(tt_job *job, const char *path);
+size_t tt_job_file_count(const tt_job *job);
+const char *tt_job_file(const tt_job *job, size_t i);
+
+/* Per-stage record, filled by tt_pipeline_run. */
+typedef struct tt_stage_record {
+    const char *stage;     /* stage name */
+    tt_status status;
+    double seconds;        /* wall time */
+    double cpu_seconds;    /* user + system time of the process during the stage */
+    double peak_rss_mb;    /* process peak resident memory at the end of the stage */
+    double rss_mb;         /* resident memory at the end of the stage */
+    size_t first_warning;  /* warnings [first_warning, first_warning + warnings) of */
+    size_t warnings;       /* the job came from this stage                        */
+} tt_stage_record;
+size_t tt_job_record_count(const tt_job *job);
+const tt_stage_record *tt_job_record(const tt_job *job, size_t i);
+/* Warnings collected from the context after each stage (copied). */
+size_t tt_job_warning_count(const tt_job *job);
+const char *tt_job_warning(const tt_job *job, size_t i);
+/* Facts, for reports: i in [0, tt_job_fact_count). text is NULL for numbers. */
+size_t tt_job_fact_count(const tt_job *job);
+void tt_job_fact_get(const tt_job *job, size_t i, const char **stage, const char **key,
+                     double *value, const char **text);
+
+/* Progress.  The callback sees the stage, its position (index of count) and
+ * the fraction done within it (0..1); a nonzero return cancels the run.
+ * tt_job_cancel() may be called from another thread. */
+typedef int (*tt_progress_fn)(void *user, const char *stage, int index, int count,
+                              double fraction);
+void tt_job_set_progress(tt_job *job, tt_progress_fn fn, void *user);
+void tt_job_cancel(tt_job *job);
+/* For stages: report progress; returns TT_ERR_CANCELLED (with a message)
+ * when the run was cancelled, TT_OK otherwise. */
+tt_status tt_job_progress(tt_context *ctx, tt_job *job, double fraction);
+
+/* Run the stages first..last in order (NULL first: chosen from what the job
+ * holds — volume: extract, input path of a centerline file (.swc .vtp .tre):
+ * prepare, other input path: read; NULL last: export).  Records timings,
+ * memory and warnings per stage.  On failure the context holds the message
+ * of the failing stage and the job keeps what earlier stages produced. */
+tt_status tt_pipeline_run(tt_context *ctx, const tt_params *params, const char *first,
+                          const char *last, tt_job *job);
+/* 1 when path names a centerline file by its extension (.swc .vtp .tre). */
+int tt_is_tree_path(const char *path);
+/* Read a centerline file into a tree by extension (SWC, VMTK .vtp, TubeTK
+ * .tre), scaled by the "units" parameter to mm. */
+tt_status tt_tree_read_any(tt_context *ctx, const tt_params *params, const char *path,
+                           tt_tree **out);
+
 #ifdef __cplusplus
 }
 #endif

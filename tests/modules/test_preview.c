@@ -1,0 +1,260 @@
+/* preview.png: layout, projection in physical space, surface placement, PNG. */
+#include "tt_test.h"
+#include "tubetree/modules.h"
+
+#include <spng.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define PI 3.14159265358979323846
+
+/* A straight tube along z: n points per ring, rings from z0 to z1, quads
+ * counter-clockwise seen from outside. */
+static int make_tube(tt_context *ctx, tt_mesh *m, double cx, double cy, double r, double z0,
+                     double z1, unsigned n, unsigned rings)
+{
+    tt_mesh_init(m);
+    if (tt_mesh_reserve(ctx, m, (size_t)n * rings, (size_t)n * (rings - 1), 4, 0, 0))
+        return -1;
+    for (unsigned i = 0; i < rings; i++)
+        for (unsigned k = 0; k < n; k++) {
+            double t = 2 * PI * k / n, *p = m->points + 3 * ((size_t)i * n + k);
+            p[0] = cx + r * cos(t);
+            p[1] = cy + r * sin(t);
+            p[2] = z0 + (z1 - z0) * i / (rings - 1);
+        }
+    m->point_count = (size_t)n * rings;
+    for (unsigned i = 0; i + 1 < rings; i++)
+        for (unsigned k = 0; k < n; k++) {
+            uint32_t *f = m->faces + 4 * ((size_t)i * n + k);
+            f[0] = i * n + k;
+            f[1] = i * n + (k + 1) % n;
+            f[2] = (i + 1) * n + (k + 1) % n;
+            f[3] = (i + 1) * n + k;
+        }
+    m->face_count = (size_t)n * (rings - 1);
+    return 0;
+}
+
+/* A volume with direction = rotation by `angle_deg` about axis (0 = x, 2 = z),
+ * filled by PHYSICAL position: 400 HU inside the cylinder of radius r around
+ * the line x = cx, y = cy (parallel to z), -100 elsewhere. */
+static float *make_volume(tt_volume *v, int axis, double angle_deg, double cx, double cy, double r)
+{
+    memset(v, 0, sizeof *v);
+    v->dim[0] = 64;
+    v->dim[1] = 56;
+    v->dim[2] = 40;
+    v->spacing[0] = 1.0;
+    v->spacing[1] = 1.0;
+    v->spacing[2] = 2.0;
+    v->origin[0] = -32;
+    v->origin[1] = -28;
+    v->origin[2] = -40;
+    double a = angle_deg * PI / 180, c = cos(a), s = sin(a);
+    double R[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    if (axis == 2) { /* about z: x,y plane rotates */
+        R[0] = c; R[1] = -s; R[3] = s; R[4] = c;
+    } else if (axis == 0) { /* about x: y,z plane rotates (gantry-like tilt) */
+        R[4] = c; R[5] = -s; R[7] = s; R[8] = c;
+    }
+    memcpy(v->direction, R, sizeof R);
+    size_t n = v->dim[0] * v->dim[1] * v->dim[2];
+    float *d = malloc(n * sizeof(float));
+    if (!d)
+        return NULL;
+    for (size_t k = 0; k < v->dim[2]; k++)
+        for (size_t j = 0; j < v->dim[1]; j++)
+            for (size_t i = 0; i < v->dim[0]; i++) {
+                double idx[3] = {(double)i * v->spacing[0], (double)j * v->spacing[1],
+                                 (double)k * v->spacing[2]};
+                double p[3];
+                for (int row = 0; row < 3; row++)
+                    p[row] = v->origin[row] + R[3 * row] * idx[0] + R[3 * row + 1] * idx[1] +
+                             R[3 * row + 2] * idx[2];
+                double dx = p[0] - cx, dy = p[1] - cy;
+                d[i + v->dim[0] * (j + v->dim[1] * k)] = dx * dx + dy * dy < r * r ? 400.f : -100.f;
+            }
+    v->data = d;
+    return d;
+}
+
+static const unsigned char *px(const unsigned char *rgb, const tt_preview_layout *L, double x,
+                                double z)
+{
+    long col = (long)floor((x - L->x0) / L->mm_per_pixel);
+    long row = (long)floor((L->z0 - z) / L->mm_per_pixel);
+    if (col < 0) col = 0;
+    if (row < 0) row = 0;
+    if (col >= (long)L->width) col = L->width - 1;
+    if (row >= (long)L->height) row = L->height - 1;
+    return rgb + 3 * ((size_t)row * L->width + (size_t)col);
+}
+
+static int is_gray(const unsigned char *p) { return p[0] == p[1] && p[1] == p[2]; }
+
+/* The projection runs along the patient's A-P axis, whatever the volume's
+ * direction cosines: the bright cylinder shows at its physical x. */
+static int check_projection(int axis, double angle)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_volume v;
+    float *d = make_volume(&v, axis, angle, 6.0, 3.0, 3.0);
+    CHECK(ctx && d);
+    tt_preview_options opt;
+    tt_preview_options_default(&opt);
+    unsigned char *rgb = NULL;
+    tt_preview_layout L;
+    CHECK_OK(ctx, tt_render_preview_rgb(ctx, &v, NULL, &opt, &rgb, &L));
+    /* cylinder centre column bright, 10 mm beside it dark, over the middle rows */
+    for (double z = -20; z <= 0; z += 5) {
+        const unsigned char *in = px(rgb, &L, 6.0, z), *out = px(rgb, &L, -4.0, z);
+        CHECK_MSG(is_gray(in) && in[0] > 140, "axis %d angle %g: (6,%g) = %d, want bright", axis,
+                  angle, z, in[0]);
+        CHECK_MSG(out[0] < 40, "axis %d angle %g: (-4,%g) = %d, want dark", axis, angle, z, out[0]);
+    }
+    /* the bright band is the cylinder's width (6 mm) wide */
+    size_t bright = 0;
+    for (double x = -30; x <= 30; x += 0.25)
+        bright += px(rgb, &L, x, -10)[0] > 80;
+    CHECK_MSG(bright >= 4 * 5 && bright <= 4 * 8, "axis %d angle %g: band %zu quarter-mm", axis,
+              angle, bright);
+    tt_free(ctx, rgb);
+    free(d);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+TEST(preview_projection_physical_space)
+{
+    if (check_projection(-1, 0)) /* identity */
+        return 1;
+    if (check_projection(2, 30)) /* rotated in the axial plane */
+        return 1;
+    if (check_projection(0, 20)) /* tilted: the sheared (shear-warp) path */
+        return 1;
+    return 0;
+}
+
+TEST(preview_layout_aspect)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_volume v;
+    float *d = make_volume(&v, -1, 0, 0, 0, 1);
+    CHECK(ctx && d);
+    tt_preview_layout L;
+    CHECK_OK(ctx, tt_preview_layout_for(ctx, &v, NULL, NULL, &L));
+    /* 64 x 1 mm wide, 40 x 2 mm tall: square pixels, the longer side
+     * enlarged to 512 pixels, the picture centred on the volume */
+    CHECK_NEAR(L.mm_per_pixel, 80.0 / 512, 1e-12);
+    CHECK_EQ(L.height, 512);
+    CHECK_EQ(L.width, 410);
+    CHECK_NEAR(L.x0, -0.5 - 205 * L.mm_per_pixel, 1e-9);
+    CHECK_NEAR(L.z0, -1.0 + 256 * L.mm_per_pixel, 1e-9);
+    tt_preview_options opt;
+    tt_preview_options_default(&opt);
+    opt.max_size = 40; /* the longer side (80 mm) fits 40 pixels */
+    CHECK_OK(ctx, tt_preview_layout_for(ctx, &v, NULL, &opt, &L));
+    CHECK_EQ(L.height, 40);
+    CHECK_EQ(L.width, 32);
+    CHECK_NEAR(L.mm_per_pixel, 2.0, 1e-9);
+    CHECK(tt_preview_layout_for(ctx, NULL, NULL, NULL, &L) == TT_ERR_USAGE);
+    free(d);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+/* The surface is drawn where its geometry projects: a tube of radius 4 at
+ * x = 6 covers 6 +- 4 mm and nothing beyond, between its end planes. */
+TEST(preview_surface_placement)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_volume v;
+    float *d = make_volume(&v, -1, 0, 6.0, 3.0, 3.0);
+    tt_mesh tube;
+    CHECK(ctx && d && make_tube(ctx, &tube, 6.0, 3.0, 4.0, -30, 10, 48, 21) == 0);
+    tt_preview_options opt;
+    tt_preview_options_default(&opt);
+    unsigned char *rgb = NULL;
+    tt_preview_layout L;
+    CHECK_OK(ctx, tt_render_preview_rgb(ctx, &v, &tube, &opt, &rgb, &L));
+    for (double z = -25; z <= 5; z += 5) {
+        const unsigned char *c = px(rgb, &L, 6.0, z);
+        CHECK_MSG(c[0] > c[1] + 30 && c[0] > c[2] + 30, "(6,%g) not surface-coloured: %d %d %d", z,
+                  c[0], c[1], c[2]);
+        CHECK_MSG(!is_gray(px(rgb, &L, 6.0 - 3.4, z)) && !is_gray(px(rgb, &L, 6.0 + 3.4, z)),
+                  "tube edge at z=%g not drawn", z);
+        CHECK_MSG(is_gray(px(rgb, &L, 6.0 - 5.0, z)) && is_gray(px(rgb, &L, 6.0 + 5.0, z)),
+                  "drawn beyond the tube at z=%g", z);
+    }
+    CHECK_MSG(is_gray(px(rgb, &L, 6.0, 12.0)) && is_gray(px(rgb, &L, 6.0, -32.0)),
+              "drawn beyond the tube's ends");
+    tt_free(ctx, rgb);
+
+    /* surface only: coloured on a dark background, the tube fills the picture
+     * but for the margin */
+    CHECK_OK(ctx, tt_render_preview_rgb(ctx, NULL, &tube, &opt, &rgb, &L));
+    CHECK_NEAR(L.x0, 6.0 - 4.0 - 10.0 - (L.width * L.mm_per_pixel - 28.0) / 2, 1e-6);
+    const unsigned char *c = px(rgb, &L, 6.0, -10.0), *b = px(rgb, &L, 6.0 - 7.0, -10.0);
+    CHECK(c[0] > 100 && c[0] > c[2] + 50);
+    CHECK(b[0] < 40 && b[1] < 40 && b[2] < 40);
+    tt_free(ctx, rgb);
+
+    /* a face that refers to a missing point is an error, not a crash */
+    tube.faces[5] = (uint32_t)tube.point_count;
+    CHECK(tt_render_preview_rgb(ctx, &v, &tube, &opt, &rgb, &L) == TT_ERR_INVALID);
+    CHECK(rgb == NULL);
+    tt_mesh_free(&tube);
+    free(d);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+/* The file is a valid PNG holding exactly the rendered picture. */
+TEST(preview_png_roundtrip)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_volume v;
+    float *d = make_volume(&v, 0, 10, 6.0, 3.0, 3.0);
+    tt_mesh tube;
+    CHECK(ctx && d && make_tube(ctx, &tube, 6.0, 3.0, 4.0, -30, 10, 32, 11) == 0);
+    char path[4096];
+    snprintf(path, sizeof path, "%s/preview.png", tt_test_tmpdir());
+    CHECK_OK(ctx, tt_render_preview(ctx, &v, &tube, NULL, path));
+    unsigned char *rgb = NULL;
+    tt_preview_layout L;
+    CHECK_OK(ctx, tt_render_preview_rgb(ctx, &v, &tube, NULL, &rgb, &L));
+
+    size_t size = 0;
+    char *png = tt_test_read_file(path, &size);
+    CHECK(png && size > 8);
+    spng_ctx *dec = spng_ctx_new(0);
+    CHECK(dec);
+    CHECK_EQ(spng_set_png_buffer(dec, png, size), 0);
+    struct spng_ihdr ihdr;
+    CHECK_EQ(spng_get_ihdr(dec, &ihdr), 0);
+    CHECK_EQ(ihdr.width, L.width);
+    CHECK_EQ(ihdr.height, L.height);
+    CHECK_EQ(ihdr.color_type, SPNG_COLOR_TYPE_TRUECOLOR);
+    size_t out_size = 0;
+    CHECK_EQ(spng_decoded_image_size(dec, SPNG_FMT_RGB8, &out_size), 0);
+    CHECK_EQ(out_size, 3 * (size_t)L.width * L.height);
+    unsigned char *img = malloc(out_size);
+    CHECK(img);
+    CHECK_EQ(spng_decode_image(dec, img, out_size, SPNG_FMT_RGB8, 0), 0);
+    CHECK(memcmp(img, rgb, out_size) == 0);
+    spng_ctx_free(dec);
+    free(img);
+    free(png);
+    tt_free(ctx, rgb);
+
+    /* nothing is left beside it, and a failed write leaves nothing */
+    char bad[4096];
+    snprintf(bad, sizeof bad, "%s/no-such-dir/preview.png", tt_test_tmpdir());
+    CHECK(tt_render_preview(ctx, &v, &tube, NULL, bad) == TT_ERR_IO);
+    CHECK(!tt_test_file_exists(bad));
+    tt_mesh_free(&tube);
+    free(d);
+    tt_context_destroy(ctx);
+    return 0;
+}
