@@ -4,6 +4,12 @@ add_library(tt_mesher
   src/tree.c
   src/mesh.c
   src/output.c
+  src/line_reader.c
+  src/swc.c
+  src/mesh_io.c
+  src/mesh_obj.c
+  src/mesh_ply.c
+  src/example_tree.c
   src/ideal.c
   src/selfint.c
 )

@@ -172,7 +172,16 @@ static long long point_name(const int64_t *ids, size_t i) { return ids ? (long l
 tt_status tt_tree_from_points(tt_context *ctx, size_t n, const double *xyz, const double *radius,
                               const int64_t *parent_in, const int64_t *ids, tt_tree **out)
 {
+    size_t bad;
+    return tt_tree_from_points_at_(ctx, n, xyz, radius, parent_in, ids, out, &bad);
+}
+
+tt_status tt_tree_from_points_at_(tt_context *ctx, size_t n, const double *xyz,
+                                  const double *radius, const int64_t *parent_in,
+                                  const int64_t *ids, tt_tree **out, size_t *bad)
+{
     *out = NULL;
+    *bad = SIZE_MAX;
     const char *what = ids ? "id" : "index";
     if (n > tt_context_limit(ctx, TT_LIMIT_TREE_NODES) || n >= INT32_MAX)
         return tt_error(ctx, TT_ERR_LIMIT, "%zu points exceed the limit of %llu cross-sections", n,
@@ -180,6 +189,7 @@ tt_status tt_tree_from_points(tt_context *ctx, size_t n, const double *xyz, cons
     if (n == 0)
         return tt_error(ctx, TT_ERR_INVALID, "the tree has no points");
     for (size_t i = 0; i < n; i++) {
+        *bad = i;
         if (!isfinite(xyz[3 * i]) || !isfinite(xyz[3 * i + 1]) || !isfinite(xyz[3 * i + 2]))
             return tt_error(ctx, TT_ERR_INVALID, "point %s %lld: coordinates are not finite", what,
                             point_name(ids, i));
@@ -193,6 +203,7 @@ tt_status tt_tree_from_points(tt_context *ctx, size_t n, const double *xyz, cons
             return tt_error(ctx, TT_ERR_TOPOLOGY, "point %s %lld is its own parent", what,
                             point_name(ids, i));
     }
+    *bad = SIZE_MAX;
     tt_status st = TT_OK;
     int32_t *par = tt_alloc(ctx, n * sizeof *par);
     uint32_t *nchild = tt_calloc(ctx, n + 1, sizeof *nchild); /* CSR offsets */
@@ -222,6 +233,7 @@ tt_status tt_tree_from_points(tt_context *ctx, size_t n, const double *xyz, cons
             p = par[p];
         }
         if (p >= 0 && seen[p] == 1) {
+            *bad = (size_t)p;
             st = tt_error(ctx, TT_ERR_TOPOLOGY, "point %s %lld is part of a parent cycle", what,
                           point_name(ids, (size_t)p));
             goto done;
@@ -248,6 +260,7 @@ tt_status tt_tree_from_points(tt_context *ctx, size_t n, const double *xyz, cons
         if (par[r] != -1)
             continue;
         if (nchild[r] == 0) {
+            *bad = r;
             st = tt_error(ctx, TT_ERR_INVALID,
                           "point %s %lld has neither parent nor children: a tube needs at least "
                           "two points",
