@@ -7,6 +7,7 @@ pkgs=(
   libinsighttoolkit5-dev libvtk9-dev libgdcm-dev libgdcm-tools libosd-dev
   libcjson-dev libspng-dev zlib1g-dev
   dicom3tools dcmtk
+  assimp-utils
   clang-14 libclang-rt-14-dev valgrind
 )
 missing=()
