@@ -161,15 +161,15 @@ void tt_wbuf_abort_(tt_wbuf *w)
 
 int tt_format_float_(char *buf, float f)
 {
-    if (f == 0) { /* also -0 */
-        buf[0] = '0';
-        buf[1] = '\0';
-        return 1;
+    if (f == 0) { /* keep the sign of -0: it round-trips bit for bit */
+        return snprintf(buf, 32, "%s", signbit(f) ? "-0" : "0");
     }
     int n = 0;
     for (int prec = 7; prec <= 9; prec++) {
         n = snprintf(buf, 32, "%.*g", prec, (double)f);
-        if (prec == 9 || strtof(buf, NULL) == f)
+        /* both ways of reading it back must give f: readers that parse a
+         * double and round it to float included */
+        if (prec == 9 || (strtof(buf, NULL) == f && (float)strtod(buf, NULL) == f))
             break;
     }
     return n;

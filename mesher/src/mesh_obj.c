@@ -134,8 +134,8 @@ static tt_status resolve(obj *o, const char *text, size_t count, const char *wha
         OBJ_ERR(TT_ERR_PARSE, "%s index 0 (OBJ indices start at 1)", what);
     int64_t i = v > 0 ? v - 1 : (int64_t)count + v;
     if (i < 0 || (uint64_t)i >= count)
-        OBJ_ERR(TT_ERR_INVALID, "%s index %lld refers past the %zu %ss defined so far", what,
-                (long long)v, count, what);
+        OBJ_ERR(TT_ERR_INVALID, "%s index %lld is beyond the %zu %s defined so far", what,
+                (long long)v, count, strcmp(what, "vertex") ? "normals" : "vertices");
     *out = i;
     return TT_OK;
 }

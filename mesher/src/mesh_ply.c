@@ -421,6 +421,8 @@ static tt_status get_value(body *b, ptype t, double *v, int64_t *iv, const char 
             return tt_error(ctx, TT_ERR_PARSE, "%s:%llu: %s %llu: '%s' is not a number", p->path,
                             (unsigned long long)p->lr.lineno, what, (unsigned long long)num,
                             tt_token_display_(tok, shown));
+        } else if (t == T_F32 && fabs(*v) <= 3.4e38) {
+            *v = (float)*v; /* the declared precision, as a binary file would hold it */
         }
         return TT_OK;
     }
