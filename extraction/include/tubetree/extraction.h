@@ -164,6 +164,98 @@ tt_status tt_phantom_volume(tt_context *ctx, const tt_phantom_options *opt,
  * opt->bone is 0. */
 int tt_phantom_bone_box(const tt_phantom_options *opt, double center[3], double half[3]);
 
+/* ------------------------------------------------------------------------ */
+/* Vessel extraction: CT volume -> centerline tree with radii (extract.c).   */
+/* Lumen by region growing on HU (hysteresis) with bone and leak guards,    */
+/* 3-D thinning, skeleton graph -> tree (spurs pruned relative to the local */
+/* radius, cycles broken by a maximum-radius spanning tree), sub-voxel       */
+/* centres and radii.  The tree is in LPS mm; its root is at the seed, or   */
+/* at the widest end.                                                        */
+/* ------------------------------------------------------------------------ */
+typedef struct tt_extract_options {
+    double radius_min_mm, radius_max_mm; /* vessel radii searched (default 0.5, 16) */
+    int has_seed;                        /* 1: grow from seed[] (LPS mm)          */
+    double seed[3];
+    /* Lumen HU window.  NAN (default) = automatic: low from the histogram
+     * (or half-way between the seed's vessel and its surroundings), high =
+     * max(700, vessel + 300): brighter voxels are bone and block growth. */
+    double lumen_low_hu, lumen_high_hu;
+    int use_vesselness;       /* Hessian objectness for the automatic seed and
+                                 the leak guard (default 1)                    */
+    int has_roi;              /* 1: work only inside the LPS box roi_min..roi_max */
+    double roi_min[3], roi_max[3];
+    double spur_factor;       /* a leaf branch shorter than spur_factor * the
+                                 radius at its junction is a spur (default 1.5) */
+    double min_branch_mm;     /* leaf branches shorter than this go (default 0:
+                                 1.5 voxels)                                    */
+    size_t max_trees;         /* keep this many largest trees (default 1)     */
+    int threads;              /* for the ITK filters (0 = 2)                  */
+} tt_extract_options;
+
+void tt_extract_options_default(tt_extract_options *opt);
+
+typedef struct tt_extract_stats {
+    double seconds_total;
+    double seconds_smooth, seconds_vesselness, seconds_lumen, seconds_distance;
+    double seconds_thinning, seconds_graph, seconds_centerline;
+    size_t roi_voxels;        /* voxels of the working box                    */
+    size_t lumen_voxels, skeleton_voxels;
+    size_t branches;          /* segments of the output tree                  */
+    size_t spurs_pruned, cycles_broken, trees;
+    int leak_stopped;         /* growth stopped where the front widened (count) */
+    double seed_used[3];      /* LPS mm                                        */
+    double low_hu, high_hu;   /* the lumen window used                         */
+} tt_extract_stats;
+
+/* Extract the vessel tree of `vol`.  opt NULL = defaults; stats may be NULL.
+ * TT_ERR_NOT_FOUND when no vessel is there (seed outside any bright lumen). */
+tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_options *opt,
+                     tt_tree **out, tt_extract_stats *stats);
+
+/* The same from a binary lumen mask (nonzero = inside) on the grid of `grid`
+ * (grid->data is not used; a segmentation from elsewhere, e.g. a mask file).
+ * Radii come from the mask's signed distance, refined at its 0.5 level. */
+tt_status tt_mask_centerlines(tt_context *ctx, const tt_volume *grid, const uint8_t *mask,
+                              const tt_extract_options *opt, tt_tree **out,
+                              tt_extract_stats *stats);
+
+/* Topology-preserving 3-D thinning (26-connected object, 6-connected
+ * background; Lee, Kashyap, Chu 1994) of mask[dim] in place to a curve
+ * skeleton of 0/1 voxels.  *remaining (may be NULL) = skeleton voxels. */
+tt_status tt_thin(tt_context *ctx, const size_t dim[3], uint8_t *mask, size_t *remaining);
+
+/* ------------------------------------------------------------------------ */
+/* Comparing a tree with a reference (evaluate.c): the Rotterdam coronary    */
+/* evaluation framework (Schaap et al. 2009) on trees.  Both trees are       */
+/* resampled every step_mm; a point is matched when it lies within the       */
+/* reference radius of the other centerline.                                  */
+/* ------------------------------------------------------------------------ */
+typedef struct tt_compare_options {
+    double step_mm;            /* resampling step (default 0.1)                 */
+    double ot_min_radius_mm;   /* OT counts reference radius >= this (0.75)     */
+    double branch_found;       /* a reference branch is found when this share
+                                  of its points is matched (default 0.5)        */
+    double branch_min_radius_mm; /* branch counts consider reference branches
+                                  of mean radius >= this (default 0)           */
+} tt_compare_options;
+
+void tt_compare_options_default(tt_compare_options *opt);
+
+typedef struct tt_compare_result {
+    double ov, of, ot;          /* overlaps in [0,1]                           */
+    double ai_mm;               /* mean distance of matched points (both ways) */
+    double mean_distance_mm;    /* mean distance of matched extracted points    */
+    size_t ref_points, tpr, fn; /* reference points: matched / missed           */
+    size_t ext_points, tpm, fp; /* extracted points: matched / false            */
+    double radius_error_median; /* median |r_ext - r_ref| / r_ref at TPR points */
+    double radius_error_mean;   /* signed mean (r_ext - r_ref) / r_ref          */
+    size_t ref_branches, ref_branches_found;   /* with mean r >= branch_min_radius */
+    size_t ext_branches, ext_branches_spurious;
+} tt_compare_result;
+
+tt_status tt_tree_compare(tt_context *ctx, const tt_tree *extracted, const tt_tree *reference,
+                          const tt_compare_options *opt, tt_compare_result *result);
+
 #ifdef __cplusplus
 }
 #endif

@@ -1,0 +1,448 @@
+/* Vessel extraction: CT volume -> centerline tree (extraction.h, "Vessel
+ * extraction").  The steps live in lumen.c, thinning.c, skeleton.c and
+ * radii.c; ITK's filters come through itk_filters.h. */
+#include "extract_internal.h"
+#include "itk_filters.h"
+
+#include <math.h>
+#include <string.h>
+
+void tt_extract_options_default(tt_extract_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->radius_min_mm = 0.5;
+    o->radius_max_mm = 16.0;
+    o->lumen_low_hu = NAN;
+    o->lumen_high_hu = NAN;
+    o->use_vesselness = 1;
+    o->spur_factor = 1.5;
+    o->min_branch_mm = 0.0;
+    o->max_trees = 1;
+    o->threads = 2;
+}
+
+static double hmin_of(const double s[3]) { return fmin(s[0], fmin(s[1], s[2])); }
+
+/* Sub-box [lo, lo+dim) of a g-sized buffer. */
+static void crop(const tt_grid_ *g, const void *src, size_t elem, const size_t lo[3],
+                 const size_t dim[3], void *dst)
+{
+    for (size_t z = 0; z < dim[2]; ++z)
+        for (size_t y = 0; y < dim[1]; ++y)
+            memcpy((char *)dst + elem * (dim[0] * (y + dim[1] * z)),
+                   (const char *)src + elem * tt_grid_index_(g, lo[0], lo[1] + y, lo[2] + z),
+                   elem * dim[0]);
+}
+
+static void sub_grid(const tt_grid_ *g, const size_t lo[3], const size_t dim[3], tt_grid_ *s)
+{
+    *s = *g;
+    double ijk[3] = {(double)lo[0], (double)lo[1], (double)lo[2]};
+    tt_grid_to_lps_(g, ijk, s->origin);
+    memcpy(s->dim, dim, sizeof s->dim);
+}
+
+/* Bounding box of mask != 0, grown by pad and clipped to g; 0 if empty. */
+static int mask_box(const tt_grid_ *g, const uint8_t *m, size_t pad, size_t lo[3], size_t dim[3])
+{
+    size_t a[3] = {SIZE_MAX, SIZE_MAX, SIZE_MAX}, b[3] = {0, 0, 0};
+    int any = 0;
+    for (size_t z = 0; z < g->dim[2]; ++z)
+        for (size_t y = 0; y < g->dim[1]; ++y) {
+            const uint8_t *row = m + tt_grid_index_(g, 0, y, z);
+            for (size_t x = 0; x < g->dim[0]; ++x)
+                if (row[x]) {
+                    size_t p[3] = {x, y, z};
+                    for (int k = 0; k < 3; ++k) {
+                        if (p[k] < a[k]) a[k] = p[k];
+                        if (p[k] > b[k]) b[k] = p[k];
+                    }
+                    any = 1;
+                }
+        }
+    if (!any)
+        return 0;
+    for (int k = 0; k < 3; ++k) {
+        lo[k] = a[k] > pad ? a[k] - pad : 0;
+        size_t hi = b[k] + pad < g->dim[k] ? b[k] + pad : g->dim[k] - 1;
+        dim[k] = hi - lo[k] + 1;
+    }
+    return 1;
+}
+
+/* Distance map, thinning, skeleton tree and sections of a lumen on g, with
+ * the boundary field f (f > level inside). */
+static tt_status centerlines(tt_context *ctx, const tt_grid_ *g0, const uint8_t *lumen0,
+                             const float *f0, float level, const tt_extract_options *o,
+                             int has_root, const double root_ijk0[3], tt_tree *tree,
+                             tt_extract_stats *stats)
+{
+    tt_status st = TT_OK;
+    size_t lo[3], dim[3];
+    if (!mask_box(g0, lumen0, 4, lo, dim))
+        return tt_error(ctx, TT_ERR_NOT_FOUND, "extract.c: the lumen is empty");
+    tt_grid_ g;
+    sub_grid(g0, lo, dim, &g);
+    size_t n = tt_grid_count_(&g);
+    uint8_t *lumen = tt_alloc(ctx, n), *skel = tt_alloc(ctx, n);
+    float *f = tt_alloc(ctx, n * sizeof *f), *dist = tt_alloc(ctx, n * sizeof *dist);
+    tt_branches_ br;
+    memset(&br, 0, sizeof br);
+    if (!lumen || !skel || !f || !dist) {
+        st = tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for a %zux%zux%zu lumen box",
+                      dim[0], dim[1], dim[2]);
+        goto done;
+    }
+    crop(g0, lumen0, 1, lo, dim, lumen);
+    crop(g0, f0, sizeof *f, lo, dim, f);
+    double t = tt_now_();
+    char err[512];
+    if (tt_itk_signed_distance(lumen, g.dim, g.spacing, o->threads, dist, err, sizeof err) != 0) {
+        st = tt_error(ctx, TT_ERR_INTERNAL, "extract.c: ITK signed Maurer distance failed: %s", err);
+        goto done;
+    }
+    stats->seconds_distance += tt_now_() - t;
+    t = tt_now_();
+    memcpy(skel, lumen, n);
+    st = tt_thin(ctx, g.dim, skel, &stats->skeleton_voxels);
+    if (st != TT_OK)
+        goto done;
+    stats->seconds_thinning += tt_now_() - t;
+    t = tt_now_();
+    tt_skeleton_params_ sp;
+    memset(&sp, 0, sizeof sp);
+    sp.spur_factor = o->spur_factor;
+    sp.min_branch_mm = o->min_branch_mm;
+    sp.max_trees = o->max_trees;
+    sp.has_root = has_root;
+    if (has_root)
+        for (int a = 0; a < 3; ++a)
+            sp.root_ijk[a] = root_ijk0[a] - (double)lo[a];
+    st = tt_skeleton_branches_(ctx, &g, skel, dist, &sp, &br);
+    if (st != TT_OK)
+        goto done;
+    stats->spurs_pruned += br.spurs_pruned;
+    stats->cycles_broken += br.cycles_broken;
+    stats->trees = br.trees;
+    stats->seconds_graph += tt_now_() - t;
+    t = tt_now_();
+    st = tt_branches_to_tree_(ctx, &g, &br, dist, f, level, tree);
+    stats->seconds_centerline += tt_now_() - t;
+    if (st == TT_OK && tt_tree_segment_count(tree) == 0)
+        st = tt_error(ctx, TT_ERR_NOT_FOUND, "extract.c: the lumen (%zu voxels) has no centerline "
+                      "longer than one voxel", stats->lumen_voxels);
+done:
+    tt_branches_free_(ctx, &br);
+    tt_free(ctx, lumen);
+    tt_free(ctx, skel);
+    tt_free(ctx, f);
+    tt_free(ctx, dist);
+    return st;
+}
+
+static tt_status check_grid(tt_context *ctx, const tt_volume *v, const char *what)
+{
+    if (!v || v->dim[0] < 3 || v->dim[1] < 3 || v->dim[2] < 3)
+        return tt_error(ctx, TT_ERR_INVALID, "extract.c: %s needs a volume of at least 3x3x3 voxels",
+                        what);
+    for (int a = 0; a < 3; ++a)
+        if (!(v->spacing[a] > 0) || !isfinite(v->spacing[a]))
+            return tt_error(ctx, TT_ERR_INVALID, "extract.c: %s: spacing[%d] = %g is not positive",
+                            what, a, v->spacing[a]);
+    return TT_OK;
+}
+
+static void grid_of(const tt_volume *v, tt_grid_ *g)
+{
+    memcpy(g->dim, v->dim, sizeof g->dim);
+    memcpy(g->origin, v->origin, sizeof g->origin);
+    memcpy(g->spacing, v->spacing, sizeof g->spacing);
+    memcpy(g->direction, v->direction, sizeof g->direction);
+}
+
+tt_status tt_mask_centerlines(tt_context *ctx, const tt_volume *grid, const uint8_t *mask,
+                              const tt_extract_options *opt, tt_tree **out,
+                              tt_extract_stats *stats_out)
+{
+    tt_extract_options o;
+    if (opt)
+        o = *opt;
+    else
+        tt_extract_options_default(&o);
+    tt_extract_stats stats;
+    memset(&stats, 0, sizeof stats);
+    double t0 = tt_now_();
+    tt_status st = check_grid(ctx, grid, "tt_mask_centerlines");
+    if (st != TT_OK)
+        return st;
+    if (!mask || !out)
+        return tt_error(ctx, TT_ERR_USAGE, "extract.c: tt_mask_centerlines needs a mask and out");
+    *out = NULL;
+    tt_grid_ g;
+    grid_of(grid, &g);
+    size_t n = tt_grid_count_(&g);
+    float *f = tt_alloc(ctx, n * sizeof *f);
+    uint8_t *m = tt_alloc(ctx, n);
+    if (!f || !m) {
+        tt_free(ctx, f);
+        tt_free(ctx, m);
+        return tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for %zu voxels", n);
+    }
+    for (size_t i = 0; i < n; ++i) {
+        m[i] = mask[i] != 0;
+        f[i] = (float)m[i];
+        stats.lumen_voxels += m[i];
+    }
+    double root[3] = {0, 0, 0};
+    if (o.has_seed && !tt_grid_from_lps_(&g, o.seed, root))
+        o.has_seed = 0;
+    tt_tree *tree = NULL;
+    st = tt_tree_create(ctx, &tree);
+    if (st == TT_OK)
+        st = centerlines(ctx, &g, m, f, 0.5f, &o, o.has_seed, root, tree, &stats);
+    tt_free(ctx, f);
+    tt_free(ctx, m);
+    if (st != TT_OK) {
+        tt_tree_destroy(tree);
+        return st;
+    }
+    stats.branches = tt_tree_segment_count(tree);
+    stats.seconds_total = tt_now_() - t0;
+    if (stats_out)
+        *stats_out = stats;
+    *out = tree;
+    return TT_OK;
+}
+
+/* Largest 6-connected component of lumen-window voxels (state 0 in `blocked`
+ * terms: in window and not bone); returns its first voxel or SIZE_MAX. */
+static size_t largest_component(tt_context *ctx, const tt_grid_ *g, const float *f, float low,
+                                float high, size_t *size)
+{
+    const size_t n = tt_grid_count_(g), nx = g->dim[0], ny = g->dim[1];
+    uint8_t *seen = tt_calloc(ctx, n, 1);
+    size_t *q = tt_alloc(ctx, n * sizeof *q);
+    size_t best = SIZE_MAX, best_size = 0;
+    if (!seen || !q)
+        goto done;
+    for (size_t s = 0; s < n; ++s) {
+        if (seen[s] || !(f[s] >= low && f[s] <= high))
+            continue;
+        size_t head = 0, tail = 0;
+        q[tail++] = s;
+        seen[s] = 1;
+        while (head < tail) {
+            size_t i = q[head++];
+            size_t x = i % nx, y = (i / nx) % ny, z = i / (nx * ny);
+            size_t nb[6];
+            int k = 0;
+            if (x > 0) nb[k++] = i - 1;
+            if (x + 1 < nx) nb[k++] = i + 1;
+            if (y > 0) nb[k++] = i - nx;
+            if (y + 1 < ny) nb[k++] = i + nx;
+            if (z > 0) nb[k++] = i - nx * ny;
+            if (z + 1 < g->dim[2]) nb[k++] = i + nx * ny;
+            for (int m = 0; m < k; ++m) {
+                size_t j = nb[m];
+                if (!seen[j] && f[j] >= low && f[j] <= high) {
+                    seen[j] = 1;
+                    q[tail++] = j;
+                }
+            }
+        }
+        if (tail > best_size) {
+            best_size = tail;
+            /* the brightest voxel of the component is the seed */
+            size_t bi = s;
+            for (size_t k = 0; k < tail; ++k)
+                if (f[q[k]] > f[bi])
+                    bi = q[k];
+            best = bi;
+        }
+    }
+done:
+    tt_free(ctx, seen);
+    tt_free(ctx, q);
+    *size = best_size;
+    return best;
+}
+
+tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_options *opt,
+                     tt_tree **out, tt_extract_stats *stats_out)
+{
+    tt_extract_options o;
+    if (opt)
+        o = *opt;
+    else
+        tt_extract_options_default(&o);
+    if (o.threads <= 0)
+        o.threads = 2;
+    tt_extract_stats stats;
+    memset(&stats, 0, sizeof stats);
+    double t0 = tt_now_();
+    tt_status st = check_grid(ctx, vol, "tt_extract");
+    if (st != TT_OK)
+        return st;
+    if (!vol->data || !out)
+        return tt_error(ctx, TT_ERR_USAGE, "extract.c: tt_extract needs voxel data and out");
+    if (!(o.radius_min_mm > 0) || !(o.radius_max_mm >= o.radius_min_mm))
+        return tt_error(ctx, TT_ERR_USAGE, "extract.c: radius range %g..%g mm is not valid",
+                        o.radius_min_mm, o.radius_max_mm);
+    *out = NULL;
+    tt_grid_ gv, g;
+    grid_of(vol, &gv);
+    /* working box */
+    size_t lo[3] = {0, 0, 0}, dim[3] = {vol->dim[0], vol->dim[1], vol->dim[2]};
+    if (o.has_roi) {
+        double a[3] = {INFINITY, INFINITY, INFINITY}, b[3] = {-INFINITY, -INFINITY, -INFINITY};
+        for (int c = 0; c < 8; ++c) {
+            double p[3] = {c & 1 ? o.roi_max[0] : o.roi_min[0], c & 2 ? o.roi_max[1] : o.roi_min[1],
+                           c & 4 ? o.roi_max[2] : o.roi_min[2]};
+            double ijk[3];
+            if (!tt_grid_from_lps_(&gv, p, ijk))
+                return tt_error(ctx, TT_ERR_INVALID, "extract.c: the volume's direction is singular");
+            for (int k = 0; k < 3; ++k) {
+                a[k] = fmin(a[k], ijk[k]);
+                b[k] = fmax(b[k], ijk[k]);
+            }
+        }
+        for (int k = 0; k < 3; ++k) {
+            double l = fmax(0.0, floor(a[k])), h = fmin((double)vol->dim[k] - 1, ceil(b[k]));
+            if (h - l < 2)
+                return tt_error(ctx, TT_ERR_INVALID,
+                                "extract.c: the region of interest misses the volume (axis %d)", k);
+            lo[k] = (size_t)l;
+            dim[k] = (size_t)(h - l) + 1;
+        }
+    }
+    sub_grid(&gv, lo, dim, &g);
+    const size_t n = tt_grid_count_(&g);
+    stats.roi_voxels = n;
+    float *f = tt_alloc(ctx, n * sizeof *f);
+    uint8_t *lumen = tt_alloc(ctx, n);
+    tt_tree *tree = NULL;
+    if (!f || !lumen) {
+        st = tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for a %zux%zux%zu box",
+                      dim[0], dim[1], dim[2]);
+        goto done;
+    }
+    {
+        tt_grid_ gfull;
+        grid_of(vol, &gfull);
+        crop(&gfull, vol->data, sizeof *f, lo, dim, f);
+    }
+    double t = tt_now_();
+    char err[512];
+    double hmin = hmin_of(g.spacing);
+    if (tt_itk_gaussian(f, g.dim, g.spacing, 0.5 * hmin, o.threads, f, err, sizeof err) != 0) {
+        st = tt_error(ctx, TT_ERR_INTERNAL, "extract.c: ITK Gaussian smoothing failed: %s", err);
+        goto done;
+    }
+    stats.seconds_smooth = tt_now_() - t;
+    t = tt_now_();
+    /* the HU window */
+    float high = isfinite(o.lumen_high_hu) ? (float)o.lumen_high_hu : 700.0f;
+    size_t seed = SIZE_MAX;
+    float vessel_hu = NAN;
+    if (o.has_seed) {
+        double ijk[3];
+        if (!tt_grid_from_lps_(&g, o.seed, ijk)) {
+            st = tt_error(ctx, TT_ERR_INVALID, "extract.c: the volume's direction is singular");
+            goto done;
+        }
+        long c[3];
+        for (int k = 0; k < 3; ++k) {
+            c[k] = lround(ijk[k]);
+            if (c[k] < 0 || c[k] >= (long)g.dim[k]) {
+                st = tt_error(ctx, TT_ERR_NOT_FOUND,
+                              "extract.c: the seed (%.1f, %.1f, %.1f) LPS mm is outside the %s",
+                              o.seed[0], o.seed[1], o.seed[2], o.has_roi ? "region of interest" : "volume");
+                goto done;
+            }
+        }
+        /* the brightest voxel (below bone) within 1 voxel of the seed */
+        float best = -INFINITY;
+        for (long z = c[2] - 1; z <= c[2] + 1; ++z)
+            for (long y = c[1] - 1; y <= c[1] + 1; ++y)
+                for (long x = c[0] - 1; x <= c[0] + 1; ++x) {
+                    if (x < 0 || y < 0 || z < 0 || x >= (long)g.dim[0] || y >= (long)g.dim[1] ||
+                        z >= (long)g.dim[2])
+                        continue;
+                    size_t i = tt_grid_index_(&g, (size_t)x, (size_t)y, (size_t)z);
+                    if (f[i] > best && f[i] <= high) {
+                        best = f[i];
+                        seed = i;
+                    }
+                }
+        vessel_hu = best;
+        if (!isfinite(o.lumen_high_hu) && vessel_hu + 300.0f > high)
+            high = vessel_hu + 300.0f;
+    }
+    float low;
+    if (isfinite(o.lumen_low_hu)) {
+        low = (float)o.lumen_low_hu;
+    } else {
+        low = tt_otsu_(f, n, -100.0f, high);
+        if (low < 100.0f)
+            low = 100.0f;
+        if (isfinite(vessel_hu) && low > vessel_hu - 50.0f)
+            low = vessel_hu - 50.0f;
+    }
+    if (!(low < high)) {
+        st = tt_error(ctx, TT_ERR_INVALID, "extract.c: lumen window %.0f..%.0f HU is empty", low, high);
+        goto done;
+    }
+    stats.low_hu = low;
+    stats.high_hu = high;
+    if (!o.has_seed) {
+        size_t size;
+        seed = largest_component(ctx, &g, f, low, high, &size);
+        if (seed == SIZE_MAX) {
+            st = tt_error(ctx, TT_ERR_NOT_FOUND,
+                          "extract.c: no voxel between %.0f and %.0f HU: no contrast-filled vessel",
+                          low, high);
+            goto done;
+        }
+    }
+    {
+        size_t x = seed % g.dim[0], y = (seed / g.dim[0]) % g.dim[1], z = seed / (g.dim[0] * g.dim[1]);
+        double ijk[3] = {(double)x, (double)y, (double)z};
+        tt_grid_to_lps_(&g, ijk, stats.seed_used);
+    }
+    tt_lumen_params_ lp = {low, high, seed, o.radius_max_mm};
+    st = tt_lumen_grow_(ctx, &g, f, &lp, lumen, &stats.lumen_voxels, &stats.leak_stopped);
+    if (st == TT_ERR_NOT_FOUND) {
+        st = tt_error(ctx, TT_ERR_NOT_FOUND,
+                      "extract.c: the seed (%.1f, %.1f, %.1f) LPS mm is not in a lumen of %.0f..%.0f HU "
+                      "(%.0f HU there)", o.seed[0], o.seed[1], o.seed[2], low, high, (double)f[seed]);
+        goto done;
+    }
+    if (st != TT_OK)
+        goto done;
+    st = tt_lumen_fill_holes_(ctx, &g, lumen);
+    if (st != TT_OK)
+        goto done;
+    stats.seconds_lumen = tt_now_() - t;
+    st = tt_tree_create(ctx, &tree);
+    if (st != TT_OK)
+        goto done;
+    {
+        double root[3] = {0, 0, 0};
+        if (o.has_seed)
+            tt_grid_from_lps_(&g, o.seed, root);
+        st = centerlines(ctx, &g, lumen, f, low, &o, o.has_seed, root, tree, &stats);
+    }
+done:
+    tt_free(ctx, f);
+    tt_free(ctx, lumen);
+    if (st != TT_OK) {
+        tt_tree_destroy(tree);
+        return st;
+    }
+    stats.branches = tt_tree_segment_count(tree);
+    stats.seconds_total = tt_now_() - t0;
+    if (stats_out)
+        *stats_out = stats;
+    *out = tree;
+    return TT_OK;
+}

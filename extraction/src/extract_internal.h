@@ -1,0 +1,84 @@
+/* Private to extraction/: the pieces of vessel extraction (lumen.c,
+ * thinning.c, skeleton.c, radii.c, extract.c) and their small shared types. */
+#ifndef TT_EXTRACT_INTERNAL_H
+#define TT_EXTRACT_INTERNAL_H
+
+#include "tubetree/extraction.h"
+
+#include <stdint.h>
+#include <stdlib.h>
+
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
+/* A working box of the volume: dim voxels starting at voxel lo[] of the
+ * volume; geometry as in tt_volume. */
+typedef struct tt_grid_ {
+    size_t dim[3];
+    double origin[3], spacing[3], direction[9];
+} tt_grid_;
+
+static inline size_t tt_grid_count_(const tt_grid_ *g) { return g->dim[0] * g->dim[1] * g->dim[2]; }
+static inline size_t tt_grid_index_(const tt_grid_ *g, size_t i, size_t j, size_t k)
+{
+    return i + g->dim[0] * (j + g->dim[1] * k);
+}
+void tt_grid_to_lps_(const tt_grid_ *g, const double ijk[3], double lps[3]);
+/* 0 when the direction is singular. */
+int tt_grid_from_lps_(const tt_grid_ *g, const double lps[3], double ijk[3]);
+/* Trilinear sample at a continuous index; `outside` beyond the border centres. */
+float tt_grid_sample_(const tt_grid_ *g, const float *f, const double ijk[3], float outside);
+double tt_now_(void);
+
+/* thinning.c: p's 3x3x3 neighbourhood as bits i = (dx+1) + 3(dy+1) + 9(dz+1). */
+int tt_thin_is_simple_(uint32_t neighbourhood);
+
+/* skeleton.c: rooted branches over skeleton voxels.  Branch b holds voxel
+ * indices vox[first[b] .. first[b]+count[b]-1]; a child's first voxel is its
+ * parent's last (the joint).  Branches are in parent-before-child order. */
+typedef struct tt_branches_ {
+    size_t nbranch, nvox;
+    int32_t *parent;
+    int32_t *tree;
+    size_t *first, *count;
+    size_t *vox;
+    size_t spurs_pruned, cycles_broken, trees;
+} tt_branches_;
+
+typedef struct tt_skeleton_params_ {
+    double spur_factor, min_branch_mm;
+    size_t max_trees;
+    int has_root;
+    double root_ijk[3]; /* root of the first tree near here */
+} tt_skeleton_params_;
+
+/* dist = distance to the lumen boundary (mm) per voxel of g. */
+tt_status tt_skeleton_branches_(tt_context *ctx, const tt_grid_ *g, const uint8_t *skel,
+                                const float *dist, const tt_skeleton_params_ *p,
+                                tt_branches_ *out);
+void tt_branches_free_(tt_context *ctx, tt_branches_ *b);
+
+/* radii.c: sub-voxel centres and radii along the branches on the field f
+ * whose boundary is f = level (f > level inside), appended to `tree` (LPS). */
+tt_status tt_branches_to_tree_(tt_context *ctx, const tt_grid_ *g, const tt_branches_ *b,
+                               const float *dist, const float *f, float level,
+                               tt_tree *tree);
+
+/* lumen.c */
+typedef struct tt_lumen_params_ {
+    float low, high;      /* HU window of the lumen                       */
+    size_t seed;          /* voxel index in g                             */
+    double max_radius_mm; /* leak guard: fronts wider than this stop      */
+} tt_lumen_params_;
+/* Region growing from the seed over low <= f <= high (6-connected), with
+ * voxels near bone (> high) excluded and a front-width leak guard.  lumen is
+ * g-sized, set to 0/1.  *leaks = number of stopped fronts. */
+tt_status tt_lumen_grow_(tt_context *ctx, const tt_grid_ *g, const float *f,
+                         const tt_lumen_params_ *p, uint8_t *lumen, size_t *voxels, int *leaks);
+/* Fill cavities (background components not touching the box border). */
+tt_status tt_lumen_fill_holes_(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen);
+/* Otsu threshold of the values in [lo, hi] (256 bins). */
+float tt_otsu_(const float *f, size_t n, float lo, float hi);
+
+#endif

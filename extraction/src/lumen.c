@@ -1,0 +1,196 @@
+/* The vessel lumen: region growing on HU from a seed (extract_internal.h).
+ *
+ * Growth is 6-connected over voxels with low <= HU <= high.  Voxels brighter
+ * than `high` are bone (or calcium): they and their 26-neighbours (the
+ * partial-volume shell around bone, which has vessel-like HU) block growth.
+ * Leak guard: growth proceeds in breadth-first fronts; a front that is much
+ * larger than a vessel cross-section of max_radius_mm could be (growth has
+ * spilled into an organ) is not expanded further, and counted. */
+#include "extract_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+float tt_otsu_(const float *f, size_t n, float lo, float hi)
+{
+    enum { BINS = 256 };
+    double hist[BINS] = {0};
+    double w = (hi - lo) / BINS;
+    size_t total = 0;
+    for (size_t i = 0; i < n; ++i) {
+        float v = f[i];
+        if (!(v >= lo && v < hi))
+            continue;
+        int b = (int)((v - lo) / w);
+        if (b >= BINS)
+            b = BINS - 1;
+        hist[b] += 1;
+        total++;
+    }
+    if (total == 0)
+        return 0.5f * (lo + hi);
+    double sum = 0;
+    for (int b = 0; b < BINS; ++b)
+        sum += b * hist[b];
+    double w0 = 0, s0 = 0, best = -1;
+    int bt = BINS / 2;
+    for (int b = 0; b < BINS; ++b) {
+        w0 += hist[b];
+        s0 += b * hist[b];
+        double w1 = (double)total - w0;
+        if (w0 <= 0 || w1 <= 0)
+            continue;
+        double m0 = s0 / w0, m1 = (sum - s0) / w1;
+        double between = w0 * w1 * (m0 - m1) * (m0 - m1);
+        if (between > best) {
+            best = between;
+            bt = b;
+        }
+    }
+    return lo + (float)((bt + 1) * w);
+}
+
+tt_status tt_lumen_grow_(tt_context *ctx, const tt_grid_ *g, const float *f,
+                         const tt_lumen_params_ *p, uint8_t *lumen, size_t *voxels, int *leaks)
+{
+    const size_t n = tt_grid_count_(g);
+    const size_t nx = g->dim[0], ny = g->dim[1], nz = g->dim[2];
+    memset(lumen, 0, n);
+    *voxels = 0;
+    *leaks = 0;
+    /* state: 0 free, 1 lumen, 2 blocked (bone or its shell, or out of window) */
+    for (size_t i = 0; i < n; ++i)
+        if (!(f[i] >= p->low && f[i] <= p->high))
+            lumen[i] = 2;
+    for (size_t z = 0; z < nz; ++z)
+        for (size_t y = 0; y < ny; ++y)
+            for (size_t x = 0; x < nx; ++x) {
+                size_t i = tt_grid_index_(g, x, y, z);
+                if (!(f[i] > p->high))
+                    continue;
+                for (int dz = -1; dz <= 1; ++dz)
+                    for (int dy = -1; dy <= 1; ++dy)
+                        for (int dx = -1; dx <= 1; ++dx) {
+                            long xx = (long)x + dx, yy = (long)y + dy, zz = (long)z + dz;
+                            if (xx < 0 || yy < 0 || zz < 0 || xx >= (long)nx || yy >= (long)ny ||
+                                zz >= (long)nz)
+                                continue;
+                            lumen[tt_grid_index_(g, (size_t)xx, (size_t)yy, (size_t)zz)] = 2;
+                        }
+            }
+    if (p->seed >= n || lumen[p->seed] != 0) {
+        for (size_t i = 0; i < n; ++i)
+            lumen[i] = 0;
+        return TT_ERR_NOT_FOUND; /* the caller words the message */
+    }
+    size_t cap = 1 << 16;
+    size_t *cur = tt_alloc(ctx, cap * sizeof *cur), *next = tt_alloc(ctx, cap * sizeof *next);
+    size_t cap_next = cap;
+    if (!cur || !next) {
+        tt_free(ctx, cur);
+        tt_free(ctx, next);
+        return tt_error(ctx, TT_ERR_NOMEM, "lumen.c: out of memory");
+    }
+    double vmm = g->spacing[0] * g->spacing[1] * g->spacing[2];
+    double hmin = fmin(g->spacing[0], fmin(g->spacing[1], g->spacing[2]));
+    /* A front through a tube of radius R is about a disk of area pi R^2 (two
+     * when growing both ways, more at a branching): allow 8 of them. */
+    double rmax = p->max_radius_mm > 0 ? p->max_radius_mm : 20.0;
+    size_t front_cap = (size_t)(8.0 * M_PI * rmax * rmax * hmin / vmm) + 64;
+    size_t nc = 0, nn = 0, total = 0;
+    cur[nc++] = p->seed;
+    lumen[p->seed] = 1;
+    total = 1;
+    const ptrdiff_t off[6] = {-1, 1, -(ptrdiff_t)nx, (ptrdiff_t)nx, -(ptrdiff_t)(nx * ny),
+                              (ptrdiff_t)(nx * ny)};
+    tt_status st = TT_OK;
+    while (nc) {
+        nn = 0;
+        for (size_t k = 0; k < nc; ++k) {
+            size_t i = cur[k];
+            size_t x = i % nx, y = (i / nx) % ny, z = i / (nx * ny);
+            for (int d = 0; d < 6; ++d) {
+                if ((d == 0 && x == 0) || (d == 1 && x + 1 == nx) || (d == 2 && y == 0) ||
+                    (d == 3 && y + 1 == ny) || (d == 4 && z == 0) || (d == 5 && z + 1 == nz))
+                    continue;
+                size_t j = (size_t)((ptrdiff_t)i + off[d]);
+                if (lumen[j] != 0)
+                    continue;
+                lumen[j] = 1;
+                if (nn == cap_next) {
+                    size_t *n2 = tt_realloc(ctx, next, 2 * cap_next * sizeof *n2);
+                    if (!n2) {
+                        st = tt_error(ctx, TT_ERR_NOMEM, "lumen.c: out of memory");
+                        goto done;
+                    }
+                    next = n2;
+                    cap_next *= 2;
+                }
+                next[nn++] = j;
+            }
+        }
+        total += nn;
+        if (nn > front_cap) {
+            /* leak: keep this front in the lumen but grow no further from it */
+            (*leaks)++;
+            nn = 0;
+        }
+        size_t *t = cur;
+        cur = next;
+        next = t;
+        size_t tc = cap;
+        cap = cap_next;
+        cap_next = tc;
+        nc = nn;
+    }
+done:
+    for (size_t i = 0; i < n; ++i)
+        lumen[i] = lumen[i] == 1;
+    *voxels = total;
+    tt_free(ctx, cur);
+    tt_free(ctx, next);
+    return st;
+}
+
+tt_status tt_lumen_fill_holes_(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen)
+{
+    const size_t n = tt_grid_count_(g);
+    const size_t nx = g->dim[0], ny = g->dim[1], nz = g->dim[2];
+    size_t *q = tt_alloc(ctx, (n ? n : 1) * sizeof *q);
+    if (!q)
+        return tt_error(ctx, TT_ERR_NOMEM, "lumen.c: out of memory filling holes");
+    size_t head = 0, tail = 0;
+    /* mark background reachable from the border as 2 */
+    for (size_t z = 0; z < nz; ++z)
+        for (size_t y = 0; y < ny; ++y)
+            for (size_t x = 0; x < nx; ++x) {
+                if (!(x == 0 || y == 0 || z == 0 || x + 1 == nx || y + 1 == ny || z + 1 == nz))
+                    continue;
+                size_t i = tt_grid_index_(g, x, y, z);
+                if (lumen[i] == 0) {
+                    lumen[i] = 2;
+                    q[tail++] = i;
+                }
+            }
+    while (head < tail) {
+        size_t i = q[head++];
+        size_t x = i % nx, y = (i / nx) % ny, z = i / (nx * ny);
+        size_t nb[6];
+        int k = 0;
+        if (x > 0) nb[k++] = i - 1;
+        if (x + 1 < nx) nb[k++] = i + 1;
+        if (y > 0) nb[k++] = i - nx;
+        if (y + 1 < ny) nb[k++] = i + nx;
+        if (z > 0) nb[k++] = i - nx * ny;
+        if (z + 1 < nz) nb[k++] = i + nx * ny;
+        for (int m = 0; m < k; ++m)
+            if (lumen[nb[m]] == 0) {
+                lumen[nb[m]] = 2;
+                q[tail++] = nb[m];
+            }
+    }
+    for (size_t i = 0; i < n; ++i)
+        lumen[i] = lumen[i] != 2;
+    tt_free(ctx, q);
+    return TT_OK;
+}

@@ -1,0 +1,283 @@
+/* Branches of skeleton voxels -> tree sections with sub-voxel centres and
+ * radii (extract_internal.h).
+ *
+ * Per branch: the voxel path is smoothed (ends fixed), then each point is
+ * re-centred in the plane normal to the path by casting 16 rays to the
+ * boundary f = level (trilinear, bisected to 1/64 voxel) and solving for the
+ * shift that makes opposite crossings symmetric; the radius is the median
+ * ray length.  Rays that run off into a side branch (much longer than the
+ * median) are ignored.  Where rays fail the radius is the distance map's
+ * value plus half a voxel (Maurer distances are between voxel centres, the
+ * boundary lies half a voxel beyond the last inside centre).
+ * Work is in "box mm": ijk * spacing, an isometry of LPS. */
+#include "extract_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+#define NRAYS 16
+
+typedef struct field_ {
+    const tt_grid_ *g;
+    const float *f;
+    float level;
+    double hmin; /* smallest spacing */
+} field_;
+
+static float at(const field_ *F, const double x[3])
+{
+    double ijk[3] = {x[0] / F->g->spacing[0], x[1] / F->g->spacing[1], x[2] / F->g->spacing[2]};
+    return tt_grid_sample_(F->g, F->f, ijk, -INFINITY) - F->level;
+}
+
+/* Distance from c along unit u to the first boundary crossing, or -1. */
+static double ray(const field_ *F, const double c[3], const double u[3], double rmax)
+{
+    double step = 0.25 * F->hmin, t0 = 0.0;
+    double x[3];
+    if (!(at(F, c) > 0))
+        return -1.0;
+    for (double t = step; t <= rmax; t += step) {
+        for (int a = 0; a < 3; ++a)
+            x[a] = c[a] + t * u[a];
+        if (!(at(F, x) > 0)) {
+            double lo = t0, hi = t;
+            for (int it = 0; it < 5; ++it) {
+                double m = 0.5 * (lo + hi);
+                for (int a = 0; a < 3; ++a)
+                    x[a] = c[a] + m * u[a];
+                if (at(F, x) > 0)
+                    lo = m;
+                else
+                    hi = m;
+            }
+            /* linear interpolation of the level inside the last bracket */
+            double xa[3], xb[3];
+            for (int a = 0; a < 3; ++a) {
+                xa[a] = c[a] + lo * u[a];
+                xb[a] = c[a] + hi * u[a];
+            }
+            double fa = at(F, xa), fb = at(F, xb);
+            if (isfinite(fa) && isfinite(fb) && fa > fb)
+                return lo + (hi - lo) * fa / (fa - fb);
+            return 0.5 * (lo + hi);
+        }
+        t0 = t;
+    }
+    return -1.0;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static void normalize(double v[3])
+{
+    double l = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (l > 0)
+        for (int a = 0; a < 3; ++a)
+            v[a] /= l;
+}
+
+/* Re-centre c (in place) in the plane normal to t and return the radius,
+ * or -1 when the rays do not see a closed boundary. */
+static double section(const field_ *F, double c[3], const double t_in[3], double r0, int iters)
+{
+    double t[3] = {t_in[0], t_in[1], t_in[2]};
+    normalize(t);
+    double e1[3], e2[3];
+    double h[3] = {1, 0, 0};
+    if (fabs(t[0]) > 0.9) {
+        h[0] = 0;
+        h[1] = 1;
+    }
+    e1[0] = h[1] * t[2] - h[2] * t[1];
+    e1[1] = h[2] * t[0] - h[0] * t[2];
+    e1[2] = h[0] * t[1] - h[1] * t[0];
+    normalize(e1);
+    e2[0] = t[1] * e1[2] - t[2] * e1[1];
+    e2[1] = t[2] * e1[0] - t[0] * e1[2];
+    e2[2] = t[0] * e1[1] - t[1] * e1[0];
+    double rmax = fmax(3.0 * r0, r0 + 4.0 * F->hmin);
+    double radius = -1.0;
+    for (int it = 0; it <= iters; ++it) {
+        double len[NRAYS], u[NRAYS][3], sorted[NRAYS];
+        int ok = 0;
+        for (int k = 0; k < NRAYS; ++k) {
+            double a = 2.0 * M_PI * k / NRAYS;
+            for (int d = 0; d < 3; ++d)
+                u[k][d] = cos(a) * e1[d] + sin(a) * e2[d];
+            len[k] = ray(F, c, u[k], rmax);
+            if (len[k] >= 0)
+                sorted[ok++] = len[k];
+        }
+        if (ok < NRAYS / 2)
+            return radius;
+        qsort(sorted, (size_t)ok, sizeof *sorted, cmp_double);
+        double med = ok % 2 ? sorted[ok / 2] : 0.5 * (sorted[ok / 2 - 1] + sorted[ok / 2]);
+        radius = med;
+        if (it == iters)
+            break;
+        /* shift s in the plane: for each good opposite pair (k, k+N/2),
+         * s . u_k = (len_k - len_opp) / 2; least squares over pairs */
+        double A[2][2] = {{0, 0}, {0, 0}}, bv[2] = {0, 0};
+        int pairs = 0;
+        for (int k = 0; k < NRAYS / 2; ++k) {
+            double l1 = len[k], l2 = len[k + NRAYS / 2];
+            if (l1 < 0 || l2 < 0 || l1 > 1.5 * med || l2 > 1.5 * med)
+                continue;
+            double a = 2.0 * M_PI * k / NRAYS;
+            double cu = cos(a), su = sin(a), dlt = 0.5 * (l1 - l2);
+            A[0][0] += cu * cu;
+            A[0][1] += cu * su;
+            A[1][1] += su * su;
+            bv[0] += cu * dlt;
+            bv[1] += su * dlt;
+            pairs++;
+        }
+        if (pairs < 3)
+            break;
+        double det = A[0][0] * A[1][1] - A[0][1] * A[0][1];
+        if (fabs(det) < 1e-9)
+            break;
+        double s1 = (bv[0] * A[1][1] - bv[1] * A[0][1]) / det;
+        double s2 = (A[0][0] * bv[1] - A[0][1] * bv[0]) / det;
+        double lim = fmin(0.5 * med, F->hmin);
+        double sl = sqrt(s1 * s1 + s2 * s2);
+        if (sl > lim) {
+            s1 *= lim / sl;
+            s2 *= lim / sl;
+        }
+        for (int d = 0; d < 3; ++d)
+            c[d] += s1 * e1[d] + s2 * e2[d];
+    }
+    return radius;
+}
+
+static void smooth(double (*p)[3], size_t n, int rounds)
+{
+    if (n < 3)
+        return;
+    for (int r = 0; r < rounds; ++r) {
+        double prev[3] = {p[0][0], p[0][1], p[0][2]};
+        for (size_t k = 1; k + 1 < n; ++k) {
+            double cur[3];
+            for (int a = 0; a < 3; ++a) {
+                cur[a] = p[k][a];
+                p[k][a] = 0.25 * prev[a] + 0.5 * p[k][a] + 0.25 * p[k + 1][a];
+                prev[a] = cur[a];
+            }
+        }
+    }
+}
+
+tt_status tt_branches_to_tree_(tt_context *ctx, const tt_grid_ *g, const tt_branches_ *b,
+                               const float *dist, const float *f, float level, tt_tree *tree)
+{
+    if (b->nbranch == 0)
+        return TT_OK;
+    field_ F = {g, f, level, fmin(g->spacing[0], fmin(g->spacing[1], g->spacing[2]))};
+    size_t maxc = 0;
+    for (size_t i = 0; i < b->nbranch; ++i)
+        if (b->count[i] > maxc)
+            maxc = b->count[i];
+    double (*p)[3] = tt_alloc(ctx, maxc * sizeof *p);
+    double *r = tt_alloc(ctx, maxc * sizeof *r);
+    tt_section *sec = tt_alloc(ctx, maxc * sizeof *sec);
+    int32_t *seg_of = tt_alloc(ctx, b->nbranch * sizeof *seg_of);
+    double (*last)[4] = tt_alloc(ctx, b->nbranch * sizeof *last); /* centre (box mm), r */
+    uint8_t *has_child = tt_calloc(ctx, b->nbranch, 1);
+    tt_status st = TT_OK;
+    if (!p || !r || !sec || !seg_of || !last || !has_child) {
+        st = tt_error(ctx, TT_ERR_NOMEM, "radii.c: out of memory (%zu branches)", b->nbranch);
+        goto done;
+    }
+    for (size_t i = 0; i < b->nbranch; ++i)
+        if (b->parent[i] >= 0)
+            has_child[b->parent[i]] = 1;
+    for (size_t i = 0; i < b->nbranch; ++i) {
+        size_t n = b->count[i];
+        const size_t *v = b->vox + b->first[i];
+        seg_of[i] = -1;
+        for (size_t k = 0; k < n; ++k) {
+            size_t x = v[k] % g->dim[0], y = (v[k] / g->dim[0]) % g->dim[1],
+                   z = v[k] / (g->dim[0] * g->dim[1]);
+            p[k][0] = (double)x * g->spacing[0];
+            p[k][1] = (double)y * g->spacing[1];
+            p[k][2] = (double)z * g->spacing[2];
+            r[k] = (double)dist[v[k]] + 0.5 * F.hmin;
+            if (r[k] < 0.5 * F.hmin)
+                r[k] = 0.5 * F.hmin;
+        }
+        int32_t par = b->parent[i];
+        int joint = par >= 0 && seg_of[par] >= 0;
+        if (joint) {
+            memcpy(p[0], last[par], sizeof p[0]);
+            r[0] = last[par][3];
+        }
+        smooth(p, n, 3);
+        /* re-centre and measure; the joint (k = 0 of a child) is the parent's */
+        for (size_t k = joint ? 1 : 0; k < n; ++k) {
+            size_t k0 = k > 0 ? k - 1 : 0, k1 = k + 1 < n ? k + 1 : n - 1;
+            double t[3] = {p[k1][0] - p[k0][0], p[k1][1] - p[k0][1], p[k1][2] - p[k0][2]};
+            if (t[0] == 0 && t[1] == 0 && t[2] == 0)
+                t[2] = 1;
+            double c[3] = {p[k][0], p[k][1], p[k][2]};
+            double rr = section(&F, c, t, r[k], 2);
+            if (rr > 0 && rr < 3.0 * r[k] + 2.0 * F.hmin) {
+                memcpy(p[k], c, sizeof c);
+                r[k] = rr;
+            }
+        }
+        /* a leaf ends where its balls stop reaching beyond the earlier ones */
+        if (!has_child[i]) {
+            while (n > 2) {
+                size_t q = n - 1;
+                int inside = 0;
+                for (size_t k = q; k-- > 0 && !inside;) {
+                    double d = sqrt((p[q][0] - p[k][0]) * (p[q][0] - p[k][0]) +
+                                    (p[q][1] - p[k][1]) * (p[q][1] - p[k][1]) +
+                                    (p[q][2] - p[k][2]) * (p[q][2] - p[k][2]));
+                    if (d > 2.0 * r[k] + 2.0 * F.hmin)
+                        break;
+                    if (d + r[q] <= r[k])
+                        inside = 1;
+                }
+                if (!inside)
+                    break;
+                --n;
+            }
+        }
+        for (size_t k = 0; k < n; ++k) {
+            double ijk[3] = {p[k][0] / g->spacing[0], p[k][1] / g->spacing[1],
+                             p[k][2] / g->spacing[2]};
+            tt_grid_to_lps_(g, ijk, sec[k].c);
+            sec[k].r = r[k];
+        }
+        last[i][0] = p[n - 1][0];
+        last[i][1] = p[n - 1][1];
+        last[i][2] = p[n - 1][2];
+        last[i][3] = r[n - 1];
+        if (joint) {
+            if (n < 2)
+                continue;
+            st = tt_tree_add_segment(ctx, tree, seg_of[par], n - 1, sec + 1, &seg_of[i]);
+        } else {
+            if (n < 2)
+                continue;
+            st = tt_tree_add_segment(ctx, tree, -1, n, sec, &seg_of[i]);
+        }
+        if (st != TT_OK)
+            goto done;
+    }
+done:
+    tt_free(ctx, p);
+    tt_free(ctx, r);
+    tt_free(ctx, sec);
+    tt_free(ctx, seg_of);
+    tt_free(ctx, last);
+    tt_free(ctx, has_child);
+    return st;
+}
