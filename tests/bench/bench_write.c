@@ -1,0 +1,121 @@
+/* bench_write: writing a level-2-sized mesh (1.6 M quads, a synthetic open
+ * tube of 64 x 25000 quads) as binary PLY, ascii PLY and OBJ, with and
+ * without normals.  Prints the median of 5 runs in seconds and MB/s.
+ *   bench_write [DIR] [QUADS]      (DIR default /tmp, QUADS default 1600000)
+ * Target: binary PLY of 1.6 M quads in <= 0.3 s. */
+#define _POSIX_C_SOURCE 200809L
+#include "tubetree/mesher.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+
+#define AROUND 64u
+#define RUNS 5
+
+static double now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* An open tube along a gently curved axis: rings x AROUND quads. */
+static tt_status make_tube(tt_context *ctx, tt_mesh *m, unsigned rings)
+{
+    size_t np = (size_t)(rings + 1) * AROUND, nf = (size_t)rings * AROUND;
+    tt_mesh_init(m);
+    tt_status st = tt_mesh_reserve(ctx, m, np, nf, 4, 1, 0);
+    if (st)
+        return st;
+    const double two_pi = 6.283185307179586;
+    for (unsigned i = 0; i <= rings; i++) {
+        double t = (double)i / rings, z = 400 * t - 200, r = 3 + 2 * sin(40 * t);
+        double cx = 30 * sin(3 * t) - 80, cy = 20 * cos(2 * t) + 15;
+        for (unsigned j = 0; j < AROUND; j++) {
+            double a = two_pi * j / AROUND;
+            size_t k = (size_t)i * AROUND + j;
+            m->points[3 * k] = cx + r * cos(a);
+            m->points[3 * k + 1] = cy + r * sin(a);
+            m->points[3 * k + 2] = z;
+            m->normals[3 * k] = (float)cos(a);
+            m->normals[3 * k + 1] = (float)sin(a);
+            m->normals[3 * k + 2] = 0;
+        }
+    }
+    for (unsigned i = 0; i < rings; i++)
+        for (unsigned j = 0; j < AROUND; j++) {
+            uint32_t *f = &m->faces[4 * ((size_t)i * AROUND + j)];
+            uint32_t j1 = (j + 1) % AROUND;
+            f[0] = i * AROUND + j;
+            f[1] = i * AROUND + j1;
+            f[2] = (i + 1) * AROUND + j1;
+            f[3] = (i + 1) * AROUND + j;
+        }
+    m->point_count = np;
+    m->face_count = nf;
+    return TT_OK;
+}
+
+int main(int argc, char **argv)
+{
+    const char *dir = argc > 1 ? argv[1] : "/tmp";
+    size_t quads = argc > 2 ? strtoull(argv[2], NULL, 10) : 1600000;
+    unsigned rings = (unsigned)((quads + AROUND - 1) / AROUND);
+    tt_context *ctx = tt_context_create(NULL);
+    tt_mesh mesh;
+    if (!ctx || make_tube(ctx, &mesh, rings)) {
+        fprintf(stderr, "bench_write: %s\n", ctx ? tt_context_message(ctx) : "out of memory");
+        return 1;
+    }
+    float *normals = mesh.normals;
+    printf("mesh: %zu points, %zu quads (open tube %u x %u)\n", mesh.point_count, mesh.face_count,
+           AROUND, rings);
+    printf("%-12s %-8s %10s %10s %10s\n", "format", "normals", "MB", "median_s", "MB/s");
+    static const struct {
+        const char *name, *ext;
+        int ascii, normals;
+    } cases[] = {
+        {"ply-binary", "ply", 0, 0}, {"ply-binary", "ply", 0, 1}, {"ply-ascii", "ply", 1, 0},
+        {"obj", "obj", 0, 0},        {"obj", "obj", 0, 1},
+    };
+    int rc = 0;
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        char path[4096];
+        snprintf(path, sizeof path, "%s/bench_write.%s", dir, cases[c].ext);
+        mesh.normals = cases[c].normals ? normals : NULL;
+        tt_write_options opt = {0};
+        opt.ascii = cases[c].ascii;
+        double t[RUNS];
+        for (int r = 0; r < RUNS; r++) {
+            double t0 = now();
+            if (tt_mesh_write(ctx, &mesh, path, &opt)) {
+                fprintf(stderr, "bench_write: %s\n", tt_context_message(ctx));
+                rc = 1;
+                break;
+            }
+            t[r] = now() - t0;
+        }
+        if (rc)
+            break;
+        struct stat sb;
+        double mb = stat(path, &sb) == 0 ? sb.st_size / 1e6 : 0;
+        remove(path);
+        qsort(t, RUNS, sizeof t[0], cmp_double);
+        printf("%-12s %-8s %10.1f %10.3f %10.0f\n", cases[c].name, cases[c].normals ? "yes" : "no",
+               mb, t[RUNS / 2], mb / t[RUNS / 2]);
+    }
+    mesh.normals = normals;
+    tt_mesh_free(&mesh);
+    tt_context_destroy(ctx);
+    return rc;
+}
