@@ -2,8 +2,9 @@
  * the triangulated faces, with a uniform grid on the face bounding boxes.
  *
  * Predicates: orient3d / orient2d in double with a forward error bound
- * (Shewchuk's static filter); an uncertain sign is recomputed in long
- * double, and a value still within that bound is taken as 0 (touching).
+ * (Shewchuk's static filter); an uncertain sign is recomputed exactly with
+ * expansion arithmetic, so every sign is the true one for the given doubles
+ * and 0 means exactly on the plane / line (touching).
  * Two triangles meet iff an edge of one meets the other (closed sets); this
  * covers the coplanar case through 2-D tests in the plane's dominant
  * projection.  Shared vertices (by index) are handled as contacts:
@@ -20,11 +21,73 @@
 #include <string.h>
 
 #define EPS3 (8.0 * DBL_EPSILON)
-#define EPS3L (8.0L * LDBL_EPSILON)
 
-static int sgn_ld(long double v, long double bound)
+/* ---- exact sign of a sum of products of doubles (expansion arithmetic) --
+ * Shewchuk's Grow-Expansion with fma-based Two-Product: a product of two or
+ * three doubles is exactly a sum of 2 or 4 doubles, and an expansion of
+ * non-overlapping components sorted by magnitude has the sign of its largest
+ * component.  Used only when the floating-point filter cannot decide. */
+typedef struct {
+    double e[200];
+    int n;
+} expansion;
+
+static void grow(expansion *x, double b)
 {
-    return v > bound ? 1 : v < -bound ? -1 : 0;
+    double q = b;
+    int k = 0;
+    for (int i = 0; i < x->n; i++) {
+        double e = x->e[i], s = q + e, bv = s - q, av = s - bv;
+        double h = (q - av) + (e - bv); /* Two-Sum */
+        q = s;
+        if (h != 0)
+            x->e[k++] = h;
+    }
+    if (q != 0)
+        x->e[k++] = q;
+    x->n = k;
+}
+
+static void add_prod2(expansion *x, double a, double b, double sign)
+{
+    double p = a * b, e = fma(a, b, -p);
+    grow(x, sign * e);
+    grow(x, sign * p);
+}
+
+static void add_prod3(expansion *x, double a, double b, double c, double sign)
+{
+    double p = a * b, e = fma(a, b, -p);
+    add_prod2(x, e, c, sign);
+    add_prod2(x, p, c, sign);
+}
+
+static int exp_sign(const expansion *x)
+{
+    return x->n == 0 ? 0 : (x->e[x->n - 1] > 0 ? 1 : -1);
+}
+
+/* 3x3 determinant of rows p, q, r, times sign, added to x. */
+static void add_det3(expansion *x, const double *p, const double *q, const double *r, double sign)
+{
+    add_prod3(x, p[0], q[1], r[2], sign);
+    add_prod3(x, p[1], q[2], r[0], sign);
+    add_prod3(x, p[2], q[0], r[1], sign);
+    add_prod3(x, p[2], q[1], r[0], -sign);
+    add_prod3(x, p[0], q[2], r[1], -sign);
+    add_prod3(x, p[1], q[0], r[2], -sign);
+}
+
+static int orient3_exact(const double *a, const double *b, const double *c, const double *d)
+{
+    /* det[a-d; b-d; c-d] = det4[[a 1][b 1][c 1][d 1]] = -M_a + M_b - M_c + M_d */
+    expansion x;
+    x.n = 0;
+    add_det3(&x, b, c, d, -1);
+    add_det3(&x, a, c, d, 1);
+    add_det3(&x, a, b, d, -1);
+    add_det3(&x, a, b, c, 1);
+    return exp_sign(&x);
 }
 
 static int orient3(const double *a, const double *b, const double *c, const double *d)
@@ -41,12 +104,7 @@ static int orient3(const double *a, const double *b, const double *c, const doub
         return 1;
     if (-det > EPS3 * perm)
         return -1;
-    long double Adx = (long double)a[0] - d[0], Ady = (long double)a[1] - d[1], Adz = (long double)a[2] - d[2];
-    long double Bdx = (long double)b[0] - d[0], Bdy = (long double)b[1] - d[1], Bdz = (long double)b[2] - d[2];
-    long double Cdx = (long double)c[0] - d[0], Cdy = (long double)c[1] - d[1], Cdz = (long double)c[2] - d[2];
-    long double D = Adz * (Bdx * Cdy - Bdy * Cdx) + Bdz * (Cdx * Ady - Cdy * Adx) +
-                    Cdz * (Adx * Bdy - Ady * Bdx);
-    return sgn_ld(D, EPS3L * (long double)perm);
+    return orient3_exact(a, b, c, d);
 }
 
 /* 2-D orientation in the plane of axes (i, j). */
@@ -58,9 +116,16 @@ static int orient2(const double *a, const double *b, const double *c, int i, int
         return 1;
     if (-det > EPS3 * perm)
         return -1;
-    long double L = ((long double)a[i] - c[i]) * ((long double)b[j] - c[j]);
-    long double R = ((long double)a[j] - c[j]) * ((long double)b[i] - c[i]);
-    return sgn_ld(L - R, EPS3L * (long double)perm);
+    /* det[[a 1][b 1][c 1]] in (i, j) */
+    expansion x;
+    x.n = 0;
+    add_prod2(&x, a[i], b[j], 1);
+    add_prod2(&x, a[i], c[j], -1);
+    add_prod2(&x, a[j], b[i], -1);
+    add_prod2(&x, a[j], c[i], 1);
+    add_prod2(&x, b[i], c[j], 1);
+    add_prod2(&x, b[j], c[i], -1);
+    return exp_sign(&x);
 }
 
 static int between(const double *p, const double *q, const double *x, int i, int j)
