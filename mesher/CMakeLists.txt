@@ -12,6 +12,11 @@ add_library(tt_mesher
   src/example_tree.c
   src/ideal.c
   src/selfint.c
+  src/derived.c
+  src/frames.c
+  src/tile.c
+  src/check.c
+  src/random_tree.c
 )
 target_include_directories(tt_mesher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

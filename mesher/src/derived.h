@@ -1,0 +1,56 @@
+/* Private to mesher/: derived data of the tiling (paper §2.2) — slab
+ * directions and cross-section normals (eq. 1-2), the average joint normal
+ * (§2.2.2), forward/backward classification (§2.2.3) and the straightest
+ * forward child (§2.2.4).  Computed per segment / per joint on demand: nothing
+ * is stored for the whole tree (the tiler keeps per-segment scratch only). */
+#ifndef TT_DERIVED_H
+#define TT_DERIVED_H
+
+#include "tubetree/mesher.h"
+
+/* Direction of the slab a -> b (eq. 1).  A slab shorter than 1e-12 of the
+ * larger radius (or not finite) is degenerate: returns 0, out untouched. */
+int tt_slab_dir_(const tt_section *a, const tt_section *b, double out[3]);
+
+/* dir_0 of a segment: its first non-degenerate slab direction; when every
+ * slab is degenerate, `fallback` (the incoming direction; (0,0,1) at a root). */
+void tt_segment_first_dir_(const tt_section *sec, const tt_segment *g, const double fallback[3],
+                           double out[3]);
+/* The last slab direction dir_{m-2} = n_{m-1} (eq. 1-2), i.e. n_in at the
+ * segment's end joint: its last non-degenerate slab direction, else fallback
+ * (which must be the segment's dir_0, so that both ends agree). */
+void tt_segment_last_dir_(const tt_section *sec, const tt_segment *g, const double fallback[3],
+                          double out[3]);
+/* n_i = norm(dir_{i-1} + dir_i) (eq. 2); a 180-degree turn (sum ~ 0) falls
+ * back to dir_i. */
+void tt_normal_between_(const double dprev[3], const double dnext[3], double out[3]);
+
+/* One child at a joint. */
+typedef struct tt_child_ {
+    int32_t seg;
+    int positive; /* dot(n0, n_in) > 0            (§2.2.2) */
+    int forward;  /* dot(dir0, n_avg) > 0         (§2.2.3) */
+    double dir0[3];
+} tt_child_;
+
+typedef struct tt_joint_ {
+    double n_in[3], n_avg[3];
+    size_t count, forward, backward;
+    long straightest; /* index into the children array, -1 if every child is backward */
+} tt_joint_;
+
+/* Number of children of segment s (walks the sibling list). */
+size_t tt_child_count_(const tt_tree *t, int32_t s);
+/* n_avg = norm(n_in + sum of positive child normals n0^j = dir0^j) (§2.2.2),
+ * without scratch. */
+void tt_joint_navg_(const tt_tree *t, int32_t s, const double n_in[3], double n_avg[3]);
+/* Full classification of the joint at the end of segment s into kids[]
+ * (capacity >= tt_child_count_), in sibling order.  subtree: sections per
+ * subtree (needed only for TT_STRAIGHTEST_SUBTREE, else may be NULL). */
+void tt_joint_classify_(const tt_tree *t, int32_t s, const double n_in[3], tt_straightest crit,
+                        const uint64_t *subtree, tt_child_ *kids, tt_joint_ *out);
+/* subtree[s] = sections in segment s and all segments below it (one reverse
+ * pass: a child's index is always greater than its parent's). */
+void tt_subtree_sections_(const tt_tree *t, uint64_t *subtree);
+
+#endif

@@ -1,0 +1,688 @@
+/* The tiler (paper §2.3): TileTree, TileTrivially and TileJoint, exactly as
+ * /tmp/team/TILING_SPEC.md derives them from the paper, with explicit stacks
+ * (no C recursion: a chain of 10^6 joints is fine).
+ *
+ * Squares.  Every realised cross-section gets a square V_k = c + s r (cos(k
+ * pi/2) u + sin(k pi/2) w), w = n x u, s = ring_scale (room for the radius
+ * correction of a subdivision stage).  Quadrant k lies between V_k and V_k+1.
+ * The quad of a slab A -> B in quadrant k is (A_k, A_k+1, B_k+1, B_k): outward.
+ *
+ * Vertices.  V = 4S + 4 per component: the root's section 0 and every
+ * section >= 1 get a square; a child's section 0 (the joint) never does — the
+ * straightest child starts from the joint square J (the parent's last square,
+ * normal n_avg), every other child from the four corners of the quad it is
+ * attached to (the "hole").
+ *
+ * Faces.  Every slab has four quadrant slots.  A child C that is not the
+ * straightest takes over one slot of the slab it is attached to: C's own quad
+ * in quadrant modify(k) (the transition patch) is written into that slot,
+ * and the quad that stood there is gone (it is the hole C grows out of).  So
+ * Q = 4S - B + Z (+ caps), B the non-straightest children, Z the joints
+ * without a forward child.
+ *
+ * How the open points of the paper are resolved (see also TILING_SPEC.md):
+ *  - All-backward joints (no forward child, e.g. a tube that turns back or a
+ *    joint whose children all leave backwards): every child is attached to
+ *    the incoming segment's last slab (step 2a) and the joint square J,
+ *    which nothing continues, is closed by one quad (J0,J1,J2,J3), outward
+ *    along n_avg.  Counted in stats.all_backward_joints (Z).
+ *  - Chains (a joint with one child): the paper's rules apply unchanged.  The
+ *    only child is the straightest if it is forward (TileJoint visits the four
+ *    quadrants of its first slab and closes each: 4 visits, like Table 1);
+ *    a single child that turns back (negative, so n_avg = n_in, and backward)
+ *    makes an all-backward joint.
+ *  - A 6-furcation as in Fig. 3: positives (dot(n0, n_in) > 0) are averaged
+ *    with n_in; a positive child can still be backward against n_avg (n^5 in
+ *    Fig. 3) and is then tiled onto the incoming slab with the negatives.
+ *  - Several children in one quadrant (three or more): the recursion of
+ *    Fig. 7c — the child closest to the slab direction (max dot(dir0, t)) is
+ *    attached to the slab's quad, the others are classified again in that
+ *    child's frame, skipping its transition quadrant, and so on.  Each level
+ *    adds one TileJoint call of 3 quadrant visits.
+ *  - A child that falls into the skipped quadrant `from` of a nested call
+ *    goes to the neighbouring quadrant nearer to it by angle.
+ *  - Children nearly parallel to each other land in the same quadrant and
+ *    are chained as above; the mesh stays a 2-manifold, the surface near the
+ *    joint may narrow (as the paper says for several children per quadrant).
+ *    A child exactly along the slab axis (no azimuth) is put in quadrant 0.
+ *  - Forward or backward rule per attachment: chosen by the sign of
+ *    dot(dir0(C), t) against the frame of the slab it attaches to.  At the
+ *    first level this is the paper's per-group rule; in nested calls it avoids
+ *    mirrored frames.
+ *  - A one-slab segment whose end joint has backward children: its only slab
+ *    was already emitted (as the first slab of the segment), so the backward
+ *    children are attached to that slab's existing quads, replacing them in
+ *    place.  A quad of that slab may meanwhile have been replaced by a
+ *    sibling's transition patch; each slot therefore records which slab's quad
+ *    now stands in it ("occupant", followed with path compression), and the
+ *    new child is attached to that quad with that slab's frame.
+ *  - Twist statistic: the rotation left between consecutive SQUARES after
+ *    removing the minimal rotation between their normals; the first slab of
+ *    a non-straightest child starts from a hole, not a square, and is not
+ *    measured.  Since V0 - V2 = 2 s r u and the square's normal is n, the
+ *    frames measure exactly the ring geometry. */
+#include "derived.h"
+#include "frames.h"
+#include "tree_internal.h"
+#include "vec3.h"
+
+#include <string.h>
+#include <time.h>
+
+#define NONE UINT32_MAX
+#define FROM_NONE 4u
+
+/* A slab that may host children: every segment's first slab (index = segment)
+ * plus one temporary record for the last slab of the segment being tiled. */
+typedef struct rec {
+    uint32_t a[4];    /* A ring corners, by quadrant order                   */
+    uint32_t b;       /* B ring: square b..b+3                               */
+    uint32_t face[4]; /* face slot per quadrant, NONE until emitted          */
+    int32_t occ[4];   /* occupant of the slot: -1 = this slab's own quad      */
+    uint8_t occq[4];  /* ... else slab occ[k], its quadrant occq[k]           */
+    double t[3], u[3];/* frame of the slab's quadrants                       */
+    double u1[3];     /* up vector of the B square (continues the segment)   */
+} rec;
+
+typedef struct pending { /* a segment whose first slab exists, to be tiled */
+    int32_t seg;
+    double d0[3]; /* its dir_0 */
+} pending;
+
+typedef struct jframe { /* one TileJoint(G, slab, from) call */
+    int32_t host;      /* rec index of the slab */
+    int32_t head[4];   /* G split by quadrant: lists through tiler.next */
+    uint8_t from, k, top;
+} jframe;
+
+typedef struct tiler {
+    tt_context *ctx;
+    const tt_tree *t;
+    tt_mesh *m;
+    int caps;
+    tt_straightest crit;
+    double s;
+    uint32_t nv, nf;
+    rec *rec;
+    int32_t cur;           /* segment being tiled (owner of the temporary slab) */
+    pending *stk;
+    size_t nstk, capstk;
+    tt_child_ *kids;       /* children of the current joint */
+    int32_t *next;         /* list links over kids */
+    size_t capkids, capnext;
+    jframe *js;
+    size_t capjs;
+    uint64_t *subtree;
+    double top_t[3], top_u[3]; /* frame of the current top-level TileJoint */
+    double max_chord2;
+    tt_tile_stats st;
+} tiler;
+
+static int grow(tt_context *ctx, void **p, size_t *cap, size_t need, size_t elem)
+{
+    if (need <= *cap)
+        return 1;
+    size_t c = *cap ? *cap : 16;
+    while (c < need)
+        c *= 2;
+    void *q = tt_realloc(ctx, *p, c * elem);
+    if (!q)
+        return 0;
+    *p = q;
+    *cap = c;
+    return 1;
+}
+
+/* ---- output ---------------------------------------------------------------- */
+
+static uint32_t ring(tiler *T, const tt_section *sec, const double n[3], const double u[3])
+{
+    double w[3];
+    v3_cross(n, u, w);
+    double sr = T->s * sec->r;
+    double *p = T->m->points + 3 * (size_t)T->nv;
+    for (int j = 0; j < 3; j++) {
+        double cu = sr * u[j], cw = sr * w[j];
+        p[j] = sec->c[j] + cu;
+        p[3 + j] = sec->c[j] + cw;
+        p[6 + j] = sec->c[j] - cu;
+        p[9 + j] = sec->c[j] - cw;
+    }
+    uint32_t b = T->nv;
+    T->nv += 4;
+    return b;
+}
+
+static void put(tiler *T, uint32_t slot, uint32_t a, uint32_t b, uint32_t c, uint32_t d,
+                int32_t seg)
+{
+    uint32_t *f = T->m->faces + 4 * (size_t)slot;
+    f[0] = a, f[1] = b, f[2] = c, f[3] = d;
+    T->m->face_segment[slot] = seg;
+}
+
+static uint32_t quad(tiler *T, uint32_t a, uint32_t b, uint32_t c, uint32_t d, int32_t seg)
+{
+    uint32_t id = T->nf++;
+    put(T, id, a, b, c, d, seg);
+    return id;
+}
+
+/* TileTrivially: the four quads of a slab between two squares. */
+static void trivial(tiler *T, uint32_t a, uint32_t b, int32_t seg, uint32_t face[4])
+{
+    for (uint32_t k = 0; k < 4; k++) {
+        uint32_t k1 = (k + 1) & 3;
+        uint32_t id = quad(T, a + k, a + k1, b + k1, b + k, seg);
+        if (face)
+            face[k] = id;
+    }
+}
+
+static void twist(tiler *T, const double nA[3], const double uA[3], const double nB[3],
+                  const double uB[3])
+{
+    double c2 = tt_twist_chord2_(nA, uA, nB, uB);
+    if (c2 > T->max_chord2)
+        T->max_chord2 = c2;
+}
+
+/* Normal of section 1 of segment c (eq. 2; n_avg if section 1 is a joint). */
+static void section1_normal(const tiler *T, int32_t c, const double d0[3], double n1[3])
+{
+    const tt_segment *g = &T->t->seg[c];
+    const tt_section *s = T->t->sec + g->first;
+    if (g->count >= 3) {
+        double d1[3];
+        if (!tt_slab_dir_(&s[1], &s[2], d1))
+            v3_copy(d0, d1);
+        tt_normal_between_(d0, d1, n1);
+    } else if (g->first_child >= 0) {
+        tt_joint_navg_(T->t, c, d0, n1); /* n_in of a one-slab segment = its dir_0 */
+    } else {
+        v3_copy(d0, n1);
+    }
+}
+
+static void rec_init(rec *R, const double t[3], const double u[3], const double u1[3])
+{
+    for (int k = 0; k < 4; k++) {
+        R->face[k] = NONE;
+        R->occ[k] = -1;
+        R->occq[k] = 0;
+    }
+    v3_copy(t, R->t);
+    v3_copy(u, R->u);
+    v3_copy(u1, R->u1);
+}
+
+/* ---- TileJoint ------------------------------------------------------------ */
+
+/* Step 1: split list G into quadrants of the frame (t, u), skipping `from`. */
+static void classify(tiler *T, int32_t list, const double t[3], const double u[3], unsigned from,
+                     int32_t head[4])
+{
+    const double half_pi = 1.57079632679489661923;
+    double w[3];
+    v3_cross(t, u, w);
+    int32_t tail[4] = {-1, -1, -1, -1};
+    for (int k = 0; k < 4; k++)
+        head[k] = -1;
+    for (int32_t i = list, nx; i >= 0; i = nx) {
+        nx = T->next[i];
+        const double *d = T->kids[i].dir0;
+        double phi = atan2(v3_dot(d, w), v3_dot(d, u)); /* (0,0) -> 0: quadrant 0 */
+        if (phi < 0)
+            phi += 4 * half_pi;
+        unsigned k = (unsigned)(phi / half_pi);
+        if (k > 3)
+            k = 3;
+        if (k == from) /* the caller's quadrant: to the nearer neighbour */
+            k = (phi - from * half_pi < half_pi / 2) ? (from + 3) & 3 : (from + 1) & 3;
+        T->next[i] = -1;
+        if (tail[k] < 0)
+            head[k] = i;
+        else
+            T->next[tail[k]] = i;
+        tail[k] = i;
+    }
+}
+
+/* The slab whose quad now stands in slot k of slab h (path-compressed). */
+static void resolve(tiler *T, int32_t h, unsigned k, int32_t *rh, unsigned *rk)
+{
+    int32_t x = h;
+    unsigned q = k;
+    while (T->rec[x].occ[q] >= 0) {
+        int32_t nx = T->rec[x].occ[q];
+        q = T->rec[x].occq[q];
+        x = nx;
+    }
+    /* compress: every slot on the path points at the end */
+    int32_t y = h;
+    unsigned p = k;
+    while (T->rec[y].occ[p] >= 0 && !(T->rec[y].occ[p] == x && T->rec[y].occq[p] == q)) {
+        int32_t ny = T->rec[y].occ[p];
+        unsigned np = T->rec[y].occq[p];
+        T->rec[y].occ[p] = x;
+        T->rec[y].occq[p] = (uint8_t)q;
+        y = ny;
+        p = np;
+    }
+    *rh = x;
+    *rk = q;
+}
+
+/* Steps (c)-(d): attach child kids[ci] to quad q of slab R (frame t, u).
+ * Builds the child's first slab: hole corners h, square X at its section 1. */
+static unsigned attach(tiler *T, size_t ci, int32_t R, unsigned q, const double t[3],
+                       const double u[3])
+{
+    const tt_child_ *K = &T->kids[ci];
+    const rec *H = &T->rec[R];
+    uint32_t qa = H->a[q], qb = H->a[(q + 1) & 3], qc = H->b + ((q + 1) & 3), qd = H->b + q;
+    rec *C = &T->rec[K->seg];
+    double uc[3];
+    unsigned mod;
+    if (v3_dot(K->dir0, t) >= 0) { /* FORWARD rule */
+        C->a[q] = qa, C->a[(q + 1) & 3] = qb, C->a[(q + 2) & 3] = qc, C->a[(q + 3) & 3] = qd;
+        tt_rotate_min_(t, K->dir0, u, uc);
+        mod = (q + 2) & 3;
+    } else { /* BACKWARD rule */
+        C->a[(1u - q) & 3] = qa, C->a[(2u - q) & 3] = qb, C->a[(3u - q) & 3] = qc,
+        C->a[(4u - q) & 3] = qd;
+        double mt[3] = {-t[0], -t[1], -t[2]};
+        tt_rotate_min_(mt, K->dir0, u, uc);
+        mod = (5u - q) & 3;
+    }
+    v3_axpy(-v3_dot(uc, K->dir0), K->dir0, uc);
+    if (!v3_normalize_if(uc, 1e-24))
+        tt_perpendicular_(K->dir0, uc);
+    const tt_segment *g = &T->t->seg[K->seg];
+    const tt_section *s = T->t->sec + g->first;
+    double n1[3], u1[3];
+    section1_normal(T, K->seg, K->dir0, n1);
+    tt_rmf_step_(s[0].c, K->dir0, uc, s[1].c, n1, u1);
+    C->b = ring(T, &s[1], n1, u1);
+    rec_init(C, K->dir0, uc, u1);
+    T->st.branches++;
+    return mod;
+}
+
+static tt_status tile_joint(tiler *T, int32_t list, size_t nlist, int32_t host, const double t[3],
+                            const double u[3])
+{
+    if (!grow(T->ctx, (void **)&T->js, &T->capjs, nlist + 2, sizeof *T->js))
+        return tt_error(T->ctx, TT_ERR_NOMEM, "tile.c: out of memory for a joint of %zu children",
+                        nlist);
+    v3_copy(t, T->top_t);
+    v3_copy(u, T->top_u);
+    size_t n = 1;
+    jframe *F = &T->js[0];
+    F->host = host, F->from = FROM_NONE, F->k = 0, F->top = 1;
+    classify(T, list, t, u, FROM_NONE, F->head);
+    while (n) {
+        F = &T->js[n - 1];
+        if (F->k == F->from)
+            F->k++;
+        if (F->k >= 4) {
+            n--;
+            continue;
+        }
+        unsigned k = F->k++;
+        T->st.tilejoint_visits++;
+        int32_t hidx = F->host;
+        rec *H = &T->rec[hidx];
+        int32_t owner = hidx < (int32_t)T->t->nseg ? hidx : T->cur;
+        if (F->head[k] < 0) { /* (a) closing patch (or keep the quad already there) */
+            if (H->face[k] == NONE)
+                H->face[k] = quad(T, H->a[k], H->a[(k + 1) & 3], H->b + ((k + 1) & 3), H->b + k,
+                                  owner);
+            continue;
+        }
+        const double *ft = F->top ? T->top_t : H->t, *fu = F->top ? T->top_u : H->u;
+        /* (b)-(c) the child closest to the slab direction leaves Q_k */
+        int32_t best = -1, bprev = -1;
+        double bd = -3;
+        for (int32_t i = F->head[k], prev = -1; i >= 0; prev = i, i = T->next[i]) {
+            double d = v3_dot(T->kids[i].dir0, ft);
+            if (d > bd) {
+                bd = d, best = i, bprev = prev;
+            }
+        }
+        if (bprev < 0)
+            F->head[k] = T->next[best];
+        else
+            T->next[bprev] = T->next[best];
+        int32_t rest = F->head[k];
+        F->head[k] = -1;
+        /* (d) transition patch into this quadrant's slot */
+        int32_t R;
+        unsigned q;
+        resolve(T, hidx, k, &R, &q);
+        const double *rt = ft, *ru = fu;
+        if (R != hidx || q != k)
+            rt = T->rec[R].t, ru = T->rec[R].u;
+        unsigned mod = attach(T, (size_t)best, R, q, rt, ru);
+        int32_t cseg = T->kids[best].seg;
+        rec *C = &T->rec[cseg];
+        H = &T->rec[hidx];
+        uint32_t slot = H->face[k];
+        if (slot == NONE)
+            slot = H->face[k] = T->nf++;
+        C->face[mod] = slot;
+        put(T, slot, C->a[mod], C->a[(mod + 1) & 3], C->b + ((mod + 1) & 3), C->b + mod, cseg);
+        T->rec[R].occ[q] = cseg;
+        T->rec[R].occq[q] = (uint8_t)mod;
+        /* (e) TileJoint(Q_k, C's first slab, modify(k)) */
+        jframe *G = &T->js[n++];
+        G->host = cseg, G->from = (uint8_t)mod, G->k = 0, G->top = 0;
+        classify(T, rest, C->t, C->u, mod, G->head);
+    }
+    return TT_OK;
+}
+
+/* ---- TileTree ------------------------------------------------------------- */
+
+static tt_status push(tiler *T, int32_t seg, const double d0[3])
+{
+    if (!grow(T->ctx, (void **)&T->stk, &T->capstk, T->nstk + 1, sizeof *T->stk))
+        return tt_error(T->ctx, TT_ERR_NOMEM, "tile.c: out of memory for the segment stack");
+    T->stk[T->nstk].seg = seg;
+    v3_copy(d0, T->stk[T->nstk].d0);
+    T->nstk++;
+    return TT_OK;
+}
+
+/* TileTree(S) for one segment whose first slab exists: step 1 (slabs 2..),
+ * step 2 (its end joint), step 3 (its children, pushed). */
+static tt_status tile_segment(tiler *T, int32_t s, const double d0[3])
+{
+    const tt_tree *t = T->t;
+    const tt_segment *g = &t->seg[s];
+    const tt_section *sec = t->sec + g->first;
+    uint32_t m = g->count;
+    int has_kids = g->first_child >= 0;
+    tt_joint_ J;
+    memset(&J, 0, sizeof J);
+    size_t nk = 0;
+    T->cur = s;
+    if (has_kids) {
+        nk = tt_child_count_(t, s);
+        if (!grow(T->ctx, (void **)&T->kids, &T->capkids, nk, sizeof *T->kids) ||
+            !grow(T->ctx, (void **)&T->next, &T->capnext, nk, sizeof *T->next))
+            return tt_error(T->ctx, TT_ERR_NOMEM, "tile.c: out of memory for %zu children", nk);
+        double n_in[3];
+        tt_segment_last_dir_(t->sec, g, d0, n_in);
+        tt_joint_classify_(t, s, n_in, T->crit, T->subtree, T->kids, &J);
+    }
+    const rec *R0 = &T->rec[s];
+    uint32_t jb = R0->b, lasta = NONE;
+    double uJ[3];
+    v3_copy(R0->u1, uJ);
+    if (m >= 3) {
+        double dprev[3], dcur[3], dnext[3] = {0, 0, 0}, nprev[3], ni[3], ui[3];
+        v3_copy(d0, dprev);
+        if (!tt_slab_dir_(&sec[1], &sec[2], dcur))
+            v3_copy(dprev, dcur);
+        tt_normal_between_(dprev, dcur, nprev); /* n_1, as section1_normal */
+        double uprev[3];
+        v3_copy(R0->u1, uprev);
+        uint32_t rprev = R0->b;
+        int last_trivial = !has_kids || J.backward == 0;
+        for (uint32_t i = 2; i < m; i++) {
+            if (i + 1 < m) {
+                if (!tt_slab_dir_(&sec[i], &sec[i + 1], dnext))
+                    v3_copy(dcur, dnext);
+                tt_normal_between_(dcur, dnext, ni);
+            } else {
+                v3_copy(has_kids ? J.n_avg : dcur, ni);
+            }
+            tt_rmf_step_(sec[i - 1].c, nprev, uprev, sec[i].c, ni, ui);
+            uint32_t ri = ring(T, &sec[i], ni, ui);
+            twist(T, nprev, uprev, ni, ui);
+            if (i + 1 < m || last_trivial)
+                trivial(T, rprev, ri, s, NULL);
+            else
+                lasta = rprev;
+            v3_copy(dcur, dprev);
+            v3_copy(dnext, dcur);
+            v3_copy(ni, nprev);
+            v3_copy(ui, uprev);
+            rprev = ri;
+        }
+        jb = rprev;
+        v3_copy(uprev, uJ);
+    }
+    if (!has_kids) {
+        T->st.leaves++;
+        if (T->caps)
+            quad(T, jb, jb + 1, jb + 2, jb + 3, s);
+        return TT_OK;
+    }
+    T->st.joints++;
+    if (nk >= 2)
+        T->st.branching_joints++;
+    else
+        T->st.chains++;
+    if (nk >= 2 && J.straightest >= 0)
+        T->st.straightest++;
+    T->st.backward += J.backward;
+    tt_status st;
+    /* 2(a) backward children onto the last slab of S */
+    if (J.backward) {
+        int32_t list = -1, tail = -1;
+        for (size_t i = 0; i < nk; i++) {
+            if (T->kids[i].forward)
+                continue;
+            T->next[i] = -1;
+            if (tail < 0)
+                list = (int32_t)i;
+            else
+                T->next[tail] = (int32_t)i;
+            tail = (int32_t)i;
+        }
+        int32_t host = s;
+        if (m >= 3) { /* the last slab has no quads yet: a temporary record */
+            host = (int32_t)t->nseg;
+            rec *L = &T->rec[host];
+            for (uint32_t k = 0; k < 4; k++)
+                L->a[k] = lasta + k;
+            L->b = jb;
+            rec_init(L, J.n_avg, uJ, uJ);
+        }
+        if ((st = tile_joint(T, list, J.backward, host, J.n_avg, uJ)))
+            return st;
+    }
+    /* 2(b) forward children onto the first slab of the straightest */
+    if (J.straightest >= 0) {
+        const tt_child_ *K = &T->kids[J.straightest];
+        const tt_segment *cg = &t->seg[K->seg];
+        const tt_section *cs = t->sec + cg->first;
+        double n1[3], u1[3];
+        section1_normal(T, K->seg, K->dir0, n1);
+        tt_rmf_step_(sec[m - 1].c, J.n_avg, uJ, cs[1].c, n1, u1);
+        rec *C = &T->rec[K->seg];
+        for (uint32_t k = 0; k < 4; k++)
+            C->a[k] = jb + k;
+        C->b = ring(T, &cs[1], n1, u1);
+        twist(T, J.n_avg, uJ, n1, u1);
+        rec_init(C, J.n_avg, uJ, u1);
+        int32_t list = -1, tail = -1;
+        for (size_t i = 0; i < nk; i++) {
+            if (!T->kids[i].forward || (long)i == J.straightest)
+                continue;
+            T->next[i] = -1;
+            if (tail < 0)
+                list = (int32_t)i;
+            else
+                T->next[tail] = (int32_t)i;
+            tail = (int32_t)i;
+        }
+        if ((st = tile_joint(T, list, J.forward - 1, K->seg, J.n_avg, uJ)))
+            return st;
+    } else { /* all-backward joint: close J, outward along n_avg */
+        T->st.all_backward_joints++;
+        quad(T, jb, jb + 1, jb + 2, jb + 3, s);
+    }
+    /* 3. TileTree for every child (first child on top of the stack) */
+    for (size_t i = nk; i-- > 0;)
+        if ((st = push(T, T->kids[i].seg, T->kids[i].dir0)))
+            return st;
+    return TT_OK;
+}
+
+/* ---- public ------------------------------------------------------------------ */
+
+void tt_tile_options_default(tt_tile_options *opt)
+{
+    memset(opt, 0, sizeof *opt);
+    opt->straightest = TT_STRAIGHTEST_DIRECTION;
+    opt->caps = 0;
+    opt->ring_scale = 1.0;
+}
+
+tt_status tt_tile_bound(tt_context *ctx, const tt_tree *tree, const tt_tile_options *opt,
+                        size_t *points, size_t *faces)
+{
+    /* Q = 4S - B + Z with B = children - (joints - Z): Q = 4S - children + joints,
+     * independent of the classification. */
+    size_t S = 0, roots = 0, joints = 0, leaves = 0;
+    for (size_t i = 0; i < tree->nseg; i++) {
+        const tt_segment *g = &tree->seg[i];
+        S += g->count - 1;
+        roots += g->parent < 0;
+        if (g->first_child >= 0)
+            joints++;
+        else
+            leaves++;
+    }
+    size_t children = tree->nseg - roots;
+    size_t caps = (opt && opt->caps) ? leaves + roots : 0;
+    if (S > (SIZE_MAX - caps) / 4 - roots) {
+        if (ctx)
+            tt_error(ctx, TT_ERR_LIMIT, "tile.c: tree of %zu slabs is too large", S);
+        return TT_ERR_LIMIT;
+    }
+    *points = 4 * S + 4 * roots;
+    *faces = 4 * S - children + joints + caps;
+    return TT_OK;
+}
+
+static double now_seconds(void)
+{
+    struct timespec ts;
+    timespec_get(&ts, TIME_UTC);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+tt_status tt_tile(tt_context *ctx, const tt_tree *tree, const tt_tile_options *opt_in,
+                  tt_mesh *mesh, tt_tile_stats *stats)
+{
+    double t0 = now_seconds();
+    tt_tile_options opt;
+    if (opt_in)
+        opt = *opt_in;
+    else
+        tt_tile_options_default(&opt);
+    if (stats)
+        memset(stats, 0, sizeof *stats);
+    tt_mesh_free(mesh); /* on failure the mesh is left empty */
+    if (!(opt.ring_scale > 0) || !isfinite(opt.ring_scale))
+        return tt_error(ctx, TT_ERR_USAGE, "tt_tile: ring_scale %g must be a finite number > 0",
+                        opt.ring_scale);
+    if (opt.straightest != TT_STRAIGHTEST_DIRECTION && opt.straightest != TT_STRAIGHTEST_DIAMETER &&
+        opt.straightest != TT_STRAIGHTEST_SUBTREE)
+        return tt_error(ctx, TT_ERR_USAGE, "tt_tile: unknown straightest criterion %d",
+                        (int)opt.straightest);
+    size_t P, F;
+    tt_status st = tt_tile_bound(ctx, tree, &opt, &P, &F);
+    if (st)
+        return st;
+    tt_mesh_free(mesh);
+    if ((st = tt_mesh_reserve(ctx, mesh, P, F, 4, 0, 1)))
+        return st;
+    tiler T;
+    memset(&T, 0, sizeof T);
+    T.ctx = ctx;
+    T.t = tree;
+    T.m = mesh;
+    T.caps = opt.caps;
+    T.crit = opt.straightest;
+    T.s = opt.ring_scale;
+    T.rec = tt_alloc(ctx, (tree->nseg + 1) * sizeof *T.rec);
+    if (!T.rec) {
+        st = tt_error(ctx, TT_ERR_NOMEM, "tile.c: out of memory for %zu segments", tree->nseg);
+        goto done;
+    }
+    if (opt.straightest == TT_STRAIGHTEST_SUBTREE && tree->nseg) {
+        T.subtree = tt_alloc(ctx, tree->nseg * sizeof *T.subtree);
+        if (!T.subtree) {
+            st = tt_error(ctx, TT_ERR_NOMEM, "tile.c: out of memory for %zu segments", tree->nseg);
+            goto done;
+        }
+        tt_subtree_sections_(tree, T.subtree);
+    }
+    for (size_t r = 0; r < tree->nseg; r++) {
+        const tt_segment *g = &tree->seg[r];
+        if (g->parent >= 0)
+            continue;
+        T.st.components++;
+        /* the root's first slab: TileTrivially */
+        const tt_section *sec = tree->sec + g->first;
+        static const double zaxis[3] = {0, 0, 1};
+        double d0[3], u0[3], n1[3], u1[3];
+        tt_segment_first_dir_(tree->sec, g, zaxis, d0);
+        tt_perpendicular_(d0, u0);
+        uint32_t r0 = ring(&T, &sec[0], d0, u0);
+        section1_normal(&T, (int32_t)r, d0, n1);
+        tt_rmf_step_(sec[0].c, d0, u0, sec[1].c, n1, u1);
+        uint32_t r1 = ring(&T, &sec[1], n1, u1);
+        twist(&T, d0, u0, n1, u1);
+        rec *R = &T.rec[r];
+        rec_init(R, d0, u0, u1);
+        for (uint32_t k = 0; k < 4; k++)
+            R->a[k] = r0 + k;
+        R->b = r1;
+        if (T.caps)
+            quad(&T, r0 + 3, r0 + 2, r0 + 1, r0, (int32_t)r);
+        trivial(&T, r0, r1, (int32_t)r, R->face);
+        if ((st = push(&T, (int32_t)r, d0)))
+            goto done;
+        while (T.nstk) {
+            pending p = T.stk[--T.nstk];
+            if ((st = tile_segment(&T, p.seg, p.d0)))
+                goto done;
+        }
+    }
+    if (T.nv != P || T.nf != F) {
+        st = tt_error(ctx, TT_ERR_INTERNAL,
+                      "tile.c: produced %u points and %u faces, expected %zu and %zu", T.nv, T.nf,
+                      P, F);
+        goto done;
+    }
+    mesh->point_count = P;
+    mesh->face_count = F;
+    T.st.segments = tree->nseg;
+    T.st.cross_sections = tree->nsec;
+    for (size_t i = 0; i < tree->nseg; i++)
+        T.st.slabs += tree->seg[i].count - 1;
+    T.st.vertices = P;
+    T.st.quads = F;
+    T.st.max_twist_deg = tt_chord2_deg_(T.max_chord2);
+done:
+    tt_free(ctx, T.rec);
+    tt_free(ctx, T.subtree);
+    tt_free(ctx, T.stk);
+    tt_free(ctx, T.kids);
+    tt_free(ctx, T.next);
+    tt_free(ctx, T.js);
+    if (st) {
+        tt_mesh_free(mesh);
+        return st;
+    }
+    T.st.seconds = now_seconds() - t0;
+    if (stats)
+        *stats = T.st;
+    return TT_OK;
+}
