@@ -69,6 +69,7 @@ tt_status tt_job_create(tt_context *ctx, tt_job **out)
     if (!job)
         return tt_error(ctx, TT_ERR_NOMEM, "out of memory");
     job->ctx = ctx;
+    tt_volume_init(&job->volume);
     tt_mesh_init(&job->base);
     tt_mesh_init(&job->surface);
     atomic_init(&job->cancelled, 0);
@@ -84,7 +85,7 @@ void tt_job_destroy(tt_job *job)
     tt_free(ctx, job->input);
     tt_free(ctx, job->output);
     tt_free(ctx, job->outdir);
-    /* TODO(pipeline): tt_volume_free once extraction's volume functions land */
+    tt_volume_free(&job->volume);
     tt_tree_destroy(job->raw_tree);
     tt_tree_destroy(job->tree);
     tt_mesh_free(&job->base);
@@ -238,11 +239,28 @@ tt_status tt_job_add_file(tt_job *job, const char *path)
     return TT_OK;
 }
 
+tt_status tt_job_rebase_files_(tt_job *job, const char *old_dir, const char *new_dir)
+{
+    size_t ol = strlen(old_dir), nl = strlen(new_dir);
+    for (size_t i = 0; i < job->nfiles; i++) {
+        const char *f = job->files[i];
+        if (strncmp(f, old_dir, ol) != 0 || (f[ol] != '/' && f[ol] != 0))
+            continue;
+        size_t rest = strlen(f + ol);
+        char *nf = tt_alloc(job->ctx, nl + rest + 1);
+        if (!nf)
+            return tt_error(job->ctx, TT_ERR_NOMEM, "out of memory");
+        memcpy(nf, new_dir, nl);
+        memcpy(nf + nl, f + ol, rest + 1);
+        tt_free(job->ctx, job->files[i]);
+        job->files[i] = nf;
+    }
+    return TT_OK;
+}
+
 size_t tt_job_file_count(const tt_job *job) { return job->nfiles; }
 const char *tt_job_file(const tt_job *job, size_t i) { return i < job->nfiles ? job->files[i] : NULL; }
 
-/* Internal (pipeline.c): append a record and the context's new warnings. */
-tt_status tt_job_record_(tt_job *job, const tt_stage_record *rec);
 tt_status tt_job_record_(tt_job *job, const tt_stage_record *rec)
 {
     tt_context *ctx = job->ctx;

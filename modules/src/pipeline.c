@@ -10,8 +10,6 @@
 #include <time.h>
 #include <unistd.h>
 
-tt_status tt_job_record_(tt_job *job, const tt_stage_record *rec); /* job.c */
-
 static double now_seconds(void)
 {
     struct timespec ts;

@@ -1,6 +1,8 @@
 /* Stage "extract": the job's volume -> the raw centerline tree (vessel tracking). */
 #include "stages.h"
 
+#include <string.h>
+
 static const tt_param_def params[] = {
     {"seed", TT_PARAM_POINT, NULL, 0, 0, NULL,
      "a point inside the vessel to start from, x,y,z in LPS mm (default: the largest bright "
@@ -37,9 +39,50 @@ static const tt_param_def params[] = {
 
 static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
 {
-    (void)p;
-    (void)job;
-    return tt_error(ctx, TT_ERR_UNSUPPORTED, "extract: vessel tracking is not in this build yet");
+    tt_extract_options opt;
+    tt_extract_options_default(&opt);
+    opt.radius_min_mm = tt_params_double(p, "radius-min");
+    opt.radius_max_mm = tt_params_double(p, "radius-max");
+    if (opt.radius_min_mm >= opt.radius_max_mm)
+        return tt_error(ctx, TT_ERR_USAGE, "--radius-min (%g) must be below --radius-max (%g)",
+                        opt.radius_min_mm, opt.radius_max_mm);
+    opt.has_seed = tt_params_point(p, "seed", opt.seed);
+    if (tt_params_string(p, "lumen-low"))
+        opt.lumen_low_hu = tt_params_double(p, "lumen-low");
+    if (tt_params_string(p, "lumen-high"))
+        opt.lumen_high_hu = tt_params_double(p, "lumen-high");
+    opt.use_vesselness = tt_params_bool(p, "vesselness");
+    int a = tt_params_point(p, "roi-min", opt.roi_min), b = tt_params_point(p, "roi-max", opt.roi_max);
+    if (a != b)
+        return tt_error(ctx, TT_ERR_USAGE, "--roi-min and --roi-max go together");
+    opt.has_roi = a && b;
+    opt.spur_factor = tt_params_double(p, "spur-factor");
+    opt.min_branch_mm = tt_params_double(p, "min-branch");
+    opt.max_trees = (size_t)tt_params_int(p, "max-trees");
+    opt.threads = (int)tt_params_int(p, "threads");
+    tt_extract_stats stats;
+    memset(&stats, 0, sizeof stats);
+    tt_tree *tree = NULL;
+    tt_status st = tt_extract(ctx, tt_job_volume(job), &opt, &tree, &stats);
+    if (st)
+        return st;
+    tt_job_set_raw_tree(job, tree);
+    tt_job_fact(job, "branches", (double)stats.branches);
+    tt_job_fact(job, "trees", (double)stats.trees);
+    tt_job_fact(job, "roi_voxels", (double)stats.roi_voxels);
+    tt_job_fact(job, "lumen_voxels", (double)stats.lumen_voxels);
+    tt_job_fact(job, "skeleton_voxels", (double)stats.skeleton_voxels);
+    tt_job_fact(job, "spurs_pruned", (double)stats.spurs_pruned);
+    tt_job_fact(job, "cycles_broken", (double)stats.cycles_broken);
+    tt_job_fact(job, "low_hu", stats.low_hu);
+    tt_job_fact(job, "high_hu", stats.high_hu);
+    tt_job_fact(job, "seed_l", stats.seed_used[0]);
+    tt_job_fact(job, "seed_p", stats.seed_used[1]);
+    tt_job_fact(job, "seed_s", stats.seed_used[2]);
+    tt_job_fact(job, "seconds_vesselness", stats.seconds_vesselness);
+    tt_job_fact(job, "seconds_lumen", stats.seconds_lumen);
+    tt_job_fact(job, "seconds_thinning", stats.seconds_thinning);
+    return TT_OK;
 }
 
 const tt_stage tt_stage_extract = {"extract", "track the vessels into a centerline tree with radii",

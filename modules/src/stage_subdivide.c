@@ -1,6 +1,8 @@
 /* Stage "subdivide": the base mesh -> the smooth surface (Catmull–Clark). */
 #include "stages.h"
 
+#include <string.h>
+
 static const tt_param_def params[] = {
     {"level", TT_PARAM_INT, "2", 0, 10, NULL,
      "Catmull-Clark subdivision level (0: the base mesh; each level has 4 times the quads)",
@@ -15,11 +17,31 @@ static const tt_param_def params[] = {
 
 static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
 {
+    tt_mesh *surface = tt_job_surface(job);
+    tt_mesh_free(surface);
     if (tt_params_int(p, "level") == 0)
         return TT_OK; /* the final mesh is the base mesh */
-    (void)job;
-    return tt_error(ctx, TT_ERR_UNSUPPORTED,
-                    "subdivide: subdivision is not in this build yet (use --level 0)");
+    tt_subdivide_options opt;
+    tt_subdivide_options_default(&opt);
+    opt.level = (int)tt_params_int(p, "level");
+    opt.limit = tt_params_bool(p, "limit");
+    opt.fit = tt_params_enum(p, "fit") == 1 ? TT_FIT_NONE : TT_FIT_IDEAL;
+    tt_subdivide_stats s;
+    memset(&s, 0, sizeof s);
+    tt_status st = tt_subdivide(ctx, tt_job_base_mesh(job), tt_job_tree(job), &opt, surface, &s);
+    if (st)
+        return st;
+    tt_job_fact(job, "level", s.level);
+    tt_job_fact(job, "faces", (double)s.faces);
+    tt_job_fact(job, "points", (double)s.points);
+    tt_job_fact(job, "fitted", s.fitted);
+    if (s.fitted) {
+        tt_job_fact(job, "tube_p95_before_fit", s.before_fit.tube_p95);
+        tt_job_fact(job, "joint_p95_before_fit", s.before_fit.joint_p95);
+        tt_job_fact(job, "tube_p95", s.after_fit.tube_p95);
+        tt_job_fact(job, "joint_p95", s.after_fit.joint_p95);
+    }
+    return TT_OK;
 }
 
 const tt_stage tt_stage_subdivide = {"subdivide", "subdivide the base mesh into a smooth surface",

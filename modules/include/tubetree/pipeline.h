@@ -1,0 +1,70 @@
+/*
+ * tubetree pipeline — embedding the whole pipeline: a CT study (or a
+ * centerline file) in, a directory of results out.
+ *
+ *     tt_context *ctx = tt_context_create(NULL);
+ *     tt_params *p;  tt_params_create(ctx, &p);
+ *     tt_params_add_stages(ctx, p, NULL, NULL);      // every stage's options
+ *     tt_params_set(ctx, p, "seed", "12.5,-40,103"); // the same text the CLI takes
+ *     tt_params_set(ctx, p, "level", "2");
+ *     tt_job *job;   tt_job_create(ctx, &job);
+ *     tt_job_set_progress(job, my_progress, my_window); // nonzero return cancels
+ *     tt_status st = tt_run(ctx, p, "/data/cta/dicom", "/data/cta/tubetree", 0, job);
+ *     if (st) show(tt_context_message(ctx));          // names the file and the problem
+ *     ... tt_job_final_mesh(job), tt_job_file(job, i) ...
+ *     tt_job_destroy(job); tt_params_destroy(p); tt_context_destroy(ctx);
+ *
+ * The stages, parameters and jobs are declared in modules.h (section
+ * "Stages"); this header adds the directory run and the report.  One
+ * context and one job per thread; tt_job_cancel() may be called from any
+ * thread.
+ */
+#ifndef TUBETREE_PIPELINE_H
+#define TUBETREE_PIPELINE_H
+
+#include "tubetree/modules.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* The files tt_run writes into its output directory (those that apply). */
+#define TT_OUT_SURFACE_VTP "surface.vtp"          /* VTK XML, normals, SPACE field data */
+#define TT_OUT_SURFACE_STL "surface.stl"          /* binary STL, "SPACE=..." header      */
+#define TT_OUT_CENTERLINES_VTP "centerlines.vtp"  /* VMTK-style polylines with radii    */
+#define TT_OUT_CENTERLINES_SWC "centerlines.swc"  /* the prepared tree as SWC           */
+#define TT_OUT_SEGMENTATION "surface-seg.dcm"     /* DICOM Surface Segmentation         */
+#define TT_OUT_REPORT "report.json"               /* see tt_write_report                */
+#define TT_OUT_PREVIEW "preview.png"              /* surface over a MIP of the volume   */
+
+/* Run the pipeline on `input` (DICOM directory, volume file, or centerline
+ * file: then it starts at "prepare") and write the results into `outdir`.
+ * The directory is built as "<outdir>.tmp-XXXXXX" beside it and renamed
+ * onto outdir at the end, so a failed or cancelled run leaves nothing
+ * behind.  An existing outdir is TT_ERR_EXISTS unless `force` (then it is
+ * replaced only after the new one is complete).  params may hold any subset
+ * of the stage options (missing ones take their defaults).  The job keeps
+ * the data, timings and facts for the caller; tt_job_file() lists the final
+ * paths.  The input is never modified. */
+tt_status tt_run(tt_context *ctx, const tt_params *params, const char *input,
+                 const char *outdir, int force, tt_job *job);
+
+/* Write report.json for a job (atomically): tubetree version, input (path,
+ * kind, series UID, size, spacing, origin, orientation), parameters with
+ * their values, per-stage seconds / CPU seconds / peak and current memory,
+ * tree and mesh counts, the mesh checks, facts per stage, warnings and files. */
+tt_status tt_write_report(tt_context *ctx, const tt_job *job, const tt_params *params,
+                          const char *path);
+
+/* The same report as a JSON text (tt_alloc'ed, NUL-terminated; tt_free it). */
+tt_status tt_report_json(tt_context *ctx, const tt_job *job, const tt_params *params,
+                         char **json);
+
+/* The SlicerExecutionModel XML description of `tubetree` as a 3D Slicer CLI
+ * module, generated from the stage parameter tables (tt_alloc'ed; tt_free). */
+tt_status tt_slicer_xml(tt_context *ctx, char **xml);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* TUBETREE_PIPELINE_H */

@@ -1,0 +1,119 @@
+/* tt_run: input path -> a complete output directory, built under a temporary
+ * name beside it and renamed into place at the end. */
+#define _XOPEN_SOURCE 700
+#include "stages.h"
+#include "tubetree/pipeline.h"
+
+#include <errno.h>
+#include <ftw.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+static int rm_entry(const char *path, const struct stat *sb, int flag, struct FTW *ftw)
+{
+    (void)sb, (void)flag, (void)ftw;
+    return remove(path);
+}
+
+/* Remove a directory tree that this run created. */
+static void remove_tree(const char *dir)
+{
+    nftw(dir, rm_entry, 16, FTW_DEPTH | FTW_PHYS);
+}
+
+/* 1 when dir is empty or holds a tubetree report (a previous run's output):
+ * the only directories --force replaces. */
+static int replaceable(const char *dir)
+{
+    char p[4096];
+    snprintf(p, sizeof p, "%s/%s", dir, TT_OUT_REPORT);
+    if (access(p, F_OK) == 0)
+        return 1;
+    return rmdir(dir) == 0 ? (mkdir(dir, 0777), 1) : 0;
+}
+
+static char *make_sibling(tt_context *ctx, const char *outdir, const char *tag)
+{
+    size_t n = strlen(outdir);
+    while (n > 1 && outdir[n - 1] == '/')
+        n--;
+    char *t = tt_alloc(ctx, n + 32);
+    if (!t)
+        return NULL;
+    snprintf(t, n + 32, "%.*s.%s-XXXXXX", (int)n, outdir, tag);
+    if (!mkdtemp(t)) {
+        tt_free(ctx, t);
+        return NULL;
+    }
+    return t;
+}
+
+tt_status tt_run(tt_context *ctx, const tt_params *params, const char *input,
+                 const char *outdir, int force, tt_job *job)
+{
+    struct stat sb;
+    if (!input || !*input)
+        return tt_error(ctx, TT_ERR_USAGE, "no input given");
+    if (!outdir || !*outdir)
+        return tt_error(ctx, TT_ERR_USAGE, "no output directory given");
+    if (stat(input, &sb) != 0)
+        return tt_error(ctx, TT_ERR_IO, "%s: cannot open: %s", input, strerror(errno));
+    int exists = stat(outdir, &sb) == 0;
+    if (exists && !S_ISDIR(sb.st_mode))
+        return tt_error(ctx, TT_ERR_EXISTS, "%s: exists and is not a directory", outdir);
+    if (exists && !force)
+        return tt_error(ctx, TT_ERR_EXISTS,
+                        "%s: the output directory exists (use --force to replace it)", outdir);
+    if (exists && !replaceable(outdir))
+        return tt_error(ctx, TT_ERR_EXISTS,
+                        "%s: exists and is not a tubetree output directory (no %s); not "
+                        "replacing it",
+                        outdir, TT_OUT_REPORT);
+
+    tt_status st = tt_job_set_input(job, input);
+    if (st)
+        return st;
+    char *tmp = make_sibling(ctx, outdir, "tmp");
+    if (!tmp)
+        return tt_error(ctx, TT_ERR_IO, "%s: cannot create a temporary directory beside it: %s",
+                        outdir, strerror(errno));
+    st = tt_job_set_outdir(job, tmp);
+    if (!st)
+        st = tt_pipeline_run(ctx, params, NULL, NULL, job);
+    if (!st) {
+        char path[4096];
+        snprintf(path, sizeof path, "%s/%s", tmp, TT_OUT_REPORT);
+        st = tt_job_add_file(job, path);
+        if (!st)
+            st = tt_write_report(ctx, job, params, path);
+    }
+    char *old = NULL;
+    if (!st && exists) { /* move the old output aside, then the new one in */
+        old = make_sibling(ctx, outdir, "old");
+        if (!old || rename(outdir, old) != 0)
+            st = tt_error(ctx, TT_ERR_IO, "%s: cannot move the old output aside: %s", outdir,
+                          strerror(errno));
+    }
+    if (!st && rename(tmp, outdir) != 0) {
+        st = tt_error(ctx, TT_ERR_IO, "%s: cannot rename the finished directory into place: %s",
+                      outdir, strerror(errno));
+        if (old)
+            rename(old, outdir); /* put the old output back */
+    }
+    if (st) {
+        remove_tree(tmp);
+        if (old)
+            rmdir(old);
+    } else {
+        if (old)
+            remove_tree(old);
+        st = tt_job_rebase_files_(job, tmp, outdir);
+        tt_job_set_outdir(job, outdir);
+    }
+    tt_free(ctx, old);
+    tt_free(ctx, tmp);
+    return st;
+}
