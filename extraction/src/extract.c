@@ -15,7 +15,7 @@ void tt_extract_options_default(tt_extract_options *o)
     o->lumen_low_hu = NAN;
     o->lumen_high_hu = NAN;
     o->use_vesselness = 1;
-    o->spur_factor = 1.5;
+    o->spur_factor = 2.0;
     o->min_branch_mm = 0.0;
     o->max_trees = 1;
     o->threads = 2;
@@ -214,6 +214,33 @@ tt_status tt_mask_centerlines(tt_context *ctx, const tt_volume *grid, const uint
     return TT_OK;
 }
 
+/* Median of the values in [lo, hi) (a 1-HU histogram); NAN if none. */
+static float median_below(const float *f, size_t n, float lo, float hi)
+{
+    size_t bins = (size_t)(hi - lo) + 1, total = 0;
+    if (!(hi > lo) || bins > 100000)
+        return NAN;
+    size_t *h = calloc(bins, sizeof *h);
+    if (!h)
+        return NAN;
+    for (size_t i = 0; i < n; ++i)
+        if (f[i] >= lo && f[i] < hi) {
+            h[(size_t)(f[i] - lo)]++;
+            total++;
+        }
+    float med = NAN;
+    size_t acc = 0;
+    for (size_t b = 0; b < bins && total; ++b) {
+        acc += h[b];
+        if (2 * acc >= total) {
+            med = lo + (float)b + 0.5f;
+            break;
+        }
+    }
+    free(h);
+    return med;
+}
+
 /* Largest 6-connected component of lumen-window voxels (state 0 in `blocked`
  * terms: in window and not bone); returns its first voxel or SIZE_MAX. */
 static size_t largest_component(tt_context *ctx, const tt_grid_ *g, const float *f, float low,
@@ -392,7 +419,16 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
         st = tt_error(ctx, TT_ERR_INVALID, "extract.c: lumen window %.0f..%.0f HU is empty", low, high);
         goto done;
     }
-    stats.low_hu = low;
+    /* Grow with a lower threshold than the boundary level so that thin
+     * vessels, whose blurred peak falls below the level, stay connected:
+     * half-way between the surroundings (median below the level) and it. */
+    float grow_low = low;
+    if (!isfinite(o.lumen_low_hu)) {
+        float tissue = median_below(f, n, -100.0f, low);
+        if (isfinite(tissue) && tissue < low)
+            grow_low = tissue + 0.5f * (low - tissue);
+    }
+    stats.low_hu = grow_low;
     stats.high_hu = high;
     if (!o.has_seed) {
         size_t size;
@@ -409,7 +445,7 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
         double ijk[3] = {(double)x, (double)y, (double)z};
         tt_grid_to_lps_(&g, ijk, stats.seed_used);
     }
-    tt_lumen_params_ lp = {low, high, seed, o.radius_max_mm};
+    tt_lumen_params_ lp = {grow_low, high, seed, o.radius_max_mm};
     st = tt_lumen_grow_(ctx, &g, f, &lp, lumen, &stats.lumen_voxels, &stats.leak_stopped);
     if (st == TT_ERR_NOT_FOUND) {
         st = tt_error(ctx, TT_ERR_NOT_FOUND,

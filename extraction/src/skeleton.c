@@ -380,7 +380,7 @@ tt_status tt_skeleton_branches_(tt_context *ctx, const tt_grid_ *g, const uint8_
     size_t norder = root_all(adj_start, adj, removed, roots, ntrees, parent, order, n);
     /* spur pruning in rounds */
     double min_len = p->min_branch_mm > 0 ? p->min_branch_mm
-                                          : 1.5 * fmin(g->spacing[0], fmin(g->spacing[1], g->spacing[2]));
+                                          : 3.0 * fmin(g->spacing[0], fmin(g->spacing[1], g->spacing[2]));
     float *best_short = clen; /* per junction: its longest short leaf branch */
     uint32_t *short_count = uf; /* per junction: short leaf branches; bit 31 = one kept */
     for (int round = 0; round < 100000; ++round) {
