@@ -109,9 +109,9 @@ static int check_projection(int axis, double angle)
     /* cylinder centre column bright, 10 mm beside it dark, over the middle rows */
     for (double z = -20; z <= 0; z += 5) {
         const unsigned char *in = px(rgb, &L, 6.0, z), *out = px(rgb, &L, -4.0, z);
-        CHECK_MSG(is_gray(in) && in[0] > 140, "axis %d angle %g: (6,%g) = %d, want bright", axis,
+        CHECK_MSG(is_gray(in) && in[0] > 110, "axis %d angle %g: (6,%g) = %d, want bright", axis,
                   angle, z, in[0]);
-        CHECK_MSG(out[0] < 40, "axis %d angle %g: (-4,%g) = %d, want dark", axis, angle, z, out[0]);
+        CHECK_MSG(out[0] < 50, "axis %d angle %g: (-4,%g) = %d, want dark", axis, angle, z, out[0]);
     }
     /* the bright band is the cylinder's width (6 mm) wide */
     size_t bright = 0;

@@ -327,6 +327,61 @@ tt_status tt_tree_read_any(tt_context *ctx, const tt_params *params, const char 
                            tt_tree **out);
 
 /* ======================================================================== */
+/* DICOM Surface Segmentation (owner: seg).  GDCM writes it (gdcm_seg.cxx); */
+/* everything else — UIDs, triangles, the source's identity — is C.         */
+/* ======================================================================== */
+typedef struct tt_seg_options {
+    const char *label;             /* Segment Label (default "Vessels")                   */
+    const char *description;       /* Segment Description, or NULL                        */
+    const char *series_description;/* default "tubetree vessel surface"                   */
+    const char *algorithm_name;    /* default "tubetree"                                  */
+    const char *algorithm_version; /* default TT_VERSION_STRING                           */
+    /* Segmented Property Type (code value, scheme, meaning), e.g. SCT 59820001
+     * "Blood vessel" (default) or SCT 51114001 "Artery".  The category is always
+     * SCT 91723000 "Anatomical Structure". */
+    const char *type_code, *type_scheme, *type_meaning;
+    unsigned char color[3];        /* sRGB, stored as CIELab (default 216, 101, 79)      */
+    double opacity;                /* Recommended Presentation Opacity (default 1)        */
+    int series_number;             /* default 9001                                       */
+    /* 0: fresh UIDs (2.25.<random>) for the new series and instance.
+     * 1: UIDs derived from the source series UID, the label and the surface's
+     *    points and faces, so the same input gives the same UIDs (and, with
+     *    SOURCE_DATE_EPOCH set, the same bytes). */
+    int reproducible_uids;
+} tt_seg_options;
+
+void tt_seg_options_default(tt_seg_options *opt);
+
+/* Write `surface` (quads or triangles, LPS mm, outward orientation) as a DICOM
+ * Surface Segmentation (SOP class 1.2.840.10008.5.1.4.1.1.66.5, explicit VR
+ * little endian) to path (temporary name, renamed at the end).  With a source
+ * the file joins the CT's Patient, Study and Frame of Reference and references
+ * its series and every instance (Referenced Series Sequence and Segment Surface
+ * Source Instance Sequence); source == NULL makes a new Study and Frame of
+ * Reference and records a warning.  Points are stored as 32-bit floats;
+ * quads are split into two triangles each (tt_mesh_triangulate); indices are
+ * 32-bit, 1-based (Long Triangle Point Index List).  opt may be NULL. */
+tt_status tt_write_surface_segmentation(tt_context *ctx, const tt_mesh *surface,
+                                        const tt_volume_meta *source,
+                                        const tt_seg_options *opt, const char *path);
+
+/* What tt_read_surface_segmentation finds besides the mesh (UIDs <= 64 chars). */
+typedef struct tt_seg_info {
+    char sop_class_uid[65], sop_instance_uid[65], series_uid[65], study_uid[65];
+    char frame_of_reference_uid[65];
+    char referenced_series_uid[65];   /* first item of the Referenced Series Sequence */
+    size_t referenced_instances;      /* instances listed for that series              */
+    char label[65];                   /* Segment Label of the first segment            */
+    char transfer_syntax[65];
+} tt_seg_info;
+
+/* Read the first surface of a Surface Segmentation file into `out` (initialised,
+ * replaced): triangles, points as stored (float -> double), indices made
+ * 0-based.  info may be NULL.  Errors name the file and what is missing. */
+tt_status tt_read_surface_segmentation(tt_context *ctx, const char *path, tt_mesh *out,
+                                       tt_seg_info *info);
+
+/* ======================================================================== */
 /* Preview picture (owner: seg): the surface over a maximum-intensity       */
 /* projection of the volume, coronal (seen from the front: patient's right  */
 /* on the left of the picture, head at the top), made without a display.    */
