@@ -31,3 +31,5 @@ foreach(list ${TT_TEST_LISTS})
     set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
   endforeach()
 endforeach()
+
+add_subdirectory(bench)

@@ -42,13 +42,23 @@ void tt_lines_free_(tt_lines *r)
 static size_t refill(tt_lines *r)
 {
     size_t keep = r->len - r->pos;
-    size_t cap = r->max_line + CHUNK;
-    if (!r->chunk) {
-        r->chunk = tt_alloc(r->ctx, cap);
-        if (!r->chunk)
-            return (size_t)-1;
-    } else if (keep && r->pos) {
+    if (keep && r->pos)
         memmove(r->chunk, r->chunk + r->pos, keep);
+    /* the buffer grows with the longest line, up to max_line + CHUNK */
+    size_t cap = r->chunk_cap;
+    if (cap - keep < CHUNK) {
+        size_t grown = cap ? 2 * cap : CHUNK;
+        if (grown < keep + CHUNK)
+            grown = keep + CHUNK;
+        if (grown > r->max_line + CHUNK)
+            grown = r->max_line + CHUNK;
+        char *c = tt_realloc(r->ctx, r->chunk, grown);
+        if (!c) {
+            r->nomem = 1;
+            return (size_t)-1;
+        }
+        r->chunk = c;
+        r->chunk_cap = cap = grown;
     }
     r->pos = 0;
     r->len = keep;
@@ -93,9 +103,9 @@ int tt_lines_next_(tt_lines *r, char **line, size_t *len, tt_status *st)
         if (refill(r) == (size_t)-1) {
             int e = errno;
             r->lineno++;
-            *st = tt_error(r->ctx, r->chunk ? TT_ERR_IO : TT_ERR_NOMEM, "%s:%llu: %s", r->name,
+            *st = tt_error(r->ctx, r->nomem ? TT_ERR_NOMEM : TT_ERR_IO, "%s:%llu: %s", r->name,
                            (unsigned long long)r->lineno,
-                           r->chunk ? (e ? strerror(e) : "read error") : "out of memory");
+                           r->nomem ? "out of memory" : (e ? strerror(e) : "read error"));
             return -1;
         }
     }

@@ -19,6 +19,8 @@ typedef struct tt_lines {
     FILE *f;           /* NULL: memory source */
     const char *data;  /* memory source, or the chunk buffer of a file source */
     char *chunk;       /* owned chunk buffer (file source) */
+    size_t chunk_cap;
+    int nomem;
     size_t len, pos;   /* valid bytes in data, next unread byte */
     int eof;           /* no more bytes beyond data[len) */
     char *line;        /* current line, NUL-terminated */

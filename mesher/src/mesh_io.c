@@ -6,7 +6,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define WBUF_CAP ((size_t)1 << 20)
+#define WBUF_CAP ((size_t)1 << 20) /* large blocks for fwrite */
+#define WBUF_START ((size_t)1 << 16) /* small files stay cheap */
 
 /* ---- dispatch -------------------------------------------------------------- */
 
@@ -86,10 +87,10 @@ tt_status tt_wbuf_open_(tt_context *ctx, const char *path, tt_wbuf *w)
     memset(w, 0, sizeof *w);
     w->ctx = ctx;
     w->limit = tt_context_limit(ctx, TT_LIMIT_OUTPUT_BYTES);
-    w->buf = tt_alloc(ctx, WBUF_CAP);
+    w->buf = tt_alloc(ctx, WBUF_START);
     if (!w->buf)
         return tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", path);
-    w->cap = WBUF_CAP;
+    w->cap = WBUF_START;
     tt_status st = tt_output_open(ctx, path, &w->out);
     if (st) {
         tt_free(ctx, w->buf);
@@ -113,10 +114,24 @@ static void flush(tt_wbuf *w)
     w->len = 0;
 }
 
+/* Flush to make room; a file that fills the small first buffer is big:
+ * continue with large blocks. */
+static void flush_full(tt_wbuf *w)
+{
+    flush(w);
+    if (!w->st && w->cap < WBUF_CAP) {
+        unsigned char *b = tt_realloc(w->ctx, w->buf, WBUF_CAP);
+        if (b) {
+            w->buf = b;
+            w->cap = WBUF_CAP;
+        }
+    }
+}
+
 unsigned char *tt_wbuf_room_(tt_wbuf *w, size_t n)
 {
     if (w->cap - w->len < n)
-        flush(w);
+        flush_full(w);
     if (w->st)
         return NULL;
     return w->buf + w->len;
@@ -127,7 +142,7 @@ void tt_wbuf_put_(tt_wbuf *w, const void *p, size_t n)
     const unsigned char *s = p;
     while (n && !w->st) {
         if (w->len == w->cap)
-            flush(w);
+            flush_full(w);
         size_t k = w->cap - w->len < n ? w->cap - w->len : n;
         memcpy(w->buf + w->len, s, k);
         w->len += k;

@@ -1,11 +1,12 @@
 /* tt_export_mesh / tt_import_mesh: one entry point for every mesh format.
  * The space conversion (RAS negates x and y: a 180° turn about z, so faces
  * keep their orientation) and the quad split happen here, in C; the writers
- * (vtk_io.cxx for VTK formats and STL, gltf.c for .glb, mesher's
+ * (vtk_io.cxx for VTK formats, stl.c for binary STL, gltf.c for .glb, mesher's
  * tt_mesh_write for .obj/.ply) only write what they are given. */
 #include "tubetree/modules.h"
 
 #include "gltf.h"
+#include "stl.h"
 #include "vtk_io.h"
 
 #include <ctype.h>
@@ -120,7 +121,7 @@ tt_status tt_export_mesh(tt_context *ctx, const tt_mesh *mesh, const char *path,
             st = tt_vtk_write(ctx, m, path, TT_VTK_LEGACY, space, header, opt.ascii);
             break;
         case FMT_STL:
-            st = tt_vtk_write(ctx, m, path, TT_VTK_STL, space, header, 0);
+            st = tt_stl_write(ctx, m, path, header);
             break;
         case FMT_OBJ:
         case FMT_PLY: {

@@ -92,31 +92,45 @@ extern "C" tt_status tt_osd_refine(tt_context *ctx, const tt_mesh *base, int lev
         size_t nv = (size_t)last.GetNumVertices(), nf = (size_t)last.GetNumFaces();
 
         tt_mesh_free(out);
-        st = tt_mesh_reserve(ctx, out, nv, nf, level > 0 ? 4u : base->face_size, limit != 0,
+        st = tt_mesh_reserve(ctx, out, nv, nf, level > 0 ? 4u : base->face_size, 1,
                              base->face_segment != nullptr);
         if (st) {
             delete refiner;
             return st;
         }
 
-        // Positions: ping-pong through two buffers; the last level lands in out.
+        // Positions: ping-pong through two buffers; the last level is
+        // interpolated straight into out->points (no copy, no extra buffer).
         Far::PrimvarRefinerReal<double> primvar(*refiner);
-        std::vector<Vec3> a(base->point_count), b;
-        std::memcpy(a.data(), base->points, base->point_count * sizeof(Vec3));
-        for (int l = 1; l <= level; l++) {
-            b.resize((size_t)refiner->GetLevel(l).GetNumVertices());
-            Vec3 *src = a.data(), *dst = b.data();
-            primvar.Interpolate(l, src, dst);
-            a.swap(b);
+        static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 layout");
+        Vec3 *final_pos = reinterpret_cast<Vec3 *>(out->points);
+        std::vector<Vec3> a, b;
+        if (level == 0) {
+            std::memcpy(final_pos, base->points, nv * sizeof(Vec3));
+        } else {
+            const Vec3 *src = reinterpret_cast<const Vec3 *>(base->points);
+            for (int l = 1; l <= level; l++) {
+                Vec3 *dst = final_pos;
+                if (l < level) {
+                    b.resize((size_t)refiner->GetLevel(l).GetNumVertices());
+                    dst = b.data();
+                }
+                primvar.Interpolate(l, src, dst);
+                if (l < level) {
+                    a.swap(b);
+                    src = a.data();
+                }
+            }
         }
-        b.clear();
-        b.shrink_to_fit();
+        std::vector<Vec3>().swap(a);
+        std::vector<Vec3>().swap(b);
         if (limit) {
-            std::vector<Vec3> pos(nv), t1(nv), t2(nv);
-            Vec3 *src = a.data(), *pp = pos.data(), *p1 = t1.data(), *p2 = t2.data();
-            primvar.Limit(src, pp, p1, p2);
+            std::vector<Vec3> src(final_pos, final_pos + nv), t1(nv), t2(nv);
+            Vec3 *ps = src.data(), *p1 = t1.data(), *p2 = t2.data();
+            primvar.Limit(ps, final_pos, p1, p2);
             if (osd_message[0]) {
                 delete refiner;
+                tt_mesh_free(out);
                 return tt_error(ctx, TT_ERR_INTERNAL, "osd_adapter: limit projection failed: %s",
                                 osd_message);
             }
@@ -129,9 +143,7 @@ extern "C" tt_status tt_osd_refine(tt_context *ctx, const tt_mesh *base, int lev
                 for (int k = 0; k < 3; k++)
                     out->normals[3 * i + k] = (float)(n[k] * s);
             }
-            a.swap(pos);
         }
-        std::memcpy(out->points, a.data(), nv * sizeof(Vec3));
         out->point_count = nv;
 
         // Faces of the last level, and the face -> base-face segment map.
@@ -149,14 +161,22 @@ extern "C" tt_status tt_osd_refine(tt_context *ctx, const tt_mesh *base, int lev
         }
         out->face_count = nf;
         if (base->face_segment) {
-            std::vector<int32_t> s(base->face_segment, base->face_segment + base->face_count), t;
+            if (level == 0)
+                std::memcpy(out->face_segment, base->face_segment, nf * sizeof(int32_t));
+            const int32_t *src = base->face_segment;
+            std::vector<int32_t> s, t;
             for (int l = 1; l <= level; l++) {
-                t.resize((size_t)refiner->GetLevel(l).GetNumFaces());
-                int32_t *src = s.data(), *dst = t.data();
+                int32_t *dst = out->face_segment;
+                if (l < level) {
+                    t.resize((size_t)refiner->GetLevel(l).GetNumFaces());
+                    dst = t.data();
+                }
                 primvar.InterpolateFaceUniform(l, src, dst);
-                s.swap(t);
+                if (l < level) {
+                    s.swap(t);
+                    src = s.data();
+                }
             }
-            std::memcpy(out->face_segment, s.data(), nf * sizeof(int32_t));
         }
     } catch (std::bad_alloc const &) {
         st = tt_error(ctx, TT_ERR_NOMEM, "osd_adapter: out of memory refining %zu faces to level %d",

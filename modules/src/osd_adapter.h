@@ -18,8 +18,10 @@ extern "C" {
  * smooth B-spline curves in their plane).  `out` (initialised, replaced)
  * receives the level-`level` quads; out->face_segment maps every child face
  * to its base face's segment when base->face_segment is set.
- * limit != 0: the final vertices are projected onto the limit surface and
- * out->normals are the unit normals from the limit tangents (tan1 × tan2).
+ * out->normals is always allocated; it is filled only when limit != 0: then
+ * the final vertices are projected onto the limit surface and the normals
+ * are the unit normals from the limit tangents (tan1 × tan2; zero where the
+ * tangents are degenerate).
  * level 0 copies the base (and with limit projects it).
  * Errors: TT_ERR_USAGE (level outside 0..10), TT_ERR_MESH (OpenSubdiv
  * refuses the topology), TT_ERR_NOMEM, TT_ERR_LIMIT (face limit). */

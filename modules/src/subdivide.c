@@ -56,8 +56,10 @@ void tt_subdivide_options_default(tt_subdivide_options *opt)
     opt->fit_iterations = 3;
 }
 
-/* Area-weighted face normals summed into double accumulators. */
-static void accumulate_face_normals(const tt_mesh *m, double *acc)
+/* Area-weighted face normals summed into acc (float: at most a few faces
+ * meet at a vertex, so float sums lose nothing that matters for a normal,
+ * and the accumulator can be the output array itself). */
+static void accumulate_face_normals(const tt_mesh *m, float *acc)
 {
     const double *p = m->points;
     memset(acc, 0, 3 * m->point_count * sizeof *acc);
@@ -65,21 +67,30 @@ static void accumulate_face_normals(const tt_mesh *m, double *acc)
         const uint32_t *q = &m->faces[(size_t)m->face_size * f];
         double n[3];
         const double *a = &p[3 * q[0]], *b = &p[3 * q[1]], *c = &p[3 * q[2]];
+        double e[3], g[3];
         if (m->face_size == 4) { /* cross of the diagonals = 2 × vector area */
             const double *d = &p[3 * q[3]];
-            double e[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-            double g[3] = {d[0] - b[0], d[1] - b[1], d[2] - b[2]};
-            n[0] = e[1] * g[2] - e[2] * g[1], n[1] = e[2] * g[0] - e[0] * g[2],
-            n[2] = e[0] * g[1] - e[1] * g[0];
+            for (int j = 0; j < 3; j++)
+                e[j] = c[j] - a[j], g[j] = d[j] - b[j];
         } else {
-            double e[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-            double g[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
-            n[0] = e[1] * g[2] - e[2] * g[1], n[1] = e[2] * g[0] - e[0] * g[2],
-            n[2] = e[0] * g[1] - e[1] * g[0];
+            for (int j = 0; j < 3; j++)
+                e[j] = b[j] - a[j], g[j] = c[j] - a[j];
         }
+        n[0] = e[1] * g[2] - e[2] * g[1], n[1] = e[2] * g[0] - e[0] * g[2],
+        n[2] = e[0] * g[1] - e[1] * g[0];
         for (unsigned k = 0; k < m->face_size; k++)
             for (int j = 0; j < 3; j++)
-                acc[3 * q[k] + j] += n[j];
+                acc[3 * q[k] + j] += (float)n[j];
+    }
+}
+
+static void normalize_all(float *n, size_t count)
+{
+    for (size_t i = 0; i < count; i++, n += 3) {
+        double len = sqrt((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]);
+        double s = len > 0 ? 1.0 / len : 0.0;
+        for (int j = 0; j < 3; j++)
+            n[j] = (float)(n[j] * s);
     }
 }
 
@@ -91,18 +102,8 @@ tt_status tt_mesh_compute_normals(tt_context *ctx, tt_mesh *m)
         if (st)
             return st;
     }
-    double *acc = tt_calloc(ctx, 3 * (m->point_count ? m->point_count : 1), sizeof *acc);
-    if (!acc)
-        return tt_error(ctx, TT_ERR_NOMEM, "subdivide.c: out of memory for %zu normals",
-                        m->point_count);
-    accumulate_face_normals(m, acc);
-    for (size_t i = 0; i < m->point_count; i++) {
-        double *n = &acc[3 * i], len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-        double s = len > 0 ? 1.0 / len : 0.0;
-        for (int j = 0; j < 3; j++)
-            m->normals[3 * i + j] = (float)(n[j] * s);
-    }
-    tt_free(ctx, acc);
+    accumulate_face_normals(m, m->normals);
+    normalize_all(m->normals, m->point_count);
     return TT_OK;
 }
 
@@ -110,21 +111,20 @@ tt_status tt_mesh_compute_normals(tt_context *ctx, tt_mesh *m)
  * and replace degenerate ones by the face-based normal. */
 static tt_status orient_limit_normals(tt_context *ctx, tt_mesh *m)
 {
-    double *acc = tt_calloc(ctx, 3 * (m->point_count ? m->point_count : 1), sizeof *acc);
+    float *acc = tt_calloc(ctx, 3 * (m->point_count ? m->point_count : 1), sizeof *acc);
     if (!acc)
         return tt_error(ctx, TT_ERR_NOMEM, "subdivide.c: out of memory for %zu normals",
                         m->point_count);
     accumulate_face_normals(m, acc);
+    normalize_all(acc, m->point_count);
     for (size_t i = 0; i < m->point_count; i++) {
         float *n = &m->normals[3 * i];
-        double *a = &acc[3 * i];
-        double dot = n[0] * a[0] + n[1] * a[1] + n[2] * a[2];
+        const float *a = &acc[3 * i];
+        double dot = (double)n[0] * a[0] + (double)n[1] * a[1] + (double)n[2] * a[2];
         double nn = (double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2];
         if (nn < 0.25) { /* degenerate tangents */
-            double len = sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-            double s = len > 0 ? 1.0 / len : 0.0;
             for (int j = 0; j < 3; j++)
-                n[j] = (float)(a[j] * s);
+                n[j] = a[j];
         } else if (dot < 0) {
             for (int j = 0; j < 3; j++)
                 n[j] = -n[j];

@@ -100,6 +100,26 @@ tt_status tt_mesh_compute_normals(tt_context *ctx, tt_mesh *mesh);
 /*         inverse:  x = 1000 gx, y = -1000 gz, z = 1000 gy.                 */
 /*         asset.extras.tubetree records it.                                 */
 /* ======================================================================== */
+typedef struct tt_export_options {
+    const char *space;  /* "LPS" (default when NULL) or "RAS": RAS negates x and y */
+    int triangles;      /* split quads (.vtp .vtk .obj .ply); .stl/.glb always triangles */
+    int ascii;          /* .ply / .vtk / .vtp as text (default binary) */
+    const char *comment;/* extra header comment or NULL */
+} tt_export_options;
+
+void tt_export_options_default(tt_export_options *opt);
+/* Dispatch by the extension of path (case-insensitive).  Written to a
+ * temporary name and renamed into place.  opt may be NULL. */
+tt_status tt_export_mesh(tt_context *ctx, const tt_mesh *mesh, const char *path,
+                         const tt_export_options *opt);
+/* Read a mesh file back (.vtp .vtk .stl via VTK's readers, .obj .ply via
+ * tt_mesh_read, .glb written by tt_export_mesh, converted back to LPS mm).
+ * Coordinates are returned as stored (no space conversion); space (may be
+ * NULL, >= 8 bytes) receives the space the file declares, "" if none.
+ * STL points are merged by exact position. */
+tt_status tt_import_mesh(tt_context *ctx, const char *path, tt_mesh *out, char *space);
+
+/* ======================================================================== */
 /* Stages (owner: pipeline).  The pipeline as a list of replaceable stages:  */
 /*                                                                          */
 /*   read      path   -> volume   DICOM series / NIfTI / NRRD / MHA          */
