@@ -11,7 +11,7 @@ void tt_extract_options_default(tt_extract_options *o)
 {
     memset(o, 0, sizeof *o);
     o->radius_min_mm = 0.5;
-    o->radius_max_mm = 16.0;
+    o->radius_max_mm = 20.0;
     o->lumen_low_hu = NAN;
     o->lumen_high_hu = NAN;
     o->use_vesselness = 1;
@@ -214,6 +214,53 @@ tt_status tt_mask_centerlines(tt_context *ctx, const tt_volume *grid, const uint
     return TT_OK;
 }
 
+/* Chambers and other blobs wider than the widest vessel: where the lumen is
+ * deeper than r_max (distance map), that core and everything within
+ * r_max + 1.5 voxels of it leaves the lumen; the seed's component stays.
+ * A seed inside such a blob keeps the lumen as it was. */
+static tt_status cut_wide(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen, double r_max,
+                          int threads, size_t seed, size_t *voxels, tt_extract_stats *stats)
+{
+    const size_t n = tt_grid_count_(g);
+    float *d = tt_alloc(ctx, n * sizeof *d);
+    uint8_t *keep = tt_alloc(ctx, n);
+    tt_status st = TT_OK;
+    char err[512];
+    if (!d || !keep) {
+        st = tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for the wide-blob cut");
+        goto done;
+    }
+    if (tt_itk_signed_distance(lumen, g->dim, g->spacing, threads, d, err, sizeof err) != 0) {
+        st = tt_error(ctx, TT_ERR_INTERNAL, "extract.c: ITK signed Maurer distance failed: %s", err);
+        goto done;
+    }
+    size_t ncore = 0;
+    for (size_t i = 0; i < n; ++i) {
+        keep[i] = d[i] > r_max;
+        ncore += keep[i];
+    }
+    if (!ncore)
+        goto done;
+    if (tt_itk_signed_distance(keep, g->dim, g->spacing, threads, d, err, sizeof err) != 0) {
+        st = tt_error(ctx, TT_ERR_INTERNAL, "extract.c: ITK signed Maurer distance failed: %s", err);
+        goto done;
+    }
+    double reach = r_max + 1.5 * hmin_of(g->spacing);
+    for (size_t i = 0; i < n; ++i)
+        keep[i] = lumen[i] && !(d[i] > -reach);
+    size_t left = 0;
+    st = tt_lumen_keep_component_(ctx, g, keep, seed, &left);
+    if (st == TT_OK && left > 0) {
+        memcpy(lumen, keep, n);
+        stats->wide_removed = *voxels - left;
+        *voxels = left;
+    }
+done:
+    tt_free(ctx, d);
+    tt_free(ctx, keep);
+    return st;
+}
+
 /* Median of the values in [lo, hi) (a 1-HU histogram); NAN if none. */
 static float median_below(const float *f, size_t n, float lo, float hi)
 {
@@ -241,19 +288,20 @@ static float median_below(const float *f, size_t n, float lo, float hi)
     return med;
 }
 
-/* Largest 6-connected component of lumen-window voxels (state 0 in `blocked`
- * terms: in window and not bone); returns its first voxel or SIZE_MAX. */
+/* Largest 6-connected component of the voxels growth may enter
+ * (tt_lumen_blocked_); returns one of its voxels or SIZE_MAX. */
 static size_t largest_component(tt_context *ctx, const tt_grid_ *g, const float *f, float low,
                                 float high, size_t *size)
 {
     const size_t n = tt_grid_count_(g), nx = g->dim[0], ny = g->dim[1];
-    uint8_t *seen = tt_calloc(ctx, n, 1);
+    uint8_t *seen = tt_alloc(ctx, n);
     size_t *q = tt_alloc(ctx, n * sizeof *q);
     size_t best = SIZE_MAX, best_size = 0;
     if (!seen || !q)
         goto done;
+    tt_lumen_blocked_(g, f, low, high, seen);
     for (size_t s = 0; s < n; ++s) {
-        if (seen[s] || !(f[s] >= low && f[s] <= high))
+        if (seen[s])
             continue;
         size_t head = 0, tail = 0;
         q[tail++] = s;
@@ -269,22 +317,15 @@ static size_t largest_component(tt_context *ctx, const tt_grid_ *g, const float 
             if (y + 1 < ny) nb[k++] = i + nx;
             if (z > 0) nb[k++] = i - nx * ny;
             if (z + 1 < g->dim[2]) nb[k++] = i + nx * ny;
-            for (int m = 0; m < k; ++m) {
-                size_t j = nb[m];
-                if (!seen[j] && f[j] >= low && f[j] <= high) {
-                    seen[j] = 1;
-                    q[tail++] = j;
+            for (int m = 0; m < k; ++m)
+                if (!seen[nb[m]]) {
+                    seen[nb[m]] = 1;
+                    q[tail++] = nb[m];
                 }
-            }
         }
         if (tail > best_size) {
             best_size = tail;
-            /* the brightest voxel of the component is the seed */
-            size_t bi = s;
-            for (size_t k = 0; k < tail; ++k)
-                if (f[q[k]] > f[bi])
-                    bi = q[k];
-            best = bi;
+            best = s;
         }
     }
 done:
@@ -445,8 +486,36 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
         double ijk[3] = {(double)x, (double)y, (double)z};
         tt_grid_to_lps_(&g, ijk, stats.seed_used);
     }
-    tt_lumen_params_ lp = {grow_low, high, seed, o.radius_max_mm};
-    st = tt_lumen_grow_(ctx, &g, f, &lp, lumen, &stats.lumen_voxels, &stats.leak_stopped);
+    /* Leak guard: grow at the boundary level (the core) and at the lower
+     * level; if the lower one is more than 1.6 times the core, it has
+     * run into organs or bone marrow, and the core is the lumen. */
+    tt_lumen_params_ lp = {low, high, seed, 0.0};
+    size_t core = 0;
+    st = tt_lumen_grow_(ctx, &g, f, &lp, lumen, &core, &stats.leak_stopped);
+    if (st == TT_OK && grow_low < low) {
+        uint8_t *wide = tt_alloc(ctx, n);
+        size_t nw = 0;
+        int lk = 0;
+        lp.low = grow_low;
+        if (!wide)
+            st = tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for the lumen");
+        else
+            st = tt_lumen_grow_(ctx, &g, f, &lp, wide, &nw, &lk);
+        if (st == TT_OK && (double)nw <= 1.6 * (double)core) {
+            memcpy(lumen, wide, n);
+            core = nw;
+        } else if (st == TT_OK) {
+            stats.leak_stopped++;
+            grow_low = low;
+        }
+        tt_free(ctx, wide);
+    }
+    if (st == TT_OK)
+        st = cut_wide(ctx, &g, lumen, o.radius_max_mm, o.threads, seed, &core, &stats);
+    if (st != TT_OK && st != TT_ERR_NOT_FOUND)
+        goto done;
+    stats.lumen_voxels = core;
+    stats.low_hu = grow_low;
     if (st == TT_ERR_NOT_FOUND) {
         st = tt_error(ctx, TT_ERR_NOT_FOUND,
                       "extract.c: the seed (%.1f, %.1f, %.1f) LPS mm is not in a lumen of %.0f..%.0f HU "

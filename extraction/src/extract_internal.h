@@ -69,13 +69,21 @@ tt_status tt_branches_to_tree_(tt_context *ctx, const tt_grid_ *g, const tt_bran
 typedef struct tt_lumen_params_ {
     float low, high;      /* HU window of the lumen                       */
     size_t seed;          /* voxel index in g                             */
-    double max_radius_mm; /* leak guard: fronts wider than this stop      */
+    double max_radius_mm; /* front guard: fronts wider than 8 cross-sections of
+                             this radius are not grown further; 0 = off  */
 } tt_lumen_params_;
 /* Region growing from the seed over low <= f <= high (6-connected), with
  * voxels near bone (> high) excluded and a front-width leak guard.  lumen is
  * g-sized, set to 0/1.  *leaks = number of stopped fronts. */
 tt_status tt_lumen_grow_(tt_context *ctx, const tt_grid_ *g, const float *f,
                          const tt_lumen_params_ *p, uint8_t *lumen, size_t *voxels, int *leaks);
+/* state[i] = 0 where growth may go (low <= f <= high, not within one voxel
+ * of f > high), else 2. */
+void tt_lumen_blocked_(const tt_grid_ *g, const float *f, float low, float high, uint8_t *state);
+/* Keep only the 6-connected component of mask holding seed (all 0 if the
+ * seed is outside); *voxels = its size. */
+tt_status tt_lumen_keep_component_(tt_context *ctx, const tt_grid_ *g, uint8_t *mask, size_t seed,
+                                   size_t *voxels);
 /* Fill cavities (background components not touching the box border). */
 tt_status tt_lumen_fill_holes_(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen);
 /* Otsu threshold of the values in [lo, hi] (256 bins). */

@@ -50,23 +50,19 @@ float tt_otsu_(const float *f, size_t n, float lo, float hi)
     return lo + (float)((bt + 1) * w);
 }
 
-tt_status tt_lumen_grow_(tt_context *ctx, const tt_grid_ *g, const float *f,
-                         const tt_lumen_params_ *p, uint8_t *lumen, size_t *voxels, int *leaks)
+void tt_lumen_blocked_(const tt_grid_ *g, const float *f, float low, float high, uint8_t *state)
 {
     const size_t n = tt_grid_count_(g);
     const size_t nx = g->dim[0], ny = g->dim[1], nz = g->dim[2];
-    memset(lumen, 0, n);
-    *voxels = 0;
-    *leaks = 0;
     /* state: 0 free, 1 lumen, 2 blocked (bone or its shell, or out of window) */
     for (size_t i = 0; i < n; ++i)
-        if (!(f[i] >= p->low && f[i] <= p->high))
-            lumen[i] = 2;
+        if (!(f[i] >= low && f[i] <= high))
+            state[i] = 2;
     for (size_t z = 0; z < nz; ++z)
         for (size_t y = 0; y < ny; ++y)
             for (size_t x = 0; x < nx; ++x) {
                 size_t i = tt_grid_index_(g, x, y, z);
-                if (!(f[i] > p->high))
+                if (!(f[i] > high))
                     continue;
                 for (int dz = -1; dz <= 1; ++dz)
                     for (int dy = -1; dy <= 1; ++dy)
@@ -75,9 +71,20 @@ tt_status tt_lumen_grow_(tt_context *ctx, const tt_grid_ *g, const float *f,
                             if (xx < 0 || yy < 0 || zz < 0 || xx >= (long)nx || yy >= (long)ny ||
                                 zz >= (long)nz)
                                 continue;
-                            lumen[tt_grid_index_(g, (size_t)xx, (size_t)yy, (size_t)zz)] = 2;
+                            state[tt_grid_index_(g, (size_t)xx, (size_t)yy, (size_t)zz)] = 2;
                         }
             }
+}
+
+tt_status tt_lumen_grow_(tt_context *ctx, const tt_grid_ *g, const float *f,
+                         const tt_lumen_params_ *p, uint8_t *lumen, size_t *voxels, int *leaks)
+{
+    const size_t n = tt_grid_count_(g);
+    const size_t nx = g->dim[0], ny = g->dim[1], nz = g->dim[2];
+    memset(lumen, 0, n);
+    *voxels = 0;
+    *leaks = 0;
+    tt_lumen_blocked_(g, f, p->low, p->high, lumen);
     if (p->seed >= n || lumen[p->seed] != 0) {
         for (size_t i = 0; i < n; ++i)
             lumen[i] = 0;
@@ -95,8 +102,9 @@ tt_status tt_lumen_grow_(tt_context *ctx, const tt_grid_ *g, const float *f,
     double hmin = fmin(g->spacing[0], fmin(g->spacing[1], g->spacing[2]));
     /* A front through a tube of radius R is about a disk of area pi R^2 (two
      * when growing both ways, more at a branching): allow 8 of them. */
-    double rmax = p->max_radius_mm > 0 ? p->max_radius_mm : 20.0;
-    size_t front_cap = (size_t)(8.0 * M_PI * rmax * rmax * hmin / vmm) + 64;
+    size_t front_cap = p->max_radius_mm > 0
+                           ? (size_t)(8.0 * M_PI * p->max_radius_mm * p->max_radius_mm * hmin / vmm) + 64
+                           : SIZE_MAX;
     size_t nc = 0, nn = 0, total = 0;
     cur[nc++] = p->seed;
     lumen[p->seed] = 1;
@@ -191,6 +199,45 @@ tt_status tt_lumen_fill_holes_(tt_context *ctx, const tt_grid_ *g, uint8_t *lume
     }
     for (size_t i = 0; i < n; ++i)
         lumen[i] = lumen[i] != 2;
+    tt_free(ctx, q);
+    return TT_OK;
+}
+
+tt_status tt_lumen_keep_component_(tt_context *ctx, const tt_grid_ *g, uint8_t *mask, size_t seed,
+                                   size_t *voxels)
+{
+    const size_t n = tt_grid_count_(g), nx = g->dim[0], ny = g->dim[1], nz = g->dim[2];
+    *voxels = 0;
+    if (seed >= n || !mask[seed]) {
+        memset(mask, 0, n);
+        return TT_OK;
+    }
+    size_t *q = tt_alloc(ctx, n * sizeof *q);
+    if (!q)
+        return tt_error(ctx, TT_ERR_NOMEM, "lumen.c: out of memory");
+    size_t head = 0, tail = 0;
+    q[tail++] = seed;
+    mask[seed] = 2;
+    while (head < tail) {
+        size_t i = q[head++];
+        size_t x = i % nx, y = (i / nx) % ny, z = i / (nx * ny);
+        size_t nb[6];
+        int k = 0;
+        if (x > 0) nb[k++] = i - 1;
+        if (x + 1 < nx) nb[k++] = i + 1;
+        if (y > 0) nb[k++] = i - nx;
+        if (y + 1 < ny) nb[k++] = i + nx;
+        if (z > 0) nb[k++] = i - nx * ny;
+        if (z + 1 < nz) nb[k++] = i + nx * ny;
+        for (int m = 0; m < k; ++m)
+            if (mask[nb[m]] == 1) {
+                mask[nb[m]] = 2;
+                q[tail++] = nb[m];
+            }
+    }
+    for (size_t i = 0; i < n; ++i)
+        mask[i] = mask[i] == 2;
+    *voxels = tail;
     tt_free(ctx, q);
     return TT_OK;
 }

@@ -126,8 +126,10 @@ static uint32_t widest_end(const uint32_t *adj_start, const uint32_t *adj, const
 
 /* The live end nearest to u by path (BFS); parent/order are scratch. */
 static uint32_t nearest_end(const uint32_t *adj_start, const uint32_t *adj, const uint8_t *removed,
-                            uint32_t u0, uint32_t *mark, uint32_t *queue, uint32_t n)
+                            const float *dist, const size_t *vox, uint32_t u0, uint32_t *mark,
+                            uint32_t *mark2, uint32_t *queue, uint32_t n)
 {
+    uint32_t first = UINT32_MAX;
     if (degree(adj_start, adj, removed, u0) <= 1)
         return u0;
     for (uint32_t u = 0; u < n; ++u)
@@ -137,17 +139,28 @@ static uint32_t nearest_end(const uint32_t *adj_start, const uint32_t *adj, cons
     mark[u0] = u0;
     while (head < tail) {
         uint32_t u = queue[head++];
-        if (degree(adj_start, adj, removed, u) <= 1)
-            return u;
+        if (degree(adj_start, adj, removed, u) <= 1) {
+            /* an end of the vessel itself, not of a thin side branch: as wide
+             * (within a few voxels of the tip) as half the seed's radius */
+            float w = 0.0f;
+            uint32_t v = u;
+            for (int k = 0; k < 6 && v != u0; ++k, v = mark2[v])
+                w = w > dist[vox[v]] ? w : dist[vox[v]];
+            if (w >= 0.5f * dist[vox[u0]])
+                return u;
+            if (first == UINT32_MAX)
+                first = u;
+        }
         for (uint32_t k = adj_start[u]; k < adj_start[u + 1]; ++k) {
             uint32_t v = adj[k];
             if (!removed[v] && mark[v] != u0) {
                 mark[v] = u0;
+                mark2[v] = u;
                 queue[tail++] = v;
             }
         }
     }
-    return u0;
+    return first != UINT32_MAX ? first : u0;
 }
 
 /* BFS from each root over live nodes: parent (root: itself; unreached:
@@ -175,6 +188,28 @@ static size_t root_all(const uint32_t *adj_start, const uint32_t *adj, const uin
         }
     }
     return norder;
+}
+
+static double dist_mm(const tt_grid_ *g, size_t a, size_t b) { return step_mm(g, a, b); }
+
+/* Is voxel `tip` inside the inscribed ball of a node on the path from j
+ * toward the root, within 3 radii of j? */
+static int tip_inside(const tt_grid_ *g, const size_t *vox, const float *dist,
+                      const uint32_t *parent, size_t tip, uint32_t j, double hmin)
+{
+    double reach = 3.0 * (double)dist[vox[j]] + 2.0 * hmin, walked = 0;
+    uint32_t u = j;
+    for (;;) {
+        if (dist_mm(g, tip, vox[u]) <= (double)dist[vox[u]] + 1.0 * hmin)
+            return 1;
+        uint32_t q = parent[u];
+        if (q == u)
+            return 0;
+        walked += step_mm(g, vox[u], vox[q]);
+        if (walked > reach)
+            return 0;
+        u = q;
+    }
 }
 
 #define NOMEM() tt_error(ctx, TT_ERR_NOMEM, "skeleton.c: out of memory (%zu skeleton voxels)", (size_t)n)
@@ -378,79 +413,87 @@ tt_status tt_skeleton_branches_(tt_context *ctx, const tt_grid_ *g, const uint8_
         goto done;
     }
     size_t norder = root_all(adj_start, adj, removed, roots, ntrees, parent, order, n);
-    /* spur pruning in rounds */
-    double min_len = p->min_branch_mm > 0 ? p->min_branch_mm
-                                          : 3.0 * fmin(g->spacing[0], fmin(g->spacing[1], g->spacing[2]));
-    float *best_short = clen; /* per junction: its longest short leaf branch */
-    uint32_t *short_count = uf; /* per junction: short leaf branches; bit 31 = one kept */
-    for (int round = 0; round < 100000; ++round) {
-        memset(nchild, 0, (size_t)n * sizeof *nchild);
-        for (size_t k = 0; k < norder; ++k) {
-            uint32_t u = order[k];
-            if (!removed[u] && parent[u] != u)
-                nchild[parent[u]]++;
-        }
-        for (uint32_t u = 0; u < n; ++u) {
-            best_short[u] = -1.0f;
-            short_count[u] = 0;
-        }
-        size_t pruned = 0;
-        for (int pass = 0; pass < 2; ++pass)
+    /* Prune, choose the final roots, and prune again from them: re-rooting
+     * turns paths that led to the provisional root into leaves. */
+    for (int again = 0; again < 2; ++again) {
+        /* spur pruning in rounds */
+        double hmin = fmin(g->spacing[0], fmin(g->spacing[1], g->spacing[2]));
+        double min_len = p->min_branch_mm > 0 ? p->min_branch_mm
+                                              : 3.0 * fmin(g->spacing[0], fmin(g->spacing[1], g->spacing[2]));
+        float *best_short = clen; /* per junction: its longest short leaf branch */
+        uint32_t *short_count = uf; /* per junction: short leaf branches; bit 31 = one kept */
+        for (int round = 0; round < 100000; ++round) {
+            memset(nchild, 0, (size_t)n * sizeof *nchild);
             for (size_t k = 0; k < norder; ++k) {
-                uint32_t leaf = order[k];
-                if (removed[leaf] || nchild[leaf] != 0 || parent[leaf] == leaf)
-                    continue;
-                double len = 0;
-                uint32_t v = leaf;
-                for (;;) {
-                    uint32_t q = parent[v];
-                    len += step_mm(g, vox[v], vox[q]);
-                    if (q == parent[q] || nchild[q] != 1)
-                        break;
-                    v = q;
-                }
-                uint32_t j = parent[v];
-                double limit = fmax(p->spur_factor * (double)dist[vox[j]], min_len);
-                if (nchild[j] < 2) /* the path ends at the root: not a spur */
-                    continue;
-                if (len >= limit)
-                    continue;
-                if (pass == 0) {
-                    short_count[j]++;
-                    if ((float)len > best_short[j])
-                        best_short[j] = (float)len;
-                    continue;
-                }
-                int all_short = (short_count[j] & 0x7fffffffu) >= nchild[j];
-                if (all_short && (float)len == best_short[j] && !(short_count[j] & 0x80000000u)) {
-                    short_count[j] |= 0x80000000u; /* keep the longest */
-                    continue;
-                }
-                for (uint32_t w = leaf;; w = parent[w]) {
-                    removed[w] = 1;
-                    if (w == v)
-                        break;
-                }
-                pruned++;
+                uint32_t u = order[k];
+                if (!removed[u] && parent[u] != u)
+                    nchild[parent[u]]++;
             }
-        out->spurs_pruned += pruned;
-        if (!pruned)
-            break;
-    }
-    /* final roots: near the requested point (moved to the nearest end when
-     * that is inside a vessel), else the widest end */
-    for (size_t t = 0; t < ntrees; ++t) {
-        uint32_t c = comp[roots[t]];
-        uint32_t r;
-        if (c == seed_comp) {
-            r = nearest_node(g, vox, n, removed, c, comp, p->root_ijk);
-            r = nearest_end(adj_start, adj, removed, r, parent, order, n);
-        } else {
-            r = widest_end(adj_start, adj, removed, dist, vox, n, comp, c);
+            for (uint32_t u = 0; u < n; ++u) {
+                best_short[u] = -1.0f;
+                short_count[u] = 0;
+            }
+            size_t pruned = 0;
+            for (int pass = 0; pass < 2; ++pass)
+                for (size_t k = 0; k < norder; ++k) {
+                    uint32_t leaf = order[k];
+                    if (removed[leaf] || nchild[leaf] != 0 || parent[leaf] == leaf)
+                        continue;
+                    double len = 0;
+                    uint32_t v = leaf;
+                    for (;;) {
+                        uint32_t q = parent[v];
+                        len += step_mm(g, vox[v], vox[q]);
+                        if (q == parent[q] || nchild[q] != 1)
+                            break;
+                        v = q;
+                    }
+                    uint32_t j = parent[v];
+                    double limit = fmax(p->spur_factor * (double)dist[vox[j]], min_len);
+                    if (nchild[j] < 2) /* the path ends at the root: not a spur */
+                        continue;
+                    /* long, but its tip never leaves the lumen around the
+                     * junction (inside an inscribed ball of the path near j):
+                     * a spur of a wide vessel's rough wall or a cut loop */
+                    if (len >= limit && !tip_inside(g, vox, dist, parent, vox[leaf], j, hmin))
+                        continue;
+                    if (pass == 0) {
+                        short_count[j]++;
+                        if ((float)len > best_short[j])
+                            best_short[j] = (float)len;
+                        continue;
+                    }
+                    int all_short = (short_count[j] & 0x7fffffffu) >= nchild[j];
+                    if (all_short && (float)len == best_short[j] && !(short_count[j] & 0x80000000u)) {
+                        short_count[j] |= 0x80000000u; /* keep the longest */
+                        continue;
+                    }
+                    for (uint32_t w = leaf;; w = parent[w]) {
+                        removed[w] = 1;
+                        if (w == v)
+                            break;
+                    }
+                    pruned++;
+                }
+            out->spurs_pruned += pruned;
+            if (!pruned)
+                break;
         }
-        roots[t] = r;
+        /* final roots: near the requested point (moved to the nearest end when
+         * that is inside a vessel), else the widest end */
+        for (size_t t = 0; t < ntrees; ++t) {
+            uint32_t c = comp[roots[t]];
+            uint32_t r;
+            if (c == seed_comp) {
+                r = nearest_node(g, vox, n, removed, c, comp, p->root_ijk);
+                r = nearest_end(adj_start, adj, removed, dist, vox, r, parent, nchild, order, n);
+            } else {
+                r = widest_end(adj_start, adj, removed, dist, vox, n, comp, c);
+            }
+            roots[t] = r;
+        }
+        norder = root_all(adj_start, adj, removed, roots, ntrees, parent, order, n);
     }
-    norder = root_all(adj_start, adj, removed, roots, ntrees, parent, order, n);
     /* branches: cut at nodes with != 1 child (after pruning) */
     memset(nchild, 0, (size_t)n * sizeof *nchild);
     for (size_t k = 0; k < norder; ++k) {

@@ -120,10 +120,16 @@ typedef struct tt_dicom_write_options {
     const char *patient_id;      /* NULL = "TT-PHANTOM" */
     const char *series_description; /* NULL = "tubetree volume" */
     const char *modality;        /* NULL = "CT" */
+    int overwrite;               /* replace the IM*.dcm files of an earlier write in dir */
 } tt_dicom_write_options;
 void tt_dicom_write_options_default(tt_dicom_write_options *opt);
-/* Write `vol` as a CT series into directory `dir` (created if absent; it must
- * not hold files named like ours unless they are replaced): one file per
+/* A UID "2.25.<decimal>" derived from (seed, what, index): the same inputs
+ * give the same UID (reproducible outputs), different ones differ. */
+void tt_dicom_uid(uint64_t seed, const char *what, uint64_t index, char uid[TT_UID_SIZE]);
+/* A seed for UIDs that differ between runs (time, process, counter). */
+uint64_t tt_dicom_uid_seed_random(void);
+/* Write `vol` as a CT series into directory `dir` (created if absent; else it
+ * must be empty, or hold only IM*.dcm files and opt->overwrite): one file per
  * slice "IM0001.dcm"..., int16 with rescale slope/intercept chosen to cover
  * the value range, IPP/IOP from the geometry (oblique allowed), one Frame of
  * Reference.  Each file is written to a temporary name and renamed.
@@ -173,7 +179,9 @@ int tt_phantom_bone_box(const tt_phantom_options *opt, double center[3], double 
 /* at the widest end.                                                        */
 /* ------------------------------------------------------------------------ */
 typedef struct tt_extract_options {
-    double radius_min_mm, radius_max_mm; /* vessel radii searched (default 0.5, 16) */
+    double radius_min_mm, radius_max_mm; /* vessel radii (default 0.5, 20); lumen
+                                            deeper than radius_max is a chamber
+                                            or organ and is cut away           */
     int has_seed;                        /* 1: grow from seed[] (LPS mm)          */
     double seed[3];
     /* Lumen HU window.  NAN (default) = automatic: low from the histogram
@@ -202,7 +210,8 @@ typedef struct tt_extract_stats {
     size_t lumen_voxels, skeleton_voxels;
     size_t branches;          /* segments of the output tree                  */
     size_t spurs_pruned, cycles_broken, trees;
-    int leak_stopped;         /* growth stopped where the front widened (count) */
+    int leak_stopped;         /* the lower growth level leaked and was dropped */
+    size_t wide_removed;      /* lumen voxels of blobs wider than radius_max  */
     double seed_used[3];      /* LPS mm                                        */
     double low_hu, high_hu;   /* the lumen window used                         */
 } tt_extract_stats;
