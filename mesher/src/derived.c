@@ -10,19 +10,6 @@
 #include "tree_internal.h"
 #include "vec3.h"
 
-int tt_slab_dir_(const tt_section *a, const tt_section *b, double out[3])
-{
-    double d[3];
-    v3_sub(b->c, a->c, d);
-    double r = a->r > b->r ? a->r : b->r;
-    double l2 = v3_norm2(d);
-    if (!(l2 > 1e-24 * r * r) || !isfinite(l2))
-        return 0;
-    v3_scale(d, 1.0 / sqrt(l2));
-    v3_copy(d, out);
-    return 1;
-}
-
 void tt_segment_first_dir_(const tt_section *sec, const tt_segment *g, const double fallback[3],
                            double out[3])
 {
@@ -41,15 +28,6 @@ void tt_segment_last_dir_(const tt_section *sec, const tt_segment *g, const doub
         if (tt_slab_dir_(&s[i - 1], &s[i], out))
             return;
     v3_copy(fallback, out);
-}
-
-void tt_normal_between_(const double dprev[3], const double dnext[3], double out[3])
-{
-    double n[3];
-    v3_add(dprev, dnext, n);
-    if (!v3_normalize_if(n, 1e-20))
-        v3_copy(dnext, n);
-    v3_copy(n, out);
 }
 
 size_t tt_child_count_(const tt_tree *t, int32_t s)

@@ -7,10 +7,22 @@
 #define TT_DERIVED_H
 
 #include "tubetree/mesher.h"
+#include "vec3.h"
 
 /* Direction of the slab a -> b (eq. 1).  A slab shorter than 1e-12 of the
  * larger radius (or not finite) is degenerate: returns 0, out untouched. */
-int tt_slab_dir_(const tt_section *a, const tt_section *b, double out[3]);
+static inline int tt_slab_dir_(const tt_section *a, const tt_section *b, double out[3])
+{
+    double d[3];
+    v3_sub(b->c, a->c, d);
+    double r = a->r > b->r ? a->r : b->r;
+    double l2 = v3_norm2(d);
+    if (!(l2 > 1e-24 * r * r) || !(l2 < 1e300))
+        return 0;
+    v3_scale(d, 1.0 / sqrt(l2));
+    v3_copy(d, out);
+    return 1;
+}
 
 /* dir_0 of a segment: its first non-degenerate slab direction; when every
  * slab is degenerate, `fallback` (the incoming direction; (0,0,1) at a root). */
@@ -23,7 +35,14 @@ void tt_segment_last_dir_(const tt_section *sec, const tt_segment *g, const doub
                           double out[3]);
 /* n_i = norm(dir_{i-1} + dir_i) (eq. 2); a 180-degree turn (sum ~ 0) falls
  * back to dir_i. */
-void tt_normal_between_(const double dprev[3], const double dnext[3], double out[3]);
+static inline void tt_normal_between_(const double dprev[3], const double dnext[3], double out[3])
+{
+    double n[3];
+    v3_add(dprev, dnext, n);
+    if (!v3_normalize_if(n, 1e-20))
+        v3_copy(dnext, n);
+    v3_copy(n, out);
+}
 
 /* One child at a joint. */
 typedef struct tt_child_ {

@@ -168,15 +168,21 @@ static uint32_t quad(tiler *T, uint32_t a, uint32_t b, uint32_t c, uint32_t d, i
     return id;
 }
 
-/* TileTrivially: the four quads of a slab between two squares. */
+/* TileTrivially: the four quads of a slab between two squares (written with
+ * a local face counter: stores to the face array could alias T->nf). */
 static void trivial(tiler *T, uint32_t a, uint32_t b, int32_t seg, uint32_t face[4])
 {
+    uint32_t id = T->nf;
+    uint32_t *f = T->m->faces + 4 * (size_t)id;
+    int32_t *fs = T->m->face_segment + id;
     for (uint32_t k = 0; k < 4; k++) {
         uint32_t k1 = (k + 1) & 3;
-        uint32_t id = quad(T, a + k, a + k1, b + k1, b + k, seg);
+        f[4 * k + 0] = a + k, f[4 * k + 1] = a + k1, f[4 * k + 2] = b + k1, f[4 * k + 3] = b + k;
+        fs[k] = seg;
         if (face)
-            face[k] = id;
+            face[k] = id + k;
     }
+    T->nf = id + 4;
 }
 
 static void twist(tiler *T, const double nA[3], const double uA[3], const double nB[3],
@@ -222,7 +228,6 @@ static void rec_init(rec *R, const double t[3], const double u[3], const double 
 static void classify(tiler *T, int32_t list, const double t[3], const double u[3], unsigned from,
                      int32_t head[4])
 {
-    const double half_pi = 1.57079632679489661923;
     double w[3];
     v3_cross(t, u, w);
     int32_t tail[4] = {-1, -1, -1, -1};
@@ -231,14 +236,25 @@ static void classify(tiler *T, int32_t list, const double t[3], const double u[3
     for (int32_t i = list, nx; i >= 0; i = nx) {
         nx = T->next[i];
         const double *d = T->kids[i].dir0;
-        double phi = atan2(v3_dot(d, w), v3_dot(d, u)); /* (0,0) -> 0: quadrant 0 */
-        if (phi < 0)
-            phi += 4 * half_pi;
-        unsigned k = (unsigned)(phi / half_pi);
-        if (k > 3)
+        /* quadrant k spans angles [k 90, (k+1) 90) from u towards w; a child
+         * exactly along t (x = y = 0) goes to quadrant 0 */
+        double x = v3_dot(d, u), y = v3_dot(d, w);
+        unsigned k;
+        if (y >= 0 && x > 0)
+            k = 0;
+        else if (x <= 0 && y > 0)
+            k = 1;
+        else if (y <= 0 && x < 0)
+            k = 2;
+        else if (x >= 0 && y < 0)
             k = 3;
-        if (k == from) /* the caller's quadrant: to the nearer neighbour */
-            k = (phi - from * half_pi < half_pi / 2) ? (from + 3) & 3 : (from + 1) & 3;
+        else
+            k = 0;
+        if (k == from) { /* the caller's quadrant: to the nearer neighbour */
+            /* angle within the quadrant below 45 degrees: nearer to quadrant k-1 */
+            double along = (k & 1) ? fabs(y) : fabs(x), across = (k & 1) ? fabs(x) : fabs(y);
+            k = across < along ? (from + 3) & 3 : (from + 1) & 3;
+        }
         T->next[i] = -1;
         if (tail[k] < 0)
             head[k] = i;
@@ -421,36 +437,42 @@ static tt_status tile_segment(tiler *T, int32_t s, const double d0[3])
     double uJ[3];
     v3_copy(R0->u1, uJ);
     if (m >= 3) {
-        double dprev[3], dcur[3], dnext[3] = {0, 0, 0}, nprev[3], ni[3], ui[3];
-        v3_copy(d0, dprev);
-        if (!tt_slab_dir_(&sec[1], &sec[2], dcur))
-            v3_copy(dprev, dcur);
-        tt_normal_between_(dprev, dcur, nprev); /* n_1, as section1_normal */
-        double uprev[3];
+        /* dcur = dir_{i-1} (unit, ok_cur: the slab i-1 -> i is not degenerate,
+         * so its direction is also the first reflection of the RMF step) */
+        double dcur[3], dnext[3] = {0, 0, 0}, nprev[3], ni[3], ui[3], uprev[3];
+        int ok_cur = tt_slab_dir_(&sec[1], &sec[2], dcur), ok_next = 0;
+        if (!ok_cur)
+            v3_copy(d0, dcur);
+        tt_normal_between_(d0, dcur, nprev); /* n_1, as section1_normal */
         v3_copy(R0->u1, uprev);
         uint32_t rprev = R0->b;
         int last_trivial = !has_kids || J.backward == 0;
+        double mc = T->max_chord2; /* local: point stores could alias T's doubles */
         for (uint32_t i = 2; i < m; i++) {
             if (i + 1 < m) {
-                if (!tt_slab_dir_(&sec[i], &sec[i + 1], dnext))
+                ok_next = tt_slab_dir_(&sec[i], &sec[i + 1], dnext);
+                if (!ok_next)
                     v3_copy(dcur, dnext);
                 tt_normal_between_(dcur, dnext, ni);
             } else {
                 v3_copy(has_kids ? J.n_avg : dcur, ni);
             }
-            tt_rmf_step_(sec[i - 1].c, nprev, uprev, sec[i].c, ni, ui);
+            tt_rmf_step_unit_(ok_cur ? dcur : NULL, nprev, uprev, ni, ui);
             uint32_t ri = ring(T, &sec[i], ni, ui);
-            twist(T, nprev, uprev, ni, ui);
+            double c2 = tt_twist_chord2_(nprev, uprev, ni, ui);
+            if (c2 > mc)
+                mc = c2;
             if (i + 1 < m || last_trivial)
                 trivial(T, rprev, ri, s, NULL);
             else
                 lasta = rprev;
-            v3_copy(dcur, dprev);
             v3_copy(dnext, dcur);
+            ok_cur = ok_next;
             v3_copy(ni, nprev);
             v3_copy(ui, uprev);
             rprev = ri;
         }
+        T->max_chord2 = mc;
         jb = rprev;
         v3_copy(uprev, uJ);
     }
@@ -587,7 +609,15 @@ tt_status tt_tile(tt_context *ctx, const tt_tree *tree, const tt_tile_options *o
         tt_tile_options_default(&opt);
     if (stats)
         memset(stats, 0, sizeof *stats);
-    tt_mesh_free(mesh); /* on failure the mesh is left empty */
+    /* The previous content is replaced.  A mesh already owned by ctx keeps
+     * its buffers (no reallocation, no page faults when tiling again). */
+    if (mesh->ctx_ == ctx) {
+        tt_free(ctx, mesh->normals);
+        mesh->normals = NULL;
+        mesh->point_count = mesh->face_count = 0;
+    } else {
+        tt_mesh_free(mesh);
+    }
     if (!(opt.ring_scale > 0) || !isfinite(opt.ring_scale))
         return tt_error(ctx, TT_ERR_USAGE, "tt_tile: ring_scale %g must be a finite number > 0",
                         opt.ring_scale);
@@ -599,7 +629,6 @@ tt_status tt_tile(tt_context *ctx, const tt_tree *tree, const tt_tile_options *o
     tt_status st = tt_tile_bound(ctx, tree, &opt, &P, &F);
     if (st)
         return st;
-    tt_mesh_free(mesh);
     if ((st = tt_mesh_reserve(ctx, mesh, P, F, 4, 0, 1)))
         return st;
     tiler T;
@@ -677,8 +706,8 @@ done:
     tt_free(ctx, T.kids);
     tt_free(ctx, T.next);
     tt_free(ctx, T.js);
-    if (st) {
-        tt_mesh_free(mesh);
+    if (st) { /* empty, never half-filled */
+        mesh->point_count = mesh->face_count = 0;
         return st;
     }
     T.st.seconds = now_seconds() - t0;

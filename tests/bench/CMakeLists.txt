@@ -1,4 +1,8 @@
 # Benchmark programs (bench_*): print figures, never part of the test suite.
+# tile: tt_tile on random trees of 10^2..10^7 slabs (ns/slab, bytes/slab)
+add_executable(bench_mesher bench_mesher.c)
+target_link_libraries(bench_mesher PRIVATE tt_mesher m)
+tt_strict(bench_mesher)
 # io: writing a level-2-sized mesh as PLY/OBJ (mesher floor only)
 add_executable(bench_write bench_write.c)
 target_link_libraries(bench_write PRIVATE tt_mesher m)

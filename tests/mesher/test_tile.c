@@ -664,3 +664,46 @@ TEST(random_tree_deterministic)
     tt_context_destroy(ctx);
     return 0;
 }
+
+/* The transition patch (the quad written into the host's slot, emitted
+ * before the child's other quads) is the crotch: modify(k) = (k+2) mod 4
+ * puts it on the host's far ring (B) for a forward child, (5-k) mod 4 on
+ * its near ring (A) for a backward one. */
+TEST(tile_transition_patch_is_the_crotch)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_tree *t;
+    CHECK_OK(ctx, tt_tree_create(ctx, &t));
+    int32_t r = root(ctx, t, O, Z_, 4, 1.0); /* rings 0..3: ids 0..15, J = 12..15 */
+    double d[3];
+    int32_t s = child(ctx, t, r, Z_, 3, 0.9); /* straightest: N ring = 20..23 (after b's X) */
+    polar(45, 30, d);
+    int32_t f = child(ctx, t, r, d, 3, 0.4); /* forward branch */
+    polar(120, 200, d);
+    int32_t b = child(ctx, t, r, d, 3, 0.4); /* backward branch: host ring A = 8..11 */
+    (void)s;
+    tt_mesh m;
+    tt_mesh_init(&m);
+    tt_tile_stats st;
+    CHECK_OK(ctx, tt_tile(ctx, t, NULL, &m, &st));
+    CHECK_EQ(st.backward, 1);
+    for (int pass = 0; pass < 2; pass++) {
+        int32_t seg = pass ? b : f;
+        uint32_t lo = pass ? 8 : 20;
+        size_t first = m.face_count;
+        for (size_t i = 0; i < m.face_count; i++)
+            if (m.face_segment[i] == seg) {
+                first = i;
+                break;
+            }
+        CHECK(first < m.face_count);
+        int on = 0;
+        for (int k = 0; k < 4; k++)
+            on += m.faces[4 * first + k] >= lo && m.faces[4 * first + k] < lo + 4;
+        CHECK_MSG(on == 2, "transition patch of segment %d has %d corners on ring %u", seg, on, lo);
+    }
+    tt_mesh_free(&m);
+    tt_tree_destroy(t);
+    tt_context_destroy(ctx);
+    return 0;
+}

@@ -244,7 +244,10 @@ tt_status tt_tile_bound(tt_context *ctx, const tt_tree *tree, const tt_tile_opti
                         size_t *points, size_t *faces);
 
 /* Tile the tree into a quad base mesh with outward normals.  `mesh` must be
- * initialised; its previous content is replaced.  stats may be NULL.
+ * initialised; its previous content is replaced (a mesh already filled
+ * through the same ctx keeps its buffers: tiling again reuses them).  On
+ * failure the mesh is empty.  mesh->face_segment gets each face's segment;
+ * mesh->normals is NULL.  stats may be NULL.
  * Uses no recursion on the C stack: any depth of tree is fine. */
 tt_status tt_tile(tt_context *ctx, const tt_tree *tree, const tt_tile_options *opt,
                   tt_mesh *mesh, tt_tile_stats *stats);
