@@ -3,7 +3,7 @@
 add_library(tt_extraction STATIC
   src/volume.c
   src/grid.c src/lumen.c src/thinning.c src/skeleton.c src/radii.c src/extract.c src/evaluate.c
-  src/phantom.c
+  src/phantom.c src/read.c src/dicom_series.c src/dicom_write.c
 )
 target_include_directories(tt_extraction PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                          PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -14,7 +14,8 @@ tt_strict(tt_extraction)
 # translation units that see ITK headers, in one target.
 add_library(tt_extraction_itk STATIC
   src/itk_filters.cxx
+  src/itk_io.cxx
 )
 target_include_directories(tt_extraction_itk SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
-target_link_libraries(tt_extraction_itk PRIVATE ${ITK_LIBRARIES})
+target_link_libraries(tt_extraction_itk PRIVATE ${ITK_LIBRARIES} gdcmMSFF)
 tt_strict(tt_extraction_itk)

@@ -147,8 +147,10 @@ float tt_volume_sample(const tt_volume *vol, const double ijk[3], float outside)
     for (int a = 0; a < 3; ++a) {
         double x = ijk[a];
         double hi = (double)(vol->dim[a] - 1);
-        if (!(x >= 0.0 && x <= hi))
+        /* points on the border planes (up to rounding) are inside */
+        if (!(x >= -1e-6 && x <= hi + 1e-6))
             return outside;
+        x = x < 0 ? 0 : x > hi ? hi : x;
         double fl = floor(x);
         if (fl >= hi && vol->dim[a] > 1)
             fl = hi - 1.0;

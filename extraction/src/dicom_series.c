@@ -1,0 +1,688 @@
+/* From DICOM files to one regular CT volume: group the files into series,
+ * choose one, order its slices along the slice normal, check that they form
+ * a regular grid, and resample in physical space when they do not (gantry
+ * tilt = a sheared stack, uneven steps, missing or duplicate slices).  GDCM
+ * only reads headers and pixels (itk_io.cxx); every decision is here. */
+#define _POSIX_C_SOURCE 200809L
+#include "dicom_series.h"
+
+#include "itk_io.h"
+
+#include <ctype.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#define KEY_MAX 640
+
+typedef struct group {
+    char key[KEY_MAX];
+    size_t count;
+    size_t first; /* index of its first file */
+} group;
+
+typedef struct slice {
+    size_t file; /* index into the header array (paths are sorted: file order = name order) */
+    double d;    /* position along the slice normal, mm */
+    long inst;   /* Instance Number */
+} slice;
+
+static const char *base_name(const char *p)
+{
+    const char *s = strrchr(p, '/');
+    return s ? s + 1 : p;
+}
+
+static int is_image(const tt_itk_dicom_header *h) { return h->parsed && h->rows > 0 && h->cols > 0; }
+
+static int same_text_ci(const char *a, const char *b)
+{
+    for (; *a && *b; ++a, ++b)
+        if (tolower((unsigned char)*a) != tolower((unsigned char)*b))
+            return 0;
+    return *a == *b;
+}
+
+/* The series a file belongs to: its SeriesInstanceUID, or when that is
+ * blank, the other keys that tell series apart. */
+static void group_key(const tt_itk_dicom_header *h, char *key)
+{
+    if (h->series_uid[0])
+        snprintf(key, KEY_MAX, "%s", h->series_uid);
+    else
+        snprintf(key, KEY_MAX, "(blank)|%s|%s|%s|%s|%s|%ux%u|%.3f %.3f %.3f %.3f %.3f %.3f",
+                 h->study_uid, h->frame_uid, h->modality, h->series_number,
+                 h->series_description, h->cols, h->rows, h->iop[0], h->iop[1], h->iop[2],
+                 h->iop[3], h->iop[4], h->iop[5]);
+}
+
+static const char *series_label(const tt_itk_dicom_header *h)
+{
+    return h->series_uid[0] ? h->series_uid : "(blank SeriesInstanceUID)";
+}
+
+static double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+
+static int normalize3(double a[3])
+{
+    double n = sqrt(dot3(a, a));
+    if (!(n > 1e-9))
+        return 0;
+    a[0] /= n;
+    a[1] /= n;
+    a[2] /= n;
+    return 1;
+}
+
+static int slice_cmp(const void *pa, const void *pb)
+{
+    const slice *a = pa, *b = pb;
+    if (a->d != b->d)
+        return a->d < b->d ? -1 : 1;
+    if (a->inst != b->inst)
+        return a->inst < b->inst ? -1 : 1;
+    return a->file < b->file ? -1 : a->file > b->file;
+}
+
+static int double_cmp(const void *pa, const void *pb)
+{
+    double a = *(const double *)pa, b = *(const double *)pb;
+    return a < b ? -1 : a > b;
+}
+
+/* Why a file could not be used, for messages. */
+static const char *unparsed_reason(const char *path)
+{
+    struct stat sb;
+    if (stat(path, &sb) != 0)
+        return "cannot be read";
+    if (sb.st_size == 0)
+        return "empty file";
+    if (sb.st_size < 132)
+        return "too short for DICOM";
+    return "not a DICOM file GDCM can parse (truncated header or other format)";
+}
+
+/* Bilinear sample of a rows x cols slice at (x, y) pixels; 0 outside. */
+static int bilinear(const float *img, size_t cols, size_t rows, double x, double y, float *out)
+{
+    if (!(x >= -1e-6 && y >= -1e-6 && x <= (double)(cols - 1) + 1e-6 &&
+          y <= (double)(rows - 1) + 1e-6))
+        return 0;
+    double fx = floor(x), fy = floor(y);
+    if (fx < 0)
+        fx = 0;
+    if (fy < 0)
+        fy = 0;
+    if (cols > 1 && fx > (double)(cols - 2))
+        fx = (double)(cols - 2);
+    if (rows > 1 && fy > (double)(rows - 2))
+        fy = (double)(rows - 2);
+    size_t i = (size_t)fx, j = (size_t)fy;
+    double tx = x - fx, ty = y - fy;
+    size_t sx = cols > 1 ? 1 : 0, sy = rows > 1 ? cols : 0;
+    const float *p = img + i + cols * j;
+    double a = p[0] + tx * (p[sx] - p[0]);
+    double b = p[sy] + tx * (p[sy + sx] - p[sy]);
+    *out = (float)(a + ty * (b - a));
+    return 1;
+}
+
+typedef struct stack_geom {
+    size_t cols, rows, n;
+    double sx, sy;              /* mm between columns, rows */
+    double row[3], col[3], nrm[3];
+    double ipp0[3];
+    const double *d, *u, *v;    /* per slice: along the normal, in-plane offsets (mm) */
+} stack_geom;
+
+/* Resample the stack onto the orthogonal grid (row, col, normal) that covers
+ * every slice, step `step` along the normal; linear between the two
+ * enclosing slice planes, bilinear in each. */
+static tt_status resample(tt_context *ctx, const char *label, const float *stack,
+                          const stack_geom *g, double step, float pad, tt_volume *out)
+{
+    double umin = 0, umax = 0, vmin = 0, vmax = 0;
+    for (size_t k = 0; k < g->n; ++k) {
+        if (k == 0 || g->u[k] < umin)
+            umin = g->u[k];
+        if (k == 0 || g->u[k] > umax)
+            umax = g->u[k];
+        if (k == 0 || g->v[k] < vmin)
+            vmin = g->v[k];
+        if (k == 0 || g->v[k] > vmax)
+            vmax = g->v[k];
+    }
+    umax += (double)(g->cols - 1) * g->sx;
+    vmax += (double)(g->rows - 1) * g->sy;
+    double depth = g->d[g->n - 1] - g->d[0];
+    size_t dim[3] = {(size_t)llround((umax - umin) / g->sx) + 1,
+                     (size_t)llround((vmax - vmin) / g->sy) + 1,
+                     (size_t)llround(depth / step) + 1};
+    if (dim[2] < 2)
+        dim[2] = 2;
+    double sp[3] = {g->sx, g->sy, depth / (double)(dim[2] - 1)};
+    double origin[3], dir[9];
+    for (int r = 0; r < 3; ++r) {
+        origin[r] = g->ipp0[r] + umin * g->row[r] + vmin * g->col[r];
+        dir[3 * r] = g->row[r];
+        dir[3 * r + 1] = g->col[r];
+        dir[3 * r + 2] = g->nrm[r];
+    }
+    tt_status st = tt_volume_alloc(ctx, out, dim, origin, sp, dir);
+    if (st) {
+        if (st == TT_ERR_LIMIT)
+            return tt_error(ctx, st, "%s: the resampled grid of %zu x %zu x %zu voxels exceeds the "
+                                     "voxel limit %llu", label, dim[0], dim[1], dim[2],
+                            (unsigned long long)tt_context_limit(ctx, TT_LIMIT_VOXELS));
+        return st;
+    }
+    size_t plane = g->cols * g->rows;
+    size_t a = 0;
+    for (size_t k = 0; k < dim[2]; ++k) {
+        double dk = g->d[0] + (double)k * sp[2];
+        while (a + 2 < g->n && g->d[a + 1] < dk)
+            ++a;
+        double w = (dk - g->d[a]) / (g->d[a + 1] - g->d[a]);
+        w = w < 0 ? 0 : w > 1 ? 1 : w;
+        const float *A = stack + a * plane, *B = stack + (a + 1) * plane;
+        for (size_t j = 0; j < dim[1]; ++j) {
+            double vv = vmin + (double)j * sp[1];
+            for (size_t i = 0; i < dim[0]; ++i) {
+                double uu = umin + (double)i * sp[0];
+                float va = 0, vb = 0;
+                int ina = bilinear(A, g->cols, g->rows, (uu - g->u[a]) / g->sx,
+                                   (vv - g->v[a]) / g->sy, &va);
+                int inb = bilinear(B, g->cols, g->rows, (uu - g->u[a + 1]) / g->sx,
+                                   (vv - g->v[a + 1]) / g->sy, &vb);
+                float val = pad;
+                if (ina && inb)
+                    val = (float)((1 - w) * va + w * vb);
+                else if (ina)
+                    val = va;
+                else if (inb)
+                    val = vb;
+                TT_VOXEL(out, i, j, k) = val;
+            }
+        }
+    }
+    return TT_OK;
+}
+
+static void copy_str(char *dst, size_t cap, const char *src) { snprintf(dst, cap, "%s", src); }
+
+static tt_status fill_meta(tt_context *ctx, const char *label, const tt_itk_dicom_header *h,
+                           const tt_itk_dicom_header *hdr, const slice *sl, size_t n,
+                           tt_volume_meta **out)
+{
+    tt_volume_meta *m = NULL;
+    tt_status st = tt_volume_meta_create(ctx, &m);
+    if (st)
+        return st;
+    copy_str(m->modality, sizeof m->modality, h->modality);
+    copy_str(m->patient_name, sizeof m->patient_name, h->patient_name);
+    copy_str(m->patient_id, sizeof m->patient_id, h->patient_id);
+    copy_str(m->patient_birth_date, sizeof m->patient_birth_date, h->patient_birth_date);
+    copy_str(m->patient_sex, sizeof m->patient_sex, h->patient_sex);
+    copy_str(m->study_uid, sizeof m->study_uid, h->study_uid);
+    copy_str(m->series_uid, sizeof m->series_uid, h->series_uid);
+    copy_str(m->frame_of_reference_uid, sizeof m->frame_of_reference_uid, h->frame_uid);
+    copy_str(m->study_date, sizeof m->study_date, h->study_date);
+    copy_str(m->study_time, sizeof m->study_time, h->study_time);
+    copy_str(m->study_description, sizeof m->study_description, h->study_description);
+    copy_str(m->study_id, sizeof m->study_id, h->study_id);
+    copy_str(m->series_description, sizeof m->series_description, h->series_description);
+    copy_str(m->series_number, sizeof m->series_number, h->series_number);
+    copy_str(m->manufacturer, sizeof m->manufacturer, h->manufacturer);
+    copy_str(m->sop_class_uid, sizeof m->sop_class_uid, h->sop_class_uid);
+    m->rescale_slope = h->slope;
+    m->rescale_intercept = h->intercept;
+    m->gantry_tilt_deg = h->gantry_tilt;
+    m->source_slices = n;
+    size_t len = strlen(label) + 1;
+    m->source_path = tt_alloc(ctx, len);
+    m->sop_instance_uids = tt_calloc(ctx, n, TT_UID_SIZE);
+    if (!m->source_path || !m->sop_instance_uids) {
+        tt_volume_meta_free(m);
+        return tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", label);
+    }
+    memcpy(m->source_path, label, len);
+    m->instance_count = n;
+    for (size_t k = 0; k < n; ++k) {
+        const tt_itk_dicom_header *s = &hdr[sl[k].file];
+        copy_str(m->sop_instance_uids + TT_UID_SIZE * k, TT_UID_SIZE, s->sop_instance_uid);
+        if (s->slope != h->slope || s->intercept != h->intercept)
+            m->rescale_varies = 1;
+    }
+    *out = m;
+    return TT_OK;
+}
+
+/* Choose the group to read; *chosen receives its index. */
+static tt_status choose_group(tt_context *ctx, const char *label, const char *const *paths,
+                              const tt_itk_dicom_header *hdr, const group *groups, size_t ng,
+                              const size_t *file_group, size_t nfiles, const char *only_file,
+                              const tt_read_options *opt, size_t *chosen)
+{
+    if (only_file) {
+        for (size_t i = 0; i < nfiles; ++i)
+            if (strcmp(paths[i], only_file) == 0 && is_image(&hdr[i])) {
+                *chosen = file_group[i];
+                return TT_OK;
+            }
+        return tt_error(ctx, TT_ERR_PARSE, "%s: not a DICOM image (%s)", only_file,
+                        unparsed_reason(only_file));
+    }
+    if (opt->series_uid && opt->series_uid[0]) {
+        for (size_t g = 0; g < ng; ++g)
+            if (strcmp(hdr[groups[g].first].series_uid, opt->series_uid) == 0) {
+                *chosen = g;
+                return TT_OK;
+            }
+        char list[512] = "";
+        for (size_t g = 0; g < ng && strlen(list) < 400; ++g) {
+            char one[128];
+            snprintf(one, sizeof one, "%s%s (%s, %zu files)", g ? ", " : "",
+                     series_label(&hdr[groups[g].first]), hdr[groups[g].first].modality,
+                     groups[g].count);
+            strncat(list, one, sizeof list - strlen(list) - 1);
+        }
+        return tt_error(ctx, TT_ERR_NOT_FOUND, "%s: no series with SeriesInstanceUID %s (found: %s)",
+                        label, opt->series_uid, ng ? list : "none");
+    }
+    size_t best = ng;
+    for (size_t g = 0; g < ng; ++g) {
+        const tt_itk_dicom_header *h = &hdr[groups[g].first];
+        if (!opt->any_modality && !same_text_ci(h->modality, "CT"))
+            continue;
+        if (best == ng || groups[g].count > groups[best].count)
+            best = g;
+    }
+    if (best == ng) {
+        if (ng == 0)
+            return TT_ERR_NOT_FOUND; /* the caller names the files */
+        const tt_itk_dicom_header *h = &hdr[groups[0].first];
+        return tt_error(ctx, TT_ERR_UNSUPPORTED,
+                        "%s: no CT series here (found %zu series, e.g. %s with modality '%s', %zu "
+                        "files); pass modality 'any' (--modality any) to read non-CT images",
+                        label, ng, series_label(h), h->modality, groups[0].count);
+    }
+    *chosen = best;
+    return TT_OK;
+}
+
+tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *paths, size_t n,
+                         const char *only_file, const tt_read_options *opt, tt_volume *out)
+{
+    char err[512] = "";
+    tt_status st = TT_OK;
+    tt_itk_dicom_header *hdr = NULL;
+    size_t *file_group = NULL;
+    group *groups = NULL;
+    slice *sl = NULL;
+    double *geo = NULL;
+    float *stack = NULL;
+    tt_volume vol;
+    tt_volume_init(&vol);
+    tt_volume_meta *meta = NULL;
+    size_t ng = 0;
+
+    if (n == 0)
+        return tt_error(ctx, TT_ERR_NOT_FOUND, "%s: no files", label);
+    hdr = tt_calloc(ctx, n, sizeof *hdr);
+    file_group = tt_calloc(ctx, n, sizeof *file_group);
+    groups = tt_calloc(ctx, n, sizeof *groups);
+    if (!hdr || !file_group || !groups) {
+        st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", label);
+        goto done;
+    }
+    if (tt_itk_dicom_scan(paths, n, hdr, err, sizeof err) != 0) {
+        st = tt_error(ctx, TT_ERR_IO, "%s: cannot scan the DICOM headers: %s", label, err);
+        goto done;
+    }
+    /* group the image files */
+    size_t unparsed = 0, nonimage = 0, first_unparsed = n;
+    for (size_t i = 0; i < n; ++i) {
+        if (!hdr[i].parsed) {
+            if (unparsed++ == 0)
+                first_unparsed = i;
+            continue;
+        }
+        if (!is_image(&hdr[i])) {
+            ++nonimage;
+            continue;
+        }
+        char key[KEY_MAX];
+        group_key(&hdr[i], key);
+        size_t g = 0;
+        while (g < ng && strcmp(groups[g].key, key) != 0)
+            ++g;
+        if (g == ng) {
+            memcpy(groups[ng].key, key, KEY_MAX);
+            groups[ng].first = i;
+            ++ng;
+        }
+        groups[g].count++;
+        file_group[i] = g;
+    }
+    if (unparsed && !only_file)
+        tt_warn(ctx, "%s: skipped %zu file%s that are not readable DICOM (e.g. %s: %s)", label,
+                unparsed, unparsed > 1 ? "s" : "", base_name(paths[first_unparsed]),
+                unparsed_reason(paths[first_unparsed]));
+    size_t chosen = 0;
+    st = choose_group(ctx, label, paths, hdr, groups, ng, file_group, n, only_file, opt, &chosen);
+    if (st == TT_ERR_NOT_FOUND && ng == 0) {
+        if (unparsed)
+            st = tt_error(ctx, TT_ERR_PARSE, "%s: no DICOM images: %zu file%s unreadable (e.g. %s: %s)",
+                          label, unparsed, unparsed > 1 ? "s" : "",
+                          base_name(paths[first_unparsed]), unparsed_reason(paths[first_unparsed]));
+        else
+            st = tt_error(ctx, TT_ERR_NOT_FOUND, "%s: no DICOM images (%zu DICOM files without "
+                                                 "pixels)", label, nonimage);
+    }
+    if (st)
+        goto done;
+    const tt_itk_dicom_header *h0 = &hdr[groups[chosen].first];
+    if (!opt->any_modality && !same_text_ci(h0->modality, "CT")) {
+        st = tt_error(ctx, TT_ERR_UNSUPPORTED,
+                      "%s: series %s has modality '%s', not CT; pass modality 'any' "
+                      "(--modality any) to read it anyway",
+                      label, series_label(h0), h0->modality);
+        goto done;
+    }
+    /* the slices of the chosen series, localizers dropped */
+    sl = tt_calloc(ctx, groups[chosen].count, sizeof *sl);
+    if (!sl) {
+        st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", label);
+        goto done;
+    }
+    size_t ns = 0, localizers = 0;
+    for (size_t i = 0; i < n; ++i) {
+        if (!is_image(&hdr[i]) || file_group[i] != chosen)
+            continue;
+        if (strstr(hdr[i].image_type, "LOCALIZER") && groups[chosen].count > 1) {
+            ++localizers;
+            continue;
+        }
+        sl[ns++].file = i;
+    }
+    if (ns == 0) {
+        st = tt_error(ctx, TT_ERR_NOT_FOUND, "%s: series %s holds only localizer images", label,
+                      series_label(h0));
+        goto done;
+    }
+    if (localizers)
+        tt_warn(ctx, "%s: dropped %zu localizer image%s from series %s", label, localizers,
+                localizers > 1 ? "s" : "", series_label(h0));
+    h0 = &hdr[sl[0].file];
+    /* one geometry and one pixel format for all slices */
+    for (size_t k = 0; k < ns; ++k) {
+        const tt_itk_dicom_header *h = &hdr[sl[k].file];
+        const char *f = paths[sl[k].file];
+        if (h->frames > 1) {
+            st = tt_error(ctx, TT_ERR_UNSUPPORTED, "%s: multi-frame DICOM (%u frames) is not "
+                                                   "supported; export the series as single-frame "
+                                                   "slices", f, h->frames);
+            goto done;
+        }
+        if (h->samples != 1) {
+            st = tt_error(ctx, TT_ERR_UNSUPPORTED, "%s: %u samples per pixel (colour) is not a CT "
+                                                   "image", f, h->samples);
+            goto done;
+        }
+        if (h->rows != h0->rows || h->cols != h0->cols) {
+            st = tt_error(ctx, TT_ERR_INVALID,
+                          "%s: mixed series: %u x %u pixels, but %s has %u x %u", f, h->cols,
+                          h->rows, base_name(paths[sl[0].file]), h0->cols, h0->rows);
+            goto done;
+        }
+        int bad_iop = h->has_iop != h0->has_iop;
+        for (int c = 0; c < 6 && !bad_iop && h->has_iop; ++c)
+            bad_iop = fabs(h->iop[c] - h0->iop[c]) > 1e-4;
+        if (bad_iop) {
+            st = tt_error(ctx, TT_ERR_INVALID,
+                          "%s: mixed series: its Image Orientation differs from %s's", f,
+                          base_name(paths[sl[0].file]));
+            goto done;
+        }
+        int bad_sp = h->has_spacing != h0->has_spacing;
+        for (int c = 0; c < 2 && !bad_sp && h->has_spacing; ++c)
+            bad_sp = fabs(h->pixel_spacing[c] - h0->pixel_spacing[c]) >
+                     1e-4 * fabs(h0->pixel_spacing[c]);
+        if (bad_sp) {
+            st = tt_error(ctx, TT_ERR_INVALID,
+                          "%s: mixed series: its Pixel Spacing differs from %s's", f,
+                          base_name(paths[sl[0].file]));
+            goto done;
+        }
+        if (h->frame_uid[0] && h0->frame_uid[0] && strcmp(h->frame_uid, h0->frame_uid) != 0) {
+            st = tt_error(ctx, TT_ERR_INVALID,
+                          "%s: mixed series: its Frame of Reference differs from %s's", f,
+                          base_name(paths[sl[0].file]));
+            goto done;
+        }
+        if (ns > 1 && (!h->has_ipp || !h->has_iop)) {
+            st = tt_error(ctx, TT_ERR_INVALID,
+                          "%s: no Image Position/Orientation (Patient): the slices cannot be "
+                          "placed in space", f);
+            goto done;
+        }
+    }
+    if (ns == 1 && !opt->allow_single_slice) {
+        st = tt_error(ctx, TT_ERR_INVALID,
+                      "%s: series %s has a single slice (%s); a volume needs at least 2 slices",
+                      label, series_label(h0), base_name(paths[sl[0].file]));
+        goto done;
+    }
+    /* slice axes */
+    double row[3] = {1, 0, 0}, col[3] = {0, 1, 0}, nrm[3] = {0, 0, 1};
+    if (h0->has_iop) {
+        memcpy(row, h0->iop, sizeof row);
+        memcpy(col, h0->iop + 3, sizeof col);
+        if (!normalize3(row) || !normalize3(col) || fabs(dot3(row, col)) > 1e-3) {
+            st = tt_error(ctx, TT_ERR_INVALID,
+                          "%s: Image Orientation (Patient) is not two orthogonal unit vectors",
+                          paths[sl[0].file]);
+            goto done;
+        }
+        nrm[0] = row[1] * col[2] - row[2] * col[1];
+        nrm[1] = row[2] * col[0] - row[0] * col[2];
+        nrm[2] = row[0] * col[1] - row[1] * col[0];
+        normalize3(nrm);
+    } else {
+        tt_warn(ctx, "%s: no Image Orientation (Patient): assuming axial", paths[sl[0].file]);
+    }
+    double sx = 1.0, sy = 1.0;
+    if (h0->has_spacing && h0->pixel_spacing[0] > 0 && h0->pixel_spacing[1] > 0) {
+        sx = h0->pixel_spacing[1];
+        sy = h0->pixel_spacing[0];
+    } else {
+        tt_warn(ctx, "%s: no valid Pixel Spacing: assuming 1 mm", paths[sl[0].file]);
+    }
+    for (size_t k = 0; k < ns; ++k) {
+        sl[k].d = hdr[sl[k].file].has_ipp ? dot3(hdr[sl[k].file].ipp, nrm) : 0.0;
+        sl[k].inst = hdr[sl[k].file].instance_number;
+    }
+    qsort(sl, ns, sizeof *sl, slice_cmp);
+
+    /* read the pixels in slice order (HU: per-slice rescale) */
+    size_t plane = (size_t)h0->cols * h0->rows;
+    uint64_t limit = tt_context_limit(ctx, TT_LIMIT_VOXELS);
+    if ((uint64_t)h0->cols * h0->rows > limit || (uint64_t)plane * ns > limit) {
+        st = tt_error(ctx, TT_ERR_LIMIT,
+                      "%s: %u x %u x %zu voxels exceed the voxel limit %llu", label, h0->cols,
+                      h0->rows, ns, (unsigned long long)limit);
+        goto done;
+    }
+    stack = tt_calloc(ctx, plane * ns, sizeof(float));
+    if (!stack) {
+        st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory for %u x %u x %zu voxels", label,
+                      h0->cols, h0->rows, ns);
+        goto done;
+    }
+    float vmin = INFINITY;
+    for (size_t k = 0; k < ns; ++k) {
+        const tt_itk_dicom_header *h = &hdr[sl[k].file];
+        float *dst = stack + k * plane;
+        if (tt_itk_dicom_read_pixels(paths[sl[k].file], h->cols, h->rows, dst, err, sizeof err)) {
+            st = tt_error(ctx, TT_ERR_PARSE, "%s: %s", paths[sl[k].file], err);
+            goto done;
+        }
+        for (size_t p = 0; p < plane; ++p) {
+            dst[p] = (float)(dst[p] * h->slope + h->intercept);
+            if (dst[p] < vmin)
+                vmin = dst[p];
+        }
+    }
+    /* duplicate positions: identical copies are dropped, different ones refused */
+    double tol_dup = 0.05 * (sx < sy ? sx : sy);
+    size_t dropped = 0, first_drop = 0;
+    {
+        size_t w = 1;
+        for (size_t k = 1; k < ns; ++k) {
+            if (fabs(sl[k].d - sl[w - 1].d) < tol_dup) {
+                const float *a = stack + (w - 1) * plane, *b = stack + k * plane;
+                if (memcmp(a, b, plane * sizeof(float)) != 0) {
+                    st = tt_error(ctx, TT_ERR_INVALID,
+                                  "%s: %s and %s are at the same position (%.3f mm along the "
+                                  "slice normal) with different pixels: the series holds more "
+                                  "than one volume (phases, echoes or a repeated acquisition); "
+                                  "split it or choose another series",
+                                  label, base_name(paths[sl[w - 1].file]),
+                                  base_name(paths[sl[k].file]), sl[k].d);
+                    goto done;
+                }
+                if (dropped++ == 0)
+                    first_drop = sl[k].file;
+                continue;
+            }
+            if (w != k) {
+                sl[w] = sl[k];
+                memcpy(stack + w * plane, stack + k * plane, plane * sizeof(float));
+            }
+            ++w;
+        }
+        ns = w;
+    }
+    if (dropped)
+        tt_warn(ctx, "%s: dropped %zu duplicate slice%s (identical pixels at the same position, "
+                     "e.g. %s)", label, dropped, dropped > 1 ? "s" : "",
+                base_name(paths[first_drop]));
+    if (ns == 1 && !opt->allow_single_slice) {
+        st = tt_error(ctx, TT_ERR_INVALID, "%s: series %s has a single distinct slice position; a "
+                                           "volume needs at least 2", label, series_label(h0));
+        goto done;
+    }
+    if ((st = fill_meta(ctx, label, h0, hdr, sl, ns, &meta)) != TT_OK)
+        goto done;
+    if (ng > 1 && !only_file) {
+        char note[512];
+        snprintf(note, sizeof note, "%s holds %zu series; took %s (%s, %zu slices, the %s)", label,
+                 ng, series_label(h0), h0->modality, ns,
+                 opt->series_uid && opt->series_uid[0] ? "one asked for"
+                                                       : "CT series with the most slices");
+        tt_warn(ctx, "%s", note);
+        tt_volume_meta_note(meta, "%s", note);
+    }
+    if (dropped)
+        tt_volume_meta_note(meta, "dropped %zu duplicate slices", dropped);
+
+    /* geometry: steps along the normal and in-plane shifts of each slice */
+    geo = tt_calloc(ctx, 4 * ns, sizeof *geo);
+    if (!geo) {
+        st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", label);
+        goto done;
+    }
+    double *d = geo, *u = geo + ns, *v = geo + 2 * ns, *steps = geo + 3 * ns;
+    const double *ipp0 = hdr[sl[0].file].ipp;
+    double max_shift = 0;
+    for (size_t k = 0; k < ns; ++k) {
+        const double *p = hdr[sl[k].file].ipp;
+        double off[3] = {p[0] - ipp0[0], p[1] - ipp0[1], p[2] - ipp0[2]};
+        d[k] = sl[k].d;
+        u[k] = dot3(off, row);
+        v[k] = dot3(off, col);
+        double sh = sqrt(u[k] * u[k] + v[k] * v[k]);
+        if (sh > max_shift)
+            max_shift = sh;
+    }
+    int sheared = max_shift > 0.01 * (sx < sy ? sx : sy);
+    int uneven = 0;
+    double step = 0, smin = 0, smax = 0;
+    if (ns > 1) {
+        for (size_t k = 0; k + 1 < ns; ++k)
+            steps[k] = d[k + 1] - d[k];
+        qsort(steps, ns - 1, sizeof *steps, double_cmp);
+        smin = steps[0];
+        smax = steps[ns - 2];
+        step = steps[(ns - 1) / 2];
+        uneven = smax - smin > fmax(1e-3, 0.01 * step);
+    } else {
+        step = h0->slice_thickness > 0 ? h0->slice_thickness : (sx < sy ? sx : sy);
+    }
+    if (!sheared && !uneven) {
+        size_t dim[3] = {h0->cols, h0->rows, ns};
+        double sp[3] = {sx, sy, ns > 1 ? (d[ns - 1] - d[0]) / (double)(ns - 1) : step};
+        double dir[9];
+        for (int r = 0; r < 3; ++r) {
+            dir[3 * r] = row[r];
+            dir[3 * r + 1] = col[r];
+            dir[3 * r + 2] = nrm[r];
+        }
+        if ((st = tt_volume_alloc(ctx, &vol, dim, ipp0, sp, dir)) != TT_OK)
+            goto done;
+        memcpy(vol.data, stack, plane * ns * sizeof(float));
+    } else {
+        char why[384];
+        int len = 0;
+        if (sheared)
+            len += snprintf(why + len, sizeof why - (size_t)len,
+                            "the slice positions shear the grid by up to %.2f mm in-plane "
+                            "(gantry tilt %.1f deg)",
+                            max_shift, h0->gantry_tilt);
+        if (uneven)
+            snprintf(why + len, sizeof why - (size_t)len,
+                     "%suneven slice steps %.3f-%.3f mm (missing slices?)", sheared ? " and " : "",
+                     smin, smax);
+        if (opt->refuse_irregular) {
+            st = tt_error(ctx, TT_ERR_UNSUPPORTED,
+                          "%s: series %s is not a regular grid: %s; resampling was refused",
+                          label, series_label(h0), why);
+            goto done;
+        }
+        stack_geom g = {h0->cols, h0->rows, ns, sx, sy, {row[0], row[1], row[2]},
+                        {col[0], col[1], col[2]}, {nrm[0], nrm[1], nrm[2]},
+                        {ipp0[0], ipp0[1], ipp0[2]}, d, u, v};
+        float pad = vmin;
+        if (same_text_ci(h0->modality, "CT") && pad < -1024.0f)
+            pad = -1024.0f;
+        if ((st = resample(ctx, label, stack, &g, step, pad, &vol)) != TT_OK)
+            goto done;
+        char note[640];
+        snprintf(note, sizeof note,
+                 "%s: %s: resampled in physical space onto a regular %zu x %zu x %zu grid "
+                 "(%.3f x %.3f x %.3f mm, axes orthogonal to the slices)",
+                 label, why, vol.dim[0], vol.dim[1], vol.dim[2], vol.spacing[0], vol.spacing[1],
+                 vol.spacing[2]);
+        tt_warn(ctx, "%s", note);
+        tt_volume_meta_note(meta, "%s", note);
+        meta->resampled = 1;
+    }
+    vol.meta = meta;
+    meta = NULL;
+    tt_volume_free(out);
+    *out = vol;
+    tt_volume_init(&vol);
+done:
+    tt_volume_free(&vol);
+    tt_volume_meta_free(meta);
+    tt_free(ctx, stack);
+    tt_free(ctx, geo);
+    tt_free(ctx, sl);
+    tt_free(ctx, groups);
+    tt_free(ctx, file_group);
+    tt_free(ctx, hdr);
+    return st;
+}

@@ -1,0 +1,274 @@
+/* tt_volume_read / tt_volume_write: what kind of input it is (a DICOM
+ * directory or file, or a NIfTI/NRRD/MetaImage volume) and the checks
+ * around ITK's reader (limits before allocation, messages naming the file). */
+#define _POSIX_C_SOURCE 200809L
+#include "tubetree/extraction.h"
+
+#include "dicom_series.h"
+#include "itk_io.h"
+
+#include <ctype.h>
+#include <dirent.h>
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+void tt_read_options_default(tt_read_options *opt)
+{
+    memset(opt, 0, sizeof *opt);
+}
+
+static int ends_with_ci(const char *s, const char *suffix)
+{
+    size_t n = strlen(s), m = strlen(suffix);
+    if (n < m)
+        return 0;
+    for (size_t i = 0; i < m; ++i)
+        if (tolower((unsigned char)s[n - m + i]) != suffix[i])
+            return 0;
+    return 1;
+}
+
+/* Formats ITK reads (the rest is tried as DICOM). */
+static int is_volume_file(const char *p)
+{
+    static const char *const ext[] = {".nii", ".nii.gz", ".hdr", ".img", ".img.gz",
+                                      ".nrrd", ".nhdr", ".mha", ".mhd"};
+    for (size_t i = 0; i < sizeof ext / sizeof ext[0]; ++i)
+        if (ends_with_ci(p, ext[i]))
+            return 1;
+    return 0;
+}
+
+static int cmp_str(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+static void free_list(tt_context *ctx, char **list, size_t n)
+{
+    for (size_t i = 0; i < n; ++i)
+        tt_free(ctx, list[i]);
+    tt_free(ctx, list);
+}
+
+/* The regular files of a directory (not hidden), full paths, sorted. */
+static tt_status list_dir(tt_context *ctx, const char *dir, char ***out, size_t *count)
+{
+    *out = NULL;
+    *count = 0;
+    DIR *dp = opendir(dir);
+    if (!dp)
+        return tt_error(ctx, TT_ERR_IO, "%s: cannot open the directory: %s", dir, strerror(errno));
+    char **list = NULL;
+    size_t n = 0, cap = 0;
+    tt_status st = TT_OK;
+    struct dirent *e;
+    size_t dlen = strlen(dir);
+    while ((e = readdir(dp)) != NULL) {
+        if (e->d_name[0] == '.')
+            continue;
+        size_t len = dlen + 1 + strlen(e->d_name) + 1;
+        char *p = tt_alloc(ctx, len);
+        if (!p) {
+            st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", dir);
+            break;
+        }
+        snprintf(p, len, "%s%s%s", dir, dlen && dir[dlen - 1] == '/' ? "" : "/", e->d_name);
+        struct stat sb;
+        if (stat(p, &sb) != 0 || !S_ISREG(sb.st_mode)) {
+            tt_free(ctx, p);
+            continue;
+        }
+        if (n == cap) {
+            size_t nc = cap ? 2 * cap : 64;
+            char **nl = tt_realloc(ctx, list, nc * sizeof *nl);
+            if (!nl) {
+                tt_free(ctx, p);
+                st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", dir);
+                break;
+            }
+            list = nl;
+            cap = nc;
+        }
+        list[n++] = p;
+    }
+    closedir(dp);
+    if (st) {
+        free_list(ctx, list, n);
+        return st;
+    }
+    if (n)
+        qsort(list, n, sizeof *list, cmp_str);
+    *out = list;
+    *count = n;
+    return TT_OK;
+}
+
+static tt_status read_dicom_dir(tt_context *ctx, const char *dir, const char *only_file,
+                                const tt_read_options *opt, tt_volume *out)
+{
+    char **list = NULL;
+    size_t n = 0;
+    tt_status st = list_dir(ctx, dir, &list, &n);
+    if (st)
+        return st;
+    if (n == 0) {
+        tt_free(ctx, list);
+        return tt_error(ctx, TT_ERR_NOT_FOUND, "%s: the directory holds no files", dir);
+    }
+    st = tt_dicom_read_(ctx, dir, (const char *const *)list, n, only_file, opt, out);
+    free_list(ctx, list, n);
+    return st;
+}
+
+static tt_status read_itk_volume(tt_context *ctx, const char *path, tt_volume *out)
+{
+    char err[512] = "";
+    size_t dim[3];
+    double origin[3], spacing[3], dir[9];
+    unsigned comps = 0;
+    if (tt_itk_image_info(path, dim, origin, spacing, dir, &comps, err, sizeof err))
+        return tt_error(ctx, TT_ERR_PARSE, "%s: %s", path, err);
+    if (comps != 1)
+        return tt_error(ctx, TT_ERR_UNSUPPORTED, "%s: %u values per voxel; a CT volume has one",
+                        path, comps);
+    for (int a = 0; a < 3; ++a)
+        if (!(spacing[a] > 0) || !isfinite(spacing[a]) || !isfinite(origin[a]))
+            return tt_error(ctx, TT_ERR_INVALID, "%s: invalid spacing or origin on axis %d", path, a);
+    /* the limit before any allocation: headers may declare anything */
+    uint64_t limit = tt_context_limit(ctx, TT_LIMIT_VOXELS);
+    if ((uint64_t)dim[0] * dim[1] > limit || (uint64_t)dim[0] * dim[1] * dim[2] > limit)
+        return tt_error(ctx, TT_ERR_LIMIT, "%s: %zu x %zu x %zu voxels exceed the voxel limit %llu",
+                        path, dim[0], dim[1], dim[2], (unsigned long long)limit);
+    tt_volume v;
+    tt_volume_init(&v);
+    tt_status st = tt_volume_alloc(ctx, &v, dim, origin, spacing, dir);
+    if (st)
+        return tt_error(ctx, st, "%s: %s", path, tt_context_message(ctx));
+    if (tt_itk_image_read(path, dim, v.data, err, sizeof err)) {
+        tt_volume_free(&v);
+        return tt_error(ctx, TT_ERR_PARSE, "%s: %s", path, err);
+    }
+    if ((st = tt_volume_meta_create(ctx, &v.meta)) != TT_OK) {
+        tt_volume_free(&v);
+        return st;
+    }
+    size_t len = strlen(path) + 1;
+    v.meta->source_path = tt_alloc(ctx, len);
+    if (!v.meta->source_path) {
+        tt_volume_free(&v);
+        return tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", path);
+    }
+    memcpy(v.meta->source_path, path, len);
+    v.meta->source_slices = dim[2];
+    tt_volume_free(out);
+    *out = v;
+    return TT_OK;
+}
+
+tt_status tt_volume_read(tt_context *ctx, const char *path, const tt_read_options *opt,
+                         tt_volume *out)
+{
+    tt_read_options defaults;
+    if (!opt) {
+        tt_read_options_default(&defaults);
+        opt = &defaults;
+    }
+    if (!path || !out)
+        return tt_error(ctx, TT_ERR_USAGE, "tt_volume_read: NULL argument");
+    struct stat sb;
+    if (stat(path, &sb) != 0)
+        return tt_error(ctx, TT_ERR_IO, "%s: %s", path, strerror(errno));
+    if (S_ISDIR(sb.st_mode))
+        return read_dicom_dir(ctx, path, NULL, opt, out);
+    if (!S_ISREG(sb.st_mode))
+        return tt_error(ctx, TT_ERR_IO, "%s: not a file or directory", path);
+    if (sb.st_size == 0)
+        return tt_error(ctx, TT_ERR_PARSE, "%s: empty file", path);
+    if (is_volume_file(path))
+        return read_itk_volume(ctx, path, out);
+    /* one DICOM file: the series it belongs to, from its directory */
+    char *dir = NULL;
+    const char *slash = strrchr(path, '/');
+    size_t dlen = slash ? (size_t)(slash - path) : 1;
+    dir = tt_alloc(ctx, dlen + 1);
+    if (!dir)
+        return tt_error(ctx, TT_ERR_NOMEM, "out of memory");
+    if (slash) {
+        memcpy(dir, path, dlen);
+        if (dlen == 0)
+            dir[dlen++] = '/';
+    } else {
+        dir[0] = '.';
+    }
+    dir[dlen] = 0;
+    /* the listing builds "dir/name": name the file the same way */
+    const char *base = slash ? slash + 1 : path;
+    size_t flen = strlen(dir) + 1 + strlen(base) + 1;
+    char *file = tt_alloc(ctx, flen);
+    if (!file) {
+        tt_free(ctx, dir);
+        return tt_error(ctx, TT_ERR_NOMEM, "out of memory");
+    }
+    snprintf(file, flen, "%s%s%s", dir, dir[strlen(dir) - 1] == '/' ? "" : "/", base);
+    tt_status st = read_dicom_dir(ctx, dir, file, opt, out);
+    tt_free(ctx, file);
+    tt_free(ctx, dir);
+    return st;
+}
+
+/* "<dir>/.<base>.tmp-<pid>-<n><ext>" keeping double extensions (.nii.gz) so
+ * that ITK picks the same format. */
+static tt_status temp_name(tt_context *ctx, const char *path, char **out)
+{
+    static const char *const ext[] = {".nii.gz", ".nii", ".nrrd", ".mha"};
+    const char *e = NULL;
+    for (size_t i = 0; i < sizeof ext / sizeof ext[0] && !e; ++i)
+        if (ends_with_ci(path, ext[i]))
+            e = path + strlen(path) - strlen(ext[i]);
+    if (!e)
+        return tt_error(ctx, TT_ERR_USAGE,
+                        "%s: unknown volume format (write .nii, .nii.gz, .nrrd or .mha)", path);
+    size_t len = strlen(path) + 48;
+    char *t = tt_alloc(ctx, len);
+    if (!t)
+        return tt_error(ctx, TT_ERR_NOMEM, "out of memory");
+    for (unsigned attempt = 0; attempt < 100; ++attempt) {
+        snprintf(t, len, "%.*s.tmp-%ld-%u%s", (int)(e - path), path, (long)getpid(), attempt, e);
+        if (access(t, F_OK) != 0) {
+            *out = t;
+            return TT_OK;
+        }
+    }
+    tt_free(ctx, t);
+    return tt_error(ctx, TT_ERR_IO, "%s: cannot find a free temporary name beside it", path);
+}
+
+tt_status tt_volume_write(tt_context *ctx, const tt_volume *vol, const char *path)
+{
+    if (!vol || !vol->data || !path)
+        return tt_error(ctx, TT_ERR_USAGE, "tt_volume_write: empty volume or NULL path");
+    uint64_t bytes = (uint64_t)tt_volume_voxel_count(vol) * sizeof(float);
+    if (bytes > tt_context_limit(ctx, TT_LIMIT_OUTPUT_BYTES))
+        return tt_error(ctx, TT_ERR_LIMIT, "%s: %llu bytes exceed the output limit", path,
+                        (unsigned long long)bytes);
+    char *tmp = NULL;
+    tt_status st = temp_name(ctx, path, &tmp);
+    if (st)
+        return st;
+    char err[512] = "";
+    if (tt_itk_image_write(tmp, vol->data, vol->dim, vol->origin, vol->spacing, vol->direction,
+                           err, sizeof err)) {
+        remove(tmp);
+        tt_free(ctx, tmp);
+        return tt_error(ctx, TT_ERR_IO, "%s: %s", path, err);
+    }
+    st = tt_rename_into_place(ctx, tmp, path);
+    tt_free(ctx, tmp);
+    return st;
+}
