@@ -43,6 +43,7 @@ void tt_preview_options_default(tt_preview_options *opt)
     opt->opacity = 0.55;
     opt->outline = 1;
     opt->margin_mm = 10.0;
+    opt->annotate = 1;
 }
 
 /* ---- geometry of the volume ------------------------------------------- */
@@ -476,6 +477,83 @@ static void compose(const unsigned char *gray, const raster *R, const tt_preview
         }
 }
 
+/* ---- orientation letters and a scale bar -------------------------------- */
+
+/* 5 x 7 glyphs, rows top to bottom, bit 4 = leftmost column. */
+static const unsigned char *glyph(char c)
+{
+    static const unsigned char digits[10][7] = {
+        {0x0E, 0x11, 0x13, 0x15, 0x19, 0x11, 0x0E}, {0x04, 0x0C, 0x04, 0x04, 0x04, 0x04, 0x0E},
+        {0x0E, 0x11, 0x01, 0x02, 0x04, 0x08, 0x1F}, {0x1F, 0x02, 0x04, 0x02, 0x01, 0x11, 0x0E},
+        {0x02, 0x06, 0x0A, 0x12, 0x1F, 0x02, 0x02}, {0x1F, 0x10, 0x1E, 0x01, 0x01, 0x11, 0x0E},
+        {0x06, 0x08, 0x10, 0x1E, 0x11, 0x11, 0x0E}, {0x1F, 0x01, 0x02, 0x04, 0x08, 0x08, 0x08},
+        {0x0E, 0x11, 0x11, 0x0E, 0x11, 0x11, 0x0E}, {0x0E, 0x11, 0x11, 0x0F, 0x01, 0x02, 0x0C}};
+    static const unsigned char R[7] = {0x1E, 0x11, 0x11, 0x1E, 0x14, 0x12, 0x11};
+    static const unsigned char L[7] = {0x10, 0x10, 0x10, 0x10, 0x10, 0x10, 0x1F};
+    static const unsigned char m[7] = {0x00, 0x00, 0x1A, 0x15, 0x15, 0x11, 0x11};
+    static const unsigned char blank[7] = {0};
+    if (c >= '0' && c <= '9')
+        return digits[c - '0'];
+    return c == 'R' ? R : c == 'L' ? L : c == 'm' ? m : blank;
+}
+
+static void put_px(unsigned char *rgb, unsigned w, unsigned h, long x, long y, unsigned char v)
+{
+    if (x < 0 || y < 0 || x >= (long)w || y >= (long)h)
+        return;
+    unsigned char *p = rgb + 3 * ((size_t)y * w + (size_t)x);
+    p[0] = p[1] = p[2] = v;
+}
+
+/* Light text with a dark shadow, `scale` pixels per font pixel; returns its width. */
+static long draw_text(unsigned char *rgb, unsigned w, unsigned h, long x, long y, int scale,
+                      const char *text, int pass)
+{
+    long cx = x;
+    for (const char *t = text; *t; t++, cx += 6 * scale) {
+        const unsigned char *g = glyph(*t);
+        for (int r = 0; r < 7; r++)
+            for (int c = 0; c < 5; c++)
+                if (g[r] >> (4 - c) & 1)
+                    for (int dy = 0; dy < scale; dy++)
+                        for (int dx = 0; dx < scale; dx++) {
+                            long px = cx + c * scale + dx, py = y + r * scale + dy;
+                            if (pass == 0) /* shadow first, one font pixel down-right */
+                                put_px(rgb, w, h, px + 1, py + 1, 0);
+                            else
+                                put_px(rgb, w, h, px, py, 235);
+                        }
+    }
+    return cx - x;
+}
+
+/* "R" top left and "L" top right (the patient's sides), a scale bar of a
+ * round length (about a fifth of the width) bottom left. */
+static void annotate(unsigned char *rgb, const tt_preview_layout *L)
+{
+    unsigned w = L->width, h = L->height;
+    int s = w >= 700 ? 3 : w >= 300 ? 2 : 1;
+    long pad = 4 * s;
+    static const double lengths[] = {1, 2, 5, 10, 20, 50, 100, 200, 500};
+    double want = 0.2 * w * L->mm_per_pixel, bar = lengths[0];
+    for (size_t i = 0; i < sizeof lengths / sizeof lengths[0]; i++)
+        if (lengths[i] <= want)
+            bar = lengths[i];
+    long bar_px = (long)(bar / L->mm_per_pixel + 0.5);
+    char label[16];
+    snprintf(label, sizeof label, "%d mm", (int)bar);
+    long text_h = 7 * s;
+    for (int pass = 0; pass < 2; pass++) {
+        draw_text(rgb, w, h, pad, pad, s, "R", pass);
+        draw_text(rgb, w, h, (long)w - pad - 5 * s, pad, s, "L", pass);
+        long y0 = (long)h - pad - 2 * s;
+        for (long y = y0; y < y0 + 2 * s; y++)
+            for (long x = pad; x < pad + bar_px; x++)
+                put_px(rgb, w, h, x + (pass == 0), y + (pass == 0), pass ? 235 : 0);
+        draw_text(rgb, w, h, pad, y0 - 2 * s - text_h, s, label, pass);
+    }
+}
+
 tt_status tt_render_preview_rgb(tt_context *ctx, const tt_volume *vol, const tt_mesh *surface,
                                 const tt_preview_options *opt, unsigned char **rgb_out,
                                 tt_preview_layout *layout)
@@ -531,6 +609,8 @@ tt_status tt_render_preview_rgb(tt_context *ctx, const tt_volume *vol, const tt_
             goto done;
     }
     compose(gray, &R, opt, vol != NULL, rgb);
+    if (opt->annotate)
+        annotate(rgb, &L);
 done:
     tt_free(ctx, g.v);
     tt_free(ctx, gray);

@@ -224,8 +224,17 @@ tt_status tt_write_surface_segmentation(tt_context *ctx, const tt_mesh *surface,
     in.type_meaning = or_default(opt->type_meaning, "Blood vessel");
     memcpy(in.color, opt->color, 3);
     in.opacity = opt->opacity >= 0 && opt->opacity <= 1 ? opt->opacity : 1.0;
-    in.finite_volume = -1;
-    in.manifold = -1;
+    /* Finite Volume and Manifold from the mesh checker (no self-intersection
+     * test: that is the report's job and too slow to repeat here) */
+    tt_mesh_report rep;
+    tt_check_options chk = {0};
+    if (tt_mesh_check(ctx, t, &chk, &rep) == TT_OK) {
+        in.finite_volume = rep.closed ? 1 : 0;
+        in.manifold = rep.manifold ? 1 : 0;
+    } else {
+        tt_clear_error(ctx);
+        in.finite_volume = in.manifold = -1;
+    }
     const char *texts[] = {in.patient_name, in.study_description, in.series_description, in.label,
                            in.description, in.algorithm_name, in.type_meaning};
     in.charset = "";

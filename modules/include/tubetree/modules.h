@@ -416,6 +416,7 @@ typedef struct tt_preview_options {
     double opacity;               /* surface over the projection, 0..1 (default 0.55)    */
     int outline;                  /* draw the silhouette opaque (default 1)              */
     double margin_mm;             /* around the surface when there is no volume (10)     */
+    int annotate;                 /* "R"/"L" at the patient's sides, a scale bar (1)     */
 } tt_preview_options;
 
 void tt_preview_options_default(tt_preview_options *opt);
