@@ -193,6 +193,134 @@ static void twist(tiler *T, const double nA[3], const double uA[3], const double
         T->max_chord2 = c2;
 }
 
+/* TileTree step 1 for one segment: squares at sections 2..m-1 and
+ * TileTrivially for slabs 1..m-2 (the last one only if last_trivial).  The
+ * hot loop, in scalar form so that it stays in registers; the steps are
+ * those of tt_slab_dir_, tt_normal_between_, tt_rmf_step_unit_ and
+ * tt_twist_chord2_ (eq. 1-2, double reflection, twist).  In: the unit
+ * direction dc of slab 1 (ok: not degenerate), n1, u1 and ring r1 of
+ * section 1; n_last = n_avg when the segment ends in a joint.  Returns the
+ * ring of the last section, its up vector in uJ, the ring of section m-2 in
+ * *lasta. */
+static uint32_t tube(tiler *T, const tt_section *sec, uint32_t m, int32_t s, int ok,
+                     const double dc_in[3], const double n1[3], const double u1[3], uint32_t r1,
+                     const double *n_last, int last_trivial, uint32_t *lasta, double uJ[3])
+{
+    double dcx = dc_in[0], dcy = dc_in[1], dcz = dc_in[2];
+    double npx = n1[0], npy = n1[1], npz = n1[2];
+    double upx = u1[0], upy = u1[1], upz = u1[2];
+    double mc = T->max_chord2;
+    const double sc = T->s;
+    uint32_t rprev = r1, nv = T->nv, nf = T->nf;
+    double *pts = T->m->points;
+    uint32_t *fcs = T->m->faces;
+    int32_t *fsg = T->m->face_segment;
+    for (uint32_t i = 2; i < m; i++) {
+        const double *c = sec[i].c;
+        double dnx = dcx, dny = dcy, dnz = dcz, nix, niy, niz;
+        int okn = 0;
+        if (i + 1 < m) { /* dir_i (eq. 1) and n_i = norm(dir_{i-1} + dir_i) (eq. 2) */
+            const double *c1 = sec[i + 1].c;
+            double ex = c1[0] - c[0], ey = c1[1] - c[1], ez = c1[2] - c[2];
+            double r = sec[i].r > sec[i + 1].r ? sec[i].r : sec[i + 1].r;
+            double l2 = ex * ex + ey * ey + ez * ez;
+            if (l2 > 1e-24 * r * r && l2 < 1e300) {
+                double inv = 1.0 / sqrt(l2);
+                dnx = ex * inv, dny = ey * inv, dnz = ez * inv;
+                okn = 1;
+            }
+            double sx = dcx + dnx, sy = dcy + dny, sz = dcz + dnz;
+            double q2 = sx * sx + sy * sy + sz * sz;
+            if (q2 > 1e-20) {
+                double inv = 1.0 / sqrt(q2);
+                nix = sx * inv, niy = sy * inv, niz = sz * inv;
+            } else {
+                nix = dnx, niy = dny, niz = dnz;
+            }
+        } else if (n_last) {
+            nix = n_last[0], niy = n_last[1], niz = n_last[2];
+        } else {
+            nix = dcx, niy = dcy, niz = dcz;
+        }
+        /* double reflection: first by the slab direction, then by v2 */
+        double rx = upx, ry = upy, rz = upz, tx = npx, ty = npy, tz = npz;
+        if (ok) {
+            double a = 2 * (dcx * rx + dcy * ry + dcz * rz);
+            double b = 2 * (dcx * tx + dcy * ty + dcz * tz);
+            rx -= a * dcx, ry -= a * dcy, rz -= a * dcz;
+            tx -= b * dcx, ty -= b * dcy, tz -= b * dcz;
+        }
+        double vx = nix - tx, vy = niy - ty, vz = niz - tz;
+        double c2 = vx * vx + vy * vy + vz * vz;
+        if (c2 > 1e-300) {
+            double f = 2.0 * (vx * rx + vy * ry + vz * rz) / c2;
+            rx -= f * vx, ry -= f * vy, rz -= f * vz;
+        }
+        double pr = rx * nix + ry * niy + rz * niz;
+        rx -= pr * nix, ry -= pr * niy, rz -= pr * niz;
+        double l2 = rx * rx + ry * ry + rz * rz;
+        if (fabs(l2 - 1) < 1e-3) {
+            double g = 1.5 - 0.5 * l2;
+            rx *= g, ry *= g, rz *= g;
+        } else { /* cannot happen for unit input; stay safe */
+            double t1[3] = {nix, niy, niz}, u[3] = {rx, ry, rz};
+            if (!v3_normalize_if(u, 1e-24))
+                tt_perpendicular_(t1, u);
+            rx = u[0], ry = u[1], rz = u[2];
+        }
+        /* twist: |R(n_prev -> n_i) u_prev - u_i|^2 */
+        double cc = npx * nix + npy * niy + npz * niz;
+        double tw;
+        if (cc < -1.0 + 1e-12) {
+            double nA[3] = {npx, npy, npz}, uA[3] = {upx, upy, upz}, nB[3] = {nix, niy, niz},
+                   uB[3] = {rx, ry, rz};
+            tw = tt_twist_chord2_(nA, uA, nB, uB);
+        } else {
+            double kx = npy * niz - npz * niy, ky = npz * nix - npx * niz, kz = npx * niy - npy * nix;
+            double f = (kx * upx + ky * upy + kz * upz) / (1.0 + cc);
+            double ox = cc * upx + (ky * upz - kz * upy) + f * kx - rx;
+            double oy = cc * upy + (kz * upx - kx * upz) + f * ky - ry;
+            double oz = cc * upz + (kx * upy - ky * upx) + f * kz - rz;
+            tw = ox * ox + oy * oy + oz * oz;
+        }
+        if (tw > mc)
+            mc = tw;
+        /* the square: V0 = c + s r u, V1 = c + s r w, V2 = c - s r u, V3 = c - s r w */
+        double sr = sc * sec[i].r;
+        double wx = niy * rz - niz * ry, wy = niz * rx - nix * rz, wz = nix * ry - niy * rx;
+        double ux_ = sr * rx, uy_ = sr * ry, uz_ = sr * rz, wx_ = sr * wx, wy_ = sr * wy,
+               wz_ = sr * wz;
+        double *p = pts + 3 * (size_t)nv;
+        p[0] = c[0] + ux_, p[1] = c[1] + uy_, p[2] = c[2] + uz_;
+        p[3] = c[0] + wx_, p[4] = c[1] + wy_, p[5] = c[2] + wz_;
+        p[6] = c[0] - ux_, p[7] = c[1] - uy_, p[8] = c[2] - uz_;
+        p[9] = c[0] - wx_, p[10] = c[1] - wy_, p[11] = c[2] - wz_;
+        uint32_t ri = nv;
+        nv += 4;
+        if (i + 1 < m || last_trivial) { /* TileTrivially */
+            uint32_t a = rprev, b = ri, *f = fcs + 4 * (size_t)nf;
+            f[0] = a, f[1] = a + 1, f[2] = b + 1, f[3] = b;
+            f[4] = a + 1, f[5] = a + 2, f[6] = b + 2, f[7] = b + 1;
+            f[8] = a + 2, f[9] = a + 3, f[10] = b + 3, f[11] = b + 2;
+            f[12] = a + 3, f[13] = a, f[14] = b, f[15] = b + 3;
+            fsg[nf] = fsg[nf + 1] = fsg[nf + 2] = fsg[nf + 3] = s;
+            nf += 4;
+        } else {
+            *lasta = rprev;
+        }
+        dcx = dnx, dcy = dny, dcz = dnz;
+        ok = okn;
+        npx = nix, npy = niy, npz = niz;
+        upx = rx, upy = ry, upz = rz;
+        rprev = ri;
+    }
+    T->nv = nv;
+    T->nf = nf;
+    T->max_chord2 = mc;
+    uJ[0] = upx, uJ[1] = upy, uJ[2] = upz;
+    return rprev;
+}
+
 /* Normal of section 1 of segment c (eq. 2; n_avg if section 1 is a joint). */
 static void section1_normal(const tiler *T, int32_t c, const double d0[3], double n1[3])
 {
@@ -437,44 +565,13 @@ static tt_status tile_segment(tiler *T, int32_t s, const double d0[3])
     double uJ[3];
     v3_copy(R0->u1, uJ);
     if (m >= 3) {
-        /* dcur = dir_{i-1} (unit, ok_cur: the slab i-1 -> i is not degenerate,
-         * so its direction is also the first reflection of the RMF step) */
-        double dcur[3], dnext[3] = {0, 0, 0}, nprev[3], ni[3], ui[3], uprev[3];
-        int ok_cur = tt_slab_dir_(&sec[1], &sec[2], dcur), ok_next = 0;
-        if (!ok_cur)
-            v3_copy(d0, dcur);
-        tt_normal_between_(d0, dcur, nprev); /* n_1, as section1_normal */
-        v3_copy(R0->u1, uprev);
-        uint32_t rprev = R0->b;
-        int last_trivial = !has_kids || J.backward == 0;
-        double mc = T->max_chord2; /* local: point stores could alias T's doubles */
-        for (uint32_t i = 2; i < m; i++) {
-            if (i + 1 < m) {
-                ok_next = tt_slab_dir_(&sec[i], &sec[i + 1], dnext);
-                if (!ok_next)
-                    v3_copy(dcur, dnext);
-                tt_normal_between_(dcur, dnext, ni);
-            } else {
-                v3_copy(has_kids ? J.n_avg : dcur, ni);
-            }
-            tt_rmf_step_unit_(ok_cur ? dcur : NULL, nprev, uprev, ni, ui);
-            uint32_t ri = ring(T, &sec[i], ni, ui);
-            double c2 = tt_twist_chord2_(nprev, uprev, ni, ui);
-            if (c2 > mc)
-                mc = c2;
-            if (i + 1 < m || last_trivial)
-                trivial(T, rprev, ri, s, NULL);
-            else
-                lasta = rprev;
-            v3_copy(dnext, dcur);
-            ok_cur = ok_next;
-            v3_copy(ni, nprev);
-            v3_copy(ui, uprev);
-            rprev = ri;
-        }
-        T->max_chord2 = mc;
-        jb = rprev;
-        v3_copy(uprev, uJ);
+        double dc[3], n1[3];
+        int ok = tt_slab_dir_(&sec[1], &sec[2], dc);
+        if (!ok)
+            v3_copy(d0, dc);
+        tt_normal_between_(d0, dc, n1); /* n_1, as section1_normal */
+        jb = tube(T, sec, m, s, ok, dc, n1, R0->u1, R0->b, has_kids ? J.n_avg : NULL,
+                  !has_kids || J.backward == 0, &lasta, uJ);
     }
     if (!has_kids) {
         T->st.leaves++;
