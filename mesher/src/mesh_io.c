@@ -174,11 +174,9 @@ void tt_wbuf_abort_(tt_wbuf *w)
 
 /* ---- numbers ----------------------------------------------------------------- */
 
-int tt_format_float_(char *buf, float f)
+/* The slow, plainly right way: printf and read back. */
+static int format_float_slow(char *buf, float f)
 {
-    if (f == 0) { /* keep the sign of -0: it round-trips bit for bit */
-        return snprintf(buf, 32, "%s", signbit(f) ? "-0" : "0");
-    }
     int n = 0;
     for (int prec = 7; prec <= 9; prec++) {
         n = snprintf(buf, 32, "%.*g", prec, (double)f);
@@ -188,6 +186,83 @@ int tt_format_float_(char *buf, float f)
             break;
     }
     return n;
+}
+
+static const double pow10_exact[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                       1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                       1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
+/* d * 10^k with one rounding (|k| <= 22). */
+static double scale10(double d, int k) { return k >= 0 ? d * pow10_exact[k] : d / pow10_exact[-k]; }
+
+/* n * 10^-k in a form strtod reads (ddd, ddd.ddd, 0.000ddd or d.ddde-XX, like %g). */
+static int emit(char *buf, int neg, uint64_t n, int k)
+{
+    while (n >= 10 && n % 10 == 0)
+        n /= 10, k--;
+    char dig[24];
+    int nd = tt_format_uint_(dig, n);
+    int e = nd - 1 - k; /* decimal exponent of the first digit */
+    int len = 0;
+    if (neg)
+        buf[len++] = '-';
+    if (e >= 0 && e < 9) {
+        for (int i = 0; i <= e || i < nd; i++) {
+            if (i == e + 1)
+                buf[len++] = '.';
+            buf[len++] = i < nd ? dig[i] : '0';
+        }
+    } else if (e < 0 && e >= -4) {
+        buf[len++] = '0';
+        buf[len++] = '.';
+        for (int i = -1; i > e; i--)
+            buf[len++] = '0';
+        memcpy(buf + len, dig, (size_t)nd);
+        len += nd;
+    } else {
+        buf[len++] = dig[0];
+        if (nd > 1) {
+            buf[len++] = '.';
+            memcpy(buf + len, dig + 1, (size_t)nd - 1);
+            len += nd - 1;
+        }
+        len += snprintf(buf + len, 8, "e%d", e);
+    }
+    buf[len] = '\0';
+    return len;
+}
+
+/* Shortest decimal that rounds to f, found with double arithmetic: the
+ * candidate n * 10^-k must lie within half a float ulp of f.  One rounding
+ * in d * 10^k errs by ~1e-16 relative, far below the 6e-8 of a float ulp,
+ * so only candidates within a 1e-6 sliver of the boundary are undecided:
+ * those, and values outside the exact powers of ten, take the slow path. */
+int tt_format_float_(char *buf, float f)
+{
+    if (f == 0) /* keep the sign of -0: it round-trips bit for bit */
+        return snprintf(buf, 32, "%s", signbit(f) ? "-0" : "0");
+    if (!isfinite(f) || fabsf(f) < 1e-15f || fabsf(f) > 1e15f)
+        return format_float_slow(buf, f);
+    int e2;
+    float m = frexpf(fabsf(f), &e2); /* |f| = m 2^e2, m in [0.5, 1) */
+    /* half the gap to the nearer neighbour (below a power of two it halves) */
+    double h = ldexp(1.0, e2 - (m == 0.5f ? 26 : 25));
+    double d = fabs((double)f);
+    int e10 = (int)floor(log10(d)); /* may be off by one: only costs a digit */
+    for (int p = 1; p <= 9; p++) {
+        int k = p - 1 - e10;
+        if (k > 22 || k < -22)
+            return format_float_slow(buf, f);
+        double scaled = scale10(d, k), hs = scale10(h, k);
+        double n = floor(scaled + 0.5);
+        double err = fabs(n - scaled);
+        if (n < 1 || err >= hs * (1 + 1e-6))
+            continue; /* p digits cannot hit f */
+        if (err > hs * (1 - 1e-6))
+            return format_float_slow(buf, f); /* too close to call */
+        return emit(buf, f < 0, (uint64_t)n, k);
+    }
+    return format_float_slow(buf, f);
 }
 
 int tt_format_uint_(char *buf, uint64_t v)

@@ -279,3 +279,52 @@ TEST(mesh_io_failed_write_leaves_nothing)
     tt_context_destroy(ctx);
     return 0;
 }
+
+/* ascii files (OBJ, ascii PLY) hold the shortest decimals: every float, from
+ * tiny to huge, subnormal and -0 included, must read back bit for bit. */
+TEST(mesh_io_ascii_floats_exact)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    const size_t n = 60000;
+    tt_mesh m, back;
+    tt_mesh_init(&m);
+    tt_mesh_init(&back);
+    CHECK_OK(ctx, tt_mesh_reserve(ctx, &m, n, n / 3, 3, 1, 0));
+    uint64_t x = 0x9E3779B97F4A7C15ull;
+    for (size_t i = 0; i < 3 * n; i++) {
+        float f, g;
+        do { /* random bit patterns: every exponent and mantissa */
+            x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+            uint32_t u = (uint32_t)(x >> 16);
+            memcpy(&f, &u, 4);
+            memcpy(&g, (uint32_t[]){(uint32_t)x}, 4);
+        } while (!isfinite(f) || fabsf(f) > 1e6f || !isfinite(g));
+        m.points[i] = i % 7 == 0 ? (float)(i * 0.001 - 50) : f; /* plus plain mm values */
+        m.normals[i] = i == 5 ? -0.0f : g;
+    }
+    for (size_t i = 0; i < 3 * (n / 3); i++)
+        m.faces[i] = (uint32_t)i;
+    m.point_count = n;
+    m.face_count = n / 3;
+    const char *names[] = {"f.obj", "f.ply"};
+    for (int k = 0; k < 2; k++) {
+        char path[4200];
+        snprintf(path, sizeof path, "%s/%s", tt_test_tmpdir(), names[k]);
+        tt_write_options opt = {0};
+        opt.ascii = 1;
+        CHECK_OK(ctx, tt_mesh_write(ctx, &m, path, &opt));
+        CHECK_OK(ctx, tt_mesh_read(ctx, path, &back));
+        CHECK_EQ(back.point_count, n);
+        CHECK(back.normals);
+        for (size_t i = 0; i < 3 * n; i++) {
+            float a = (float)m.points[i], b = (float)back.points[i];
+            CHECK_MSG(!memcmp(&a, &b, 4) && !memcmp(&m.normals[i], &back.normals[i], 4),
+                      "%s: value %zu: %.9g/%.9g written, %.9g/%.9g read", names[k], i, a,
+                      m.normals[i], b, back.normals[i]);
+        }
+    }
+    tt_mesh_free(&m);
+    tt_mesh_free(&back);
+    tt_context_destroy(ctx);
+    return 0;
+}
