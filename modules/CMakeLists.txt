@@ -23,6 +23,11 @@ target_include_directories(tt_preview PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 target_link_libraries(tt_preview PUBLIC tt_extraction tt_mesher PRIVATE tt_spng m)
 tt_strict(tt_preview)
 target_link_libraries(tt_modules PUBLIC tt_preview)
+add_library(tt_surface_seg STATIC src/surface_seg.c src/dicom_uid.c src/gdcm_seg.cxx)
+target_include_directories(tt_surface_seg PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(tt_surface_seg PUBLIC tt_extraction tt_mesher PRIVATE gdcmMSFF m)
+tt_strict(tt_surface_seg)
+target_link_libraries(tt_modules PUBLIC tt_surface_seg)
 # osd: mesh export (VTK's writers/readers only in vtk_io.cxx; glTF in C).
 target_sources(tt_modules PRIVATE src/export.c src/gltf.c src/stl.c src/vtk_io.cxx)
 target_link_libraries(tt_modules PRIVATE cjson VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOLegacy VTK::IOGeometry)
