@@ -12,6 +12,9 @@ add_library(tt_mesher
   src/example_tree.c
   src/ideal.c
   src/selfint.c
+  src/prepare.c
+  src/prepare_poly.c
+  src/prepare_joint.c
   src/derived.c
   src/frames.c
   src/tile.c

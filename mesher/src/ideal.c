@@ -12,6 +12,7 @@
  * >= -max(r) inside it, so subtrees whose bound exceeds the best so far are
  * skipped.  A second hierarchy over the joint centres (nodes with >= 2
  * children) answers joint_distance. */
+#include "ideal_internal.h"
 #include "tubetree/mesher.h"
 
 #include <math.h>
@@ -399,4 +400,17 @@ double tt_ideal_distance(const tt_ideal *id, const double p[3], tt_ideal_info *i
         }
     }
     return ci >= 0 ? best : INFINITY;
+}
+
+double tt_round_cone_distance_(const double a[3], double ra, const double b[3], double rb,
+                               const double p[3])
+{
+    cone c;
+    memcpy(c.a, a, sizeof c.a);
+    memcpy(c.b, b, sizeof c.b);
+    c.ra = ra;
+    c.rb = rb;
+    c.segment = -1;
+    c.slab = 0;
+    return cone_dist(&c, p, NULL, NULL);
 }

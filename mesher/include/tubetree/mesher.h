@@ -275,6 +275,84 @@ void tt_ideal_destroy(tt_ideal *ideal);
 double tt_ideal_distance(const tt_ideal *ideal, const double p[3], tt_ideal_info *info);
 
 /* ------------------------------------------------------------------------ */
+/* Preparation (before tiling): the paper's "artifacts" (§3-§5) fixed on the */
+/* centerlines.  Down-sampling to ~spacing_factor x local diameter (§2.1),   */
+/* clean joints (child cross-sections that would overlap the parent's or a  */
+/* sibling's tube are skipped, joints closer than their radii merged into   */
+/* one n-furcation), bends (cross-sections that would cross each other are  */
+/* thinned; bends are sampled densely enough to follow the curve), and      */
+/* degenerate input (duplicates, zero-length slabs, 180-degree spikes,      */
+/* radius jumps, short segments, nearly parallel siblings) repaired and     */
+/* counted.  Iterative: any depth of tree is fine.                          */
+/*                                                                          */
+/* Preconditions under which the prepared tree tiles (tt_tile, default      */
+/* options, ring_scale <= clearance) without self-intersections:            */
+/*  - branches that do not meet at a joint stay apart: no two round cones   */
+/*    of different branches come closer than clearance x their radii except */
+/*    at their common joint (no kissing vessels, no loops);                 */
+/*  - a segment does not bend back into itself (it may bend tightly: such   */
+/*    bends are thinned to a mitre);                                         */
+/*  - at most 6 children per joint, no two of them in nearly the same       */
+/*    direction over a length of more than their clearance (siblings that   */
+/*    run together are pushed apart by skipping, and dropped when they      */
+/*    never part: counted in parallel_siblings / short_leaves_removed).     */
+/* ------------------------------------------------------------------------ */
+typedef struct tt_prepare_options {
+    double spacing_factor;   /* cross-section spacing = factor x local diameter (default 1) */
+    int smoothing;           /* light smoothing of densely sampled centerlines (default 1) */
+    int merge_joints;        /* merge joints closer than their clearance (default 1) */
+    double clearance;        /* cross-sections count as balls of clearance x r (default 1.25) */
+    double max_radius_slope; /* |dr/ds| above this is a radius jump, lowered (default 0.5) */
+    double bend_tolerance;   /* max chord deviation on bends, x r (default 0.02) */
+    double parallel_deg;     /* siblings whose first directions differ less are "parallel" (15) */
+} tt_prepare_options;
+
+void tt_prepare_options_default(tt_prepare_options *opt);
+
+typedef struct tt_prepare_stats {
+    size_t segments_in, segments_out;
+    size_t sections_in, sections_out;   /* joint copies included */
+    size_t duplicate_points;            /* consecutive identical points removed          */
+    size_t zero_length_slabs;           /* slabs shorter than 1e-3 r: points merged       */
+    size_t sharp_turns;                 /* 180-degree spikes (turn > 150 deg) removed      */
+    size_t radius_jumps;                /* sections lowered to the radius-slope limit      */
+    size_t smoothed_points;             /* points moved by the light smoothing            */
+    size_t chains_joined;               /* single-child joints joined into one segment     */
+    size_t child_sections_skipped;      /* input points dropped at joints (overlap)        */
+    size_t joints_merged;               /* joints merged into their parent joint           */
+    size_t short_leaves_removed;        /* leaves inside their joint's clearance, dropped  */
+    size_t parallel_siblings;           /* children that started inside a sibling, moved    */
+                                        /* to the joint where they leave it (paper §3)     */
+    size_t bend_sections_added;         /* extra sections placed by the bend tolerance     */
+    size_t crossing_sections_removed;   /* removed so consecutive sections do not cross    */
+    size_t crossing_unresolved;         /* single slabs whose end sections still cross     */
+} tt_prepare_stats;
+
+/* Prepare `in` into a new tree *out (caller destroys).  opt NULL = defaults,
+ * stats may be NULL.  Repairs are also reported as warnings on ctx.
+ * Refuses (TT_ERR_INVALID) options out of range, naming the option. */
+tt_status tt_prepare(tt_context *ctx, const tt_tree *in, const tt_prepare_options *opt,
+                     tt_tree **out, tt_prepare_stats *stats);
+
+/* VMTK-style centerlines: `npaths` polylines, path k = points
+ * [offsets[k], offsets[k+1]) of xyz (3 per point) and radius, each from the
+ * common inlet to one outlet.  Paths share their common part point for
+ * point or nearly: points of a later path within tolerance x radius of the
+ * tree built so far follow it; the path leaves the tree at its first point
+ * farther away, and the tree is split there (VMTK's branch extraction).
+ * tolerance <= 0 means 0.5.  `name` is used in messages. */
+tt_status tt_tree_from_paths(tt_context *ctx, const char *name, size_t npaths,
+                             const size_t *offsets, const double *xyz, const double *radius,
+                             double tolerance, tt_tree **out);
+
+/* TubeTK / ITK spatial-object text (.tre): Tube objects with ID, ParentID,
+ * NPoints and Points (x y z r ... per PointDim); child tubes are attached at
+ * the nearest point of their parent tube.  Errors name the file and line. */
+tt_status tt_tre_read(tt_context *ctx, const char *path, tt_tree **out);
+tt_status tt_tre_parse(tt_context *ctx, const char *name, const char *data, size_t size,
+                       tt_tree **out);
+
+/* ------------------------------------------------------------------------ */
 /* Mesh checker.                                                             */
 /* ------------------------------------------------------------------------ */
 typedef struct tt_check_options {

@@ -1,0 +1,343 @@
+/* tt_prepare: the centerline tree as tracked -> a tree that tiles cleanly.
+ * Order of the passes (each iterative, in segment index order):
+ *   1. clean every polyline (duplicates, zero-length slabs, 180-degree spikes)
+ *   2. light smoothing of densely sampled parts, radius-slope limit
+ *   3. repeat: join single-child chains; clear offsets at every joint; drop
+ *      leaves that never leave their joint's clearance; merge joints whose
+ *      connecting segment is shorter than the two clear offsets into one
+ *      n-furcation — until nothing changes
+ *   4. resample each segment between its clear offsets (spacing x diameter,
+ *      denser on bends)
+ *   5. thin sections where consecutive cross-sections would cross
+ *   6. radius-slope limit on the result, build the tree (parents first). */
+#include "prepare_internal.h"
+#include "tree_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+void tt_prepare_options_default(tt_prepare_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->spacing_factor = 1.0;
+    o->smoothing = 1;
+    o->merge_joints = 1;
+    o->clearance = 1.25;
+    o->max_radius_slope = 0.5;
+    o->bend_tolerance = 0.02;
+    o->parallel_deg = 15.0;
+}
+
+static tt_status check_options(tt_context *ctx, const tt_prepare_options *o)
+{
+    if (!(o->spacing_factor >= 0.05 && o->spacing_factor <= 20))
+        return tt_error(ctx, TT_ERR_INVALID, "prepare: spacing_factor %g is outside [0.05, 20]",
+                        o->spacing_factor);
+    if (!(o->clearance >= 0.5 && o->clearance <= 5))
+        return tt_error(ctx, TT_ERR_INVALID, "prepare: clearance %g is outside [0.5, 5]", o->clearance);
+    if (!(o->max_radius_slope > 0 && o->max_radius_slope <= 10))
+        return tt_error(ctx, TT_ERR_INVALID, "prepare: max_radius_slope %g is outside (0, 10]",
+                        o->max_radius_slope);
+    if (!(o->bend_tolerance >= 0.001 && o->bend_tolerance <= 1))
+        return tt_error(ctx, TT_ERR_INVALID, "prepare: bend_tolerance %g is outside [0.001, 1]",
+                        o->bend_tolerance);
+    if (!(o->parallel_deg >= 0 && o->parallel_deg <= 90))
+        return tt_error(ctx, TT_ERR_INVALID, "prepare: parallel_deg %g is outside [0, 90]",
+                        o->parallel_deg);
+    return TT_OK;
+}
+
+static void work_free(pp_work *w)
+{
+    if (w->s)
+        for (size_t i = 0; i < w->n; i++) {
+            tt_free(w->ctx, w->s[i].p);
+            tt_free(w->ctx, w->s[i].q);
+        }
+    tt_free(w->ctx, w->s);
+    tt_free(w->ctx, w->first_child);
+    tt_free(w->ctx, w->next_sib);
+}
+
+static tt_status load(pp_work *w, const tt_tree *t)
+{
+    size_t n = tt_tree_segment_count(t);
+    const tt_segment *seg = tt_tree_segments(t);
+    const tt_section *sec = tt_tree_sections(t);
+    w->n = n;
+    w->s = tt_calloc(w->ctx, n ? n : 1, sizeof *w->s);
+    w->first_child = tt_calloc(w->ctx, n ? n : 1, sizeof *w->first_child);
+    w->next_sib = tt_calloc(w->ctx, n ? n : 1, sizeof *w->next_sib);
+    if (!w->s || !w->first_child || !w->next_sib)
+        return tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory for %zu segments", n);
+    for (size_t i = 0; i < n; i++) {
+        pp_seg *g = &w->s[i];
+        tt_status st = pp_reserve(w->ctx, g, seg[i].count);
+        if (st)
+            return st;
+        memcpy(g->p, &sec[seg[i].first], seg[i].count * sizeof *g->p);
+        g->n = seg[i].count;
+        g->parent = seg[i].parent;
+        g->alive = 1;
+        g->source_id = seg[i].source_id;
+        if (g->parent >= (int32_t)i)
+            return tt_error(w->ctx, TT_ERR_TOPOLOGY, "prepare: segment %zu has parent %d after it",
+                            i, g->parent);
+    }
+    return TT_OK;
+}
+
+/* child.p = par.p[0 .. n-2] ++ child.p  (child.p[0] == par.p[n-1]) */
+static tt_status prefix(pp_work *w, pp_seg *c, const pp_seg *par)
+{
+    size_t add = par->n - 1;
+    tt_status st = pp_reserve(w->ctx, c, c->n + add);
+    if (st)
+        return st;
+    memmove(&c->p[add], c->p, c->n * sizeof *c->p);
+    memcpy(c->p, par->p, add * sizeof *c->p);
+    c->n += add;
+    return TT_OK;
+}
+
+/* Join every single-child joint: the child's points are appended to the
+ * parent and the child's children become the parent's. */
+static tt_status join_chains(pp_work *w)
+{
+    pp_children(w);
+    for (size_t s = 0; s < w->n; s++) {
+        pp_seg *g = &w->s[s];
+        while (g->alive && w->first_child[s] >= 0 && w->next_sib[w->first_child[s]] < 0) {
+            int32_t c = w->first_child[s];
+            pp_seg *h = &w->s[c];
+            tt_status st = pp_reserve(w->ctx, g, g->n + h->n - 1);
+            if (st)
+                return st;
+            memcpy(&g->p[g->n], &h->p[1], (h->n - 1) * sizeof *g->p);
+            g->n += h->n - 1;
+            g->source_id = h->source_id;
+            g->pinned = h->pinned;
+            h->alive = 0;
+            w->first_child[s] = -1;
+            /* re-parent c's children (they come after c, so after s) */
+            int32_t last = -1;
+            for (int32_t k = w->first_child[c]; k >= 0; k = w->next_sib[k]) {
+                w->s[k].parent = (int32_t)s;
+                last = k;
+            }
+            if (last >= 0)
+                w->first_child[s] = w->first_child[c];
+            w->first_child[c] = -1;
+            w->st->chains_joined++;
+        }
+    }
+    pp_children(w);
+    return TT_OK;
+}
+
+/* Drop leaves that never clear their joint, merge too-short inner segments
+ * into their start joint.  *changed = something happened. */
+static tt_status merge_and_drop(pp_work *w, int *changed)
+{
+    *changed = 0;
+    char *touched = tt_calloc(w->ctx, w->n ? w->n : 1, 1);
+    if (!touched)
+        return tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory");
+    tt_status st = TT_OK;
+    for (size_t s = 0; s < w->n && !st; s++) {
+        pp_seg *g = &w->s[s];
+        if (!g->alive || g->parent < 0 || touched[g->parent] || touched[s])
+            continue;
+        double L = pp_length(g->p, g->n);
+        int leaf = w->first_child[s] < 0;
+        if (leaf) {
+            if (isinf(g->t0)) {
+                g->alive = 0;
+                w->st->short_leaves_removed++;
+                touched[s] = 1;
+                touched[g->parent] = 1;
+                *changed = 1;
+            }
+            continue;
+        }
+        if (!w->opt->merge_joints || g->pinned || !(g->t0 + g->t1 > L))
+            continue;
+        for (int32_t c = w->first_child[s]; c >= 0 && !st; c = w->next_sib[c]) {
+            st = prefix(w, &w->s[c], g);
+            w->s[c].parent = g->parent;
+            touched[c] = 1;
+        }
+        g->alive = 0;
+        touched[s] = 1;
+        touched[g->parent] = 1; /* its child list is stale until pp_children */
+        w->st->joints_merged++;
+        *changed = 1;
+    }
+    tt_free(w->ctx, touched);
+    if (*changed)
+        pp_children(w);
+    return st;
+}
+
+static tt_status build(pp_work *w, tt_tree **out)
+{
+    tt_tree *t;
+    tt_status st = tt_tree_create(w->ctx, &t);
+    if (st)
+        return st;
+    int32_t *map = tt_calloc(w->ctx, w->n ? w->n : 1, sizeof *map);
+    int32_t *queue = tt_calloc(w->ctx, w->n ? w->n : 1, sizeof *queue);
+    if (!map || !queue) {
+        st = tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory");
+        goto done;
+    }
+    pp_children(w);
+    for (size_t r = 0; r < w->n && !st; r++) {
+        if (!w->s[r].alive || w->s[r].parent >= 0)
+            continue;
+        size_t head = 0, tail = 0;
+        queue[tail++] = (int32_t)r;
+        while (head < tail && !st) {
+            int32_t s = queue[head++];
+            pp_seg *g = &w->s[s];
+            int32_t idx;
+            if (g->parent >= 0)
+                g->q[0] = w->s[g->parent].q[w->s[g->parent].nq - 1];
+            w->st->radius_jumps +=
+                pp_clamp_radius(g->q, g->nq, w->opt->max_radius_slope, g->parent >= 0);
+            if (g->parent < 0)
+                st = tt_tree_add_segment(w->ctx, t, -1, g->nq, g->q, &idx);
+            else
+                st = tt_tree_add_segment(w->ctx, t, map[g->parent], g->nq - 1, g->q + 1, &idx);
+            if (st)
+                break;
+            map[s] = idx;
+            t->seg[idx].source_id = g->source_id;
+            for (int32_t c = w->first_child[s]; c >= 0; c = w->next_sib[c])
+                queue[tail++] = c;
+        }
+    }
+done:
+    tt_free(w->ctx, map);
+    tt_free(w->ctx, queue);
+    if (st) {
+        tt_tree_destroy(t);
+        return st;
+    }
+    *out = t;
+    return TT_OK;
+}
+
+static size_t points_before(const tt_section *p, size_t n, double t)
+{
+    size_t k = 0;
+    double acc = 0;
+    for (size_t i = 1; i < n; i++) {
+        double d[3] = {p[i].c[0] - p[i - 1].c[0], p[i].c[1] - p[i - 1].c[1], p[i].c[2] - p[i - 1].c[2]};
+        acc += sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        if (acc < t && i + 1 < n)
+            k++;
+    }
+    return k;
+}
+
+tt_status tt_prepare(tt_context *ctx, const tt_tree *in, const tt_prepare_options *opt_in,
+                     tt_tree **out, tt_prepare_stats *stats)
+{
+    *out = NULL;
+    tt_prepare_options opt;
+    if (opt_in)
+        opt = *opt_in;
+    else
+        tt_prepare_options_default(&opt);
+    tt_status st = check_options(ctx, &opt);
+    if (st)
+        return st;
+    tt_prepare_stats local;
+    memset(&local, 0, sizeof local);
+    pp_work w;
+    memset(&w, 0, sizeof w);
+    w.ctx = ctx;
+    w.opt = &opt;
+    w.st = &local;
+    local.segments_in = tt_tree_segment_count(in);
+    local.sections_in = tt_tree_section_count(in);
+    if ((st = load(&w, in)))
+        goto done;
+    /* 1-2: clean, smooth, limit the radius slope (parents first, so a child's
+     * joint copy follows its parent's end) */
+    for (size_t i = 0; i < w.n; i++) {
+        pp_seg *g = &w.s[i];
+        if (g->parent >= 0)
+            g->p[0] = w.s[g->parent].p[w.s[g->parent].n - 1];
+        pp_clean(&w, g);
+        if (opt.smoothing)
+            pp_smooth(&w, g);
+        local.radius_jumps += pp_clamp_radius(g->p, g->n, opt.max_radius_slope, g->parent >= 0);
+    }
+    for (size_t i = 0; i < w.n; i++)
+        if (w.s[i].parent < 0 && w.s[i].n == 2 && pp_length(w.s[i].p, 2) < 1e-3 * w.s[i].p[0].r) {
+            st = tt_error(ctx, TT_ERR_INVALID,
+                          "prepare: root segment %zu has zero length (its two ends coincide at "
+                          "%g %g %g)", i, w.s[i].p[0].c[0], w.s[i].p[0].c[1], w.s[i].p[0].c[2]);
+            goto done;
+        }
+    /* 3: joints */
+    size_t max_iter = w.n + 16;
+    for (size_t iter = 0; iter <= max_iter; iter++) {
+        int changed, moved;
+        if ((st = join_chains(&w)) || (st = pp_reattach_parallel(&w, &moved)))
+            goto done;
+        if (moved && (st = join_chains(&w)))
+            goto done;
+        if ((st = pp_joint_offsets(&w)) || (st = merge_and_drop(&w, &changed)))
+            goto done;
+        if (!changed && !moved)
+            break;
+    }
+    if ((st = join_chains(&w)) || (st = pp_joint_offsets(&w)))
+        goto done;
+    /* 4: resample */
+    for (size_t i = 0; i < w.n; i++) {
+        pp_seg *g = &w.s[i];
+        if (!g->alive)
+            continue;
+        if (g->parent >= 0 && g->t0 > 0)
+            local.child_sections_skipped += points_before(g->p, g->n, g->t0);
+        if (isinf(g->t1)) {
+            g->t1 = 0; /* a root whose open end lies in its joint's clearance */
+            tt_warn(ctx, "prepare: root segment %zu is shorter than its joint's clearance", i);
+        }
+        if ((st = pp_resample(&w, g)))
+            goto done;
+    }
+    /* 5: bends */
+    if ((st = pp_uncross(&w)))
+        goto done;
+    /* 6: radius slope on the result and the tree (in build, parents first) */
+    if ((st = build(&w, out)))
+        goto done;
+    local.segments_out = tt_tree_segment_count(*out);
+    local.sections_out = tt_tree_section_count(*out);
+    {
+        const struct { const char *what; size_t n; } rep[] = {
+            {"duplicate points removed", local.duplicate_points},
+            {"zero-length slabs merged", local.zero_length_slabs},
+            {"180-degree turns removed", local.sharp_turns},
+            {"radius jumps lowered", local.radius_jumps},
+            {"joints merged", local.joints_merged},
+            {"short leaves removed", local.short_leaves_removed},
+            {"nearly parallel sibling pairs", local.parallel_siblings},
+            {"sections removed in tight bends", local.crossing_sections_removed},
+            {"slabs whose cross-sections still cross", local.crossing_unresolved},
+        };
+        for (size_t k = 0; k < sizeof rep / sizeof rep[0]; k++)
+            if (rep[k].n)
+                tt_warn(ctx, "prepare: %zu %s", rep[k].n, rep[k].what);
+    }
+done:
+    work_free(&w);
+    if (stats)
+        *stats = local;
+    return st;
+}

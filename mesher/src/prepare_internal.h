@@ -1,0 +1,54 @@
+/* Private to mesher/: the working representation of tt_prepare.
+ * A tree is a list of polylines ("working segments"): p[0] is the start node
+ * (the parent's end joint, or a root end), p[n-1] the end node.  Segments
+ * refer to their parent by index; a parent always has a smaller index than
+ * its children (as in tt_tree), so one pass in index order sees parents
+ * first.  Nothing recurses. */
+#ifndef TT_PREPARE_INTERNAL_H
+#define TT_PREPARE_INTERNAL_H
+
+#include "tubetree/mesher.h"
+
+typedef struct pp_seg {
+    tt_section *p; /* dense polyline */
+    size_t n, cap;
+    int32_t parent;
+    int alive;
+    int pinned;     /* ends at a joint made by pp_reattach_parallel: never merged back */
+    int64_t source_id;
+    double t0, t1;  /* clear arc length after the start joint / before the end joint */
+    tt_section *q;  /* resampled sections */
+    size_t nq, capq;
+} pp_seg;
+
+typedef struct pp_work {
+    tt_context *ctx;
+    const tt_prepare_options *opt;
+    tt_prepare_stats *st;
+    pp_seg *s;
+    size_t n;
+    int32_t *first_child, *next_sib; /* of alive segments, rebuilt by pp_children */
+} pp_work;
+
+/* prepare_poly.c: one polyline at a time */
+tt_status pp_reserve(tt_context *ctx, pp_seg *g, size_t n);
+tt_status pp_reserve_q(tt_context *ctx, pp_seg *g, size_t n);
+void pp_clean(pp_work *w, pp_seg *g);       /* duplicates, zero-length slabs, spikes */
+void pp_smooth(pp_work *w, pp_seg *g);      /* light smoothing of dense parts */
+size_t pp_clamp_radius(tt_section *p, size_t n, double slope, int keep_first);
+double pp_length(const tt_section *p, size_t n);
+/* Point at arc length t (clamped) along p, optionally reversed. */
+void pp_at(const tt_section *p, size_t n, int reversed, double t, tt_section *out);
+tt_status pp_resample(pp_work *w, pp_seg *g);
+
+/* prepare_joint.c */
+void pp_children(pp_work *w);
+size_t pp_child_count(const pp_work *w, int32_t s);
+/* Clear offsets t0/t1 at every joint; returns 0 or a status. */
+tt_status pp_joint_offsets(pp_work *w);
+/* Re-attach children that start inside a sibling to where they leave it. */
+tt_status pp_reattach_parallel(pp_work *w, int *changed);
+/* Thin sections so consecutive cross-sections do not cross. */
+tt_status pp_uncross(pp_work *w);
+
+#endif
