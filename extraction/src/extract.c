@@ -400,12 +400,10 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
         crop(&gfull, vol->data, sizeof *f, lo, dim, f);
     }
     double t = tt_now_();
-    char err[512];
     double hmin = hmin_of(g.spacing);
-    if (tt_itk_gaussian(f, g.dim, g.spacing, 0.5 * hmin, o.threads, f, err, sizeof err) != 0) {
-        st = tt_error(ctx, TT_ERR_INTERNAL, "extract.c: ITK Gaussian smoothing failed: %s", err);
+    st = tt_smooth_(ctx, &g, f, 0.5 * hmin);
+    if (st != TT_OK)
         goto done;
-    }
     stats.seconds_smooth = tt_now_() - t;
     t = tt_now_();
     /* the HU window */
@@ -510,12 +508,6 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
         }
         tt_free(ctx, wide);
     }
-    if (st == TT_OK)
-        st = cut_wide(ctx, &g, lumen, o.radius_max_mm, o.threads, seed, &core, &stats);
-    if (st != TT_OK && st != TT_ERR_NOT_FOUND)
-        goto done;
-    stats.lumen_voxels = core;
-    stats.low_hu = grow_low;
     if (st == TT_ERR_NOT_FOUND) {
         st = tt_error(ctx, TT_ERR_NOT_FOUND,
                       "extract.c: the seed (%.1f, %.1f, %.1f) LPS mm is not in a lumen of %.0f..%.0f HU "
@@ -524,6 +516,39 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
     }
     if (st != TT_OK)
         goto done;
+    /* From here on work in the lumen's box (a whole study is mostly not vessel). */
+    {
+        size_t blo[3], bdim[3];
+        size_t pad = 8;
+        if (mask_box(&g, lumen, pad, blo, bdim)) {
+            tt_grid_ gb;
+            sub_grid(&g, blo, bdim, &gb);
+            size_t nb = tt_grid_count_(&gb);
+            float *fb = tt_alloc(ctx, nb * sizeof *fb);
+            uint8_t *lb = tt_alloc(ctx, nb);
+            if (!fb || !lb) {
+                tt_free(ctx, fb);
+                tt_free(ctx, lb);
+                st = tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for the lumen box");
+                goto done;
+            }
+            crop(&g, f, sizeof *f, blo, bdim, fb);
+            crop(&g, lumen, 1, blo, bdim, lb);
+            size_t sx = seed % g.dim[0], sy = (seed / g.dim[0]) % g.dim[1],
+                   sz = seed / (g.dim[0] * g.dim[1]);
+            seed = tt_grid_index_(&gb, sx - blo[0], sy - blo[1], sz - blo[2]);
+            tt_free(ctx, f);
+            tt_free(ctx, lumen);
+            f = fb;
+            lumen = lb;
+            g = gb;
+        }
+    }
+    st = cut_wide(ctx, &g, lumen, o.radius_max_mm, o.threads, seed, &core, &stats);
+    if (st != TT_OK)
+        goto done;
+    stats.lumen_voxels = core;
+    stats.low_hu = grow_low;
     st = tt_lumen_fill_holes_(ctx, &g, lumen);
     if (st != TT_OK)
         goto done;

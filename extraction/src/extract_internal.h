@@ -65,6 +65,9 @@ tt_status tt_branches_to_tree_(tt_context *ctx, const tt_grid_ *g, const tt_bran
                                const float *dist, const float *f, float level,
                                tt_tree *tree);
 
+/* smooth.c: Gaussian of sigma_mm in place. */
+tt_status tt_smooth_(tt_context *ctx, const tt_grid_ *g, float *f, double sigma_mm);
+
 /* lumen.c */
 typedef struct tt_lumen_params_ {
     float low, high;      /* HU window of the lumen                       */
