@@ -304,3 +304,39 @@ TEST(swc_failed_write_leaves_nothing)
     tt_context_destroy(ctx);
     return 0;
 }
+
+/* A comb 10^6 joints deep (every point of a long line has a one-point side
+ * branch, given leaves first) and a joint with 100 children: no recursion,
+ * no quadratic work. */
+TEST(swc_deep_comb_and_wide_joint)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    const long joints = 1000000;
+    size_t cap = (size_t)(2 * joints + 4) * 48, len = 0;
+    char *text = malloc(cap);
+    CHECK(text);
+    for (long i = joints + 1; i >= 2; i--) /* side leaves, ids -2 .. -(J+1), before their parents */
+        len += (size_t)snprintf(text + len, cap - len, "%ld 0 1 0 %.1f 0.5 %ld\n", -i, i * 0.1, i);
+    for (long i = 1; i <= joints + 2; i++) /* the line 1 .. J+2 */
+        len += (size_t)snprintf(text + len, cap - len, "%ld 0 0 0 %.1f 1 %ld\n", i, i * 0.1,
+                                i == 1 ? -1L : i - 1);
+    tt_tree *t = NULL;
+    CHECK_OK(ctx, tt_swc_parse(ctx, "comb.swc", text, len, &t));
+    /* root segment 1-2, then per joint one side branch and one line piece */
+    CHECK_EQ(tt_tree_segment_count(t), 1 + 2 * joints);
+    CHECK_EQ(tt_tree_component_count(t), 1);
+    tt_tree_destroy(t);
+    free(text);
+
+    char wide[8192] = "1 0 0 0 0 2 -1\n2 0 0 0 5 2 1\n";
+    for (int k = 0; k < 100; k++) {
+        char l[64];
+        snprintf(l, sizeof l, "%d 0 %g %g 9 0.3 2\n", 100 + k, cos(k * 0.0628), sin(k * 0.0628));
+        strcat(wide, l);
+    }
+    CHECK_OK(ctx, tt_swc_parse(ctx, "wide.swc", wide, strlen(wide), &t));
+    CHECK_EQ(tt_tree_segment_count(t), 101);
+    tt_tree_destroy(t);
+    tt_context_destroy(ctx);
+    return 0;
+}
