@@ -15,6 +15,8 @@ add_library(tt_mesher
   src/prepare.c
   src/prepare_poly.c
   src/prepare_joint.c
+  src/paths_to_tree.c
+  src/tre.c
   src/derived.c
   src/frames.c
   src/tile.c
