@@ -1,6 +1,7 @@
 /* The tiler (paper §2.3): TileTree, TileTrivially and TileJoint, exactly as
- * /tmp/team/TILING_SPEC.md derives them from the paper, with explicit stacks
- * (no C recursion: a chain of 10^6 joints is fine).
+ * /tmp/team/TILING_SPEC.md derives them from the paper, without C recursion
+ * (a chain of 10^6 joints is fine): TileTree runs over the segments in
+ * index order (parents first), TileJoint on an explicit work stack.
  *
  * Squares.  Every realised cross-section gets a square V_k = c + s r (cos(k
  * pi/2) u + sin(k pi/2) w), w = n x u, s = ring_scale (room for the radius
@@ -18,7 +19,12 @@
  * in quadrant modify(k) (the transition patch) is written into that slot,
  * and the quad that stood there is gone (it is the hole C grows out of).  So
  * Q = 4S - B + Z (+ caps), B the non-straightest children, Z the joints
- * without a forward child.
+ * without a forward child; since B = children - (joints - Z) this is
+ * 4S - children + joints, which tt_tile_bound computes without geometry.
+ * TileJoint quadrant visits = 4 J_f + 4 J_b + 3 B (J_f / J_b: joints with a
+ * forward / backward child): one top-level call per group (4 quadrants, a
+ * chain included) and one nested call per branch (3 quadrants); with no
+ * backward child this is Table 1's 4 J + 3 B.
  *
  * How the open points of the paper are resolved (see also TILING_SPEC.md):
  *  - All-backward joints (no forward child, e.g. a tube that turns back or a
@@ -82,12 +88,8 @@ typedef struct rec {
     uint8_t occq[4];  /* ... else slab occ[k], its quadrant occq[k]           */
     double t[3], u[3];/* frame of the slab's quadrants                       */
     double u1[3];     /* up vector of the B square (continues the segment)   */
+    double d0[3];     /* the segment's dir_0 (set with its first slab)        */
 } rec;
-
-typedef struct pending { /* a segment whose first slab exists, to be tiled */
-    int32_t seg;
-    double d0[3]; /* its dir_0 */
-} pending;
 
 typedef struct jframe { /* one TileJoint(G, slab, from) call */
     int32_t host;      /* rec index of the slab */
@@ -105,8 +107,6 @@ typedef struct tiler {
     uint32_t nv, nf;
     rec *rec;
     int32_t cur;           /* segment being tiled (owner of the temporary slab) */
-    pending *stk;
-    size_t nstk, capstk;
     tt_child_ *kids;       /* children of the current joint */
     int32_t *next;         /* list links over kids */
     size_t capkids, capnext;
@@ -528,18 +528,9 @@ static tt_status tile_joint(tiler *T, int32_t list, size_t nlist, int32_t host, 
 
 /* ---- TileTree ------------------------------------------------------------- */
 
-static tt_status push(tiler *T, int32_t seg, const double d0[3])
-{
-    if (!grow(T->ctx, (void **)&T->stk, &T->capstk, T->nstk + 1, sizeof *T->stk))
-        return tt_error(T->ctx, TT_ERR_NOMEM, "tile.c: out of memory for the segment stack");
-    T->stk[T->nstk].seg = seg;
-    v3_copy(d0, T->stk[T->nstk].d0);
-    T->nstk++;
-    return TT_OK;
-}
-
 /* TileTree(S) for one segment whose first slab exists: step 1 (slabs 2..),
- * step 2 (its end joint), step 3 (its children, pushed). */
+ * step 2 (its end joint: the first slabs of its children).  Step 3, the
+ * children's own TileTree, follows from the caller's order (see tt_tile). */
 static tt_status tile_segment(tiler *T, int32_t s, const double d0[3])
 {
     const tt_tree *t = T->t;
@@ -644,10 +635,9 @@ static tt_status tile_segment(tiler *T, int32_t s, const double d0[3])
         T->st.all_backward_joints++;
         quad(T, jb, jb + 1, jb + 2, jb + 3, s);
     }
-    /* 3. TileTree for every child (first child on top of the stack) */
-    for (size_t i = nk; i-- > 0;)
-        if ((st = push(T, T->kids[i].seg, T->kids[i].dir0)))
-            return st;
+    /* 3. every child now has its first slab; remember its dir_0 */
+    for (size_t i = 0; i < nk; i++)
+        v3_copy(T->kids[i].dir0, T->rec[T->kids[i].seg].d0);
     return TT_OK;
 }
 
@@ -749,10 +739,19 @@ tt_status tt_tile(tt_context *ctx, const tt_tree *tree, const tt_tile_options *o
         }
         tt_subtree_sections_(tree, T.subtree);
     }
+    /* TileTree in segment index order: a topological order of the paper's
+     * recursion (a child's index is always greater than its parent's, so its
+     * first slab exists when it comes up).  The faces are those of the
+     * depth-first recursion; the order follows the tree's storage, which
+     * keeps the pass sequential in memory (10^7 slabs: no cache-missing
+     * jumps between segments).  No stack at all: any depth is fine. */
     for (size_t r = 0; r < tree->nseg; r++) {
         const tt_segment *g = &tree->seg[r];
-        if (g->parent >= 0)
+        if (g->parent >= 0) {
+            if ((st = tile_segment(&T, (int32_t)r, T.rec[r].d0)))
+                goto done;
             continue;
+        }
         T.st.components++;
         /* the root's first slab: TileTrivially */
         const tt_section *sec = tree->sec + g->first;
@@ -773,13 +772,9 @@ tt_status tt_tile(tt_context *ctx, const tt_tree *tree, const tt_tile_options *o
         if (T.caps)
             quad(&T, r0 + 3, r0 + 2, r0 + 1, r0, (int32_t)r);
         trivial(&T, r0, r1, (int32_t)r, R->face);
-        if ((st = push(&T, (int32_t)r, d0)))
+        v3_copy(d0, R->d0);
+        if ((st = tile_segment(&T, (int32_t)r, R->d0)))
             goto done;
-        while (T.nstk) {
-            pending p = T.stk[--T.nstk];
-            if ((st = tile_segment(&T, p.seg, p.d0)))
-                goto done;
-        }
     }
     if (T.nv != P || T.nf != F) {
         st = tt_error(ctx, TT_ERR_INTERNAL,
@@ -799,7 +794,6 @@ tt_status tt_tile(tt_context *ctx, const tt_tree *tree, const tt_tile_options *o
 done:
     tt_free(ctx, T.rec);
     tt_free(ctx, T.subtree);
-    tt_free(ctx, T.stk);
     tt_free(ctx, T.kids);
     tt_free(ctx, T.next);
     tt_free(ctx, T.js);

@@ -3,7 +3,8 @@
  * and page faults included), "wall" = median wall time (tt_tile's stats) of
  * the following runs, which reuse the mesh's buffers, and "cpu" = median
  * process CPU time of those runs (clock(); less disturbed by other load on
- * a shared machine), quads, and peak memory in bytes per slab: the
+ * a shared machine; split into user and sys = page faults of fresh
+ * scratch memory), quads, and peak memory in bytes per slab: the
  * tree's own arrays plus the peak of everything tt_tile allocates (output
  * mesh included), counted through a custom tt_allocator.
  * Targets (single thread): <= 50 ns/slab, ns/slab at 10^7 within 1.5x of
@@ -78,8 +79,9 @@ int main(int argc, char **argv)
         return 1;
     printf("# bench_mesher: tt_tile on random trees (seed %llu, default tt_random_tree_options)\n",
            (unsigned long long)seed);
-    printf("# %10s %9s %10s %10s %5s %9s %9s %9s %9s %10s %10s\n", "slabs", "segments", "quads",
-           "visits", "runs", "cold ns", "wall ns", "cpu ns", "Mslab/s", "bytes/slab", "tree B/sl");
+    printf("# %10s %9s %10s %10s %5s %9s %9s %9s %8s %8s %9s %10s %10s\n", "slabs", "segments",
+           "quads", "visits", "runs", "cold ns", "wall ns", "cpu ns", "user ns", "sys ns", "Mslab/s",
+           "bytes/slab", "tree B/sl");
     double ns4 = 0, ns7 = 0;
     for (double S = 100; S <= maxs * 1.0001; S *= 10) {
         tt_random_tree_options ro;
@@ -96,7 +98,7 @@ int main(int argc, char **argv)
         double tree_bytes = (double)nsec * sizeof(tt_section) +
                             (double)nseg * (sizeof(tt_segment) + sizeof(int32_t));
         int runs = S <= 1e4 ? 51 : S <= 1e5 ? 21 : S <= 1e6 ? 7 : 3;
-        double ns[64], cpu[64], cold = 0;
+        double ns[64], cpu[64], usr[64], sys[64], cold = 0;
         tt_mesh m;
         tt_mesh_init(&m);
         tt_tile_stats st;
@@ -104,12 +106,15 @@ int main(int argc, char **argv)
         for (int r = 0; r <= runs; r++) { /* run 0: cold */
             size_t base = cnt.cur;
             cnt.peak = base;
+            struct rusage r0, r1;
+            getrusage(RUSAGE_SELF, &r0);
             clock_t c0 = clock();
             if (tt_tile(ctx, t, NULL, &m, &st)) {
                 fprintf(stderr, "bench_mesher: %s\n", tt_context_message(ctx));
                 return 1;
             }
             clock_t c1 = clock();
+            getrusage(RUSAGE_SELF, &r1);
             if (r == 0) {
                 peak = cnt.peak - base; /* everything tt_tile allocates, mesh included */
                 cold = st.seconds * 1e9 / S;
@@ -117,17 +122,23 @@ int main(int argc, char **argv)
             }
             ns[r - 1] = st.seconds * 1e9 / S;
             cpu[r - 1] = (double)(c1 - c0) / CLOCKS_PER_SEC * 1e9 / S;
+            usr[r - 1] = ((double)(r1.ru_utime.tv_sec - r0.ru_utime.tv_sec) * 1e9 +
+                          (double)(r1.ru_utime.tv_usec - r0.ru_utime.tv_usec) * 1e3) / S;
+            sys[r - 1] = ((double)(r1.ru_stime.tv_sec - r0.ru_stime.tv_sec) * 1e9 +
+                          (double)(r1.ru_stime.tv_usec - r0.ru_stime.tv_usec) * 1e3) / S;
         }
         qsort(ns, (size_t)runs, sizeof ns[0], cmp_d);
         qsort(cpu, (size_t)runs, sizeof cpu[0], cmp_d);
+        qsort(usr, (size_t)runs, sizeof usr[0], cmp_d);
+        qsort(sys, (size_t)runs, sizeof sys[0], cmp_d);
         double med = ns[runs / 2], medc = cpu[runs / 2];
         if (S > 0.9e4 && S < 1.1e4)
             ns4 = medc;
         if (S > 0.9e7 && S < 1.1e7)
             ns7 = medc;
-        printf("  %10.0f %9zu %10zu %10zu %5d %9.1f %9.1f %9.1f %9.1f %10.1f %10.1f\n", S, nseg,
-               st.quads, st.tilejoint_visits, runs, cold, med, medc, 1e3 / medc,
-               ((double)peak + tree_bytes) / S, tree_bytes / S);
+        printf("  %10.0f %9zu %10zu %10zu %5d %9.1f %9.1f %9.1f %8.1f %8.1f %9.1f %10.1f %10.1f\n", S,
+               nseg, st.quads, st.tilejoint_visits, runs, cold, med, medc, usr[runs / 2],
+               sys[runs / 2], 1e3 / medc, ((double)peak + tree_bytes) / S, tree_bytes / S);
         fflush(stdout);
         tt_mesh_free(&m);
         tt_tree_destroy(t);
