@@ -18,6 +18,7 @@ void tt_extract_options_default(tt_extract_options *o)
     o->spur_factor = 2.0;
     o->min_branch_mm = 0.0;
     o->max_trees = 1;
+    o->close_mm = 0.0;
     o->threads = 2;
 }
 
@@ -261,6 +262,44 @@ done:
     return st;
 }
 
+/* Morphological closing by radius r (two distance maps): bridges thin dark
+ * gaps inside a lumen (a dissection flap, a wire, noise) so that it is one
+ * tube.  Voxels it adds get a field value just above the boundary level, so
+ * that radii measured on the field see through the gap. */
+static tt_status close_lumen(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen, float *f,
+                             float level, double r, int threads)
+{
+    const size_t n = tt_grid_count_(g);
+    float *d = tt_alloc(ctx, n * sizeof *d);
+    uint8_t *m = tt_alloc(ctx, n);
+    tt_status st = TT_OK;
+    char err[512];
+    if (!d || !m) {
+        st = tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for the closing");
+        goto done;
+    }
+    double h = hmin_of(g->spacing);
+    if (tt_itk_signed_distance(lumen, g->dim, g->spacing, threads, d, err, sizeof err) != 0)
+        goto itk;
+    for (size_t i = 0; i < n; ++i)
+        m[i] = lumen[i] || d[i] >= -(float)r; /* dilation */
+    if (tt_itk_signed_distance(m, g->dim, g->spacing, threads, d, err, sizeof err) != 0)
+        goto itk;
+    for (size_t i = 0; i < n; ++i) {
+        int in = lumen[i] || (m[i] && d[i] >= (float)(r - 0.5 * h)); /* erosion */
+        if (in && !lumen[i] && !(f[i] > level))
+            f[i] = level + 1.0f;
+        lumen[i] = (uint8_t)in;
+    }
+    goto done;
+itk:
+    st = tt_error(ctx, TT_ERR_INTERNAL, "extract.c: ITK signed Maurer distance failed: %s", err);
+done:
+    tt_free(ctx, d);
+    tt_free(ctx, m);
+    return st;
+}
+
 /* Median of the values in [lo, hi) (a 1-HU histogram); NAN if none. */
 static float median_below(const float *f, size_t n, float lo, float hi)
 {
@@ -345,6 +384,7 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
         tt_extract_options_default(&o);
     if (o.threads <= 0)
         o.threads = 2;
+
     tt_extract_stats stats;
     memset(&stats, 0, sizeof stats);
     double t0 = tt_now_();
@@ -550,6 +590,8 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
     stats.lumen_voxels = core;
     stats.low_hu = grow_low;
     st = tt_lumen_fill_holes_(ctx, &g, lumen);
+    if (st == TT_OK && o.close_mm > 0)
+        st = close_lumen(ctx, &g, lumen, f, low, o.close_mm, o.threads);
     if (st != TT_OK)
         goto done;
     stats.seconds_lumen = tt_now_() - t;

@@ -197,6 +197,9 @@ typedef struct tt_extract_options {
     double min_branch_mm;     /* leaf branches shorter than this go (default 0:
                                  1.5 voxels)                                    */
     size_t max_trees;         /* keep this many largest trees (default 1)     */
+    double close_mm;          /* closing radius (mm) bridging thin dark gaps in
+                                 the lumen, e.g. a dissection flap (default 0 =
+                                 off: it can merge vessels that run close)     */
     int threads;              /* for the ITK filters (0 = 2)                  */
 } tt_extract_options;
 
