@@ -8,6 +8,12 @@
 /* Add a command: declare it here, add a row to the table. */
 
 static const tt_command commands[] = {
+    {"demo", cmd_demo, "the main job on the embedded default input (README)"},
+    {"run", cmd_run, "CT study -> surface, centerlines, DICOM surface, report, preview"},
+    {"extract", cmd_extract, "CT study -> centerline tree (SWC)"},
+    {"prepare", cmd_prepare, "centerlines -> prepared centerlines"},
+    {"mesh", cmd_mesh, "centerlines -> surface or base mesh (OBJ, PLY, VTP, STL, ...)"},
+    {"check", cmd_check, "check a mesh: 2-manifold, orientation, self-intersections (JSON)"},
     {NULL, NULL, NULL},
 };
 
@@ -17,7 +23,12 @@ static void usage(FILE *f)
             TT_VERSION_STRING);
     for (const tt_command *c = commands; c->name; c++)
         fprintf(f, "  %-10s %s\n", c->name, c->summary);
-    fprintf(f, "\n`tubetree COMMAND --help` describes a command's options.\n");
+    fprintf(f, "\n`tubetree COMMAND --help` describes a command's options.\n"
+               "`tubetree --xml` prints the 3D Slicer CLI module description.\n\n"
+               "exit status: the tt_status code: 0 ok, 1 usage, 2 i/o, 3 parse, 4 invalid,\n"
+               "5 topology, 6 no memory, 7 limit, 8 unsupported, 9 not found, 10 mesh check,\n"
+               "11 output exists, 12 internal, 13 cancelled (`tubetree check`: 1 = not an\n"
+               "oriented 2-manifold)\n");
 }
 
 int main(int argc, char **argv)
@@ -34,6 +45,10 @@ int main(int argc, char **argv)
         printf("tubetree %s\n", TT_VERSION_STRING);
         return 0;
     }
+    if (!strcmp(argv[1], "--xml"))
+        return cmd_xml(argc - 1, argv + 1);
+    if (argv[1][0] == '-' && argv[1][1] == '-') /* 3D Slicer runs the CLI module so */
+        return cmd_slicer(argc, argv);
     for (const tt_command *c = commands; c->name; c++)
         if (!strcmp(argv[1], c->name))
             return c->run(argc - 1, argv + 1);

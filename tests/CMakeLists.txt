@@ -11,7 +11,7 @@ if(NOT TT_MESHER_ONLY)
        ${CMAKE_CURRENT_SOURCE_DIR}/modules/test_*.c
        ${CMAKE_CURRENT_SOURCE_DIR}/apps/test_*.c)
   list(APPEND TT_TEST_SOURCES ${TT_TEST_SOURCES_REST})
-  list(APPEND TT_TEST_LIBS tt_modules tt_extraction ${TT_TEST_LIBS_EXTRA})
+  list(APPEND TT_TEST_LIBS tt_modules tt_extraction cjson ${TT_TEST_LIBS_EXTRA})
 endif()
 
 add_executable(tt_tests ${TT_TEST_SOURCES})

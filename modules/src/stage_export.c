@@ -2,6 +2,9 @@
  * for: one mesh file (tt_job_output) and/or the standard set in a directory
  * (tt_job_outdir). */
 #include "stages.h"
+#include "tubetree/pipeline.h"
+
+#include <stdio.h>
 
 static const tt_param_def params[] = {
     {"space", TT_PARAM_ENUM, "LPS", 0, 0, "LPS|RAS",
@@ -23,11 +26,109 @@ static const tt_param_def params[] = {
     {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0},
 };
 
+static void export_options(const tt_params *p, tt_export_options *opt)
+{
+    tt_export_options_default(opt);
+    opt->space = tt_params_string(p, "space");
+    opt->triangles = tt_params_bool(p, "triangles");
+    opt->ascii = tt_params_bool(p, "ascii");
+}
+
+/* dir/name into buf; TT_ERR_IO when it does not fit. */
+static tt_status join(tt_context *ctx, char *buf, size_t size, const char *dir, const char *name)
+{
+    if ((size_t)snprintf(buf, size, "%s/%s", dir, name) >= size)
+        return tt_error(ctx, TT_ERR_IO, "%s: path too long", dir);
+    return TT_OK;
+}
+
+static tt_status write_mesh(tt_context *ctx, tt_job *job, const tt_mesh *m, const char *path,
+                            const tt_export_options *opt)
+{
+    tt_status st = tt_export_mesh(ctx, m, path, opt);
+    return st ? st : tt_job_add_file(job, path);
+}
+
+/* The standard set of a run, into the job's output directory. */
+static tt_status write_outdir(tt_context *ctx, const tt_params *p, tt_job *job, const tt_mesh *m,
+                              const tt_export_options *opt, const char *dir)
+{
+    char path[4096];
+    tt_status st;
+    if ((st = join(ctx, path, sizeof path, dir, TT_OUT_SURFACE_VTP)) ||
+        (st = write_mesh(ctx, job, m, path, opt)) || (st = tt_job_progress(ctx, job, 0.5)))
+        return st;
+    if ((st = join(ctx, path, sizeof path, dir, TT_OUT_SURFACE_STL)) ||
+        (st = write_mesh(ctx, job, m, path, opt)) || (st = tt_job_progress(ctx, job, 0.6)))
+        return st;
+    tt_volume *vol = tt_job_volume(job);
+    const tt_tree *tree = tt_job_tree(job);
+    if (tree) {
+        char header[512];
+        snprintf(header, sizeof header,
+                 "tubetree %s centerlines; space LPS; units mm%s%s", TT_VERSION_STRING,
+                 vol->meta && vol->meta->series_uid[0] ? "; source series " : "",
+                 vol->meta ? vol->meta->series_uid : "");
+        if ((st = join(ctx, path, sizeof path, dir, TT_OUT_CENTERLINES_SWC)) ||
+            (st = tt_swc_write(ctx, tree, path, header)) || (st = tt_job_add_file(job, path)))
+            return st;
+        /* TODO(pipeline): centerlines.vtp once the VMTK-style writer lands */
+        tt_warn(ctx, "export: %s is not written by this build yet", TT_OUT_CENTERLINES_VTP);
+    }
+    if ((st = tt_job_progress(ctx, job, 0.7)))
+        return st;
+    if (tt_params_bool(p, "seg")) {
+        tt_seg_options so;
+        tt_seg_options_default(&so);
+        if ((st = join(ctx, path, sizeof path, dir, TT_OUT_SEGMENTATION)) ||
+            (st = tt_write_surface_segmentation(ctx, m, vol->data ? vol->meta : NULL, &so, path)) ||
+            (st = tt_job_add_file(job, path)))
+            return st;
+    }
+    if ((st = tt_job_progress(ctx, job, 0.85)))
+        return st;
+    if (tt_params_bool(p, "preview")) {
+        if ((st = join(ctx, path, sizeof path, dir, TT_OUT_PREVIEW)) ||
+            (st = tt_render_preview(ctx, vol->data ? vol : NULL, m, NULL, path)) ||
+            (st = tt_job_add_file(job, path)))
+            return st;
+    }
+    return TT_OK;
+}
+
 static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
 {
-    (void)p;
-    (void)job;
-    return tt_error(ctx, TT_ERR_UNSUPPORTED, "export: mesh export is not in this build yet");
+    const tt_mesh *m = tt_job_final_mesh(job);
+    if (!m)
+        return tt_error(ctx, TT_ERR_INTERNAL, "export: the job holds no mesh");
+    tt_check_options co = {tt_params_bool(p, "self-intersections")};
+    tt_mesh_report rep;
+    tt_status st = tt_mesh_check(ctx, m, &co, &rep);
+    if (st)
+        return st;
+    tt_job_set_check(job, &rep);
+    tt_job_fact(job, "manifold", rep.manifold);
+    tt_job_fact(job, "oriented", rep.oriented);
+    tt_job_fact(job, "closed", rep.closed);
+    tt_job_fact(job, "boundary_loops", (double)rep.boundary_loops);
+    if (rep.self_intersections_checked)
+        tt_job_fact(job, "self_intersections", (double)rep.self_intersections);
+    if (!rep.oriented)
+        tt_warn(ctx, "export: the surface is not a consistently oriented 2-manifold "
+                     "(%zu non-manifold edges, %zu misoriented edges, %zu non-manifold vertices)",
+                rep.nonmanifold_edges, rep.misoriented_edges, rep.nonmanifold_vertices);
+    if (rep.self_intersections_checked && rep.self_intersections)
+        tt_warn(ctx, "export: the surface has %zu self-intersecting face pairs",
+                rep.self_intersections);
+    if ((st = tt_job_progress(ctx, job, 0.3)))
+        return st;
+    tt_export_options opt;
+    export_options(p, &opt);
+    if (tt_job_output(job) && (st = write_mesh(ctx, job, m, tt_job_output(job), &opt)))
+        return st;
+    if (tt_job_outdir(job))
+        return write_outdir(ctx, p, job, m, &opt, tt_job_outdir(job));
+    return TT_OK;
 }
 
 const tt_stage tt_stage_export = {"export", "check the surface and write the output files",

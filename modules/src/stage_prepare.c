@@ -2,12 +2,20 @@
  * joints, curvature); --no-prepare passes the tree through unchanged. */
 #include "stages.h"
 
+#include <string.h>
+
 static const tt_param_def params[] = {
     {"prepare", TT_PARAM_BOOL, "true", 0, 0, NULL,
      "prepare the centerlines before tiling (--no-prepare: tile the cross-sections exactly "
      "as given, the paper's conformance mode)", "Prepare centerlines", 0, 0},
     {"spacing-factor", TT_PARAM_DOUBLE, "1", 0.05, 20, NULL,
      "spacing of cross-sections as a factor of the local diameter", "Spacing factor", 0, 0},
+    {"smooth", TT_PARAM_BOOL, "true", 0, 0, NULL,
+     "lightly smooth densely sampled centerlines (sub-voxel noise)", "Smooth", 0,
+     TT_PARAM_ADVANCED},
+    {"merge-joints", TT_PARAM_BOOL, "true", 0, 0, NULL,
+     "merge joints closer to each other than their radii into one n-furcation",
+     "Merge joints", 0, TT_PARAM_ADVANCED},
     {"units", TT_PARAM_ENUM, "mm", 0, 0, "mm|cm|m",
      "units of a centerline file's coordinates and radii (converted to mm)", "Units", 0,
      TT_PARAM_NO_SLICER},
@@ -16,11 +24,37 @@ static const tt_param_def params[] = {
 
 static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
 {
-    if (!tt_params_bool(p, "prepare"))
-        return TT_OK; /* tt_job_tree() falls back to the raw tree */
-    (void)job;
-    return tt_error(ctx, TT_ERR_UNSUPPORTED,
-                    "prepare: centerline preparation is not in this build yet (use --no-prepare)");
+    if (!tt_params_bool(p, "prepare")) {
+        tt_job_set_tree(job, NULL); /* tt_job_tree() falls back to the raw tree */
+        return TT_OK;
+    }
+    tt_prepare_options opt;
+    tt_prepare_options_default(&opt);
+    opt.spacing_factor = tt_params_double(p, "spacing-factor");
+    opt.smoothing = tt_params_bool(p, "smooth");
+    opt.merge_joints = tt_params_bool(p, "merge-joints");
+    tt_prepare_stats s;
+    memset(&s, 0, sizeof s);
+    tt_tree *out = NULL;
+    tt_status st = tt_prepare(ctx, tt_job_raw_tree(job), &opt, &out, &s);
+    if (st)
+        return st;
+    tt_job_set_tree(job, out);
+    tt_job_fact(job, "segments_in", (double)s.segments_in);
+    tt_job_fact(job, "segments_out", (double)s.segments_out);
+    tt_job_fact(job, "sections_in", (double)s.sections_in);
+    tt_job_fact(job, "sections_out", (double)s.sections_out);
+    tt_job_fact(job, "duplicate_points", (double)s.duplicate_points);
+    tt_job_fact(job, "zero_length_slabs", (double)s.zero_length_slabs);
+    tt_job_fact(job, "sharp_turns", (double)s.sharp_turns);
+    tt_job_fact(job, "radius_jumps", (double)s.radius_jumps);
+    tt_job_fact(job, "child_sections_skipped", (double)s.child_sections_skipped);
+    tt_job_fact(job, "joints_merged", (double)s.joints_merged);
+    tt_job_fact(job, "short_leaves_removed", (double)s.short_leaves_removed);
+    tt_job_fact(job, "parallel_siblings", (double)s.parallel_siblings);
+    tt_job_fact(job, "crossing_sections_removed", (double)s.crossing_sections_removed);
+    tt_job_fact(job, "crossing_unresolved", (double)s.crossing_unresolved);
+    return TT_OK;
 }
 
 const tt_stage tt_stage_prepare = {"prepare", "down-sample the centerlines and clean the joints",

@@ -15,9 +15,25 @@ static const tt_param_def params[] = {
 
 static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
 {
-    (void)p;
-    return tt_error(ctx, TT_ERR_UNSUPPORTED, "%s: reading volumes is not in this build yet",
-                    tt_job_input(job) ? tt_job_input(job) : "(no input)");
+    tt_read_options opt;
+    tt_read_options_default(&opt);
+    const char *series = tt_params_string(p, "series");
+    opt.series_uid = series && *series ? series : NULL;
+    opt.any_modality = tt_params_enum(p, "modality") == 1;
+    opt.refuse_irregular = tt_params_enum(p, "irregular") == 1;
+    tt_volume *vol = tt_job_volume(job);
+    tt_volume_free(vol);
+    tt_status st = tt_volume_read(ctx, tt_job_input(job), &opt, vol);
+    if (st)
+        return st;
+    tt_job_fact(job, "voxels", (double)tt_volume_voxel_count(vol));
+    if (vol->meta) {
+        tt_job_fact_text(job, "series_uid", vol->meta->series_uid);
+        tt_job_fact_text(job, "modality", vol->meta->modality);
+        tt_job_fact(job, "slices", (double)vol->meta->source_slices);
+        tt_job_fact(job, "resampled", vol->meta->resampled);
+    }
+    return TT_OK;
 }
 
 const tt_stage tt_stage_read = {"read", "read a CT volume (DICOM series, NIfTI, NRRD, MHA)",

@@ -1,0 +1,46 @@
+/* tubetree prepare TREE -o OUT.swc: the preparation stage alone, so other
+ * tools can use the cleaned centerlines. */
+#include "cli.h"
+#include "commands.h"
+
+static const cli_spec spec = {
+    "prepare", "TREE.{swc,vtp,tre} -o OUT.swc [options]",
+    "Prepares centerlines for tiling: down-sampling to about spacing-factor x the local\n"
+    "diameter, clean joints, bends, repaired degenerate input (counted in the warnings).",
+    "prepare", "prepare", {cli_opt_output_file, NULL, NULL}, 1, 1, NULL,
+};
+
+int cmd_prepare(int argc, char **argv)
+{
+    cli c;
+    int rc = cli_begin(&c, &spec, argc, argv);
+    if (rc >= 0)
+        return rc;
+    tt_job *job = NULL;
+    const char *out = tt_params_string(c.params, "output");
+    tt_status st = out ? TT_OK : tt_error(c.ctx, TT_ERR_USAGE, "-o/--output OUT is required");
+    if (!st)
+        st = tt_job_create(c.ctx, &job);
+    if (!st)
+        st = tt_job_set_input(job, c.pos[0]);
+    if (!st) {
+        tt_job_set_progress(job, cli_progress, &c);
+        st = tt_pipeline_run(c.ctx, c.params, "prepare", "prepare", job);
+    }
+    if (!st) {
+        char header[512];
+        snprintf(header, sizeof header, "tubetree %s prepared centerlines of %s; space LPS; units mm",
+                 TT_VERSION_STRING, c.pos[0]);
+        st = cli_write_tree(c.ctx, tt_job_tree(job), out, header);
+    }
+    if (!st && !c.quiet) {
+        for (size_t i = 0; i < tt_job_warning_count(job); i++)
+            fprintf(stderr, "tubetree prepare: warning: %s\n", tt_job_warning(job, i));
+        fprintf(stderr, "tubetree prepare: wrote %s: %zu segments, %zu cross-sections\n", out,
+                tt_tree_segment_count(tt_job_tree(job)), tt_tree_section_count(tt_job_tree(job)));
+    }
+    rc = cli_fail(&c, st);
+    tt_job_destroy(job);
+    cli_end(&c);
+    return rc;
+}

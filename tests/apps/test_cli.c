@@ -1,0 +1,303 @@
+/* The tubetree command line, run as a program: mesh + check, --stats keys,
+ * option and input errors (exit codes, messages naming the option or file,
+ * no output left behind), OUTDIR safety, --xml, run end to end. */
+#define _POSIX_C_SOURCE 200809L
+#include "tt_test.h"
+
+#include <cjson/cJSON.h>
+#include <dirent.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+/* A Y-shaped tree: a root segment that forks into two branches. */
+static const char *const y_tree =
+    "# test tree\n"
+    "1 1 0 0 0 2.0 -1\n"
+    "2 1 0 0 6 2.0 1\n"
+    "3 1 0 0 12 2.0 2\n"
+    "4 1 4 0 18 1.4 3\n"
+    "5 1 8 0 24 1.4 4\n"
+    "6 1 -4 0 18 1.2 3\n"
+    "7 1 -8 0 24 1.2 6\n";
+
+static const char *tmp_path(const char *name)
+{
+    static char buf[8][4096];
+    static int k;
+    k = (k + 1) % 8;
+    if ((size_t)snprintf(buf[k], sizeof buf[k], "%s/%s", tt_test_tmpdir(), name) >= sizeof buf[k])
+        abort();
+    return buf[k];
+}
+
+static int write_text(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    if (!f)
+        return 0;
+    fputs(text, f);
+    return fclose(f) == 0;
+}
+
+/* Run tubetree with arguments; stdout and stderr go to files in tmpdir. */
+static int tubetree(const char *args)
+{
+    return tt_test_run("%s %s >%s 2>%s", tt_test_bin("tubetree"), args, tmp_path("stdout.txt"),
+                       tmp_path("stderr.txt"));
+}
+
+static int stderr_has(const char *what)
+{
+    char *e = tt_test_read_file(tmp_path("stderr.txt"), NULL);
+    int ok = e && strstr(e, what);
+    if (!ok)
+        fprintf(stderr, "stderr lacks '%s': %s\n", what, e ? e : "(none)");
+    free(e);
+    return ok;
+}
+
+static cJSON *read_json(const char *path)
+{
+    char *t = tt_test_read_file(path, NULL);
+    cJSON *j = t ? cJSON_Parse(t) : NULL;
+    free(t);
+    return j;
+}
+
+/* Entries of tmpdir whose name contains part. */
+static size_t entries_with(const char *part)
+{
+    DIR *d = opendir(tt_test_tmpdir());
+    size_t n = 0;
+    struct dirent *e;
+    while (d && (e = readdir(d)))
+        if (strstr(e->d_name, part))
+            n++;
+    if (d)
+        closedir(d);
+    return n;
+}
+
+TEST(cli_mesh_base_and_check)
+{
+    CHECK(write_text(tmp_path("y.swc"), y_tree));
+    char args[8192];
+    snprintf(args, sizeof args, "mesh %s -o %s --level 0 --no-prepare --stats %s", tmp_path("y.swc"),
+             tmp_path("y.obj"), tmp_path("stats.json"));
+    CHECK_EQ(tubetree(args), 0);
+    cJSON *s = read_json(tmp_path("stats.json"));
+    CHECK(s);
+    static const char *const keys[] = {"segments", "joints", "branches", "backward", "leaves",
+                                       "cross_sections", "slabs", "vertices", "quads",
+                                       "tilejoint_visits", "max_twist_deg", "seconds"};
+    for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
+        CHECK_MSG(cJSON_IsNumber(cJSON_GetObjectItem(s, keys[i])), "stats key %s", keys[i]);
+    double slabs = cJSON_GetObjectItem(s, "slabs")->valuedouble;
+    double branches = cJSON_GetObjectItem(s, "branches")->valuedouble;
+    CHECK_EQ(cJSON_GetObjectItem(s, "segments")->valuedouble, 3);
+    CHECK_EQ(cJSON_GetObjectItem(s, "leaves")->valuedouble, 2);
+    CHECK_EQ(slabs, 6);
+    /* the paper's counting rules hold for the base mesh (level 0, --no-prepare) */
+    CHECK_EQ(cJSON_GetObjectItem(s, "vertices")->valuedouble, 4 * slabs + 4);
+    CHECK_EQ(cJSON_GetObjectItem(s, "quads")->valuedouble, 4 * slabs - branches);
+    cJSON_Delete(s);
+
+    snprintf(args, sizeof args, "check %s", tmp_path("y.obj"));
+    CHECK_EQ(tubetree(args), 0);
+    cJSON *c = read_json(tmp_path("stdout.txt"));
+    CHECK(c);
+    CHECK(cJSON_IsTrue(cJSON_GetObjectItem(c, "manifold")));
+    CHECK(cJSON_IsTrue(cJSON_GetObjectItem(c, "oriented")));
+    CHECK_EQ(cJSON_GetObjectItem(c, "boundary_loops")->valuedouble, 3); /* root + 2 leaves */
+    CHECK_EQ(cJSON_GetObjectItem(c, "euler")->valuedouble, 1 - 2);       /* 1 - L, open */
+    CHECK(cJSON_IsNull(cJSON_GetObjectItem(c, "self_intersections")));
+    cJSON_Delete(c);
+
+    /* a mesh that is not an oriented 2-manifold: exit 1; with the JSON */
+    CHECK(write_text(tmp_path("flip.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n"
+                                           "f 1 2 3\nf 2 3 4\n"));
+    snprintf(args, sizeof args, "check %s --self-intersections", tmp_path("flip.obj"));
+    CHECK_EQ(tubetree(args), 1);
+    c = read_json(tmp_path("stdout.txt"));
+    CHECK(c && cJSON_IsFalse(cJSON_GetObjectItem(c, "oriented")));
+    CHECK(cJSON_IsNumber(cJSON_GetObjectItem(c, "self_intersections")));
+    cJSON_Delete(c);
+    return 0;
+}
+
+TEST(cli_mesh_levels_and_caps)
+{
+    CHECK(write_text(tmp_path("y.swc"), y_tree));
+    char args[8192];
+    snprintf(args, sizeof args, "mesh %s -o %s --level 0 --no-prepare --caps --stats %s -q",
+             tmp_path("y.swc"), tmp_path("base.ply"), tmp_path("s0.json"));
+    CHECK_EQ(tubetree(args), 0);
+    snprintf(args, sizeof args, "mesh %s -o %s --level 1 --no-prepare --caps -q --fit none",
+             tmp_path("y.swc"), tmp_path("l1.ply"));
+    CHECK_EQ(tubetree(args), 0);
+    cJSON *s = read_json(tmp_path("s0.json"));
+    CHECK(s);
+    double quads = cJSON_GetObjectItem(s, "quads")->valuedouble;
+    cJSON_Delete(s);
+    snprintf(args, sizeof args, "check %s", tmp_path("l1.ply"));
+    CHECK_EQ(tubetree(args), 0);
+    cJSON *c = read_json(tmp_path("stdout.txt"));
+    CHECK(c && cJSON_IsTrue(cJSON_GetObjectItem(c, "closed")));
+    CHECK_EQ(cJSON_GetObjectItem(c, "euler")->valuedouble, 2);
+    CHECK_EQ(cJSON_GetObjectItem(c, "faces")->valuedouble, 4 * quads); /* 4^1 x Q */
+    cJSON_Delete(c);
+    return 0;
+}
+
+TEST(cli_bad_options_name_the_option)
+{
+    CHECK(write_text(tmp_path("y.swc"), y_tree));
+    char args[8192];
+    snprintf(args, sizeof args, "mesh %s -o %s --level 99", tmp_path("y.swc"), tmp_path("o.obj"));
+    CHECK_EQ(tubetree(args), 1);
+    CHECK(stderr_has("--level") && stderr_has("range"));
+    snprintf(args, sizeof args, "mesh %s -o %s --straightest longest", tmp_path("y.swc"),
+             tmp_path("o.obj"));
+    CHECK_EQ(tubetree(args), 1);
+    CHECK(stderr_has("--straightest") && stderr_has("direction|diameter|subtree"));
+    snprintf(args, sizeof args, "mesh %s -o %s --bogus", tmp_path("y.swc"), tmp_path("o.obj"));
+    CHECK_EQ(tubetree(args), 1);
+    CHECK(stderr_has("--bogus"));
+    snprintf(args, sizeof args, "mesh %s", tmp_path("y.swc"));
+    CHECK_EQ(tubetree(args), 1);
+    CHECK(stderr_has("--output"));
+    snprintf(args, sizeof args, "mesh -o %s", tmp_path("o.obj"));
+    CHECK_EQ(tubetree(args), 1);
+    CHECK_EQ(tubetree("frobnicate"), 1);
+    CHECK(stderr_has("frobnicate"));
+    CHECK_EQ(tubetree("run --seed 1,2 x -o y"), 1);
+    CHECK(stderr_has("--seed"));
+    CHECK(!tt_test_file_exists(tmp_path("o.obj")));
+    CHECK_EQ(tubetree("mesh --help"), 0);
+    char *help = tt_test_read_file(tmp_path("stdout.txt"), NULL);
+    CHECK(help && strstr(help, "--level") && strstr(help, "--no-prepare") &&
+          strstr(help, "--straightest") && strstr(help, "--stats"));
+    free(help);
+    return 0;
+}
+
+TEST(cli_bad_input_names_the_file_leaves_nothing)
+{
+    char args[8192];
+    snprintf(args, sizeof args, "mesh %s -o %s", tmp_path("missing.swc"), tmp_path("o.obj"));
+    CHECK_EQ(tubetree(args), 2); /* TT_ERR_IO */
+    CHECK(stderr_has("missing.swc"));
+    CHECK(write_text(tmp_path("broken.swc"), "1 1 0 0 0 1 -1\n2 1 0 0 zz 1 1\n"));
+    snprintf(args, sizeof args, "mesh %s -o %s --level 0", tmp_path("broken.swc"),
+             tmp_path("o.obj"));
+    CHECK_EQ(tubetree(args), 3); /* TT_ERR_PARSE */
+    CHECK(stderr_has("broken.swc") && stderr_has("2")); /* the line */
+    CHECK(write_text(tmp_path("cycle.swc"), "1 1 0 0 0 1 2\n2 1 0 0 5 1 1\n"));
+    snprintf(args, sizeof args, "mesh %s -o %s", tmp_path("cycle.swc"), tmp_path("o.obj"));
+    CHECK_EQ(tubetree(args), 5); /* TT_ERR_TOPOLOGY */
+    CHECK(stderr_has("cycle.swc"));
+    /* an output directory that does not exist: the mesh cannot be written */
+    CHECK(write_text(tmp_path("y.swc"), y_tree));
+    snprintf(args, sizeof args, "mesh %s -o %s --level 0 --no-prepare", tmp_path("y.swc"),
+             tmp_path("nodir/o.obj"));
+    CHECK_EQ(tubetree(args), 2);
+    CHECK(stderr_has("nodir/o.obj"));
+    CHECK(!tt_test_file_exists(tmp_path("o.obj")));
+    CHECK_EQ(entries_with(".tmp-"), 0);
+    snprintf(args, sizeof args, "check %s", tmp_path("missing.ply"));
+    CHECK_EQ(tubetree(args), 2);
+    CHECK(stderr_has("missing.ply"));
+    return 0;
+}
+
+TEST(cli_run_outdir_safety)
+{
+    CHECK(write_text(tmp_path("y.swc"), y_tree));
+    CHECK(mkdir(tmp_path("taken"), 0777) == 0);
+    CHECK(write_text(tmp_path("taken/mine.txt"), "mine"));
+    char args[8192];
+    snprintf(args, sizeof args, "run %s -o %s", tmp_path("y.swc"), tmp_path("taken"));
+    CHECK_EQ(tubetree(args), 11); /* TT_ERR_EXISTS */
+    CHECK(stderr_has("taken") && stderr_has("--force"));
+    snprintf(args, sizeof args, "run %s -o %s --force", tmp_path("y.swc"), tmp_path("taken"));
+    CHECK_EQ(tubetree(args), 11); /* not an earlier tubetree output: never replaced */
+    CHECK(tt_test_file_exists(tmp_path("taken/mine.txt")));
+    /* a failing run leaves no directory */
+    CHECK(write_text(tmp_path("broken.swc"), "1 1 0 0 0 -1 -1\n2 1 0 0 5 1 1\n"));
+    snprintf(args, sizeof args, "run %s -o %s", tmp_path("broken.swc"), tmp_path("out"));
+    CHECK_EQ(tubetree(args), 4); /* TT_ERR_INVALID: radius <= 0 */
+    CHECK(!tt_test_file_exists(tmp_path("out")));
+    CHECK_EQ(entries_with(".tmp-"), 0);
+    return 0;
+}
+
+TEST(cli_run_centerlines_end_to_end)
+{
+    CHECK(write_text(tmp_path("y.swc"), y_tree));
+    char args[8192];
+    snprintf(args, sizeof args, "run %s -o %s --level 1 --quiet", tmp_path("y.swc"),
+             tmp_path("out"));
+    int rc = tubetree(args);
+    if (rc == 8)
+        SKIP("a stage is not in this build yet");
+    CHECK_EQ(rc, 0);
+    static const char *const files[] = {"surface.vtp", "surface.stl", "centerlines.swc",
+                                        "report.json", "surface-seg.dcm", "preview.png"};
+    for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
+        char p[4096];
+        snprintf(p, sizeof p, "out/%s", files[i]);
+        CHECK_MSG(tt_test_file_exists(tmp_path(p)), "missing %s", files[i]);
+    }
+    cJSON *r = read_json(tmp_path("out/report.json"));
+    CHECK(r);
+    CHECK(cJSON_IsString(cJSON_GetObjectItem(cJSON_GetObjectItem(r, "tubetree"), "version")));
+    CHECK(cJSON_IsObject(cJSON_GetObjectItem(r, "input")));
+    cJSON *params = cJSON_GetObjectItem(r, "parameters");
+    CHECK(params && cJSON_GetObjectItem(params, "level")->valuedouble == 1);
+    cJSON *stages = cJSON_GetObjectItem(r, "stages");
+    CHECK(cJSON_GetArraySize(stages) == 4); /* prepare tile subdivide export */
+    cJSON *st;
+    cJSON_ArrayForEach(st, stages)
+    {
+        CHECK(cJSON_IsNumber(cJSON_GetObjectItem(st, "seconds")));
+        CHECK(cJSON_GetObjectItem(st, "peak_rss_mb")->valuedouble > 0);
+    }
+    cJSON *checks = cJSON_GetObjectItem(r, "checks");
+    CHECK(cJSON_IsTrue(cJSON_GetObjectItem(checks, "oriented")));
+    CHECK(cJSON_IsTrue(cJSON_GetObjectItem(checks, "closed"))); /* run caps the ends */
+    CHECK(cJSON_IsNumber(cJSON_GetObjectItem(checks, "self_intersections")));
+    CHECK(cJSON_GetObjectItem(cJSON_GetObjectItem(r, "mesh"), "base"));
+    cJSON_Delete(r);
+    char *out = tt_test_read_file(tmp_path("stdout.txt"), NULL);
+    CHECK(out && strstr(out, "surface.vtp") && strstr(out, "quads"));
+    free(out);
+    /* again: refused, then replaced with --force */
+    CHECK_EQ(tubetree(args), 11);
+    snprintf(args, sizeof args, "run %s -o %s --level 0 --quiet --force", tmp_path("y.swc"),
+             tmp_path("out"));
+    CHECK_EQ(tubetree(args), 0);
+    r = read_json(tmp_path("out/report.json"));
+    CHECK(r && cJSON_GetObjectItem(cJSON_GetObjectItem(r, "parameters"), "level")->valuedouble == 0);
+    cJSON_Delete(r);
+    CHECK_EQ(entries_with(".tmp-") + entries_with(".old-"), 0);
+    return 0;
+}
+
+TEST(cli_xml_for_slicer)
+{
+    CHECK_EQ(tubetree("--xml"), 0);
+    char *x = tt_test_read_file(tmp_path("stdout.txt"), NULL);
+    CHECK(x && !strncmp(x, "<?xml", 5));
+    CHECK(strstr(x, "<executable>") && strstr(x, "</executable>"));
+    CHECK(strstr(x, "coordinateSystem=\"lps\"") && strstr(x, "<longflag>seed</longflag>"));
+    CHECK(strstr(x, "<geometry type=\"model\">"));
+    CHECK(strstr(x, "<longflag>level</longflag>") && strstr(x, "<longflag>no-prepare</longflag>"));
+    free(x);
+    if (tt_test_run("command -v xmllint >/dev/null 2>&1") == 0) {
+        char cmd[8192];
+        snprintf(cmd, sizeof cmd, "xmllint --noout %s", tmp_path("stdout.txt"));
+        CHECK_EQ(tt_test_run("%s", cmd), 0);
+    }
+    return 0;
+}
