@@ -247,3 +247,44 @@ TEST(surface_seg_errors_leave_no_file)
     tt_context_destroy(ctx);
     return 0;
 }
+
+/* The real series: the object joins the CT's Study and Frame of Reference and
+ * references all its instances (chest-cta, 164 slices). */
+TEST(surface_seg_on_real_ct_series)
+{
+    const char *dir = tt_test_shared("chest-cta/dicom");
+    if (!dir)
+        SKIP("../shared/data/chest-cta/dicom not found");
+    tt_context *ctx = tt_context_create(NULL);
+    tt_volume vol;
+    tt_volume_init(&vol);
+    CHECK_OK(ctx, tt_volume_read(ctx, dir, NULL, &vol));
+    CHECK(vol.meta && vol.meta->instance_count > 0);
+    /* a tube at the volume's centre, in its patient coordinates */
+    tt_mesh tube, back;
+    CHECK(make_tube(ctx, &tube, 16, 9, 0.0) == 0);
+    tt_mesh_init(&back);
+    double ijk[3] = {vol.dim[0] / 2.0, vol.dim[1] / 2.0, vol.dim[2] / 2.0}, c[3];
+    tt_volume_index_to_lps(&vol, ijk, c);
+    for (size_t i = 0; i < tube.point_count; i++)
+        for (int k = 0; k < 3; k++)
+            tube.points[3 * i + k] += c[k] - (k == 0 ? -12.25 : k == 1 ? 40.5 : 109.125);
+    const char *path = tmp_file("chest-seg.dcm");
+    CHECK_OK(ctx, tt_write_surface_segmentation(ctx, &tube, vol.meta, NULL, path));
+    int v = dciodvfy_ok(path, NULL);
+    CHECK_MSG(v == 0 || v == 77, "dciodvfy reports errors or warnings for %s", path);
+    tt_seg_info info;
+    CHECK_OK(ctx, tt_read_surface_segmentation(ctx, path, &back, &info));
+    CHECK(strcmp(info.study_uid, vol.meta->study_uid) == 0);
+    CHECK(strcmp(info.frame_of_reference_uid, vol.meta->frame_of_reference_uid) == 0);
+    CHECK(strcmp(info.referenced_series_uid, vol.meta->series_uid) == 0);
+    CHECK_EQ(info.referenced_instances, vol.meta->instance_count);
+    CHECK_EQ(back.point_count, tube.point_count);
+    for (size_t i = 0; i < 3 * tube.point_count; i++)
+        CHECK(back.points[i] == (double)(float)tube.points[i]);
+    tt_mesh_free(&back);
+    tt_mesh_free(&tube);
+    tt_volume_free(&vol);
+    tt_context_destroy(ctx);
+    return 0;
+}
