@@ -1,6 +1,7 @@
 /* Seeded random vessel trees for tests, benchmarks and fuzzing.
  *
- * Breadth-first growth: a FIFO of open segment ends; each end becomes a
+ * Breadth-first growth (or depth-first with opt->depth_first: a LIFO, and
+ * segments stored in depth-first order): open segment ends; each end becomes a
  * leaf, a chain joint (one child) or a branching joint (2..max_children),
  * until exactly target_slabs slabs exist (the last open end is never made a
  * leaf while slabs remain).  Children: the first continues forward within a
@@ -210,7 +211,8 @@ static tt_status grow_tree(gen *G)
             return st;
     }
     while (remaining > 0 && G->head < G->nq) {
-        open_end e = G->q[G->head++];
+        /* breadth-first: a FIFO of open ends; depth-first: a LIFO */
+        open_end e = o->depth_first ? G->q[--G->nq] : G->q[G->head++];
         int last = G->head == G->nq;
         unsigned k;
         double u = unif(&G->r);
@@ -222,6 +224,7 @@ static tt_status grow_tree(gen *G)
             k = 2 + below(&G->r, o->max_children - 1);
         const tt_segment *g = &G->t->seg[e.seg];
         tt_section joint = G->t->sec[g->first + g->count - 1];
+        size_t added = 0;
         double prev_azi[3] = {0, 0, 0};
         double prev_cos = 1;
         for (unsigned j = 0; j < k && remaining > 0; j++) {
@@ -268,6 +271,14 @@ static tt_status grow_tree(gen *G)
             remaining -= L;
             if ((st = enqueue(G, idx, d)))
                 return st;
+            added++;
+        }
+        if (o->depth_first && added >= 2) { /* first child on top: expanded first */
+            for (size_t a = G->nq - added, b = G->nq - 1; a < b; a++, b--) {
+                open_end x = G->q[a];
+                G->q[a] = G->q[b];
+                G->q[b] = x;
+            }
         }
     }
     return TT_OK;

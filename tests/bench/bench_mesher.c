@@ -9,7 +9,10 @@
  * mesh included), counted through a custom tt_allocator.
  * Targets (single thread): <= 50 ns/slab, ns/slab at 10^7 within 1.5x of
  * 10^4, <= 400 bytes/slab.
- * Usage: bench_mesher [max_slabs (default 1e7)] [seed] */
+ * Trees are generated depth-first (stored like an SWC file written
+ * depth-first: a joint's children next to it) and breadth-first (a joint's
+ * children far from it in memory: cache misses at every joint).
+ * Usage: bench_mesher [max_slabs (default 1e7)] [seed] [dfs|bfs|both] */
 #define _POSIX_C_SOURCE 200809L
 #include "tubetree/mesher.h"
 
@@ -72,6 +75,7 @@ int main(int argc, char **argv)
 {
     double maxs = argc > 1 ? atof(argv[1]) : 1e7;
     uint64_t seed = argc > 2 ? strtoull(argv[2], NULL, 10) : 20261214;
+    const char *which = argc > 3 ? argv[3] : "both";
     counter cnt = {0, 0};
     tt_allocator a = {c_alloc, c_realloc, c_free, &cnt};
     tt_context *ctx = tt_context_create(&a);
@@ -79,15 +83,19 @@ int main(int argc, char **argv)
         return 1;
     printf("# bench_mesher: tt_tile on random trees (seed %llu, default tt_random_tree_options)\n",
            (unsigned long long)seed);
-    printf("# %10s %9s %10s %10s %5s %9s %9s %9s %8s %8s %9s %10s %10s\n", "slabs", "segments",
-           "quads", "visits", "runs", "cold ns", "wall ns", "cpu ns", "user ns", "sys ns", "Mslab/s",
+    printf("# %5s %10s %9s %10s %10s %5s %9s %9s %9s %8s %8s %9s %10s %10s\n", "order", "slabs",
+           "segments", "quads", "visits", "runs", "cold ns", "wall ns", "cpu ns", "user ns", "sys ns", "Mslab/s",
            "bytes/slab", "tree B/sl");
+    for (int dfs = 1; dfs >= 0; dfs--) {
+    if ((dfs && strcmp(which, "bfs") == 0) || (!dfs && strcmp(which, "dfs") == 0))
+        continue;
     double ns4 = 0, ns7 = 0;
     for (double S = 100; S <= maxs * 1.0001; S *= 10) {
         tt_random_tree_options ro;
         tt_random_tree_options_default(&ro);
         ro.seed = seed;
         ro.target_slabs = (size_t)S;
+        ro.depth_first = dfs;
         tt_tree *t;
         if (tt_tree_random(ctx, &ro, &t)) {
             fprintf(stderr, "bench_mesher: %s\n", tt_context_message(ctx));
@@ -136,18 +144,20 @@ int main(int argc, char **argv)
             ns4 = medc;
         if (S > 0.9e7 && S < 1.1e7)
             ns7 = medc;
-        printf("  %10.0f %9zu %10zu %10zu %5d %9.1f %9.1f %9.1f %8.1f %8.1f %9.1f %10.1f %10.1f\n", S,
-               nseg, st.quads, st.tilejoint_visits, runs, cold, med, medc, usr[runs / 2],
+        printf("  %5s %10.0f %9zu %10zu %10zu %5d %9.1f %9.1f %9.1f %8.1f %8.1f %9.1f %10.1f %10.1f\n",
+               dfs ? "dfs" : "bfs", S, nseg, st.quads, st.tilejoint_visits, runs, cold, med, medc, usr[runs / 2],
                sys[runs / 2], 1e3 / medc, ((double)peak + tree_bytes) / S, tree_bytes / S);
         fflush(stdout);
         tt_mesh_free(&m);
         tt_tree_destroy(t);
     }
+    if (ns4 > 0 && ns7 > 0)
+        printf("# %s: cpu ns/slab at 10^7 / at 10^4: %.2f (target <= 1.5)\n", dfs ? "dfs" : "bfs",
+               ns7 / ns4);
+    }
     struct rusage ru;
     getrusage(RUSAGE_SELF, &ru);
     printf("# max RSS of the process: %.0f MB\n", (double)ru.ru_maxrss / 1024.0);
-    if (ns4 > 0 && ns7 > 0)
-        printf("# cpu ns/slab at 10^7 / at 10^4: %.2f (target <= 1.5)\n", ns7 / ns4);
     printf("# targets: <= 50 ns/slab, <= 400 bytes/slab (tree + tt_tile peak incl. the mesh)\n");
     tt_context_destroy(ctx);
     return 0;

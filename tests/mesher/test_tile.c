@@ -605,6 +605,7 @@ TEST(tile_random_trees_are_manifold)
         o.one_slab_probability = (seed % 3) * 0.25;
         o.max_segment_slabs = seed % 11 == 0 ? 60 : 8;   /* some long curved segments */
         o.curvature_deg = seed % 11 == 0 ? 20 : 8;
+        o.depth_first = (int)(seed % 2);
         tt_tree *t;
         CHECK_OK(ctx, tt_tree_random(ctx, &o, &t));
         CHECK_EQ(tt_tree_slab_count(t), o.target_slabs);
