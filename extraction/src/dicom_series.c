@@ -516,7 +516,7 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
                       h0->rows, ns, (unsigned long long)limit);
         goto done;
     }
-    stack = tt_calloc(ctx, plane * ns, sizeof(float));
+    stack = tt_alloc(ctx, plane * ns * sizeof(float)); /* every voxel is written below */
     if (!stack) {
         st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory for %u x %u x %zu voxels", label,
                       h0->cols, h0->rows, ns);
@@ -631,9 +631,16 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
             dir[3 * r + 1] = col[r];
             dir[3 * r + 2] = nrm[r];
         }
-        if ((st = tt_volume_alloc(ctx, &vol, dim, ipp0, sp, dir)) != TT_OK)
-            goto done;
-        memcpy(vol.data, stack, plane * ns * sizeof(float));
+        /* the stack is the volume: no second copy */
+        for (int a = 0; a < 3; ++a) {
+            vol.dim[a] = dim[a];
+            vol.origin[a] = ipp0[a];
+            vol.spacing[a] = sp[a];
+        }
+        memcpy(vol.direction, dir, sizeof dir);
+        vol.data = stack;
+        vol.ctx_ = ctx;
+        stack = NULL;
     } else {
         char why[384];
         int len = 0;

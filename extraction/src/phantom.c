@@ -580,8 +580,13 @@ static tt_status blur_box(tt_context *ctx, tt_volume *v, const double sigma[3], 
         for (size_t jc = r0[c]; jc <= r1[c]; ++jc)
             for (size_t jb = r0[b]; jb <= r1[b]; ++jb) {
                 float *p = v->data + jb * stride[b] + jc * stride[c] + r0[a] * stride[a];
-                for (size_t i = 0; i < len; ++i)
+                int flat = 1;
+                for (size_t i = 0; i < len; ++i) {
                     line[i] = p[i * stride[a]];
+                    flat &= line[i] == line[0];
+                }
+                if (flat)
+                    continue; /* nothing to blur on this line */
                 for (size_t i = 0; i < len; ++i) {
                     double s = kern[0] * line[i];
                     for (int t = 1; t <= rad; ++t) {
