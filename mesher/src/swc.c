@@ -100,27 +100,26 @@ static tt_status parse_line(tt_context *ctx, const char *name, uint64_t lineno, 
     if (nt > 7)
         LINE_ERR(TT_ERR_PARSE, "unexpected text '%s' after the 7 fields id type x y z radius parent",
                  tt_token_display_(tok[7], shown));
-    int64_t iv[3];
-    const int ints[3] = {0, 1, 6};
-    for (int k = 0; k < 3; k++) {
-        int range;
-        if (!tt_parse_int64_(tok[ints[k]], &iv[k], &range))
-            LINE_ERR(TT_ERR_PARSE, "%s '%s' is not %s", field_names[ints[k]],
-                     tt_token_display_(tok[ints[k]], shown),
-                     range ? "within the 64-bit integer range" : "an integer");
-    }
-    double dv[4];
-    for (int k = 0; k < 4; k++) {
-        const char *fname = field_names[2 + k];
-        if (!tt_parse_double_(tok[2 + k], &dv[k]))
-            LINE_ERR(TT_ERR_PARSE, "%s '%s' is not a number", fname,
-                     tt_token_display_(tok[2 + k], shown));
-        if (!isfinite(dv[k]))
-            LINE_ERR(TT_ERR_INVALID, "%s '%s' is not finite", fname,
-                     tt_token_display_(tok[2 + k], shown));
-        if (fabs(dv[k]) > TT_COORD_MAX_MM)
+    /* left to right, so that the first bad field is the one reported */
+    int64_t iv[3];  /* id, type, parent */
+    double dv[4];   /* x, y, z, radius */
+    for (int k = 0; k < 7; k++) {
+        const char *fname = field_names[k];
+        if (k < 2 || k == 6) {
+            int range;
+            if (!tt_parse_int64_(tok[k], &iv[k == 6 ? 2 : k], &range))
+                LINE_ERR(TT_ERR_PARSE, "%s '%s' is not %s", fname, tt_token_display_(tok[k], shown),
+                         range ? "within the 64-bit integer range" : "an integer");
+            continue;
+        }
+        double *v = &dv[k - 2];
+        if (!tt_parse_double_(tok[k], v))
+            LINE_ERR(TT_ERR_PARSE, "%s '%s' is not a number", fname, tt_token_display_(tok[k], shown));
+        if (!isfinite(*v))
+            LINE_ERR(TT_ERR_INVALID, "%s '%s' is not finite", fname, tt_token_display_(tok[k], shown));
+        if (fabs(*v) > TT_COORD_MAX_MM)
             LINE_ERR(TT_ERR_INVALID, "%s %g is beyond the bound of %g mm (a unit error?)", fname,
-                     dv[k], TT_COORD_MAX_MM);
+                     *v, TT_COORD_MAX_MM);
     }
     if (!(dv[3] > 0))
         LINE_ERR(TT_ERR_INVALID, "radius %g is not > 0", dv[3]);
