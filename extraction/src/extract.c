@@ -527,7 +527,7 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
     /* Leak guard: grow at the boundary level (the core) and at the lower
      * level; if the lower one is more than 1.6 times the core, it has
      * run into organs or bone marrow, and the core is the lumen. */
-    tt_lumen_params_ lp = {low, high, seed, 0.0};
+    tt_lumen_params_ lp = {low, high, seed, o.radius_max_mm};
     size_t core = 0;
     st = tt_lumen_grow_(ctx, &g, f, &lp, lumen, &core, &stats.leak_stopped);
     if (st == TT_OK && grow_low < low) {

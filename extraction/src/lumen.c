@@ -3,9 +3,10 @@
  * Growth is 6-connected over voxels with low <= HU <= high.  Voxels brighter
  * than `high` are bone (or calcium): they and their 26-neighbours (the
  * partial-volume shell around bone, which has vessel-like HU) block growth.
- * Leak guard: growth proceeds in breadth-first fronts; a front that is much
- * larger than a vessel cross-section of max_radius_mm could be (growth has
- * spilled into an organ) is not expanded further, and counted. */
+ * Leak guard: growth proceeds in breadth-first fronts; a connected piece of
+ * a front that is much wider than a vessel cross-section of max_radius_mm
+ * (growth has spilled into a chamber or organ) is not expanded further,
+ * and counted. */
 #include "extract_internal.h"
 
 #include <math.h>
@@ -100,12 +101,14 @@ tt_status tt_lumen_grow_(tt_context *ctx, const tt_grid_ *g, const float *f,
     }
     double vmm = g->spacing[0] * g->spacing[1] * g->spacing[2];
     double hmin = fmin(g->spacing[0], fmin(g->spacing[1], g->spacing[2]));
-    /* A front through a tube of radius R is about a disk of area pi R^2 (two
-     * when growing both ways, more at a branching): allow 8 of them. */
+    /* A connected piece of the breadth-first front through a tube of radius
+     * R is about one cross-section, pi R^2 (6-connected growth puts one front
+     * voxel per column); allow three of the widest vessel's. */
     size_t front_cap = p->max_radius_mm > 0
-                           ? (size_t)(8.0 * M_PI * p->max_radius_mm * p->max_radius_mm * hmin / vmm) + 64
+                           ? (size_t)(3.0 * M_PI * p->max_radius_mm * p->max_radius_mm * hmin / vmm) + 64
                            : SIZE_MAX;
-    size_t nc = 0, nn = 0, total = 0;
+    size_t nc = 0, nn = 0, total = 0, cap_comp = 0;
+    size_t *comp = NULL;
     cur[nc++] = p->seed;
     lumen[p->seed] = 1;
     total = 1;
@@ -124,7 +127,7 @@ tt_status tt_lumen_grow_(tt_context *ctx, const tt_grid_ *g, const float *f,
                 size_t j = (size_t)((ptrdiff_t)i + off[d]);
                 if (lumen[j] != 0)
                     continue;
-                lumen[j] = 1;
+                lumen[j] = 3; /* in the new front */
                 if (nn == cap_next) {
                     size_t *n2 = tt_realloc(ctx, next, 2 * cap_next * sizeof *n2);
                     if (!n2) {
@@ -138,11 +141,61 @@ tt_status tt_lumen_grow_(tt_context *ctx, const tt_grid_ *g, const float *f,
             }
         }
         total += nn;
-        if (nn > front_cap) {
-            /* leak: keep this front in the lumen but grow no further from it */
-            (*leaks)++;
-            nn = 0;
+        if (front_cap != SIZE_MAX && nn > front_cap) {
+            /* Front guard, per connected piece of the front (26-connected):
+             * a piece wider than a few cross-sections of the widest vessel
+             * has entered a chamber or organ; it stays in the lumen but
+             * grows no further. */
+            if (nn > cap_comp) {
+                size_t *c2 = tt_realloc(ctx, comp, nn * sizeof *c2);
+                if (!c2) {
+                    st = tt_error(ctx, TT_ERR_NOMEM, "lumen.c: out of memory");
+                    goto done;
+                }
+                comp = c2;
+                cap_comp = nn;
+            }
+            for (size_t k = 0; k < nn; ++k) {
+                size_t s0 = next[k];
+                if (lumen[s0] != 3)
+                    continue;
+                size_t h = 0, t = 0;
+                comp[t++] = s0;
+                lumen[s0] = 4;
+                while (h < t) {
+                    size_t i = comp[h++];
+                    long x = (long)(i % nx), y = (long)((i / nx) % ny), z = (long)(i / (nx * ny));
+                    for (int dz = -1; dz <= 1; ++dz)
+                        for (int dy = -1; dy <= 1; ++dy)
+                            for (int dx = -1; dx <= 1; ++dx) {
+                                long u = x + dx, v = y + dy, w = z + dz;
+                                if (u < 0 || v < 0 || w < 0 || u >= (long)nx || v >= (long)ny ||
+                                    w >= (long)nz)
+                                    continue;
+                                size_t j = (size_t)u + nx * ((size_t)v + ny * (size_t)w);
+                                if (lumen[j] == 3) {
+                                    lumen[j] = 4;
+                                    comp[t++] = j;
+                                }
+                            }
+                }
+                int wide = t > front_cap;
+                if (wide)
+                    (*leaks)++;
+                for (size_t m = 0; m < t; ++m)
+                    lumen[comp[m]] = wide ? 5 : 6; /* 5: stop here, 6: grow on */
+            }
+            size_t w = 0;
+            for (size_t k = 0; k < nn; ++k) {
+                size_t i = next[k];
+                if (lumen[i] == 6)
+                    next[w++] = i;
+                lumen[i] = 1;
+            }
+            nn = w;
         }
+        for (size_t k = 0; k < nn; ++k)
+            lumen[next[k]] = 1;
         size_t *t = cur;
         cur = next;
         next = t;
@@ -155,6 +208,7 @@ done:
     for (size_t i = 0; i < n; ++i)
         lumen[i] = lumen[i] == 1;
     *voxels = total;
+    tt_free(ctx, comp);
     tt_free(ctx, cur);
     tt_free(ctx, next);
     return st;
