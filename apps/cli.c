@@ -1,9 +1,13 @@
 /* Shared by the subcommands: parsing through the stage tables, help, errors,
  * progress on stderr (a bar on a terminal, plain lines otherwise). */
-#define _POSIX_C_SOURCE 200809L
+#define _XOPEN_SOURCE 700
 #include "cli.h"
 
+#include <errno.h>
+#include <ftw.h>
+#include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -234,5 +238,44 @@ tt_status cli_join(tt_context *ctx, char *buf, size_t size, const char *dir, con
     int n = snprintf(buf, size, "%s/%s", dir, name);
     if (n < 0 || (size_t)n >= size)
         return tt_error(ctx, TT_ERR_USAGE, "%s: path too long", dir);
+    return TT_OK;
+}
+
+static int rm_entry(const char *path, const struct stat *sb, int flag, struct FTW *ftw)
+{
+    (void)sb, (void)flag, (void)ftw;
+    return remove(path);
+}
+
+void cli_remove_tree(const char *dir)
+{
+    nftw(dir, rm_entry, 16, FTW_DEPTH | FTW_PHYS);
+}
+
+tt_status cli_replace_dir(tt_context *ctx, const char *tmp, const char *dir)
+{
+    mode_t um = umask(0);
+    umask(um);
+    chmod(tmp, 0777 & ~um); /* mkdtemp made it 0700 */
+    struct stat sb;
+    if (stat(dir, &sb) == 0) { /* --force: the old one goes only after the new one is complete */
+        char old[4096];
+        if ((size_t)snprintf(old, sizeof old, "%s.old-XXXXXX", dir) >= sizeof old || !mkdtemp(old))
+            return tt_error(ctx, TT_ERR_IO, "%s: cannot move the old one aside", dir);
+        if (rename(dir, old) != 0) {
+            int e = errno;
+            rmdir(old);
+            return tt_error(ctx, TT_ERR_IO, "%s: cannot move the old one aside: %s", dir, strerror(e));
+        }
+        if (rename(tmp, dir) != 0) {
+            int e = errno;
+            rename(old, dir);
+            return tt_error(ctx, TT_ERR_IO, "%s: cannot rename into place: %s", dir, strerror(e));
+        }
+        cli_remove_tree(old);
+        return TT_OK;
+    }
+    if (rename(tmp, dir) != 0)
+        return tt_error(ctx, TT_ERR_IO, "%s: cannot rename into place: %s", dir, strerror(errno));
     return TT_OK;
 }

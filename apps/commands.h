@@ -17,6 +17,7 @@ int cmd_check(int argc, char **argv);
 int cmd_prepare(int argc, char **argv);
 int cmd_extract(int argc, char **argv);
 int cmd_run(int argc, char **argv);
+int cmd_phantom(int argc, char **argv);
 int cmd_demo(int argc, char **argv);
 int cmd_xml(int argc, char **argv);    /* tubetree --xml (3D Slicer) */
 int cmd_slicer(int argc, char **argv); /* tubetree --flag ... VOLUME, as Slicer calls it */

@@ -11,6 +11,7 @@ static const tt_command commands[] = {
     {"demo", cmd_demo, "the main job on the embedded default input (README)"},
     {"run", cmd_run, "CT study -> surface, centerlines, DICOM surface, report, preview"},
     {"extract", cmd_extract, "CT study -> centerline tree (SWC)"},
+    {"phantom", cmd_phantom, "write a CTA-like DICOM phantom of a known vessel tree"},
     {"prepare", cmd_prepare, "centerlines -> prepared centerlines"},
     {"mesh", cmd_mesh, "centerlines -> surface or base mesh (OBJ, PLY, VTP, STL, ...)"},
     {"check", cmd_check, "check a mesh: 2-manifold, orientation, self-intersections (JSON)"},

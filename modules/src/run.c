@@ -48,6 +48,9 @@ static char *make_sibling(tt_context *ctx, const char *outdir, const char *tag)
         tt_free(ctx, t);
         return NULL;
     }
+    mode_t um = umask(0); /* mkdtemp makes 0700; the output gets the usual mode */
+    umask(um);
+    chmod(t, 0777 & ~um);
     return t;
 }
 
