@@ -224,11 +224,12 @@ tt_status tt_write_surface_segmentation(tt_context *ctx, const tt_mesh *surface,
     in.type_meaning = or_default(opt->type_meaning, "Blood vessel");
     memcpy(in.color, opt->color, 3);
     in.opacity = opt->opacity >= 0 && opt->opacity <= 1 ? opt->opacity : 1.0;
-    /* Finite Volume and Manifold from the mesh checker (no self-intersection
-     * test: that is the report's job and too slow to repeat here) */
+    /* Finite Volume and Manifold from the mesh checker, on the surface as
+     * given (splitting quads changes neither); no self-intersection test:
+     * that is the report's job and too slow to repeat here */
     tt_mesh_report rep;
     tt_check_options chk = {0};
-    if (tt_mesh_check(ctx, t, &chk, &rep) == TT_OK) {
+    if (tt_mesh_check(ctx, surface, &chk, &rep) == TT_OK) {
         in.finite_volume = rep.closed ? 1 : 0;
         in.manifold = rep.manifold ? 1 : 0;
     } else {
