@@ -32,3 +32,6 @@ target_link_libraries(tt_modules PUBLIC tt_surface_seg)
 target_sources(tt_modules PRIVATE src/export.c src/gltf.c src/stl.c src/vtk_io.cxx)
 target_link_libraries(tt_modules PRIVATE cjson VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOLegacy VTK::IOGeometry)
 vtk_module_autoinit(TARGETS tt_modules MODULES VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOLegacy VTK::IOGeometry)
+
+# prep: centerline files (VMTK .vtp through VTK's XML reader/writer).
+target_sources(tt_modules PRIVATE src/centerlines.c src/vtk_centerlines.cxx)

@@ -2,7 +2,11 @@
  * sharing their common part) -> a tree split where the paths part (what VMTK
  * calls branch extraction).  Pure C: the .vtp reading is in modules/.
  *
- * Path 0 is taken as it is.  Each later path is walked from its first point:
+ * Path 0 is taken as it is.  Each later path joins the tree at the tree
+ * point nearest to its first point (any point, found through a spatial hash;
+ * a path that only touches the tree with its last point is read backwards,
+ * so files of branch pieces or single edges in any order work too) and is
+ * walked from there:
  * while a point lies within tolerance x radius of a point of the tree built
  * so far — searched at the last matched point and a few steps down the tree
  * from it, so that matching is linear in the number of points — it follows
@@ -23,7 +27,19 @@ typedef struct {
     int64_t *parent;
     int32_t *first_child, *next_sib;
     size_t n;
+    /* spatial hash of the points: cells of size h, chained */
+    double h;
+    int32_t *head, *chain;
+    size_t nhead;
 } pts;
+
+static size_t cell_hash(const pts *t, long x, long y, long z)
+{
+    uint64_t k = (uint64_t)x * 73856093u ^ (uint64_t)y * 19349663u ^ (uint64_t)z * 83492791u;
+    return (size_t)(k % t->nhead);
+}
+
+static long cell_of(const pts *t, double v) { return (long)floor(v / t->h); }
 
 static double d2(const double *a, const double *b)
 {
@@ -37,6 +53,9 @@ static size_t add_point(pts *t, const double *x, double r, int64_t parent)
     t->r[i] = r;
     t->parent[i] = parent;
     t->first_child[i] = t->next_sib[i] = -1;
+    size_t hc = cell_hash(t, cell_of(t, x[0]), cell_of(t, x[1]), cell_of(t, x[2]));
+    t->chain[i] = t->head[hc];
+    t->head[hc] = (int32_t)i;
     if (parent >= 0) {
         t->next_sib[i] = t->first_child[parent];
         t->first_child[parent] = (int32_t)i;
@@ -72,6 +91,26 @@ static long match(const pts *t, long from, const double *x, double tol)
             depth[tail++] = dv + 1;
         }
     }
+    return best;
+}
+
+/* Nearest point of the whole tree within tol x its radius (exact matches
+ * first), or -1: the 27 hash cells around x (h >= tol x max radius). */
+static long match_any(const pts *t, const double *x, double tol)
+{
+    long cx = cell_of(t, x[0]), cy = cell_of(t, x[1]), cz = cell_of(t, x[2]);
+    long best = -1;
+    double bd = INFINITY;
+    for (long dz = -1; dz <= 1; dz++)
+        for (long dy = -1; dy <= 1; dy++)
+            for (long dx = -1; dx <= 1; dx++)
+                for (int32_t v = t->head[cell_hash(t, cx + dx, cy + dy, cz + dz)]; v >= 0; v = t->chain[v]) {
+                    double d = d2(&t->xyz[3 * v], x), lim = tol * t->r[v];
+                    if (d <= lim * lim && d < bd) {
+                        bd = d;
+                        best = v;
+                    }
+                }
     return best;
 }
 
@@ -111,28 +150,66 @@ tt_status tt_tree_from_paths(tt_context *ctx, const char *name, size_t npaths, c
     t.parent = tt_calloc(ctx, total, sizeof(int64_t));
     t.first_child = tt_calloc(ctx, total, sizeof(int32_t));
     t.next_sib = tt_calloc(ctx, total, sizeof(int32_t));
-    long *roots = tt_calloc(ctx, npaths, sizeof(long));
+    double rmax = 0;
+    for (size_t i = 0; i < total; i++)
+        if (radius[i] > rmax) rmax = radius[i];
+    t.h = tol * rmax > 0 ? tol * rmax : 1;
+    t.nhead = total * 2 + 1;
+    t.head = tt_alloc(ctx, t.nhead * sizeof(int32_t));
+    t.chain = tt_calloc(ctx, total, sizeof(int32_t));
+    if (t.head)
+        memset(t.head, 0xff, t.nhead * sizeof(int32_t)); /* -1 */
     tt_status st = TT_OK;
-    if (!t.xyz || !t.r || !t.parent || !t.first_child || !t.next_sib || !roots) {
+    char *rev = tt_calloc(ctx, npaths, 1);
+    if (!t.xyz || !t.r || !t.parent || !t.first_child || !t.next_sib || !t.head || !t.chain || !rev) {
         st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory for %zu points", name, total);
         goto done;
     }
-    size_t nroots = 0, zero_r = 0;
-    for (size_t k = 0; k < npaths; k++) {
-        long cur = -1;
-        size_t i = off[k];
-        /* the inlet: one of the roots so far */
-        for (size_t q = 0; q < nroots && cur < 0; q++)
-            cur = match(&t, roots[q], &xyz[3 * i], tol);
+    size_t zero_r = 0, left = npaths, k = 0;
+    int progress = 0, force = 0;
+    /* paths in file order, but one that does not touch the tree yet waits
+     * until others have connected it (edge lists in any order); when none
+     * connects, the first waiting one starts a new tree */
+    for (;;) {
+        if (k == npaths) {
+            if (!left)
+                break;
+            force = !progress;
+            progress = 0;
+            k = 0;
+        }
+        if (rev[k] & 2) {
+            k++;
+            continue;
+        }
+        size_t b = off[k], e = off[k + 1];
+        /* where the path joins the tree: its first point anywhere in it; a
+         * path given outlet -> inlet (only its last point on the tree) is
+         * read backwards; neither: a new tree */
+        long cur = t.n ? match_any(&t, &xyz[3 * b], tol) : -1;
+        int backwards = 0;
+        if (cur < 0 && t.n && match_any(&t, &xyz[3 * (e - 1)], tol) >= 0) {
+            backwards = 1;
+            cur = match_any(&t, &xyz[3 * (e - 1)], tol);
+        }
+        if (cur < 0 && t.n && !force) {
+            k++;
+            continue; /* wait */
+        }
+        force = 0;
+        progress = 1;
+        left--;
+        rev[k] = (char)(2 | backwards);
         int following = cur >= 0;
-        for (; i < off[k + 1]; i++) {
+        for (size_t q = 0; q < e - b; q++) {
+            size_t i = backwards ? e - 1 - q : b + q;
             double r = radius[i];
             if (!(r > 0)) {
                 /* VMTK writes 0 at some caps: borrow the nearest positive radius on the path */
                 size_t j = i;
-                while (j + 1 < off[k + 1] && !(radius[j] > 0)) j++;
+                while (j + 1 < e && !(radius[j] > 0)) j++;
                 if (!(radius[j] > 0))
-                    for (j = i; j > off[k] && !(radius[j] > 0);) j--;
+                    for (j = i; j > b && !(radius[j] > 0);) j--;
                 if (!(radius[j] > 0)) {
                     st = tt_error(ctx, TT_ERR_INVALID, "%s: path %zu has no positive radius", name, k);
                     goto done;
@@ -149,9 +226,8 @@ tt_status tt_tree_from_paths(tt_context *ctx, const char *name, size_t npaths, c
                 following = 0; /* the path leaves the tree here */
             }
             cur = (long)add_point(&t, &xyz[3 * i], r, cur);
-            if (t.parent[cur] < 0)
-                roots[nroots++] = cur;
         }
+        k++;
     }
     if (zero_r)
         tt_warn(ctx, "%s: %zu point(s) with radius 0 took their neighbour's radius", name, zero_r);
@@ -162,6 +238,8 @@ done:
     tt_free(ctx, t.parent);
     tt_free(ctx, t.first_child);
     tt_free(ctx, t.next_sib);
-    tt_free(ctx, roots);
+    tt_free(ctx, t.head);
+    tt_free(ctx, t.chain);
+    tt_free(ctx, rev);
     return st;
 }

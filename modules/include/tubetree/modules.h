@@ -339,6 +339,16 @@ tt_status tt_job_progress(tt_context *ctx, tt_job *job, double fraction);
  * of the failing stage and the job keeps what earlier stages produced. */
 tt_status tt_pipeline_run(tt_context *ctx, const tt_params *params, const char *first,
                           const char *last, tt_job *job);
+/* VMTK centerlines (owner: prep).  Read: every line of the .vtp is an
+ * inlet -> outlet path; radius from the point array radius_array (NULL =
+ * "MaximumInscribedSphereRadius"); paths are split where they part (points
+ * within tolerance x radius follow the tree, tolerance <= 0 = 0.5), see
+ * tt_tree_from_paths.  Write: one polyline per leaf from its root, radius as
+ * MaximumInscribedSphereRadius, through a temporary name.  Units as given. */
+tt_status tt_vmtk_read(tt_context *ctx, const char *path, const char *radius_array,
+                       double tolerance, tt_tree **out);
+tt_status tt_vmtk_write(tt_context *ctx, const tt_tree *tree, const char *path);
+
 /* 1 when path names a centerline file by its extension (.swc .vtp .tre). */
 int tt_is_tree_path(const char *path);
 /* Read a centerline file into a tree by extension (SWC, VMTK .vtp, TubeTK
