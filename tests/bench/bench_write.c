@@ -1,6 +1,7 @@
 /* bench_write: writing a level-2-sized mesh (1.6 M quads, a synthetic open
  * tube of 64 x 25000 quads) as binary PLY, ascii PLY and OBJ, with and
- * without normals.  Prints the median of 5 runs in seconds and MB/s.
+ * without normals.  Prints the median of 5 runs: wall seconds, MB/s, and the
+ * CPU seconds of the process (on a loaded machine wall time is mostly waiting).
  *   bench_write [DIR] [QUADS]      (DIR default /tmp, QUADS default 1600000)
  * Target: binary PLY of 1.6 M quads in <= 0.3 s. */
 #define _POSIX_C_SOURCE 200809L
@@ -80,7 +81,7 @@ int main(int argc, char **argv)
     float *normals = mesh.normals;
     printf("mesh: %zu points, %zu quads (open tube %u x %u)\n", mesh.point_count, mesh.face_count,
            AROUND, rings);
-    printf("%-12s %-8s %10s %10s %10s\n", "format", "normals", "MB", "median_s", "MB/s");
+    printf("%-12s %-8s %8s %10s %8s %8s\n", "format", "normals", "MB", "median_s", "MB/s", "cpu_s");
     static const struct {
         const char *name, *ext;
         int ascii, normals;
@@ -95,15 +96,17 @@ int main(int argc, char **argv)
         mesh.normals = cases[c].normals ? normals : NULL;
         tt_write_options opt = {0};
         opt.ascii = cases[c].ascii;
-        double t[RUNS];
+        double t[RUNS], cpu[RUNS];
         for (int r = 0; r < RUNS; r++) {
             double t0 = now();
+            clock_t c0 = clock();
             if (tt_mesh_write(ctx, &mesh, path, &opt)) {
                 fprintf(stderr, "bench_write: %s\n", tt_context_message(ctx));
                 rc = 1;
                 break;
             }
             t[r] = now() - t0;
+            cpu[r] = (double)(clock() - c0) / CLOCKS_PER_SEC;
         }
         if (rc)
             break;
@@ -111,8 +114,9 @@ int main(int argc, char **argv)
         double mb = stat(path, &sb) == 0 ? sb.st_size / 1e6 : 0;
         remove(path);
         qsort(t, RUNS, sizeof t[0], cmp_double);
-        printf("%-12s %-8s %10.1f %10.3f %10.0f\n", cases[c].name, cases[c].normals ? "yes" : "no",
-               mb, t[RUNS / 2], mb / t[RUNS / 2]);
+        qsort(cpu, RUNS, sizeof cpu[0], cmp_double);
+        printf("%-12s %-8s %8.1f %10.3f %8.0f %8.3f\n", cases[c].name, cases[c].normals ? "yes" : "no",
+               mb, t[RUNS / 2], mb / t[RUNS / 2], cpu[RUNS / 2]);
     }
     mesh.normals = normals;
     tt_mesh_free(&mesh);
