@@ -327,6 +327,118 @@ static float median_below(const float *f, size_t n, float lo, float hi)
     return med;
 }
 
+/* The automatic seed: the brightest-tube voxel of the most tubular bright
+ * structure.  Multi-scale Hessian objectness (ITK) on a block-averaged copy
+ * of the box (at most 250 k voxels, so a whole study stays fast); the window
+ * low..high is split into 6-connected components there, the one with the
+ * largest sum of objectness wins, and its most tubular voxel is the seed.
+ * Returns SIZE_MAX when there is no bright voxel. */
+static size_t tubular_seed(tt_context *ctx, const tt_grid_ *g, const float *f, float low,
+                           float high, const tt_extract_options *o, tt_extract_stats *stats,
+                           tt_status *st)
+{
+    const size_t n = tt_grid_count_(g);
+    size_t s = 1;
+    while (n / (s * s * s) > 250000)
+        ++s;
+    size_t d[3];
+    double sp[3];
+    for (int a = 0; a < 3; ++a) {
+        d[a] = (g->dim[a] + s - 1) / s;
+        sp[a] = g->spacing[a] * (double)s;
+    }
+    const size_t nd = d[0] * d[1] * d[2];
+    float *v = tt_calloc(ctx, nd, sizeof *v), *ves = tt_alloc(ctx, nd * sizeof *ves);
+    uint8_t *state = tt_alloc(ctx, nd);
+    size_t *q = tt_alloc(ctx, nd * sizeof *q), *cnt = tt_calloc(ctx, nd, sizeof *cnt);
+    size_t best = SIZE_MAX;
+    *st = TT_OK;
+    if (!v || !ves || !state || !q || !cnt) {
+        *st = tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for the vesselness copy");
+        goto done;
+    }
+    for (size_t z = 0; z < g->dim[2]; ++z)
+        for (size_t y = 0; y < g->dim[1]; ++y)
+            for (size_t x = 0; x < g->dim[0]; ++x) {
+                size_t j = x / s + d[0] * (y / s + d[1] * (z / s));
+                v[j] += f[tt_grid_index_(g, x, y, z)];
+                cnt[j]++;
+            }
+    for (size_t j = 0; j < nd; ++j)
+        v[j] /= (float)(cnt[j] ? cnt[j] : 1);
+    double t = tt_now_();
+    tt_itk_vesselness_params vp;
+    vp.sigma_min_mm = fmax(o->radius_min_mm, 0.5 * hmin_of(sp)) * 0.70710678118654752;
+    vp.sigma_max_mm = fmax(o->radius_max_mm * 0.70710678118654752, vp.sigma_min_mm);
+    vp.steps = 3;
+    vp.alpha = 0.5;
+    vp.beta = 0.5;
+    vp.gamma = 50.0; /* HU: Hessian norms of contrast vessels are tens to hundreds */
+    vp.threads = o->threads;
+    char err[512];
+    if (tt_itk_vesselness(v, d, sp, &vp, ves, NULL, err, sizeof err) != 0) {
+        *st = tt_error(ctx, TT_ERR_INTERNAL, "extract.c: ITK vesselness failed: %s", err);
+        goto done;
+    }
+    stats->seconds_vesselness += tt_now_() - t;
+    tt_grid_ gd = *g;
+    memcpy(gd.dim, d, sizeof d);
+    memcpy(gd.spacing, sp, sizeof sp);
+    tt_lumen_blocked_(&gd, v, low, high, state);
+    double best_score = 0;
+    for (size_t s0 = 0; s0 < nd; ++s0) {
+        if (state[s0])
+            continue;
+        size_t h = 0, tl = 0, arg = s0;
+        double score = 0;
+        q[tl++] = s0;
+        state[s0] = 1;
+        while (h < tl) {
+            size_t i = q[h++];
+            score += ves[i];
+            if (ves[i] > ves[arg])
+                arg = i;
+            size_t x = i % d[0], y = (i / d[0]) % d[1], z = i / (d[0] * d[1]);
+            size_t nb[6];
+            int k = 0;
+            if (x > 0) nb[k++] = i - 1;
+            if (x + 1 < d[0]) nb[k++] = i + 1;
+            if (y > 0) nb[k++] = i - d[0];
+            if (y + 1 < d[1]) nb[k++] = i + d[0];
+            if (z > 0) nb[k++] = i - d[0] * d[1];
+            if (z + 1 < d[2]) nb[k++] = i + d[0] * d[1];
+            for (int m = 0; m < k; ++m)
+                if (!state[nb[m]]) {
+                    state[nb[m]] = 1;
+                    q[tl++] = nb[m];
+                }
+        }
+        if (score > best_score) {
+            best_score = score;
+            best = arg;
+        }
+    }
+    if (best != SIZE_MAX) { /* back to full resolution: the brightest in-window voxel of the block */
+        size_t bx = best % d[0], by = (best / d[0]) % d[1], bz = best / (d[0] * d[1]);
+        size_t fb = SIZE_MAX;
+        for (size_t z = bz * s; z < (bz + 1) * s && z < g->dim[2]; ++z)
+            for (size_t y = by * s; y < (by + 1) * s && y < g->dim[1]; ++y)
+                for (size_t x = bx * s; x < (bx + 1) * s && x < g->dim[0]; ++x) {
+                    size_t i = tt_grid_index_(g, x, y, z);
+                    if (f[i] >= low && f[i] <= high && (fb == SIZE_MAX || f[i] > f[fb]))
+                        fb = i;
+                }
+        best = fb;
+    }
+done:
+    tt_free(ctx, v);
+    tt_free(ctx, ves);
+    tt_free(ctx, state);
+    tt_free(ctx, q);
+    tt_free(ctx, cnt);
+    return best;
+}
+
 /* Largest 6-connected component of the voxels growth may enter
  * (tt_lumen_blocked_); returns one of its voxels or SIZE_MAX. */
 static size_t largest_component(tt_context *ctx, const tt_grid_ *g, const float *f, float low,
@@ -511,7 +623,14 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
     stats.high_hu = high;
     if (!o.has_seed) {
         size_t size;
-        seed = largest_component(ctx, &g, f, low, high, &size);
+        seed = SIZE_MAX;
+        if (o.use_vesselness) {
+            seed = tubular_seed(ctx, &g, f, low, high, &o, &stats, &st);
+            if (st != TT_OK)
+                goto done;
+        }
+        if (seed == SIZE_MAX)
+            seed = largest_component(ctx, &g, f, low, high, &size);
         if (seed == SIZE_MAX) {
             st = tt_error(ctx, TT_ERR_NOT_FOUND,
                           "extract.c: no voxel between %.0f and %.0f HU: no contrast-filled vessel",

@@ -26,9 +26,9 @@ static double peak_mb(void)
 
 static void print_stats(const tt_extract_stats *s)
 {
-    printf("  extract total %.2f s: smooth %.2f, lumen %.2f, distance %.2f, thinning %.2f, "
+    printf("  extract total %.2f s: smooth %.2f, lumen %.2f (vesselness %.2f), distance %.2f, thinning %.2f, "
            "graph %.2f, centerline %.2f\n",
-           s->seconds_total, s->seconds_smooth, s->seconds_lumen, s->seconds_distance,
+           s->seconds_total, s->seconds_smooth, s->seconds_lumen, s->seconds_vesselness, s->seconds_distance,
            s->seconds_thinning, s->seconds_graph, s->seconds_centerline);
     printf("  box %zu voxels, lumen %zu, skeleton %zu, branches %zu, spurs pruned %zu, "
            "cycles broken %zu, HU %.0f..%.0f, seed (%.1f, %.1f, %.1f)\n",
