@@ -195,7 +195,10 @@ tt_status cli_write_tree(tt_context *ctx, const tt_tree *tree, const char *path,
         dot = "";
     if (!strcmp(dot, ".swc") || !strcmp(dot, ".SWC"))
         return tt_swc_write(ctx, tree, path, header);
-    return tt_error(ctx, TT_ERR_USAGE, "%s: unknown centerline format '%s' (use .swc)", path, dot);
+    if (!strcmp(dot, ".vtp") || !strcmp(dot, ".VTP"))
+        return tt_vmtk_write(ctx, tree, path);
+    return tt_error(ctx, TT_ERR_USAGE, "%s: unknown centerline format '%s' (use .swc or .vtp)",
+                    path, dot);
 }
 
 void cli_summary(FILE *f, const tt_job *job, const char *outdir, double seconds)

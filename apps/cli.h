@@ -48,7 +48,7 @@ int cli_progress(void *user, const char *stage, int index, int count, double fra
 double cli_now(void);
 /* The options of a parameter set, grouped, for --help. */
 void cli_print_options(FILE *f, const tt_params *params);
-/* Write a tree by the extension of path (.swc; header: comment lines). */
+/* Write a tree by the extension of path (.swc with header comment lines, or VMTK .vtp). */
 tt_status cli_write_tree(tt_context *ctx, const tt_tree *tree, const char *path,
                          const char *header);
 /* Where the outputs are and a short summary (branches, quads, checks, time). */

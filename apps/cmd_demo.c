@@ -86,8 +86,14 @@ static tt_status write_phantom(cli *c, const char *dir, char *input, size_t size
     if (!c->quiet)
         fprintf(stderr, "tubetree demo: writing the phantom study (%zu x %zu x %zu voxels) ...\n",
                 o.dim[0], o.dim[1], o.dim[2]);
-    char series[4096];
-    st = cli_write_phantom(c, &o, tmp, series, sizeof series);
+    char series[4096], truth[4096];
+    struct stat sb;
+    st = cli_join(c->ctx, truth, sizeof truth, pdir, "truth.swc");
+    if (!st && stat(pdir, &sb) == 0 && stat(truth, &sb) != 0)
+        st = tt_error(c->ctx, TT_ERR_EXISTS, "%s: exists and is not a tubetree phantom; not "
+                                             "replacing it", pdir);
+    if (!st)
+        st = cli_write_phantom(c, &o, tmp, series, sizeof series);
     if (!st)
         st = cli_replace_dir(c->ctx, tmp, pdir);
     if (st)

@@ -4,7 +4,7 @@
 #include "commands.h"
 
 static const cli_spec spec = {
-    "extract", "INPUT -o TREE.swc [--seed x,y,z] [options]",
+    "extract", "INPUT -o TREE.{swc,vtp} [--seed x,y,z] [options]",
     "Reads a CT angiography study (a DICOM directory, or .nii/.nii.gz/.nrrd/.mha) and tracks\n"
     "its vessels into a centerline tree with radii, written in LPS mm.",
     "read", "extract", {cli_opt_output_file, NULL, NULL}, 1, 1, NULL,

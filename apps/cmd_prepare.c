@@ -4,7 +4,7 @@
 #include "commands.h"
 
 static const cli_spec spec = {
-    "prepare", "TREE.{swc,vtp,tre} -o OUT.swc [options]",
+    "prepare", "TREE.{swc,vtp,tre} -o OUT.{swc,vtp} [options]",
     "Prepares centerlines for tiling: down-sampling to about spacing-factor x the local\n"
     "diameter, clean joints, bends, repaired degenerate input (counted in the warnings).",
     "prepare", "prepare", {cli_opt_output_file, NULL, NULL}, 1, 1, NULL,

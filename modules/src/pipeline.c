@@ -70,9 +70,11 @@ tt_status tt_tree_read_any(tt_context *ctx, const tt_params *params, const char 
     tt_status st;
     if (!strcasecmp(e, ".swc"))
         st = tt_swc_read(ctx, path, out);
-    else if (!strcasecmp(e, ".vtp") || !strcasecmp(e, ".tre"))
-        return tt_error(ctx, TT_ERR_UNSUPPORTED,
-                        "%s: reading %s centerlines is not in this build yet", path, e);
+    else if (!strcasecmp(e, ".tre"))
+        st = tt_tre_read(ctx, path, out);
+    else if (!strcasecmp(e, ".vtp"))
+        st = tt_vmtk_read(ctx, path, tt_params_string(params, "radius-array"),
+                          tt_params_double(params, "path-tolerance"), out);
     else
         return tt_error(ctx, TT_ERR_UNSUPPORTED,
                         "%s: not a centerline file (expected .swc, .vtp or .tre)", path);

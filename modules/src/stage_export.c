@@ -72,8 +72,9 @@ static tt_status write_outdir(tt_context *ctx, const tt_params *p, tt_job *job, 
         if ((st = join(ctx, path, sizeof path, dir, TT_OUT_CENTERLINES_SWC)) ||
             (st = tt_swc_write(ctx, tree, path, header)) || (st = tt_job_add_file(job, path)))
             return st;
-        /* TODO(pipeline): centerlines.vtp once the VMTK-style writer lands */
-        tt_warn(ctx, "export: %s is not written by this build yet", TT_OUT_CENTERLINES_VTP);
+        if ((st = join(ctx, path, sizeof path, dir, TT_OUT_CENTERLINES_VTP)) ||
+            (st = tt_vmtk_write(ctx, tree, path)) || (st = tt_job_add_file(job, path)))
+            return st;
     }
     if ((st = tt_job_progress(ctx, job, 0.7)))
         return st;

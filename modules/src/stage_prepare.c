@@ -19,6 +19,12 @@ static const tt_param_def params[] = {
     {"units", TT_PARAM_ENUM, "mm", 0, 0, "mm|cm|m",
      "units of a centerline file's coordinates and radii (converted to mm)", "Units", 0,
      TT_PARAM_NO_SLICER},
+    {"radius-array", TT_PARAM_STRING, NULL, 0, 0, NULL,
+     "VMTK .vtp input: the point array holding the radius (default "
+     "MaximumInscribedSphereRadius)", "Radius array", 0, TT_PARAM_NO_SLICER},
+    {"path-tolerance", TT_PARAM_DOUBLE, "0.5", 0.01, 10, NULL,
+     "VMTK .vtp input: paths within this many radii of each other share their centerline",
+     "Path tolerance", 0, TT_PARAM_NO_SLICER},
     {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0},
 };
 
