@@ -20,6 +20,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -284,6 +285,22 @@ static int format_double(char *buf, size_t cap, double x)
     return n;
 }
 
+/* fprintf that counts the bytes (write errors are caught by tt_output_commit). */
+static void put(FILE *f, uint64_t *bytes, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+static void put(FILE *f, uint64_t *bytes, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    int n = vfprintf(f, fmt, ap);
+    va_end(ap);
+    if (n > 0)
+        *bytes += (uint64_t)n;
+}
+
 tt_status tt_swc_write(tt_context *ctx, const tt_tree *tree, const char *path,
                        const char *header_comment)
 {
@@ -306,13 +323,14 @@ tt_status tt_swc_write(tt_context *ctx, const tt_tree *tree, const char *path,
     }
     FILE *f = o.file;
     size_t npoints = tt_tree_section_count(tree) - (nseg - tt_tree_component_count(tree));
-    fprintf(f, "# tubetree %s SWC: id type x y z radius parent (mm)\n", TT_VERSION_STRING);
-    fprintf(f, "# %zu component%s, %zu segments, %zu points\n", tt_tree_component_count(tree),
-            tt_tree_component_count(tree) == 1 ? "" : "s", nseg, npoints);
+    uint64_t bytes = 0; /* written so far, for the output limit */
+    put(f, &bytes, "# tubetree %s SWC: id type x y z radius parent (mm)\n", TT_VERSION_STRING);
+    put(f, &bytes, "# %zu component%s, %zu segments, %zu points\n", tt_tree_component_count(tree),
+        tt_tree_component_count(tree) == 1 ? "" : "s", nseg, npoints);
     for (const char *c = header_comment; c && *c;) {
         const char *e = strchr(c, '\n');
         size_t n = e ? (size_t)(e - c) : strlen(c);
-        fprintf(f, "# %.*s\n", (int)n, c);
+        put(f, &bytes, "# %.*s\n", (int)n, c);
         c += n + (e != NULL);
     }
     uint64_t limit = tt_context_limit(ctx, TT_LIMIT_OUTPUT_BYTES);
@@ -325,12 +343,12 @@ tt_status tt_swc_write(tt_context *ctx, const tt_tree *tree, const char *path,
             for (int j = 0; j < 3; j++)
                 format_double(v[j], sizeof v[j], x->c[j]);
             format_double(v[3], sizeof v[3], x->r);
-            fprintf(f, "%lld 0 %s %s %s %s %lld\n", (long long)next, v[0], v[1], v[2], v[3],
-                    (long long)parent);
+            put(f, &bytes, "%lld 0 %s %s %s %s %lld\n", (long long)next, v[0], v[1], v[2], v[3],
+                (long long)parent);
             parent = next++;
         }
         last_id[s] = parent;
-        if ((uint64_t)ftell(f) > limit)
+        if (bytes > limit)
             st = tt_error(ctx, TT_ERR_LIMIT, "%s: output exceeds the limit of %llu bytes", path,
                           (unsigned long long)limit);
     }
