@@ -210,8 +210,9 @@ TEST(read_gantry_tilt_resampled)
     tt_volume_init(&v);
     CHECK_OK(ctx, tt_volume_read(ctx, dir, NULL, &v));
     CHECK(v.meta->resampled);
-    CHECK(has_warning(ctx, "tilt"));
-    CHECK(has_warning(ctx, "uneven"));
+    CHECK(has_warning(ctx, "shear the grid"));
+    CHECK(has_warning(ctx, "gantry tilt 18.5"));
+    CHECK(has_warning(ctx, "uneven slice steps"));
     CHECK_NEAR(v.meta->gantry_tilt_deg, 18.5, 1e-6);
     /* an orthonormal grid (no shear left) */
     for (int a = 0; a < 3; ++a)
@@ -279,7 +280,7 @@ TEST(read_gantry_tilt_resampled)
     tt_read_options_default(&o);
     o.refuse_irregular = 1;
     CHECK_EQ(tt_volume_read(ctx, dir, &o, &v), TT_ERR_UNSUPPORTED);
-    CHECK(strstr(tt_context_message(ctx), "tilt") != NULL);
+    CHECK(strstr(tt_context_message(ctx), "gantry tilt 18.5") != NULL);
     tt_volume_free(&v);
     tt_context_destroy(ctx);
     return 0;
@@ -368,6 +369,20 @@ TEST(read_hostile_dicom)
     }
     CHECK_EQ(tt_volume_read(ctx, dir, NULL, &v), TT_ERR_PARSE);
     CHECK_MSG(strstr(tt_context_message(ctx), "IM0006.dcm") != NULL, "%s", tt_context_message(ctx));
+
+    /* file names in the reverse order of the slices: ordered by position */
+    if (fresh_series(ctx, "shuffled", 5, 0, dir, sizeof dir))
+        return 1;
+    for (int k = 1; k <= 12; ++k) {
+        char a[32], b[32];
+        snprintf(a, sizeof a, "IM%04d.dcm", k);
+        snprintf(b, sizeof b, "slice-%02d", 13 - k);
+        CHECK(rename(path2(dir, a), path2(dir, b)) == 0);
+    }
+    CHECK_OK(ctx, tt_volume_read(ctx, dir, NULL, &v));
+    CHECK(!v.meta->resampled);
+    for (size_t k = 0; k < 12; ++k)
+        CHECK_NEAR(TT_VOXEL(&v, 5, 2, k), 10 * 5 - 7 * 2 + 40 * (double)k - 500, 0.51);
 
     /* a missing slice: resampled (the pattern is linear, so exactly) with a warning */
     if (fresh_series(ctx, "gap", 5, 0, dir, sizeof dir))
