@@ -1,0 +1,255 @@
+/* bench_fidelity: how close the surface is to the ideal surface (the union
+ * of round cones of the INPUT tree), per case, relative to the local radius.
+ *
+ *   bench_fidelity [shared-data-dir]
+ *
+ * Per case and mesh: tube vertices (farther than 2 joint radii from every
+ * joint centre) mean and p95 of |d| / r, joint vertices p95, and the number of
+ * self-intersecting face pairs.  Meshes: level 0 (tt_tile of the prepared
+ * tree, ring_scale 1) and, when the subdivision module is built, level 2
+ * (tile with tt_ring_scale_for_limit(), tt_subdivide with the default fit to
+ * the prepared tree's ideal surface).  The mesh-producing step is make_mesh().
+ * Targets (issue 3, after subdivision): tube mean <= 2 %, p95 <= 5 %, joint
+ * p95 <= 15 %. */
+#include "tubetree/mesher.h"
+#include "../../mesher/src/selfint.h"
+#ifndef TT_MESHER_ONLY
+#include "tubetree/modules.h"
+#endif
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#define PI 3.14159265358979323846
+
+/* The one place a mesh is made from a prepared tree. */
+static tt_status make_mesh(tt_context *ctx, const tt_tree *prepared, int level, tt_mesh *out)
+{
+    tt_tile_options to;
+    tt_tile_options_default(&to);
+#ifndef TT_MESHER_ONLY
+    if (level > 0) {
+        to.ring_scale = tt_ring_scale_for_limit();
+        tt_mesh base;
+        tt_mesh_init(&base);
+        tt_status st = tt_tile(ctx, prepared, &to, &base, NULL);
+        if (!st) {
+            tt_subdivide_options so;
+            tt_subdivide_options_default(&so);
+            so.level = level;
+            st = tt_subdivide(ctx, &base, prepared, &so, out, NULL);
+        }
+        tt_mesh_free(&base);
+        return st;
+    }
+#else
+    if (level > 0)
+        return TT_ERR_UNSUPPORTED;
+#endif
+    return tt_tile(ctx, prepared, &to, out, NULL);
+}
+
+static int cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+static double p95(double *v, size_t n)
+{
+    if (!n)
+        return NAN;
+    qsort(v, n, sizeof *v, cmp);
+    return v[(size_t)floor(0.95 * (double)(n - 1))];
+}
+
+static void measure(tt_context *ctx, const char *name, const tt_tree *input, const tt_tree *prepared,
+                    int level)
+{
+    tt_mesh m;
+    tt_mesh_init(&m);
+    clock_t c0 = clock();
+    tt_status st = make_mesh(ctx, prepared, level, &m);
+    if (st) {
+        printf("%-22s L%d  (no mesh: %s)\n", name, level,
+               st == TT_ERR_UNSUPPORTED ? "subdivision not built" : tt_context_message(ctx));
+        return;
+    }
+    double secs = (double)(clock() - c0) / CLOCKS_PER_SEC;
+    tt_ideal *id;
+    if (tt_ideal_create(ctx, input, &id)) {
+        printf("%s: %s\n", name, tt_context_message(ctx));
+        tt_mesh_free(&m);
+        return;
+    }
+    double *tube = malloc((m.point_count + 1) * sizeof *tube), *joint = malloc((m.point_count + 1) * sizeof *joint);
+    size_t nt = 0, nj = 0;
+    double sum = 0;
+    for (size_t i = 0; i < m.point_count; i++) {
+        tt_ideal_info info;
+        double d = tt_ideal_distance(id, &m.points[3 * i], &info);
+        double rel = fabs(d) / info.radius;
+        if (info.joint_distance < 2.0 * info.joint_radius)
+            joint[nj++] = rel;
+        else {
+            tube[nt++] = rel;
+            sum += rel;
+        }
+    }
+    size_t si = 0;
+    tt_mesh_self_intersections_(ctx, &m, &si);
+    tt_mesh_report rep;
+    tt_check_options co = {0};
+    tt_mesh_check(ctx, &m, &co, &rep);
+    printf("%-22s L%d  faces %8zu  tube mean %6.2f %%  p95 %6.2f %%  joint p95 %6.2f %% (%zu v)  "
+           "selfint %zu  manifold %d comps %zu  (%.2f s)\n",
+           name, level, m.face_count, nt ? 100 * sum / (double)nt : NAN, 100 * p95(tube, nt),
+           100 * p95(joint, nj), nj, si, rep.manifold, rep.components, secs);
+    free(tube);
+    free(joint);
+    tt_ideal_destroy(id);
+    tt_mesh_free(&m);
+}
+
+static void run_case(tt_context *ctx, const char *name, tt_tree *t)
+{
+    if (!t) {
+        printf("%s: could not build: %s\n", name, tt_context_message(ctx));
+        return;
+    }
+    tt_tree *p;
+    tt_prepare_stats ps;
+    if (tt_prepare(ctx, t, NULL, &p, &ps)) {
+        printf("%s: prepare failed: %s\n", name, tt_context_message(ctx));
+        tt_tree_destroy(t);
+        return;
+    }
+    printf("%-22s prepared: %zu -> %zu segments, %zu -> %zu sections; skipped %zu, merged %zu, "
+           "dropped %zu, moved %zu, bend+ %zu, uncrossed %zu, radius %zu, spikes %zu, dup %zu\n",
+           name, ps.segments_in, ps.segments_out, ps.sections_in, ps.sections_out,
+           ps.child_sections_skipped, ps.joints_merged, ps.short_leaves_removed, ps.parallel_siblings,
+           ps.bend_sections_added, ps.crossing_sections_removed, ps.radius_jumps, ps.sharp_turns,
+           ps.duplicate_points);
+    measure(ctx, name, t, p, 0);
+    measure(ctx, name, t, p, 2);
+    tt_clear_warnings(ctx);
+    tt_tree_destroy(p);
+    tt_tree_destroy(t);
+}
+
+static tt_tree *polyline(tt_context *ctx, size_t n, const tt_section *s)
+{
+    tt_tree *t;
+    if (tt_tree_create(ctx, &t) || tt_tree_add_segment(ctx, t, -1, n, s, NULL)) {
+        tt_tree_destroy(t);
+        return NULL;
+    }
+    return t;
+}
+
+static tt_tree *arc(tt_context *ctx, double R, double r)
+{
+    tt_section s[400];
+    size_t n = 0;
+    for (int i = 0; i < 40; i++, n++)
+        s[n] = (tt_section){{-20 + 0.5 * i, 0, 0}, r};
+    for (int i = 0; i <= 100; i++, n++) {
+        double a = PI / 2 * i / 100.0;
+        s[n] = (tt_section){{R * sin(a), R - R * cos(a), 0}, r};
+    }
+    for (int i = 1; i <= 40; i++, n++)
+        s[n] = (tt_section){{R, R + 0.5 * i, 0}, r};
+    return polyline(ctx, n, s);
+}
+
+/* parent along +z; nk children at angle a around it, dense */
+static tt_tree *star(tt_context *ctx, double a_deg, int nk, double rp, double rc)
+{
+    tt_tree *t;
+    if (tt_tree_create(ctx, &t))
+        return NULL;
+    tt_section s[200];
+    for (int i = 0; i <= 60; i++)
+        s[i] = (tt_section){{0, 0, 0.5 * i}, rp};
+    int32_t root;
+    if (tt_tree_add_segment(ctx, t, -1, 61, s, &root))
+        return NULL;
+    double a = a_deg * PI / 180;
+    for (int k = 0; k < nk; k++) {
+        double phi = 2 * PI * k / nk, d[3] = {sin(a) * cos(phi), sin(a) * sin(phi), cos(a)};
+        if (k == 0 && nk == 1) d[0] = 0, d[1] = 0, d[2] = 1;
+        for (int i = 1; i <= 60; i++)
+            s[i - 1] = (tt_section){{d[0] * 0.5 * i, d[1] * 0.5 * i, 30 + d[2] * 0.5 * i}, rc};
+        if (tt_tree_add_segment(ctx, t, root, 60, s, NULL))
+            return NULL;
+    }
+    return t;
+}
+
+/* the straight continuation plus nk - 1 side branches at angle a */
+static tt_tree *main_and_side(tt_context *ctx, double a_deg, int nside, double rp, double rc)
+{
+    tt_tree *t = star(ctx, 0, 1, rp, rp);
+    if (!t)
+        return NULL;
+    tt_section s[80];
+    double a = a_deg * PI / 180;
+    for (int k = 0; k < nside; k++) {
+        double phi = 2 * PI * k / nside, d[3] = {sin(a) * cos(phi), sin(a) * sin(phi), cos(a)};
+        for (int i = 1; i <= 60; i++)
+            s[i - 1] = (tt_section){{d[0] * 0.5 * i, d[1] * 0.5 * i, 30 + d[2] * 0.5 * i}, rc};
+        if (tt_tree_add_segment(ctx, t, 0, 60, s, NULL))
+            return NULL;
+    }
+    return t;
+}
+
+int main(int argc, char **argv)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_section st[101];
+    for (int i = 0; i <= 100; i++)
+        st[i] = (tt_section){{0, 0, 0.5 * i}, 2};
+    run_case(ctx, "straight r2", polyline(ctx, 101, st));
+    run_case(ctx, "curved R10r", arc(ctx, 20, 2));
+    run_case(ctx, "curved R2r", arc(ctx, 4, 2));
+    run_case(ctx, "bifurcation Y 2x30", star(ctx, 30, 2, 2, 1.5));
+    run_case(ctx, "bifurcation T 90", main_and_side(ctx, 90, 1, 2, 1.2));
+    run_case(ctx, "bifurcation 45 side", main_and_side(ctx, 45, 1, 2, 1));
+    run_case(ctx, "trifurcation 3x45", star(ctx, 45, 3, 2, 1.2));
+    run_case(ctx, "trifurcation main+2", main_and_side(ctx, 60, 2, 2, 1));
+    for (uint64_t seed = 1; seed <= 3; seed++) {
+        tt_random_tree_options ro;
+        tt_random_tree_options_default(&ro);
+        ro.seed = seed;
+        ro.target_slabs = 300;
+        tt_tree *t = NULL;
+        char name[64];
+        snprintf(name, sizeof name, "random seed %llu", (unsigned long long)seed);
+        if (!tt_tree_random(ctx, &ro, &t))
+            run_case(ctx, name, t);
+    }
+#ifndef TT_MESHER_ONLY
+    const char *dir = argc > 1 ? argv[1] : TT_SHARED_DATA_DEFAULT;
+    const char *files[] = {"simvascular-demo-centerlines.vtp", "simvascular-rom-centerlines.vtp"};
+    for (int f = 0; f < 2; f++) {
+        char path[4096];
+        snprintf(path, sizeof path, "%s/centerlines/%s", dir, files[f]);
+        tt_tree *t;
+        if (tt_vmtk_read(ctx, path, NULL, 0, &t)) {
+            printf("%s: skipped (%s)\n", files[f], tt_context_message(ctx));
+            continue;
+        }
+        tt_tree_scale(t, 10); /* cm -> mm */
+        run_case(ctx, f ? "SimVascular rom" : "SimVascular demo", t);
+    }
+#else
+    (void)argc;
+    (void)argv;
+#endif
+    tt_context_destroy(ctx);
+    return 0;
+}
