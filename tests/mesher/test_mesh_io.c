@@ -328,3 +328,54 @@ TEST(mesh_io_ascii_floats_exact)
     tt_context_destroy(ctx);
     return 0;
 }
+
+/* The shipped Table 1 DS1 tree, tiled, through both formats: the counts of
+ * Table 1 and an oriented open 2-manifold survive writing and reading. */
+TEST(mesh_io_tiled_table1_round_trip)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_tree *t = NULL;
+    CHECK_OK(ctx, tt_swc_read(ctx, tt_test_src("tests/data/swc/table1_ds1.swc"), &t));
+    tt_tile_options opt;
+    tt_tile_options_default(&opt);
+    tt_mesh m, back;
+    tt_mesh_init(&m);
+    tt_mesh_init(&back);
+    tt_tile_stats stats;
+    CHECK_OK(ctx, tt_tile(ctx, t, &opt, &m, &stats));
+    CHECK_EQ(stats.vertices, 52);
+    CHECK_EQ(stats.quads, 47);
+    CHECK_EQ(stats.tilejoint_visits, 7);
+    const char *names[] = {"ds1.ply", "ds1.obj"};
+    for (int k = 0; k < 2; k++) {
+        char path[4200];
+        snprintf(path, sizeof path, "%s/%s", tt_test_tmpdir(), names[k]);
+        CHECK_OK(ctx, tt_mesh_write(ctx, &m, path, NULL));
+        CHECK_OK(ctx, tt_mesh_read(ctx, path, &back));
+        CHECK_EQ(back.point_count, 52);
+        CHECK_EQ(back.face_count, 47);
+        CHECK_EQ(back.face_size, 4);
+        tt_mesh_report rep;
+        CHECK_OK(ctx, tt_mesh_check(ctx, &back, NULL, &rep));
+        CHECK_MSG(rep.oriented && !rep.closed, "%s: not an oriented open 2-manifold", names[k]);
+        CHECK_EQ(rep.boundary_loops, 3); /* root and two leaves */
+        CHECK_EQ(rep.euler, 1 - 2);     /* 1 - L for L leaves */
+    }
+    tt_tree_destroy(t);
+
+    /* the embedded example tree tiles into a clean surface: oriented, open
+     * at its 8 leaves and the root, and no self-intersections */
+    CHECK_OK(ctx, tt_tree_example(ctx, &t));
+    CHECK_OK(ctx, tt_tile(ctx, t, &opt, &m, &stats));
+    tt_check_options copt = {1};
+    tt_mesh_report rep;
+    CHECK_OK(ctx, tt_mesh_check(ctx, &m, &copt, &rep));
+    CHECK(rep.oriented);
+    CHECK_EQ(rep.boundary_loops, 9);
+    CHECK_EQ(rep.self_intersections, 0);
+    tt_mesh_free(&m);
+    tt_mesh_free(&back);
+    tt_tree_destroy(t);
+    tt_context_destroy(ctx);
+    return 0;
+}
