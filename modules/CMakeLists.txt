@@ -35,3 +35,13 @@ vtk_module_autoinit(TARGETS tt_modules MODULES VTK::CommonCore VTK::CommonDataMo
 
 # prep: centerline files (VMTK .vtp through VTK's XML reader/writer).
 target_sources(tt_modules PRIVATE src/centerlines.c src/vtk_centerlines.cxx)
+
+# The VTK / ParaView filter (owner: seg): its own shared library, so VTK and
+# ParaView users link one library and include vtkTubeTreeSurfaceFilter.h.
+add_library(tt_vtkfilter SHARED src/vtkTubeTreeSurfaceFilter.cxx)
+target_include_directories(tt_vtkfilter PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
+target_link_libraries(tt_vtkfilter PUBLIC VTK::CommonCore VTK::CommonDataModel
+                      VTK::CommonExecutionModel PRIVATE tt_modules)
+tt_strict(tt_vtkfilter)
+vtk_module_autoinit(TARGETS tt_vtkfilter MODULES VTK::CommonCore VTK::CommonDataModel
+                    VTK::CommonExecutionModel)

@@ -33,3 +33,13 @@ foreach(list ${TT_TEST_LISTS})
 endforeach()
 
 add_subdirectory(bench)
+
+# vtkTubeTreeSurfaceFilter in a real VTK pipeline: a small C++ program of its
+# own (the runner is C), one ctest entry (owner: seg).
+if(NOT TT_MESHER_ONLY)
+  add_executable(test_vtk_filter modules/test_vtk_filter.cxx)
+  target_link_libraries(test_vtk_filter PRIVATE tt_vtkfilter VTK::FiltersCore VTK::FiltersSources)
+  tt_strict(test_vtk_filter)
+  vtk_module_autoinit(TARGETS test_vtk_filter MODULES VTK::FiltersCore VTK::FiltersSources)
+  add_test(NAME vtk_filter_in_pipeline COMMAND test_vtk_filter)
+endif()
