@@ -18,9 +18,9 @@
 #define KEY_MAX 640
 
 typedef struct group {
-    char key[KEY_MAX];
+    uint64_t hash; /* of its key (group_key of its first file) */
     size_t count;
-    size_t first; /* index of its first file */
+    size_t first;  /* index of its first file */
 } group;
 
 typedef struct slice {
@@ -56,6 +56,14 @@ static void group_key(const tt_itk_dicom_header *h, char *key)
                  h->study_uid, h->frame_uid, h->modality, h->series_number,
                  h->series_description, h->cols, h->rows, h->iop[0], h->iop[1], h->iop[2],
                  h->iop[3], h->iop[4], h->iop[5]);
+}
+
+static uint64_t key_hash(const char *k)
+{
+    uint64_t h = 1469598103934665603ull; /* FNV-1a */
+    for (; *k; ++k)
+        h = (h ^ (unsigned char)*k) * 1099511628211ull;
+    return h;
 }
 
 static const char *series_label(const tt_itk_dicom_header *h)
@@ -158,6 +166,11 @@ static tt_status resample(tt_context *ctx, const char *label, const float *stack
     umax += (double)(g->cols - 1) * g->sx;
     vmax += (double)(g->rows - 1) * g->sy;
     double depth = g->d[g->n - 1] - g->d[0];
+    double extent[3] = {(umax - umin) / g->sx, (vmax - vmin) / g->sy, depth / step};
+    for (int x = 0; x < 3; ++x)
+        if (!(extent[x] < 1e8))
+            return tt_error(ctx, TT_ERR_LIMIT, "%s: the slices span %g voxels on axis %d; that is "
+                                               "beyond the voxel limit", label, extent[x], x);
     size_t dim[3] = {(size_t)llround((umax - umin) / g->sx) + 1,
                      (size_t)llround((vmax - vmin) / g->sy) + 1,
                      (size_t)llround(depth / step) + 1};
@@ -321,6 +334,7 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
     tt_itk_dicom_header *hdr = NULL;
     size_t *file_group = NULL;
     group *groups = NULL;
+    size_t *table = NULL;
     slice *sl = NULL;
     double *geo = NULL;
     float *stack = NULL;
@@ -334,7 +348,11 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
     hdr = tt_calloc(ctx, n, sizeof *hdr);
     file_group = tt_calloc(ctx, n, sizeof *file_group);
     groups = tt_calloc(ctx, n, sizeof *groups);
-    if (!hdr || !file_group || !groups) {
+    size_t table_size = 16;
+    while (table_size < 2 * n)
+        table_size *= 2;
+    table = tt_calloc(ctx, table_size, sizeof *table);
+    if (!hdr || !file_group || !groups || !table) {
         st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", label);
         goto done;
     }
@@ -354,15 +372,25 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
             ++nonimage;
             continue;
         }
-        char key[KEY_MAX];
+        /* hash table of groups: linear in the number of files, however many series */
+        char key[KEY_MAX], other[KEY_MAX];
         group_key(&hdr[i], key);
-        size_t g = 0;
-        while (g < ng && strcmp(groups[g].key, key) != 0)
-            ++g;
-        if (g == ng) {
-            memcpy(groups[ng].key, key, KEY_MAX);
-            groups[ng].first = i;
-            ++ng;
+        uint64_t hk = key_hash(key);
+        size_t slot = (size_t)hk & (table_size - 1), g = 0;
+        for (;; slot = (slot + 1) & (table_size - 1)) {
+            if (table[slot] == 0) {
+                g = ng++;
+                groups[g].hash = hk;
+                groups[g].first = i;
+                table[slot] = g + 1;
+                break;
+            }
+            g = table[slot] - 1;
+            if (groups[g].hash == hk) {
+                group_key(&hdr[groups[g].first], other);
+                if (strcmp(key, other) == 0)
+                    break;
+            }
         }
         groups[g].count++;
         file_group[i] = g;
@@ -461,6 +489,20 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
             st = tt_error(ctx, TT_ERR_INVALID,
                           "%s: mixed series: its Frame of Reference differs from %s's", f,
                           base_name(paths[sl[0].file]));
+            goto done;
+        }
+        int finite = 1;
+        for (int c = 0; c < 3; ++c)
+            finite &= !h->has_ipp || isfinite(h->ipp[c]);
+        for (int c = 0; c < 6; ++c)
+            finite &= !h->has_iop || isfinite(h->iop[c]);
+        for (int c = 0; c < 2; ++c)
+            finite &= !h->has_spacing || (isfinite(h->pixel_spacing[c]) && h->pixel_spacing[c] > 0);
+        finite &= isfinite(h->slope) && isfinite(h->intercept) && h->slope != 0;
+        if (!finite) {
+            st = tt_error(ctx, TT_ERR_INVALID,
+                          "%s: invalid Image Position/Orientation, Pixel Spacing or Rescale values",
+                          f);
             goto done;
         }
         if (ns > 1 && (!h->has_ipp || !h->has_iop)) {
@@ -689,6 +731,7 @@ done:
     tt_free(ctx, geo);
     tt_free(ctx, sl);
     tt_free(ctx, groups);
+    tt_free(ctx, table);
     tt_free(ctx, file_group);
     tt_free(ctx, hdr);
     return st;

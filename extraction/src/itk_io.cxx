@@ -94,6 +94,23 @@ int numbers(const char *v, double *out, int n)
     return k;
 }
 
+// A DICOM integer as unsigned/long without undefined conversions.
+unsigned to_unsigned(const char *v, unsigned fallback)
+{
+    double d[1];
+    if (!numbers(v, d, 1))
+        return fallback;
+    return d[0] >= 0 && d[0] <= 4294967295.0 ? (unsigned)d[0] : 0u;
+}
+
+long to_long(const char *v)
+{
+    double d[1];
+    if (!numbers(v, d, 1))
+        return 0;
+    return d[0] >= -2147483648.0 && d[0] <= 2147483647.0 ? (long)d[0] : 0;
+}
+
 } // namespace
 
 extern "C" int tt_itk_dicom_scan(const char *const *paths, size_t n, tt_itk_dicom_header *out,
@@ -151,15 +168,15 @@ extern "C" int tt_itk_dicom_scan(const char *const *paths, size_t n, tt_itk_dico
             h.intercept = h.has_rescale ? v[0] : 0.0;
             h.gantry_tilt = numbers(s.GetValue(f, T_TILT), v, 1) ? v[0] : 0.0;
             h.slice_thickness = numbers(s.GetValue(f, T_THICK), v, 1) ? v[0] : 0.0;
-            h.rows = numbers(s.GetValue(f, T_ROWS), v, 1) ? (unsigned)v[0] : 0;
-            h.cols = numbers(s.GetValue(f, T_COLS), v, 1) ? (unsigned)v[0] : 0;
-            h.frames = numbers(s.GetValue(f, T_FRAMES), v, 1) ? (unsigned)v[0] : 1;
-            h.samples = numbers(s.GetValue(f, T_SAMPLES), v, 1) ? (unsigned)v[0] : 1;
-            h.bits_allocated = numbers(s.GetValue(f, T_BITSALLOC), v, 1) ? (unsigned)v[0] : 0;
-            h.pixel_representation = numbers(s.GetValue(f, T_PIXREP), v, 1) ? (unsigned)v[0] : 0;
-            h.instance_number = numbers(s.GetValue(f, T_INSTNUM), v, 1) ? (long)v[0] : 0;
-            h.acquisition_number = numbers(s.GetValue(f, T_ACQNUM), v, 1) ? (long)v[0] : 0;
-            h.echo_number = numbers(s.GetValue(f, T_ECHO), v, 1) ? (long)v[0] : 0;
+            h.rows = to_unsigned(s.GetValue(f, T_ROWS), 0);
+            h.cols = to_unsigned(s.GetValue(f, T_COLS), 0);
+            h.frames = to_unsigned(s.GetValue(f, T_FRAMES), 1);
+            h.samples = to_unsigned(s.GetValue(f, T_SAMPLES), 1);
+            h.bits_allocated = to_unsigned(s.GetValue(f, T_BITSALLOC), 0);
+            h.pixel_representation = to_unsigned(s.GetValue(f, T_PIXREP), 0);
+            h.instance_number = to_long(s.GetValue(f, T_INSTNUM));
+            h.acquisition_number = to_long(s.GetValue(f, T_ACQNUM));
+            h.echo_number = to_long(s.GetValue(f, T_ECHO));
         }
         return 0;
     } catch (const std::exception &e) {
