@@ -277,3 +277,51 @@ TEST(prepare_tight_bend_sections_do_not_cross)
     tt_context_destroy(ctx);
     return 0;
 }
+
+/* Seeded random trees (branch angles up to 150 degrees, up to 6 children,
+ * bends of up to 25 degrees per slab): preparation must remove most of the
+ * self-intersections the raw trees tile into, and keep the surface one
+ * 2-manifold per tree.  (Zero is reached on the hand-made joints and bends
+ * above and on the SimVascular files; on these random trees some joints still
+ * fold: see the report of issue 3.) */
+TEST(prepare_random_trees_fewer_self_intersections)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    size_t raw_total = 0, prep_total = 0;
+    for (uint64_t seed = 1; seed <= 6; seed++) {
+        tt_random_tree_options ro;
+        tt_random_tree_options_default(&ro);
+        ro.seed = seed;
+        ro.target_slabs = 200;
+        ro.max_children = 6;
+        ro.max_branch_angle_deg = 150;
+        ro.curvature_deg = 25;
+        tt_tree *t, *p;
+        CHECK_OK(ctx, tt_tree_random(ctx, &ro, &t));
+        int ok;
+        raw_total += tile_selfint(ctx, t, &ok);
+        CHECK(ok);
+        tt_prepare_stats st;
+        CHECK_OK(ctx, tt_prepare(ctx, t, NULL, &p, &st));
+        tt_mesh m;
+        tt_mesh_init(&m);
+        tt_tile_options to;
+        tt_tile_options_default(&to);
+        CHECK_OK(ctx, tt_tile(ctx, p, &to, &m, NULL));
+        tt_check_options co = {1};
+        tt_mesh_report rep;
+        CHECK_OK(ctx, tt_mesh_check(ctx, &m, &co, &rep));
+        CHECK(rep.manifold && rep.oriented);
+        CHECK_EQ(rep.components, tt_tree_component_count(p));
+        prep_total += rep.self_intersections;
+        tt_mesh_free(&m);
+        tt_tree_destroy(p);
+        tt_tree_destroy(t);
+        tt_clear_warnings(ctx);
+    }
+    printf("self-intersecting face pairs: raw %zu, prepared %zu\n", raw_total, prep_total);
+    CHECK(raw_total > 0);
+    CHECK_MSG(prep_total * 3 <= raw_total, "prepared %zu vs raw %zu", prep_total, raw_total);
+    tt_context_destroy(ctx);
+    return 0;
+}
