@@ -23,6 +23,10 @@ static const tt_param_def own[] = {
     {"noise", TT_PARAM_DOUBLE, "20", 0, 500, NULL, "noise sigma, HU", "Noise", 0, 0},
     {"bone", TT_PARAM_BOOL, "true", 0, 0, NULL, "add a bright non-tubular distractor (bone)",
      "Bone", 0, 0},
+    {"root-radius", TT_PARAM_DOUBLE, "8", 0.2, 100, NULL, "radius of the root vessel, mm",
+     "Root radius", 0, 0},
+    {"min-radius", TT_PARAM_DOUBLE, "0.5", 0.05, 100, NULL, "smallest vessel radius, mm",
+     "Smallest radius", 0, 0},
     {"max-segments", TT_PARAM_INT, "80", 1, 100000, NULL, "cap on vessel segments",
      "Segments", 0, 0},
     {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0},
@@ -59,6 +63,11 @@ static tt_status phantom_options(tt_context *ctx, const tt_params *p, tt_phantom
     o->noise_sigma = tt_params_double(p, "noise");
     o->bone = tt_params_bool(p, "bone");
     o->max_segments = (size_t)tt_params_int(p, "max-segments");
+    o->r_max = tt_params_double(p, "root-radius");
+    o->r_min = tt_params_double(p, "min-radius");
+    if (o->r_min > o->r_max)
+        return tt_error(ctx, TT_ERR_USAGE, "--min-radius (%g) is above --root-radius (%g)", o->r_min,
+                        o->r_max);
     return TT_OK;
 }
 

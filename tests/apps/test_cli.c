@@ -301,3 +301,52 @@ TEST(cli_xml_for_slicer)
     }
     return 0;
 }
+
+TEST(cli_phantom_extract_run_and_slicer)
+{
+    char args[8192];
+    snprintf(args, sizeof args,
+             "phantom -o %s --size 96,96,80 --spacing 0.8,0.8,0.8 --root-radius 4 --min-radius 0.8 "
+             "--max-segments 20 -q",
+             tmp_path("ph"));
+    CHECK_EQ(tubetree(args), 0);
+    CHECK(tt_test_file_exists(tmp_path("ph/truth.swc")));
+    CHECK(tt_test_file_exists(tmp_path("ph/dicom")));
+    CHECK_EQ(tubetree(args), 11); /* exists */
+    snprintf(args, sizeof args, "phantom -o %s --size 4,96,80", tmp_path("ph2"));
+    CHECK_EQ(tubetree(args), 1);
+    CHECK(stderr_has("--size"));
+    CHECK(!tt_test_file_exists(tmp_path("ph2")));
+
+    /* the pipeline stopped after extract: a tree in LPS naming its series */
+    snprintf(args, sizeof args, "extract %s -o %s -q", tmp_path("ph/dicom"), tmp_path("tree.swc"));
+    CHECK_EQ(tubetree(args), 0);
+    char *swc = tt_test_read_file(tmp_path("tree.swc"), NULL);
+    CHECK(swc && strstr(swc, "space LPS") && strstr(swc, "source series 2.25."));
+    free(swc);
+    snprintf(args, sizeof args, "extract %s -o %s -q", tmp_path("ph/truth.swc"), tmp_path("t2.swc"));
+    CHECK(tubetree(args) != 0); /* not a volume */
+    CHECK(stderr_has("truth.swc"));
+    CHECK(!tt_test_file_exists(tmp_path("t2.swc")));
+
+    /* as 3D Slicer calls it: flags from --xml, the volume last, progress tags */
+    snprintf(args, sizeof args, "--surface %s --centerlines %s --report %s --level 1 %s",
+             tmp_path("s.vtp"), tmp_path("c.vtp"), tmp_path("r.json"), tmp_path("ph/dicom"));
+    CHECK_EQ(tubetree(args), 0);
+    char *out = tt_test_read_file(tmp_path("stdout.txt"), NULL);
+    CHECK(out && strstr(out, "<filter-start>") && strstr(out, "<filter-progress>1.0000") &&
+          strstr(out, "<filter-end>"));
+    free(out);
+    CHECK(tt_test_file_exists(tmp_path("s.vtp")) && tt_test_file_exists(tmp_path("c.vtp")));
+    cJSON *r = read_json(tmp_path("r.json"));
+    CHECK(r);
+    cJSON *in = cJSON_GetObjectItem(r, "input");
+    CHECK(!strcmp(cJSON_GetObjectItem(in, "kind")->valuestring, "dicom"));
+    CHECK(!strncmp(cJSON_GetObjectItem(in, "series_uid")->valuestring, "2.25.", 5));
+    CHECK_EQ(cJSON_GetArraySize(cJSON_GetObjectItem(in, "size")), 3);
+    CHECK_EQ(cJSON_GetArraySize(cJSON_GetObjectItem(r, "stages")), 6);
+    cJSON_Delete(r);
+    snprintf(args, sizeof args, "check %s", tmp_path("s.vtp"));
+    CHECK_EQ(tubetree(args), 0);
+    return 0;
+}
