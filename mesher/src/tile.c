@@ -62,6 +62,9 @@
  *    sibling's transition patch; each slot therefore records which slab's quad
  *    now stands in it ("occupant", followed with path compression), and the
  *    new child is attached to that quad with that slab's frame.
+ *  - Up vector across the joint square J -> N of the straightest child: the
+ *    minimal rotation between the ring normals (see tile_segment); along
+ *    segments and into a branch's first slab: double reflection.
  *  - Twist statistic: the rotation left between consecutive SQUARES after
  *    removing the minimal rotation between their normals; the first slab of
  *    a non-straightest child starts from a hole, not a square, and is not
@@ -611,7 +614,15 @@ static tt_status tile_segment(tiler *T, int32_t s, const double d0[3])
         const tt_section *cs = t->sec + cg->first;
         double n1[3], u1[3];
         section1_normal(T, K->seg, K->dir0, n1);
-        tt_rmf_step_(sec[m - 1].c, J.n_avg, uJ, cs[1].c, n1, u1);
+        /* J -> N: the minimal rotation n_avg -> n_1, not the double
+         * reflection: n_avg is an average, not the tangent of a curve
+         * through the chord J -> N, and the reflection along that chord
+         * twisted this slab by up to 30 degrees on random trees (2.6 with
+         * this; within segments the double reflection stays). */
+        tt_rotate_min_(J.n_avg, n1, uJ, u1);
+        v3_axpy(-v3_dot(u1, n1), n1, u1);
+        if (!v3_normalize_if(u1, 1e-24))
+            tt_perpendicular_(n1, u1);
         rec *C = &T->rec[K->seg];
         for (uint32_t k = 0; k < 4; k++)
             C->a[k] = jb + k;

@@ -708,3 +708,35 @@ TEST(tile_transition_patch_is_the_crotch)
     tt_context_destroy(ctx);
     return 0;
 }
+
+/* Across a joint the squares J -> N are minimally rotated: a straightest
+ * child that leaves at an angle and bends out of the plane adds no twist. */
+TEST(tile_twist_small_across_joints)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_tree *t;
+    CHECK_OK(ctx, tt_tree_create(ctx, &t));
+    int32_t r = root(ctx, t, O, Z_, 4, 1.0);
+    tt_section s[4];
+    const double *j = end_of(t, r);
+    double pts[4][3] = {{1.0, 0, 1.0}, {1.6, 0.8, 1.6}, {1.8, 1.9, 2.0}, {1.7, 3.0, 2.2}};
+    for (int i = 0; i < 4; i++) {
+        for (int k = 0; k < 3; k++)
+            s[i].c[k] = j[k] + pts[i][k];
+        s[i].r = 0.8;
+    }
+    CHECK_OK(ctx, tt_tree_add_segment(ctx, t, r, 4, s, NULL));
+    double d[3];
+    polar(60, 200, d);
+    child(ctx, t, r, d, 3, 0.5);
+    tt_mesh m;
+    tt_mesh_init(&m);
+    tt_tile_stats st;
+    CHECK_OK(ctx, tt_tile(ctx, t, NULL, &m, &st));
+    CHECK_EQ(st.branches, 1);
+    CHECK_MSG(st.max_twist_deg < 3.0, "max twist %.2f deg", st.max_twist_deg);
+    tt_mesh_free(&m);
+    tt_tree_destroy(t);
+    tt_context_destroy(ctx);
+    return 0;
+}
