@@ -300,6 +300,28 @@ done:
     return st;
 }
 
+/* Otsu's level of the box of half-size half_mm around voxel seed. */
+static float otsu_around(tt_context *ctx, const tt_grid_ *g, const float *f, size_t seed,
+                         double half_mm, float high)
+{
+    size_t c[3] = {seed % g->dim[0], (seed / g->dim[0]) % g->dim[1],
+                   seed / (g->dim[0] * g->dim[1])};
+    size_t lo[3], dim[3];
+    for (int a = 0; a < 3; ++a) {
+        size_t r = (size_t)ceil(half_mm / g->spacing[a]);
+        lo[a] = c[a] > r ? c[a] - r : 0;
+        size_t hi = c[a] + r < g->dim[a] ? c[a] + r : g->dim[a] - 1;
+        dim[a] = hi - lo[a] + 1;
+    }
+    float *b = tt_alloc(ctx, dim[0] * dim[1] * dim[2] * sizeof *b);
+    if (!b)
+        return NAN;
+    crop(g, f, sizeof *f, lo, dim, b);
+    float t = tt_otsu_(b, dim[0] * dim[1] * dim[2], -100.0f, high);
+    tt_free(ctx, b);
+    return t;
+}
+
 /* Median of the values in [lo, hi) (a 1-HU histogram); NAN if none. */
 static float median_below(const float *f, size_t n, float lo, float hi)
 {
@@ -610,17 +632,6 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
         st = tt_error(ctx, TT_ERR_INVALID, "extract.c: lumen window %.0f..%.0f HU is empty", low, high);
         goto done;
     }
-    /* Grow with a lower threshold than the boundary level so that thin
-     * vessels, whose blurred peak falls below the level, stay connected:
-     * half-way between the surroundings (median below the level) and it. */
-    float grow_low = low;
-    if (!isfinite(o.lumen_low_hu)) {
-        float tissue = median_below(f, n, -100.0f, low);
-        if (isfinite(tissue) && tissue < low)
-            grow_low = tissue + 0.5f * (low - tissue);
-    }
-    stats.low_hu = grow_low;
-    stats.high_hu = high;
     if (!o.has_seed) {
         size_t size;
         seed = SIZE_MAX;
@@ -643,6 +654,26 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
         double ijk[3] = {(double)x, (double)y, (double)z};
         tt_grid_to_lps_(&g, ijk, stats.seed_used);
     }
+    /* The boundary level is Otsu's threshold of the neighbourhood of the
+     * seed (a box of 2.5 radius_max around it), where vessel and background
+     * both have weight; over a whole study the vessels are too few voxels
+     * and the level drifts.  Growth goes lower still, half-way between the
+     * surroundings (the median of the darker values) and the level, so that
+     * thin vessels, whose blurred peak falls below it, stay connected. */
+    float grow_low = low;
+    if (!isfinite(o.lumen_low_hu)) {
+        float local = otsu_around(ctx, &g, f, seed, 2.5 * o.radius_max_mm, high);
+        if (isfinite(local)) {
+            low = local < 100.0f ? 100.0f : local;
+            if (isfinite(vessel_hu) && low > vessel_hu - 50.0f)
+                low = vessel_hu - 50.0f;
+        }
+        float tissue = median_below(f, n, -100.0f, low);
+        if (isfinite(tissue) && tissue < low)
+            grow_low = tissue + 0.5f * (low - tissue);
+    }
+    stats.low_hu = grow_low;
+    stats.high_hu = high;
     /* Leak guard: grow at the boundary level (the core) and at the lower
      * level; if the lower one is more than 1.6 times the core, it has
      * run into organs or bone marrow, and the core is the lumen. */

@@ -87,9 +87,9 @@ int main(int argc, char **argv)
         tt_compare_options_default(&co);
         co.branch_min_radius_mm = 1.5 * vol.spacing[0];
         tt_tree_compare(ctx, got, truth, &co, &r);
-        printf("  OV %.3f OF %.3f OT %.3f AI %.3f mm, radius error median %.3f, branches "
+        printf("  OV %.3f OF %.3f OT %.3f AI %.3f mm, radius error median %.3f (signed mean %+.3f), branches "
                "found %zu/%zu, spurious %zu\n",
-               r.ov, r.of, r.ot, r.ai_mm, r.radius_error_median, r.ref_branches_found,
+               r.ov, r.of, r.ot, r.ai_mm, r.radius_error_median, r.radius_error_mean, r.ref_branches_found,
                r.ref_branches, r.ext_branches_spurious);
     }
     printf("  peak RSS %.0f MB (%.0f MB before tt_extract)\n", peak_mb(), mb0);
