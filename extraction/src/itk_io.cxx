@@ -21,6 +21,7 @@
 #include "gdcmReader.h"
 #include "gdcmScanner.h"
 #include "gdcmTag.h"
+#include "gdcmTrace.h"
 #include "gdcmTransferSyntax.h"
 
 #include "itkImage.h"
@@ -32,6 +33,16 @@
 #include "itkNrrdImageIO.h"
 
 namespace {
+
+// GDCM and ITK print their own warnings to stderr; the callers report
+// problems themselves (with the file name), so keep the terminal clean.
+void quiet()
+{
+    gdcm::Trace::DebugOff();
+    gdcm::Trace::WarningOff();
+    gdcm::Trace::ErrorOff();
+    itk::Object::GlobalWarningDisplayOff();
+}
 
 void message(char *err, size_t errlen, const std::string &what)
 {
@@ -116,6 +127,7 @@ long to_long(const char *v)
 extern "C" int tt_itk_dicom_scan(const char *const *paths, size_t n, tt_itk_dicom_header *out,
                                  char *err, size_t errlen)
 {
+    quiet();
     try {
         gdcm::Scanner s;
         const gdcm::Tag tags[] = {T_TS,        T_IMAGETYPE, T_SOPCLASS,  T_SOPINST,  T_STUDYDATE,
@@ -211,6 +223,7 @@ void convert(const char *buf, size_t n, unsigned stored, bool is_signed, float *
 extern "C" int tt_itk_dicom_read_pixels(const char *path, unsigned cols, unsigned rows, float *out,
                                         char *err, size_t errlen)
 {
+    quiet();
     try {
         // Where the pixel data's value starts (its value skipped), to tell a
         // truncated file: GDCM itself reads one and pads it silently.
@@ -353,6 +366,7 @@ std::string ds_value(double x)
 extern "C" int tt_itk_dicom_write_slice(const char *path, const tt_itk_dicom_slice *s, char *err,
                                         size_t errlen)
 {
+    quiet();
     try {
         gdcm::ImageWriter w;
         gdcm::Image &im = w.GetImage();
@@ -398,6 +412,9 @@ extern "C" int tt_itk_dicom_write_slice(const char *path, const tt_itk_dicom_sli
         put(ds, T_PSEX, gdcm::VR::CS, "O");
         put(ds, T_THICK, gdcm::VR::DS, ds_value(s->slice_thickness).c_str());
         put(ds, gdcm::Tag(0x0018, 0x0060), gdcm::VR::DS, "120"); // KVP
+        put(ds, gdcm::Tag(0x0018, 0x5100), gdcm::VR::CS, "HFS"); // patient position
+        put(ds, gdcm::Tag(0x0020, 0x0060), gdcm::VR::CS, "");    // laterality
+        put(ds, gdcm::Tag(0x0028, 0x1054), gdcm::VR::LO, "HU");  // rescale type
         put(ds, T_STUDYUID, gdcm::VR::UI, s->study_uid);
         put(ds, T_SERIESUID, gdcm::VR::UI, s->series_uid);
         put(ds, T_STUDYID, gdcm::VR::SH, s->study_id);
@@ -457,6 +474,7 @@ extern "C" int tt_itk_image_info(const char *path, size_t dim[3], double origin[
                                  double spacing[3], double direction[9], unsigned *components,
                                  char *err, size_t errlen)
 {
+    quiet();
     try {
         itk::ImageIOBase::Pointer io = io_for(path);
         if (!io) {
@@ -503,6 +521,7 @@ extern "C" int tt_itk_image_info(const char *path, size_t dim[3], double origin[
 extern "C" int tt_itk_image_read(const char *path, const size_t dim[3], float *out, char *err,
                                  size_t errlen)
 {
+    quiet();
     try {
         using Reader = itk::ImageFileReader<FloatImage>;
         Reader::Pointer r = Reader::New();
@@ -529,6 +548,7 @@ extern "C" int tt_itk_image_write(const char *path, const float *data, const siz
                                   const double origin[3], const double spacing[3],
                                   const double direction[9], char *err, size_t errlen)
 {
+    quiet();
     try {
         itk::ImageIOBase::Pointer io = io_for(path);
         if (!io) {
