@@ -30,13 +30,14 @@
 
 #define BACKGROUND (-1e30f)
 #define MIN_SIDE 512.0
+#define PANEL_GAP 4u /* dark columns between the two panels */
 
 void tt_preview_options_default(tt_preview_options *opt)
 {
     memset(opt, 0, sizeof *opt);
     opt->max_size = 1024;
-    opt->window_center = 400.0;
-    opt->window_width = 1400.0;
+    opt->window_center = 350.0;
+    opt->window_width = 1000.0;
     opt->color[0] = 235;
     opt->color[1] = 90;
     opt->color[2] = 60;
@@ -44,6 +45,7 @@ void tt_preview_options_default(tt_preview_options *opt)
     opt->outline = 1;
     opt->margin_mm = 10.0;
     opt->annotate = 1;
+    opt->side_by_side = 1;
 }
 
 /* ---- geometry of the volume ------------------------------------------- */
@@ -178,6 +180,11 @@ tt_status tt_preview_layout_for(tt_context *ctx, const tt_volume *vol, const tt_
     /* centre the picture on the box */
     layout->x0 = 0.5 * (box[0] + box[1]) - 0.5 * layout->width * mm;
     layout->z0 = 0.5 * (box[2] + box[3]) + 0.5 * layout->height * mm;
+    layout->picture_width = layout->width;
+    if (vol && surface && surface->face_count && opt->side_by_side) {
+        layout->overlay_x = layout->width + PANEL_GAP;
+        layout->picture_width = 2 * layout->width + PANEL_GAP;
+    }
     return TT_OK;
 }
 
@@ -497,17 +504,22 @@ static const unsigned char *glyph(char c)
     return c == 'R' ? R : c == 'L' ? L : c == 'm' ? m : blank;
 }
 
-static void put_px(unsigned char *rgb, unsigned w, unsigned h, long x, long y, unsigned char v)
+/* A panel of a picture: its pixels are rgb[3 * (y * stride + x0 + x)], x < w. */
+typedef struct panel {
+    unsigned char *rgb;
+    unsigned stride, x0, w, h;
+} panel;
+
+static void put_px(const panel *P, long x, long y, unsigned char v)
 {
-    if (x < 0 || y < 0 || x >= (long)w || y >= (long)h)
+    if (x < 0 || y < 0 || x >= (long)P->w || y >= (long)P->h)
         return;
-    unsigned char *p = rgb + 3 * ((size_t)y * w + (size_t)x);
+    unsigned char *p = P->rgb + 3 * ((size_t)y * P->stride + P->x0 + (size_t)x);
     p[0] = p[1] = p[2] = v;
 }
 
 /* Light text with a dark shadow, `scale` pixels per font pixel; returns its width. */
-static long draw_text(unsigned char *rgb, unsigned w, unsigned h, long x, long y, int scale,
-                      const char *text, int pass)
+static long draw_text(const panel *P, long x, long y, int scale, const char *text, int pass)
 {
     long cx = x;
     for (const char *t = text; *t; t++, cx += 6 * scale) {
@@ -519,19 +531,19 @@ static long draw_text(unsigned char *rgb, unsigned w, unsigned h, long x, long y
                         for (int dx = 0; dx < scale; dx++) {
                             long px = cx + c * scale + dx, py = y + r * scale + dy;
                             if (pass == 0) /* shadow first, one font pixel down-right */
-                                put_px(rgb, w, h, px + 1, py + 1, 0);
+                                put_px(P, px + 1, py + 1, 0);
                             else
-                                put_px(rgb, w, h, px, py, 235);
+                                put_px(P, px, py, 235);
                         }
     }
     return cx - x;
 }
 
-/* "R" top left and "L" top right (the patient's sides), a scale bar of a
- * round length (about a fifth of the width) bottom left. */
-static void annotate(unsigned char *rgb, const tt_preview_layout *L)
+/* "R" top left and "L" top right (the patient's sides); with `bar`, a scale
+ * bar of a round length (about a fifth of the width) bottom left. */
+static void annotate(const panel *P, const tt_preview_layout *L, int bar_too)
 {
-    unsigned w = L->width, h = L->height;
+    unsigned w = P->w, h = P->h;
     int s = w >= 700 ? 3 : w >= 300 ? 2 : 1;
     long pad = 4 * s;
     static const double lengths[] = {1, 2, 5, 10, 20, 50, 100, 200, 500};
@@ -544,13 +556,15 @@ static void annotate(unsigned char *rgb, const tt_preview_layout *L)
     snprintf(label, sizeof label, "%d mm", (int)bar);
     long text_h = 7 * s;
     for (int pass = 0; pass < 2; pass++) {
-        draw_text(rgb, w, h, pad, pad, s, "R", pass);
-        draw_text(rgb, w, h, (long)w - pad - 5 * s, pad, s, "L", pass);
+        draw_text(P, pad, pad, s, "R", pass);
+        draw_text(P, (long)w - pad - 5 * s, pad, s, "L", pass);
+        if (!bar_too)
+            continue;
         long y0 = (long)h - pad - 2 * s;
         for (long y = y0; y < y0 + 2 * s; y++)
             for (long x = pad; x < pad + bar_px; x++)
-                put_px(rgb, w, h, x + (pass == 0), y + (pass == 0), pass ? 235 : 0);
-        draw_text(rgb, w, h, pad, y0 - 2 * s - text_h, s, label, pass);
+                put_px(P, x + (pass == 0), y + (pass == 0), pass ? 235 : 0);
+        draw_text(P, pad, y0 - 2 * s - text_h, s, label, pass);
     }
 }
 
@@ -609,8 +623,31 @@ tt_status tt_render_preview_rgb(tt_context *ctx, const tt_volume *vol, const tt_
             goto done;
     }
     compose(gray, &R, opt, vol != NULL, rgb);
-    if (opt->annotate)
-        annotate(rgb, &L);
+    if (L.overlay_x) { /* side by side: [projection | gap | projection + surface] */
+        unsigned char *pic = tt_alloc(ctx, (size_t)3 * L.picture_width * L.height);
+        if (!pic) {
+            st = tt_error(ctx, TT_ERR_NOMEM, "preview: out of memory for a %ux%u picture",
+                          L.picture_width, L.height);
+            goto done;
+        }
+        for (unsigned y = 0; y < L.height; y++) {
+            unsigned char *row = pic + (size_t)3 * L.picture_width * y;
+            for (unsigned x = 0; x < L.width; x++)
+                row[3 * x] = row[3 * x + 1] = row[3 * x + 2] = gray[(size_t)y * L.width + x];
+            memset(row + 3 * L.width, 12, (size_t)3 * PANEL_GAP);
+            memcpy(row + 3 * L.overlay_x, rgb + (size_t)3 * L.width * y, (size_t)3 * L.width);
+        }
+        tt_free(ctx, rgb);
+        rgb = pic;
+    }
+    if (opt->annotate) {
+        panel left = {rgb, L.picture_width, 0, L.width, L.height};
+        annotate(&left, &L, 1);
+        if (L.overlay_x) {
+            panel right = {rgb, L.picture_width, L.overlay_x, L.width, L.height};
+            annotate(&right, &L, 0);
+        }
+    }
 done:
     tt_free(ctx, g.v);
     tt_free(ctx, gray);
@@ -642,12 +679,14 @@ tt_status tt_render_preview(tt_context *ctx, const tt_volume *vol, const tt_mesh
     }
     spng_ctx *enc = spng_ctx_new(SPNG_CTX_ENCODER);
     int e = enc ? 0 : SPNG_EMEM;
-    struct spng_ihdr ihdr = {L.width, L.height, 8, SPNG_COLOR_TYPE_TRUECOLOR, 0, 0, 0};
+    struct spng_ihdr ihdr = {L.picture_width, L.height, 8, SPNG_COLOR_TYPE_TRUECOLOR, 0, 0, 0};
     char desc[256];
     snprintf(desc, sizeof desc,
-             "coronal view from anterior; pixel (col,row) centre at LPS x = %.6g + (col+0.5)*%.6g,"
-             " z = %.6g - (row+0.5)*%.6g mm",
-             L.x0, L.mm_per_pixel, L.z0, L.mm_per_pixel);
+             "coronal view from anterior; %s %u; panel pixel (col,row) centre at LPS"
+             " x = %.6g + (col+0.5)*%.6g, z = %.6g - (row+0.5)*%.6g mm",
+             L.overlay_x ? "projection left, with the surface from column"
+                         : "one panel from column",
+             L.overlay_x, L.x0, L.mm_per_pixel, L.z0, L.mm_per_pixel);
     struct spng_text text[2];
     memset(text, 0, sizeof text);
     snprintf(text[0].keyword, sizeof text[0].keyword, "Software");
@@ -663,7 +702,7 @@ tt_status tt_render_preview(tt_context *ctx, const tt_volume *vol, const tt_mesh
     if (!e) e = spng_set_text(enc, text, 2);
     if (!e) e = spng_set_option(enc, SPNG_IMG_COMPRESSION_LEVEL, 4);
     if (!e)
-        e = spng_encode_image(enc, rgb, (size_t)3 * L.width * L.height, SPNG_FMT_PNG,
+        e = spng_encode_image(enc, rgb, (size_t)3 * L.picture_width * L.height, SPNG_FMT_PNG,
                               SPNG_ENCODE_FINALIZE);
     spng_ctx_free(enc);
     tt_free(ctx, rgb);

@@ -128,7 +128,7 @@ int main(int argc, char **argv)
         snprintf(path, sizeof path, "%s/bench_preview_%s.png", dir, tilt ? "tilted" : "axial");
         double t = time_render(ctx, &v, &m, path);
         printf("%-7s volume 512x512x300 + surface: %.3f s (picture %ux%u, %.3f mm/pixel) -> %s\n",
-               tilt ? "tilted" : "axial", t, L.width, L.height, L.mm_per_pixel, path);
+               tilt ? "tilted" : "axial", t, L.picture_width, L.height, L.mm_per_pixel, path);
         snprintf(path, sizeof path, "%s/bench_preview_%s_mip.png", dir, tilt ? "tilted" : "axial");
         double t0 = now();
         tt_render_preview(ctx, &v, NULL, NULL, path);

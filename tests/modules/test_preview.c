@@ -79,8 +79,9 @@ static float *make_volume(tt_volume *v, int axis, double angle_deg, double cx, d
     return d;
 }
 
-static const unsigned char *px(const unsigned char *rgb, const tt_preview_layout *L, double x,
-                                double z)
+/* The pixel of the panel starting at picture column x_off over LPS (x, z). */
+static const unsigned char *px_in(const unsigned char *rgb, const tt_preview_layout *L,
+                                  unsigned x_off, double x, double z)
 {
     long col = (long)floor((x - L->x0) / L->mm_per_pixel);
     long row = (long)floor((L->z0 - z) / L->mm_per_pixel);
@@ -88,7 +89,14 @@ static const unsigned char *px(const unsigned char *rgb, const tt_preview_layout
     if (row < 0) row = 0;
     if (col >= (long)L->width) col = L->width - 1;
     if (row >= (long)L->height) row = L->height - 1;
-    return rgb + 3 * ((size_t)row * L->width + (size_t)col);
+    return rgb + 3 * ((size_t)row * L->picture_width + x_off + (size_t)col);
+}
+
+/* ... of the panel with the surface (the only one without a surface). */
+static const unsigned char *px(const unsigned char *rgb, const tt_preview_layout *L, double x,
+                               double z)
+{
+    return px_in(rgb, L, L->overlay_x, x, z);
 }
 
 static int is_gray(const unsigned char *p) { return p[0] == p[1] && p[1] == p[2]; }
@@ -113,11 +121,11 @@ static int check_projection(int axis, double angle)
                   angle, z, in[0]);
         CHECK_MSG(out[0] < 50, "axis %d angle %g: (-4,%g) = %d, want dark", axis, angle, z, out[0]);
     }
-    /* the bright band is the cylinder's width (6 mm) wide */
+    /* the bright band is about the cylinder's width (6 mm; 4..8 at this threshold) */
     size_t bright = 0;
     for (double x = -30; x <= 30; x += 0.25)
         bright += px(rgb, &L, x, -10)[0] > 80;
-    CHECK_MSG(bright >= 4 * 5 && bright <= 4 * 8, "axis %d angle %g: band %zu quarter-mm", axis,
+    CHECK_MSG(bright >= 4 * 4 && bright <= 4 * 8, "axis %d angle %g: band %zu quarter-mm", axis,
               angle, bright);
     tt_free(ctx, rgb);
     free(d);
@@ -158,6 +166,7 @@ TEST(preview_layout_aspect)
     CHECK_EQ(L.height, 40);
     CHECK_EQ(L.width, 32);
     CHECK_NEAR(L.mm_per_pixel, 2.0, 1e-9);
+    CHECK_EQ(L.picture_width, L.width); /* no surface: one panel */
     CHECK(tt_preview_layout_for(ctx, NULL, NULL, NULL, &L) == TT_ERR_USAGE);
     free(d);
     tt_context_destroy(ctx);
@@ -189,7 +198,21 @@ TEST(preview_surface_placement)
     }
     CHECK_MSG(is_gray(px(rgb, &L, 6.0, 12.0)) && is_gray(px(rgb, &L, 6.0, -32.0)),
               "drawn beyond the tube's ends");
+    /* side by side: the left panel is the projection alone, bright at the tube */
+    CHECK_EQ(L.overlay_x, L.width + 4);
+    CHECK_EQ(L.picture_width, 2 * L.width + 4);
+    const unsigned char *mip = px_in(rgb, &L, 0, 6.0, -10.0);
+    CHECK_MSG(is_gray(mip) && mip[0] > 110, "left panel at the tube: %d %d %d", mip[0], mip[1],
+              mip[2]);
     tt_free(ctx, rgb);
+    /* one panel when asked */
+    opt.side_by_side = 0;
+    CHECK_OK(ctx, tt_render_preview_rgb(ctx, &v, &tube, &opt, &rgb, &L));
+    CHECK_EQ(L.overlay_x, 0);
+    CHECK_EQ(L.picture_width, L.width);
+    CHECK(!is_gray(px(rgb, &L, 6.0, -10.0)));
+    tt_free(ctx, rgb);
+    opt.side_by_side = 1;
 
     /* surface only: coloured on a dark background, the tube fills the picture
      * but for the margin */
@@ -233,12 +256,12 @@ TEST(preview_png_roundtrip)
     CHECK_EQ(spng_set_png_buffer(dec, png, size), 0);
     struct spng_ihdr ihdr;
     CHECK_EQ(spng_get_ihdr(dec, &ihdr), 0);
-    CHECK_EQ(ihdr.width, L.width);
+    CHECK_EQ(ihdr.width, L.picture_width);
     CHECK_EQ(ihdr.height, L.height);
     CHECK_EQ(ihdr.color_type, SPNG_COLOR_TYPE_TRUECOLOR);
     size_t out_size = 0;
     CHECK_EQ(spng_decoded_image_size(dec, SPNG_FMT_RGB8, &out_size), 0);
-    CHECK_EQ(out_size, 3 * (size_t)L.width * L.height);
+    CHECK_EQ(out_size, 3 * (size_t)L.picture_width * L.height);
     unsigned char *img = malloc(out_size);
     CHECK(img);
     CHECK_EQ(spng_decode_image(dec, img, out_size, SPNG_FMT_RGB8, 0), 0);

@@ -419,25 +419,33 @@ tt_status tt_read_surface_segmentation(tt_context *ctx, const char *path, tt_mes
 /* ======================================================================== */
 typedef struct tt_preview_options {
     unsigned max_size;            /* longest side in pixels (default 1024, >= 16)        */
-    double window_center;         /* HU (default 400: CTA)                                */
-    double window_width;          /* HU (default 1400); <= 0: from the projection's
+    double window_center;         /* HU (default 350: CTA)                                */
+    double window_width;          /* HU (default 1000); <= 0: from the projection's
                                      0.5 / 99.5 percentiles                              */
     unsigned char color[3];       /* surface colour (default 235, 90, 60)                */
     double opacity;               /* surface over the projection, 0..1 (default 0.55)    */
     int outline;                  /* draw the silhouette opaque (default 1)              */
     double margin_mm;             /* around the surface when there is no volume (10)     */
     int annotate;                 /* "R"/"L" at the patient's sides, a scale bar (1)     */
+    int side_by_side;             /* with a volume and a surface: the projection alone on
+                                     the left, with the surface on the right, so vessels
+                                     the surface misses or invents stand out (1)         */
 } tt_preview_options;
 
 void tt_preview_options_default(tt_preview_options *opt);
 
-/* Where the picture lies in patient space: pixel (col,row) has its centre at
+/* Where a panel lies in patient space: panel pixel (col,row) has its centre at
  * L = x0 + (col + 0.5) * mm_per_pixel,  S = z0 - (row + 0.5) * mm_per_pixel
- * (LPS x and z; the projection runs along y, anterior to posterior). */
+ * (LPS x and z; the projection runs along y, anterior to posterior).  The
+ * picture is picture_width x height; the panel with the surface starts at
+ * picture column overlay_x (0 when there is one panel; max_size applies to
+ * each panel). */
 typedef struct tt_preview_layout {
-    unsigned width, height;
+    unsigned width, height;       /* of one panel */
     double mm_per_pixel;
     double x0, z0;                /* left edge (min x) and top edge (max z), mm */
+    unsigned picture_width;       /* width, or 2 * width + gap when side by side */
+    unsigned overlay_x;           /* first column of the surface panel */
 } tt_preview_layout;
 
 /* The layout tt_render_preview uses: the volume's physical extent when vol is
@@ -453,7 +461,8 @@ tt_status tt_preview_layout_for(tt_context *ctx, const tt_volume *vol, const tt_
 tt_status tt_render_preview(tt_context *ctx, const tt_volume *vol, const tt_mesh *surface,
                             const tt_preview_options *opt, const char *path);
 
-/* The same into memory: rgb[3 * width * height] (tt_alloc'ed; caller tt_frees). */
+/* The same into memory: rgb[3 * picture_width * height] (tt_alloc'ed; caller
+ * tt_frees). */
 tt_status tt_render_preview_rgb(tt_context *ctx, const tt_volume *vol, const tt_mesh *surface,
                                 const tt_preview_options *opt, unsigned char **rgb,
                                 tt_preview_layout *layout);
