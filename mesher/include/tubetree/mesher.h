@@ -498,37 +498,6 @@ void tt_random_tree_options_default(tt_random_tree_options *opt);
 /* A new tree (caller destroys).  TT_ERR_USAGE for inconsistent options. */
 tt_status tt_tree_random(tt_context *ctx, const tt_random_tree_options *opt, tt_tree **out);
 
-/* ------------------------------------------------------------------------ */
-/* Random trees (for tests, benchmarks, fuzzing) — mesher/src/random_tree.c */
-/* A seeded generator with its own PRNG (splitmix64); the structure (which  */
-/* segments, how many sections, which parent) depends only on the seed and  */
-/* the options, on every platform; coordinates use only + - * / sqrt.       */
-/* Grown breadth-first from the roots until exactly target_slabs slabs.     */
-/* ------------------------------------------------------------------------ */
-typedef struct tt_random_tree_options {
-    uint64_t seed;
-    size_t target_slabs;            /* S of the tree, exactly (default 1000, >= roots) */
-    size_t roots;                   /* separate trees, side by side (default 1)        */
-    unsigned max_children;          /* a branching joint has 2..max_children (default 4, <= 64) */
-    double leaf_probability;        /* a segment end without children (default 0.25)   */
-    double chain_probability;       /* a joint with one child (default 0.1)            */
-    double backward_probability;    /* a child leaving backwards; the first child (the
-                                       continuation) a quarter as often (default 0.1) */
-    double same_quadrant_probability; /* a child beside its previous sibling: several
-                                         per quadrant, nearly parallel (default 0.15)  */
-    double max_branch_angle_deg;    /* forward children: largest angle to the parent (default 75) */
-    double curvature_deg;           /* largest turn per slab along a segment (default 8) */
-    unsigned min_segment_slabs;     /* default 1 */
-    unsigned max_segment_slabs;     /* default 12 (long curved segments: raise it)     */
-    double one_slab_probability;    /* a segment of exactly one slab (default 0.1)     */
-    double min_radius, max_radius;  /* mm (default 0.5, 6)                             */
-    double step;                    /* slab length in radii (default 1.5)              */
-} tt_random_tree_options;
-
-void tt_random_tree_options_default(tt_random_tree_options *opt);
-/* A new tree (caller destroys).  TT_ERR_USAGE for inconsistent options. */
-tt_status tt_tree_random(tt_context *ctx, const tt_random_tree_options *opt, tt_tree **out);
-
 #ifdef __cplusplus
 }
 #endif
