@@ -1,5 +1,5 @@
 /* The context: error message, warnings, limits and allocator (never global). */
-#include "tubetree/mesher.h"
+#include "grow_internal.h"
 
 #include <stdarg.h>
 #include <stdio.h>
@@ -168,4 +168,22 @@ void tt_free(tt_context *ctx, void *p)
 {
     if (p)
         ctx->a.free(ctx->a.user, p);
+}
+
+int tt_grow_(tt_context *ctx, void **p, size_t *cap, size_t need, size_t elem)
+{
+    if (need <= *cap)
+        return 1;
+    size_t c = *cap ? *cap : 16;
+    while (c < need) {
+        if (c > SIZE_MAX / 2 / elem)
+            return 0;
+        c *= 2;
+    }
+    void *q = tt_realloc(ctx, *p, c * elem);
+    if (!q)
+        return 0;
+    *p = q;
+    *cap = c;
+    return 1;
 }

@@ -1,6 +1,7 @@
 /* Mesh files: dispatch by extension, and what the OBJ and PLY code shares —
  * the buffered writer, number formatting and the polygon collector. */
 #include "mesh_io_internal.h"
+#include "grow_internal.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -314,30 +315,11 @@ void tt_builder_free_(tt_mesh_builder *b)
     tt_builder_init_(b, b->ctx, b->name);
 }
 
-/* Grow *p to hold at least `need` elements of `elem` bytes. */
-static int ensure(tt_context *ctx, void **p, size_t *cap, size_t need, size_t elem)
-{
-    if (need <= *cap)
-        return 1;
-    size_t c = *cap ? *cap : 256;
-    while (c < need) {
-        if (c > SIZE_MAX / 2 / elem)
-            return 0;
-        c *= 2;
-    }
-    void *q = tt_realloc(ctx, *p, c * elem);
-    if (!q)
-        return 0;
-    *p = q;
-    *cap = c;
-    return 1;
-}
-
 static tt_status grow_points(tt_mesh_builder *b, size_t need)
 {
-    if (!ensure(b->ctx, (void **)&b->points, &b->cap_points, need, 3 * sizeof(double)) ||
+    if (!tt_grow_(b->ctx, (void **)&b->points, &b->cap_points, need, 3 * sizeof(double)) ||
         (b->has_normals &&
-         !ensure(b->ctx, (void **)&b->normals, &b->cap_normals, need, 3 * sizeof(float))))
+         !tt_grow_(b->ctx, (void **)&b->normals, &b->cap_normals, need, 3 * sizeof(float))))
         return tt_error(b->ctx, TT_ERR_NOMEM, "%s: out of memory for %zu points", b->name, need);
     return TT_OK;
 }
@@ -347,8 +329,8 @@ tt_status tt_builder_reserve_(tt_mesh_builder *b, size_t points, size_t corners,
     tt_status st = grow_points(b, points);
     if (st)
         return st;
-    if (!ensure(b->ctx, (void **)&b->idx, &b->cap_idx, corners, sizeof *b->idx) ||
-        !ensure(b->ctx, (void **)&b->sizes, &b->cap_poly, polys, sizeof *b->sizes))
+    if (!tt_grow_(b->ctx, (void **)&b->idx, &b->cap_idx, corners, sizeof *b->idx) ||
+        !tt_grow_(b->ctx, (void **)&b->sizes, &b->cap_poly, polys, sizeof *b->sizes))
         return tt_error(b->ctx, TT_ERR_NOMEM, "%s: out of memory for %zu faces", b->name, polys);
     return TT_OK;
 }
@@ -403,8 +385,8 @@ tt_status tt_builder_polygon_(tt_mesh_builder *b, const uint32_t *idx, size_t n,
     if (b->ntri_equiv + (n - 2) > limit)
         return tt_error(b->ctx, TT_ERR_LIMIT, "%s: more than %llu faces (the mesh-face limit)",
                         W, (unsigned long long)limit);
-    if (!ensure(b->ctx, (void **)&b->idx, &b->cap_idx, b->nidx + n, sizeof *b->idx) ||
-        !ensure(b->ctx, (void **)&b->sizes, &b->cap_poly, b->npoly + 1, sizeof *b->sizes))
+    if (!tt_grow_(b->ctx, (void **)&b->idx, &b->cap_idx, b->nidx + n, sizeof *b->idx) ||
+        !tt_grow_(b->ctx, (void **)&b->sizes, &b->cap_poly, b->npoly + 1, sizeof *b->sizes))
         return tt_error(b->ctx, TT_ERR_NOMEM, "%s: out of memory after %zu faces", W, b->npoly);
     memcpy(&b->idx[b->nidx], idx, n * sizeof *idx);
     b->nidx += n;

@@ -71,6 +71,7 @@
  *    measured.  Since V0 - V2 = 2 s r u and the square's normal is n, the
  *    frames measure exactly the ring geometry. */
 #include "derived.h"
+#include "grow_internal.h"
 #include "frames.h"
 #include "tree_internal.h"
 #include "vec3.h"
@@ -120,21 +121,6 @@ typedef struct tiler {
     double max_chord2;
     tt_tile_stats st;
 } tiler;
-
-static int grow(tt_context *ctx, void **p, size_t *cap, size_t need, size_t elem)
-{
-    if (need <= *cap)
-        return 1;
-    size_t c = *cap ? *cap : 16;
-    while (c < need)
-        c *= 2;
-    void *q = tt_realloc(ctx, *p, c * elem);
-    if (!q)
-        return 0;
-    *p = q;
-    *cap = c;
-    return 1;
-}
 
 /* ---- output ---------------------------------------------------------------- */
 
@@ -459,7 +445,7 @@ static unsigned attach(tiler *T, size_t ci, int32_t R, unsigned q, const double 
 static tt_status tile_joint(tiler *T, int32_t list, size_t nlist, int32_t host, const double t[3],
                             const double u[3])
 {
-    if (!grow(T->ctx, (void **)&T->js, &T->capjs, nlist + 2, sizeof *T->js))
+    if (!tt_grow_(T->ctx, (void **)&T->js, &T->capjs, nlist + 2, sizeof *T->js))
         return tt_error(T->ctx, TT_ERR_NOMEM, "tile.c: out of memory for a joint of %zu children",
                         nlist);
     v3_copy(t, T->top_t);
@@ -547,8 +533,8 @@ static tt_status tile_segment(tiler *T, int32_t s, const double d0[3])
     T->cur = s;
     if (has_kids) {
         nk = tt_child_count_(t, s);
-        if (!grow(T->ctx, (void **)&T->kids, &T->capkids, nk, sizeof *T->kids) ||
-            !grow(T->ctx, (void **)&T->next, &T->capnext, nk, sizeof *T->next))
+        if (!tt_grow_(T->ctx, (void **)&T->kids, &T->capkids, nk, sizeof *T->kids) ||
+            !tt_grow_(T->ctx, (void **)&T->next, &T->capnext, nk, sizeof *T->next))
             return tt_error(T->ctx, TT_ERR_NOMEM, "tile.c: out of memory for %zu children", nk);
         double n_in[3];
         tt_segment_last_dir_(t->sec, g, d0, n_in);

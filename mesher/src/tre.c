@@ -14,6 +14,7 @@
  * point is the nearer end).  Tubes whose ParentID names no tube are roots.
  * Transforms of parent objects are not composed (each tube's own is used). */
 #include "line_reader.h"
+#include "grow_internal.h"
 #include "tubetree/mesher.h"
 
 #include <errno.h>
@@ -35,21 +36,6 @@ typedef struct {
     tube *t;
     size_t nt, capt;
 } tre;
-
-static int grow(tt_context *ctx, void **p, size_t *cap, size_t need, size_t elem)
-{
-    if (need <= *cap)
-        return 1;
-    size_t c = *cap ? *cap : 64;
-    while (c < need)
-        c *= 2;
-    void *q = tt_realloc(ctx, *p, c * elem);
-    if (!q)
-        return 0;
-    *p = q;
-    *cap = c;
-    return 1;
-}
 
 static tt_status parse(tre *T, tt_lines *lr)
 {
@@ -162,8 +148,8 @@ static tt_status parse(tre *T, tt_lines *lr)
             return tt_error(ctx, TT_ERR_LIMIT, "%s:%llu: %lld points exceed the limit of %llu", T->name,
                             (unsigned long long)at, (long long)npoints,
                             (unsigned long long)tt_context_limit(ctx, TT_LIMIT_TREE_NODES));
-        if (is_tube && (!grow(ctx, (void **)&T->xyz, &T->cap, 3 * (T->n + (size_t)npoints), sizeof(double)) ||
-                        !grow(ctx, (void **)&T->t, &T->capt, T->nt + 1, sizeof *T->t)))
+        if (is_tube && (!tt_grow_(ctx, (void **)&T->xyz, &T->cap, 3 * (T->n + (size_t)npoints), sizeof(double)) ||
+                        !tt_grow_(ctx, (void **)&T->t, &T->capt, T->nt + 1, sizeof *T->t)))
             return tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory for %lld points", T->name, (long long)npoints);
         if (is_tube) {
             size_t cr = T->cap / 3;

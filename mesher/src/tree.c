@@ -1,6 +1,7 @@
 /* tt_tree: segments of circular cross-sections, built from segments or from
  * SWC-like points.  Nothing here recurses: trees may be arbitrarily deep. */
 #include "tree_internal.h"
+#include "grow_internal.h"
 
 #include <math.h>
 #include <string.h>
@@ -26,32 +27,14 @@ void tt_tree_destroy(tt_tree *t)
     tt_free(t->ctx, t);
 }
 
-static int grow(tt_context *ctx, void **p, size_t *cap, size_t need, size_t elem)
-{
-    if (need <= *cap)
-        return 1;
-    size_t c = *cap ? *cap : 16;
-    while (c < need) {
-        if (c > SIZE_MAX / 2 / elem)
-            return 0;
-        c *= 2;
-    }
-    void *q = tt_realloc(ctx, *p, c * elem);
-    if (!q)
-        return 0;
-    *p = q;
-    *cap = c;
-    return 1;
-}
-
 tt_status tt_tree_reserve_(tt_tree *t, size_t sections, size_t segments)
 {
     size_t cs = t->capsec, cg = t->capseg, cl = t->capseg;
-    if (!grow(t->ctx, (void **)&t->sec, &cs, sections, sizeof *t->sec))
+    if (!tt_grow_(t->ctx, (void **)&t->sec, &cs, sections, sizeof *t->sec))
         return tt_error(t->ctx, TT_ERR_NOMEM, "out of memory for %zu cross-sections", sections);
     t->capsec = cs;
-    if (!grow(t->ctx, (void **)&t->seg, &cg, segments, sizeof *t->seg) ||
-        !grow(t->ctx, (void **)&t->last_child, &cl, segments, sizeof *t->last_child))
+    if (!tt_grow_(t->ctx, (void **)&t->seg, &cg, segments, sizeof *t->seg) ||
+        !tt_grow_(t->ctx, (void **)&t->last_child, &cl, segments, sizeof *t->last_child))
         return tt_error(t->ctx, TT_ERR_NOMEM, "out of memory for %zu segments", segments);
     t->capseg = cg < cl ? cg : cl;
     return TT_OK;
