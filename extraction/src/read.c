@@ -56,56 +56,112 @@ static void free_list(tt_context *ctx, char **list, size_t n)
     tt_free(ctx, list);
 }
 
-/* The regular files of a directory (not hidden), full paths, sorted. */
+#define LIST_MAX_FILES 200000u /* a study folder, not a whole archive */
+#define LIST_MAX_DEPTH 8
+
+typedef struct path_list {
+    char **v;
+    unsigned char *depth; /* only for the directory queue */
+    size_t n, cap;
+} path_list;
+
+static tt_status push_path(tt_context *ctx, path_list *l, char *p, unsigned char depth)
+{
+    if (l->n == l->cap) {
+        size_t nc = l->cap ? 2 * l->cap : 64;
+        char **nv = tt_realloc(ctx, l->v, nc * sizeof *nv);
+        if (!nv)
+            return TT_ERR_NOMEM;
+        l->v = nv;
+        unsigned char *nd = tt_realloc(ctx, l->depth, nc);
+        if (!nd)
+            return TT_ERR_NOMEM;
+        l->depth = nd;
+        l->cap = nc;
+    }
+    l->depth[l->n] = depth;
+    l->v[l->n++] = p;
+    return TT_OK;
+}
+
+/* The regular files (not hidden) under a directory and its subdirectories
+ * (a study folder with one folder per series), full paths, sorted.  An
+ * explicit queue, no recursion. */
 static tt_status list_dir(tt_context *ctx, const char *dir, char ***out, size_t *count)
 {
     *out = NULL;
     *count = 0;
-    DIR *dp = opendir(dir);
-    if (!dp)
-        return tt_error(ctx, TT_ERR_IO, "%s: cannot open the directory: %s", dir, strerror(errno));
-    char **list = NULL;
-    size_t n = 0, cap = 0;
+    path_list files = {0}, dirs = {0};
     tt_status st = TT_OK;
-    struct dirent *e;
-    size_t dlen = strlen(dir);
-    while ((e = readdir(dp)) != NULL) {
-        if (e->d_name[0] == '.')
+    size_t dlen0 = strlen(dir);
+    char *first = tt_alloc(ctx, dlen0 + 1);
+    if (!first || push_path(ctx, &dirs, first, 0) != TT_OK) {
+        tt_free(ctx, first);
+        st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", dir);
+        goto done;
+    }
+    memcpy(first, dir, dlen0 + 1);
+    for (size_t q = 0; q < dirs.n && !st; ++q) {
+        const char *d = dirs.v[q];
+        DIR *dp = opendir(d);
+        if (!dp) {
+            if (q == 0)
+                st = tt_error(ctx, TT_ERR_IO, "%s: cannot open the directory: %s", d,
+                              strerror(errno));
+            else
+                tt_warn(ctx, "%s: cannot open the directory: %s", d, strerror(errno));
             continue;
-        size_t len = dlen + 1 + strlen(e->d_name) + 1;
-        char *p = tt_alloc(ctx, len);
-        if (!p) {
-            st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", dir);
-            break;
         }
-        snprintf(p, len, "%s%s%s", dir, dlen && dir[dlen - 1] == '/' ? "" : "/", e->d_name);
-        struct stat sb;
-        if (stat(p, &sb) != 0 || !S_ISREG(sb.st_mode)) {
-            tt_free(ctx, p);
-            continue;
-        }
-        if (n == cap) {
-            size_t nc = cap ? 2 * cap : 64;
-            char **nl = tt_realloc(ctx, list, nc * sizeof *nl);
-            if (!nl) {
-                tt_free(ctx, p);
+        size_t dlen = strlen(d);
+        struct dirent *e;
+        while (!st && (e = readdir(dp)) != NULL) {
+            if (e->d_name[0] == '.')
+                continue;
+            size_t len = dlen + 1 + strlen(e->d_name) + 1;
+            char *p = tt_alloc(ctx, len);
+            if (!p) {
                 st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", dir);
                 break;
             }
-            list = nl;
-            cap = nc;
+            snprintf(p, len, "%s%s%s", d, dlen && d[dlen - 1] == '/' ? "" : "/", e->d_name);
+            /* linked directories are not followed (no loops), linked files are */
+            struct stat sb;
+            int is_dir = lstat(p, &sb) == 0 && S_ISDIR(sb.st_mode);
+            int is_file = !is_dir && stat(p, &sb) == 0 && S_ISREG(sb.st_mode);
+            if (is_file && files.n >= LIST_MAX_FILES) {
+                tt_free(ctx, p);
+                st = tt_error(ctx, TT_ERR_LIMIT,
+                              "%s: more than %u files below it; point at the study or series "
+                              "folder",
+                              dir, LIST_MAX_FILES);
+                break;
+            }
+            tt_status pst = TT_OK;
+            if (is_file)
+                pst = push_path(ctx, &files, p, 0);
+            else if (is_dir && dirs.depth[q] < LIST_MAX_DEPTH)
+                pst = push_path(ctx, &dirs, p, (unsigned char)(dirs.depth[q] + 1));
+            else
+                tt_free(ctx, p);
+            if (pst) {
+                tt_free(ctx, p);
+                st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", dir);
+            }
         }
-        list[n++] = p;
+        closedir(dp);
     }
-    closedir(dp);
+done:
+    free_list(ctx, dirs.v, dirs.n);
+    tt_free(ctx, dirs.depth);
+    tt_free(ctx, files.depth);
     if (st) {
-        free_list(ctx, list, n);
+        free_list(ctx, files.v, files.n);
         return st;
     }
-    if (n)
-        qsort(list, n, sizeof *list, cmp_str);
-    *out = list;
-    *count = n;
+    if (files.n)
+        qsort(files.v, files.n, sizeof *files.v, cmp_str);
+    *out = files.v;
+    *count = files.n;
     return TT_OK;
 }
 

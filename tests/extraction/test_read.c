@@ -193,6 +193,23 @@ TEST(read_series_selection)
     CHECK_OK(ctx, tt_volume_read(ctx, mixed, &o, &v));
     CHECK_EQ(v.dim[2], 20);
     CHECK(strcmp(v.meta->modality, "MR") == 0);
+    /* a study folder with one folder per series (and a link loop) */
+    char study[4096];
+    snprintf(study, sizeof study, "%.3900s/study", tmp);
+    CHECK(mkdir(study, 0777) == 0);
+    CHECK(symlink(study, path2(study, "loop")) == 0);
+    for (int i = 0; i < 2; ++i) {
+        tt_volume w;
+        tt_volume_init(&w);
+        if (pattern_volume(ctx, &w, i ? 9 : 6, 0) ||
+            write_series(ctx, &w, path2(study, i ? "SE2" : "SE1"), 70 + (uint64_t)i, "CT"))
+            return 1;
+        tt_volume_free(&w);
+    }
+    tt_clear_warnings(ctx);
+    CHECK_OK(ctx, tt_volume_read(ctx, study, NULL, &v));
+    CHECK_EQ(v.dim[2], 9);
+    CHECK(has_warning(ctx, "2 series"));
     tt_volume_free(&v);
     tt_context_destroy(ctx);
     return 0;
