@@ -136,6 +136,84 @@ TEST(extract_phantom_automatic_seed)
     return 0;
 }
 
+TEST(mask_centerlines_of_a_phantom_lumen)
+{
+    /* A lumen mask from elsewhere (here: the noiseless phantom thresholded
+     * half-way) gives the same tree through tt_mask_centerlines. */
+    tt_context *ctx = tt_context_create(NULL);
+    tt_phantom_options o;
+    tt_phantom_options_default(&o);
+    o.noise_sigma = 0;
+    o.bone = 0;
+    tt_tree *truth = NULL, *got = NULL;
+    tt_volume vol;
+    tt_volume_init(&vol);
+    CHECK_OK(ctx, tt_phantom_tree(ctx, &o, &truth));
+    CHECK_OK(ctx, tt_phantom_volume(ctx, &o, truth, &vol));
+    size_t n = tt_volume_voxel_count(&vol);
+    uint8_t *mask = malloc(n);
+    for (size_t i = 0; i < n; ++i)
+        mask[i] = vol.data[i] > 0.5 * (o.vessel_hu + o.tissue_hu);
+    tt_extract_options eo;
+    tt_extract_options_default(&eo);
+    eo.has_seed = 1;
+    memcpy(eo.seed, tt_tree_sections(truth)[0].c, sizeof eo.seed);
+    tt_extract_stats st;
+    CHECK_OK(ctx, tt_mask_centerlines(ctx, &vol, mask, &eo, &got, &st));
+    tt_compare_options co;
+    tt_compare_options_default(&co);
+    co.branch_min_radius_mm = 1.5 * o.spacing[0];
+    tt_compare_result r;
+    CHECK_OK(ctx, tt_tree_compare(ctx, got, truth, &co, &r));
+    fprintf(stderr, "mask: OV %.3f AI %.3f radius err %.3f (%+.3f) found %zu/%zu spurious %zu\n",
+            r.ov, r.ai_mm, r.radius_error_median, r.radius_error_mean, r.ref_branches_found,
+            r.ref_branches, r.ext_branches_spurious);
+    CHECK(r.ov >= 0.90);
+    CHECK(r.ai_mm <= 0.5 * o.spacing[0]);
+    CHECK(r.radius_error_median <= 0.15);
+    CHECK(r.ref_branches_found == r.ref_branches);
+    /* the root is at the seed */
+    const tt_section *s0 = tt_tree_sections(got);
+    double d = sqrt((s0->c[0] - eo.seed[0]) * (s0->c[0] - eo.seed[0]) +
+                    (s0->c[1] - eo.seed[1]) * (s0->c[1] - eo.seed[1]) +
+                    (s0->c[2] - eo.seed[2]) * (s0->c[2] - eo.seed[2]));
+    CHECK_MSG(d < 2.0 * tt_tree_sections(truth)[0].r, "root %.1f mm from the seed", d);
+    free(mask);
+    tt_tree_destroy(truth);
+    tt_tree_destroy(got);
+    tt_volume_free(&vol);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+TEST(extract_refuses_bad_input)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_volume vol;
+    tt_volume_init(&vol);
+    size_t dim[3] = {16, 16, 16};
+    double sp[3] = {1, 1, 1};
+    CHECK_OK(ctx, tt_volume_alloc(ctx, &vol, dim, NULL, sp, NULL));
+    for (size_t i = 0; i < tt_volume_voxel_count(&vol); ++i)
+        vol.data[i] = 40.0f; /* soft tissue only: no vessel */
+    tt_tree *t = NULL;
+    CHECK_EQ(tt_extract(ctx, &vol, NULL, &t, NULL), TT_ERR_NOT_FOUND);
+    CHECK(t == NULL);
+    CHECK(strstr(tt_context_message(ctx), "extract.c") != NULL);
+    tt_extract_options eo;
+    tt_extract_options_default(&eo);
+    eo.has_seed = 1;
+    eo.seed[0] = 1000; /* outside */
+    CHECK_EQ(tt_extract(ctx, &vol, &eo, &t, NULL), TT_ERR_NOT_FOUND);
+    eo.has_seed = 0;
+    eo.radius_min_mm = 5;
+    eo.radius_max_mm = 1;
+    CHECK_EQ(tt_extract(ctx, &vol, &eo, &t, NULL), TT_ERR_USAGE);
+    tt_volume_free(&vol);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
 /* ---- The real chest CTA (TotalSegmentator test case, aortic dissection) ---- */
 
 static int in_mask(const tt_volume *m, const double p[3])
