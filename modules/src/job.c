@@ -255,6 +255,22 @@ tt_status tt_job_rebase_files_(tt_job *job, const char *old_dir, const char *new
         tt_free(job->ctx, job->files[i]);
         job->files[i] = nf;
     }
+    /* warnings that name a file written into the temporary directory */
+    for (size_t i = 0; i < job->nwarnings; i++) {
+        const char *w = job->warnings[i], *at = strstr(w, old_dir);
+        if (!at)
+            continue;
+        size_t wl = strlen(w);
+        char *nw = tt_alloc(job->ctx, wl - ol + nl + 1);
+        if (!nw)
+            return tt_error(job->ctx, TT_ERR_NOMEM, "out of memory");
+        size_t pre = (size_t)(at - w);
+        memcpy(nw, w, pre);
+        memcpy(nw + pre, new_dir, nl);
+        memcpy(nw + pre + nl, at + ol, wl - pre - ol + 1);
+        tt_free(job->ctx, job->warnings[i]);
+        job->warnings[i] = nw;
+    }
     return TT_OK;
 }
 

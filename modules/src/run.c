@@ -86,10 +86,15 @@ tt_status tt_run(tt_context *ctx, const tt_params *params, const char *input,
     st = tt_job_set_outdir(job, tmp);
     if (!st)
         st = tt_pipeline_run(ctx, params, NULL, NULL, job);
-    if (!st) {
-        char path[4096];
-        snprintf(path, sizeof path, "%s/%s", tmp, TT_OUT_REPORT);
-        st = tt_job_add_file(job, path);
+    if (!st) { /* the report names the final paths */
+        char path[4096], final[4096];
+        if ((size_t)snprintf(path, sizeof path, "%s/%s", tmp, TT_OUT_REPORT) >= sizeof path ||
+            (size_t)snprintf(final, sizeof final, "%s/%s", outdir, TT_OUT_REPORT) >= sizeof final)
+            st = tt_error(ctx, TT_ERR_USAGE, "%s: path too long", outdir);
+        if (!st)
+            st = tt_job_rebase_files_(job, tmp, outdir);
+        if (!st)
+            st = tt_job_add_file(job, final);
         if (!st)
             st = tt_write_report(ctx, job, params, path);
     }
@@ -108,13 +113,13 @@ tt_status tt_run(tt_context *ctx, const tt_params *params, const char *input,
     }
     if (st) {
         remove_tree(tmp);
+        tt_job_set_outdir(job, NULL);
         if (old)
             rmdir(old);
     } else {
         if (old)
             remove_tree(old);
-        st = tt_job_rebase_files_(job, tmp, outdir);
-        tt_job_set_outdir(job, outdir);
+        st = tt_job_set_outdir(job, outdir);
     }
     tt_free(ctx, old);
     tt_free(ctx, tmp);

@@ -16,8 +16,8 @@ extern const tt_stage tt_stage_export;
  * runner. */
 void tt_job_begin_stage_(tt_job *job, const tt_stage *stage, int index, int count);
 
-/* Replace the prefix old_dir of recorded file paths by new_dir (tt_run,
- * after renaming its temporary directory). */
+/* Replace the prefix old_dir of recorded file paths, and its first mention
+ * in warnings, by new_dir (tt_run, after renaming its temporary directory). */
 tt_status tt_job_rebase_files_(tt_job *job, const char *old_dir, const char *new_dir);
 /* Append a stage record and move the context's warnings into the job. */
 tt_status tt_job_record_(tt_job *job, const tt_stage_record *rec);
