@@ -156,6 +156,7 @@ tt_status pp_joint_offsets(pp_work *w)
                 sstar = (long)b;
             }
         }
+        double tb[MAX_BRANCHES];
         for (size_t b = 0; b < nb; b++) {
             long skip = -1;
             if (b == 0) skip = sstar;
@@ -184,9 +185,44 @@ tt_status pp_joint_offsets(pp_work *w)
                     break;
                 x = fmin(L, x + 0.2 * fmin(at.r, J->r));
             }
+            tb[b] = t;
+        }
+        /* The hosts' first slabs (straightest: J -> N1, parent: its last
+         * slab) end where the children they host stand: a hole that reaches
+         * past a child's first section folds the child's first slab back
+         * (Fig. 9, step too large).  So a host's first kept section moves in
+         * to the smallest axial position, along the host, of the centres of
+         * the first sections of the children leaving on its side — never
+         * nearer J than a quarter of J's radius (measured on hand-made side
+         * branches at 20-45 degrees: with the cut none self-intersects,
+         * without it the child's first slab folds).  Its ball test against those children is not
+         * needed: the children's tubes start at their first sections, which
+         * are clear of the host. */
+        for (size_t hb = 0; hb < nb; hb++) {
+            if (!(hb == 0 || (long)hb == sstar) || !isfinite(tb[hb]))
+                continue;
+            double lim_axial = INFINITY;
+            for (size_t c = 1; c < nb; c++) {
+                if ((long)c == sstar || !isfinite(tb[c]))
+                    continue;
+                double cd = v3_dot(br[c].dir, br[hb].dir); /* cos of the angle to the host */
+                if (cd <= 0.05)
+                    continue; /* hosted by the other side */
+                tt_section X;
+                pp_at(w->s[br[c].seg].p, w->s[br[c].seg].n, 0, tb[c], &X);
+                double v[3];
+                v3_sub(X.c, J->c, v);
+                double ax = v3_dot(v, br[hb].dir);
+                if (ax < lim_axial)
+                    lim_axial = ax;
+            }
+            if (isfinite(lim_axial))
+                tb[hb] = fmax(0.25 * J->r, fmin(tb[hb], lim_axial));
+        }
+        for (size_t b = 0; b < nb; b++) {
             pp_seg *h = &w->s[br[b].seg];
-            if (br[b].reversed) h->t1 = t;
-            else h->t0 = t;
+            if (br[b].reversed) h->t1 = tb[b];
+            else h->t0 = tb[b];
         }
     }
     return TT_OK;

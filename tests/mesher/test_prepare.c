@@ -152,8 +152,21 @@ TEST(prepare_joint_sections_clear_parent_and_siblings)
         const tt_segment *g = tt_tree_segments(p);
         const tt_section *q = tt_tree_sections(p);
         CHECK_EQ(tt_tree_segment_count(p), 1 + (size_t)cases[c][1]);
+        /* the host (straightest) child, if any: the one whose first section is nearest J */
+        size_t host = 0;
+        if (cases[c][0] < 60) {
+            double best = INFINITY;
+            for (size_t a = 1; a < tt_tree_segment_count(p); a++) {
+                double d = dist3(q[g[a].first + 1].c, q[g[a].first].c);
+                if (d < best) { best = d; host = a; }
+            }
+        }
         for (size_t a = 1; a < tt_tree_segment_count(p); a++) {
             const tt_section *x = &q[g[a].first + 1];
+            if (a == host)
+                continue; /* the straightest hosts its siblings: its first slab ends
+                             before theirs start (checked by the self-intersection
+                             count below) */
             for (size_t b = 0; b < tt_tree_segment_count(p); b++) {
                 if (b == a || (b == 0 && cases[c][0] < 60))
                     continue; /* the straightest continues the parent through J */
@@ -322,6 +335,41 @@ TEST(prepare_random_trees_fewer_self_intersections)
     printf("self-intersecting face pairs: raw %zu, prepared %zu\n", raw_total, prep_total);
     CHECK(raw_total > 0);
     CHECK_MSG(prep_total * 3 <= raw_total, "prepared %zu vs raw %zu", prep_total, raw_total);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+/* A straight main vessel (r 2) with one side branch at a shallow angle: the
+ * main vessel's first slab after the joint must not reach past the branch's
+ * first section (else the branch's first slab folds back). */
+TEST(prepare_shallow_side_branches_tile_clean)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    const double angles[] = {20, 45}, radii[] = {0.5, 1, 1.5};
+    for (int ia = 0; ia < 2; ia++)
+        for (int ir = 0; ir < 3; ir++) {
+            double a = angles[ia] * PI / 180;
+            tt_tree *t, *p;
+            CHECK_OK(ctx, tt_tree_create(ctx, &t));
+            tt_section s[61];
+            for (int i = 0; i <= 60; i++)
+                s[i] = (tt_section){{0, 0, 0.5 * i}, 2};
+            int32_t root;
+            CHECK_OK(ctx, tt_tree_add_segment(ctx, t, -1, 61, s, &root));
+            for (int i = 1; i <= 60; i++)
+                s[i - 1] = (tt_section){{0, 0, 30 + 0.5 * i}, 2};
+            CHECK_OK(ctx, tt_tree_add_segment(ctx, t, root, 60, s, NULL));
+            for (int i = 1; i <= 60; i++)
+                s[i - 1] = (tt_section){{sin(a) * 0.5 * i, 0, 30 + cos(a) * 0.5 * i}, radii[ir]};
+            CHECK_OK(ctx, tt_tree_add_segment(ctx, t, root, 60, s, NULL));
+            CHECK_OK(ctx, tt_prepare(ctx, t, NULL, &p, NULL));
+            int ok;
+            size_t n = tile_selfint(ctx, p, &ok);
+            CHECK(ok);
+            CHECK_MSG(n == 0, "side branch at %g deg, r %g: %zu self-intersections", angles[ia], radii[ir], n);
+            tt_tree_destroy(p);
+            tt_tree_destroy(t);
+        }
     tt_context_destroy(ctx);
     return 0;
 }
