@@ -332,3 +332,45 @@ TEST(extract_chest_cta_aorta)
     tt_context_destroy(ctx);
     return 0;
 }
+
+TEST(extract_chest_cta_dicom_equals_nifti)
+{
+    const char *p = tt_test_shared("chest-cta/ct.nii.gz");
+    if (!p)
+        SKIP("../shared/data/chest-cta is absent");
+    char nii[4096], dcm[4096];
+    snprintf(nii, sizeof nii, "%s", p);
+    p = tt_test_shared("chest-cta/dicom");
+    if (!p)
+        SKIP("../shared/data/chest-cta/dicom is absent");
+    snprintf(dcm, sizeof dcm, "%s", p);
+    tt_context *ctx = tt_context_create(NULL);
+    tt_volume a, b;
+    tt_volume_init(&a);
+    tt_volume_init(&b);
+    CHECK_OK(ctx, tt_volume_read(ctx, nii, NULL, &a));
+    CHECK_OK(ctx, tt_volume_read(ctx, dcm, NULL, &b));
+    tt_extract_options eo;
+    tt_extract_options_default(&eo);
+    eo.has_seed = 1;
+    eo.seed[0] = 4.9; /* mid ascending aorta, LPS */
+    eo.seed[1] = -184.5;
+    eo.seed[2] = 698.6;
+    tt_tree *ta = NULL, *tb = NULL;
+    CHECK_OK(ctx, tt_extract(ctx, &a, &eo, &ta, NULL));
+    CHECK_OK(ctx, tt_extract(ctx, &b, &eo, &tb, NULL));
+    tt_compare_result r;
+    CHECK_OK(ctx, tt_tree_compare(ctx, tb, ta, NULL, &r));
+    fprintf(stderr, "DICOM vs NIfTI: %zu vs %zu segments, OV %.4f AI %.4f mm radius err %.4f\n",
+            tt_tree_segment_count(tb), tt_tree_segment_count(ta), r.ov, r.ai_mm,
+            r.radius_error_median);
+    CHECK(r.ov >= 0.999);
+    CHECK(r.ai_mm < 0.01);
+    CHECK(r.radius_error_median < 0.001);
+    tt_tree_destroy(ta);
+    tt_tree_destroy(tb);
+    tt_volume_free(&a);
+    tt_volume_free(&b);
+    tt_context_destroy(ctx);
+    return 0;
+}
