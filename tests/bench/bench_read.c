@@ -18,6 +18,8 @@ static double now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+static double cpu(void) { return (double)clock() / CLOCKS_PER_SEC; }
+
 static long peak_rss_mb(void)
 {
     struct rusage ru;
@@ -38,19 +40,22 @@ static void bench_one(tt_context *ctx, const char *label, const char *path)
         printf("%-22s skipped (%s absent)\n", label, path);
         return;
     }
-    double t[3];
+    double t[3], c[3];
     tt_volume v;
     tt_volume_init(&v);
     for (int r = 0; r < 3; ++r) {
-        double t0 = now();
+        double t0 = now(), c0 = cpu();
         if (tt_volume_read(ctx, path, NULL, &v) != TT_OK) {
             printf("%-22s failed: %s\n", label, tt_context_message(ctx));
             return;
         }
         t[r] = now() - t0;
+        c[r] = cpu() - c0;
     }
     qsort(t, 3, sizeof t[0], cmp_d);
-    printf("%-22s %8.3f s  %zu x %zu x %zu%s\n", label, t[1], v.dim[0], v.dim[1], v.dim[2],
+    qsort(c, 3, sizeof c[0], cmp_d);
+    printf("%-22s %8.3f s wall %8.3f s cpu  %zu x %zu x %zu%s\n", label, t[1], c[1], v.dim[0],
+           v.dim[1], v.dim[2],
            v.meta && v.meta->resampled ? " (resampled)" : "");
     tt_volume_free(&v);
 }
@@ -79,7 +84,7 @@ int main(int argc, char **argv)
     tt_tree *tree = NULL;
     tt_volume v;
     tt_volume_init(&v);
-    double t0 = now();
+    double t0 = now(), c0 = cpu();
     if (tt_phantom_tree(ctx, &o, &tree) != TT_OK) {
         printf("phantom tree failed: %s\n", tt_context_message(ctx));
         return 1;
@@ -89,10 +94,10 @@ int main(int argc, char **argv)
         printf("phantom volume failed: %s\n", tt_context_message(ctx));
         return 1;
     }
-    double t2 = now();
-    printf("phantom 512x512x300     tree %.3f s (%zu segments, %zu sections), volume %.3f s, "
-           "peak RSS %ld MB\n",
-           t1 - t0, tt_tree_segment_count(tree), tt_tree_section_count(tree), t2 - t1,
+    double t2 = now(), c2 = cpu();
+    printf("phantom 512x512x300     tree %.3f s (%zu segments, %zu sections), volume %.3f s wall "
+           "(tree+volume %.3f s cpu), peak RSS %ld MB\n",
+           t1 - t0, tt_tree_segment_count(tree), tt_tree_section_count(tree), t2 - t1, c2 - c0,
            peak_rss_mb());
     char dir[] = "/tmp/bench_read_XXXXXX";
     if (mkdtemp(dir)) {
