@@ -179,23 +179,31 @@ int tt_phantom_bone_box(const tt_phantom_options *opt, double center[3], double 
 /* at the widest end.                                                        */
 /* ------------------------------------------------------------------------ */
 typedef struct tt_extract_options {
-    double radius_min_mm, radius_max_mm; /* vessel radii (default 0.5, 20); lumen
-                                            deeper than radius_max is a chamber
-                                            or organ and is cut away           */
+    double radius_min_mm, radius_max_mm; /* vessel radii (default 0.5, 20 mm):
+                                            the vesselness scales; lumen deeper
+                                            than radius_max is a chamber or
+                                            organ and is cut away; a front
+                                            piece wider than 3 such cross-
+                                            sections stops growing            */
     int has_seed;                        /* 1: grow from seed[] (LPS mm)          */
     double seed[3];
-    /* Lumen HU window.  NAN (default) = automatic: low from the histogram
-     * (or half-way between the seed's vessel and its surroundings), high =
-     * max(700, vessel + 300): brighter voxels are bone and block growth. */
+    /* Lumen HU window.  NAN (default) = automatic: low = Otsu's level of the
+     * seed's neighbourhood (the boundary where radii are measured; growth
+     * goes half-way lower unless that leaks), high = max(700, vessel at the
+     * seed + 300): brighter voxels and their neighbours are bone and block
+     * growth.  A given low is used for both. */
     double lumen_low_hu, lumen_high_hu;
-    int use_vesselness;       /* Hessian objectness for the automatic seed and
-                                 the leak guard (default 1)                    */
+    int use_vesselness;       /* automatic seed at the most tubular bright
+                                 structure (Hessian objectness; default 1);
+                                 0 = the largest bright component           */
     int has_roi;              /* 1: work only inside the LPS box roi_min..roi_max */
     double roi_min[3], roi_max[3];
     double spur_factor;       /* a leaf branch shorter than spur_factor * the
-                                 radius at its junction is a spur (default 1.5) */
+                                 radius at its junction, or whose tip stays in
+                                 the junction's inscribed balls, is a spur
+                                 (default 2)                                   */
     double min_branch_mm;     /* leaf branches shorter than this go (default 0:
-                                 1.5 voxels)                                    */
+                                 3 voxels)                                      */
     size_t max_trees;         /* keep this many largest trees (default 1)     */
     double close_mm;          /* closing radius (mm) bridging thin dark gaps in
                                  the lumen, e.g. a dissection flap (default 0 =
