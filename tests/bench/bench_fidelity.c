@@ -250,6 +250,50 @@ int main(int argc, char **argv)
     (void)argc;
     (void)argv;
 #endif
+    /* the index: 10^6 queries on a 10^4-slab random tree */
+    {
+        tt_random_tree_options ro;
+        tt_random_tree_options_default(&ro);
+        ro.seed = 7;
+        ro.target_slabs = 10000;
+        tt_tree *t;
+        tt_ideal *id;
+        if (!tt_tree_random(ctx, &ro, &t) && !tt_ideal_create(ctx, t, &id)) {
+            const tt_section *sec = tt_tree_sections(t);
+            size_t ns = tt_tree_section_count(t);
+            unsigned r = 12345;
+            double acc = 0;
+            clock_t c0 = clock();
+            for (int q = 0; q < 1000000; q++) {
+                r = r * 1103515245u + 12345u;
+                const tt_section *c = &sec[(r >> 8) % ns];
+                double p[3];
+                for (int k = 0; k < 3; k++) {
+                    r = r * 1103515245u + 12345u;
+                    p[k] = c->c[k] + (((r >> 8) & 0xffff) / 65536.0 - 0.5) * 6 * c->r;
+                }
+                tt_ideal_info info;
+                acc += tt_ideal_distance(id, p, &info);
+            }
+            printf("ideal surface: 10^6 queries (with joint distance) on %zu slabs: %.2f s (checksum %.3g)\n",
+                   tt_tree_slab_count(t), (double)(clock() - c0) / CLOCKS_PER_SEC, acc);
+            tt_ideal_destroy(id);
+            /* the self-intersection test on its base mesh and on level 2 */
+            for (int level = 0; level <= 2; level += 2) {
+                tt_mesh m;
+                tt_mesh_init(&m);
+                if (!make_mesh(ctx, t, level, &m)) {
+                    size_t n = 0;
+                    clock_t c1 = clock();
+                    tt_mesh_self_intersections_(ctx, &m, &n);
+                    printf("self-intersection test, level %d: %zu faces in %.2f s (%zu pairs; unprepared tree)\n",
+                           level, m.face_count, (double)(clock() - c1) / CLOCKS_PER_SEC, n);
+                }
+                tt_mesh_free(&m);
+            }
+            tt_tree_destroy(t);
+        }
+    }
     tt_context_destroy(ctx);
     return 0;
 }
