@@ -38,3 +38,21 @@ else()
   target_compile_definitions(bench_fidelity PRIVATE TT_SHARED_DATA_DEFAULT="${PROJECT_SOURCE_DIR}/../shared/data")
 endif()
 tt_strict(bench_fidelity)
+if(NOT TT_MESHER_ONLY)
+  # peers: side-by-side benchmarks (run_peers.sh; `cmake --build B --target bench`)
+  add_library(tt_bench_peer_vtk STATIC peer_vtk.cxx)
+  target_link_libraries(tt_bench_peer_vtk PRIVATE ${VTK_LIBRARIES})
+  vtk_module_autoinit(TARGETS tt_bench_peer_vtk MODULES ${VTK_LIBRARIES})
+  tt_strict(tt_bench_peer_vtk)
+  foreach(b peer_implicit peer_tubes peer_volume bench_tree bench_distance)
+    add_executable(${b} ${b}.c)
+    target_link_libraries(${b} PRIVATE tt_bench_peer_vtk tt_modules tt_extraction tt_mesher m)
+    tt_strict(${b})
+  endforeach()
+  add_custom_target(bench
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/run_peers.sh ${PROJECT_BINARY_DIR}
+    DEPENDS tubetree bench_mesher bench_subdivide peer_implicit peer_tubes peer_volume
+            bench_tree bench_distance
+    USES_TERMINAL
+    COMMENT "side-by-side benchmarks -> tests/bench/results.md")
+endif()
