@@ -488,6 +488,34 @@ TEST(read_hostile_dicom)
     CHECK_EQ(tt_volume_read(ctx, dir, NULL, &v), TT_ERR_LIMIT);
     tt_context_set_limit(ctx, TT_LIMIT_VOXELS, 2000000000ull);
 
+    /* huge declared dimensions: Rows and Columns patched to 65535 in every file */
+    if (fresh_series(ctx, "huge", 5, 0, dir, sizeof dir))
+        return 1;
+    for (int k = 1; k <= 12; ++k) {
+        char name[32];
+        snprintf(name, sizeof name, "IM%04d.dcm", k);
+        size_t n = 0;
+        unsigned char *buf = (unsigned char *)tt_test_read_file(path2(dir, name), &n);
+        CHECK(buf != NULL);
+        int patched = 0;
+        for (size_t i = 0; i + 10 <= n; ++i)
+            if (buf[i] == 0x28 && buf[i + 1] == 0 && (buf[i + 2] == 0x10 || buf[i + 2] == 0x11) &&
+                buf[i + 3] == 0 && buf[i + 4] == 'U' && buf[i + 5] == 'S' && buf[i + 6] == 2 &&
+                buf[i + 7] == 0) {
+                buf[i + 8] = buf[i + 9] = 0xFF;
+                ++patched;
+            }
+        CHECK_EQ(patched, 2);
+        FILE *hf = fopen(path2(dir, name), "wb");
+        CHECK(hf != NULL);
+        CHECK(fwrite(buf, 1, n, hf) == n);
+        fclose(hf);
+        free(buf);
+    }
+    CHECK_EQ(tt_volume_read(ctx, dir, NULL, &v), TT_ERR_LIMIT);
+    CHECK_MSG(strstr(tt_context_message(ctx), "65535 x 65535") != NULL, "%s",
+              tt_context_message(ctx));
+
     /* nothing there */
     CHECK_EQ(tt_volume_read(ctx, path2(tt_test_tmpdir(), "does-not-exist"), NULL, &v), TT_ERR_IO);
     snprintf(dir, sizeof dir, "%.3900s/empty", tt_test_tmpdir());
