@@ -16,6 +16,9 @@
 #include <sys/stat.h>
 
 #define KEY_MAX 640
+/* Largest step resampled across: GAP_FACTOR x the median step, and at least GAP_MIN_MM. */
+#define GAP_FACTOR 4.0
+#define GAP_MIN_MM 5.0
 
 typedef struct group {
     uint64_t hash; /* of its key (group_key of its first file) */
@@ -661,6 +664,18 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
         smax = steps[ns - 2];
         step = steps[(ns - 1) / 2];
         uneven = smax - smin > fmax(1e-3, 0.01 * step);
+        /* a gap of several missing slices would be invented anatomy, not resampling */
+        if (smax > GAP_FACTOR * step && smax > GAP_MIN_MM) {
+            size_t k = 0;
+            while (k + 1 < ns && d[k + 1] - d[k] < smax)
+                ++k;
+            st = tt_error(ctx, TT_ERR_INVALID,
+                          "%s: a gap of %.2f mm between %s and %s (the usual step is %.2f mm): "
+                          "slices are missing; refusing to interpolate across it",
+                          label, smax, base_name(paths[sl[k].file]),
+                          base_name(paths[sl[k + 1 < ns ? k + 1 : k].file]), step);
+            goto done;
+        }
     } else {
         step = h0->slice_thickness > 0 ? h0->slice_thickness : (sx < sy ? sx : sy);
     }

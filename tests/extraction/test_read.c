@@ -414,6 +414,18 @@ TEST(read_hostile_dicom)
     for (size_t k = 0; k < 12; ++k)
         CHECK_NEAR(TT_VOXEL(&v, 3, 4, k), 10 * 3 - 7 * 4 + 40 * (double)k - 500, 0.51);
 
+    /* a gap of five missing slices (9 mm for 1.5 mm steps): refused, not invented */
+    if (fresh_series(ctx, "bigGap", 5, 0, dir, sizeof dir))
+        return 1;
+    for (int k = 4; k <= 8; ++k) {
+        char name[32];
+        snprintf(name, sizeof name, "IM%04d.dcm", k);
+        CHECK(remove(path2(dir, name)) == 0);
+    }
+    CHECK_EQ(tt_volume_read(ctx, dir, NULL, &v), TT_ERR_INVALID);
+    CHECK_MSG(strstr(tt_context_message(ctx), "gap of 9.00 mm between IM0003.dcm and IM0009.dcm"),
+              "%s", tt_context_message(ctx));
+
     /* a duplicate file (same position, same pixels): dropped with a warning */
     if (fresh_series(ctx, "dup", 5, 0, dir, sizeof dir))
         return 1;
