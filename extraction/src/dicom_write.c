@@ -8,6 +8,7 @@
 #include "itk_io.h"
 
 #include <dirent.h>
+#include <stdatomic.h>
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -67,11 +68,12 @@ void tt_dicom_uid(uint64_t seed, const char *what, uint64_t index, char uid[TT_U
 
 uint64_t tt_dicom_uid_seed_random(void)
 {
-    static unsigned counter;
+    static atomic_uint counter; /* distinct seeds for calls in the same nanosecond */
     struct timespec ts;
     clock_gettime(CLOCK_REALTIME, &ts);
     uint64_t s = mix64((uint64_t)ts.tv_sec * 1000000007ull + (uint64_t)ts.tv_nsec);
-    s = mix64(s ^ (uint64_t)getpid() ^ ((uint64_t)++counter << 40));
+    unsigned c = atomic_fetch_add(&counter, 1u) + 1u;
+    s = mix64(s ^ (uint64_t)getpid() ^ ((uint64_t)c << 40));
     return s ^ (uint64_t)(uintptr_t)&ts;
 }
 
