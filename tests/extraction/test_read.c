@@ -648,6 +648,18 @@ TEST(phantom_dicom_round_trip)
     CHECK_EQ(tt_volume_write_dicom(ctx, &v, a, &o, NULL), TT_ERR_EXISTS);
     o.overwrite = 1;
     CHECK_OK(ctx, tt_volume_write_dicom(ctx, &v, a, &o, NULL));
+    /* without reproducible, two writes get different UIDs */
+    char c1[4096], c2[4096];
+    snprintf(c1, sizeof c1, "%.3900s/c1", tt_test_tmpdir());
+    snprintf(c2, sizeof c2, "%.3900s/c2", tt_test_tmpdir());
+    tt_dicom_write_options_default(&o);
+    tt_volume_meta *m1 = NULL, *m2 = NULL;
+    CHECK_OK(ctx, tt_volume_write_dicom(ctx, &v, c1, &o, &m1));
+    CHECK_OK(ctx, tt_volume_write_dicom(ctx, &v, c2, &o, &m2));
+    CHECK(strcmp(m1->series_uid, m2->series_uid) != 0);
+    CHECK(strcmp(m1->study_uid, m2->study_uid) != 0);
+    tt_volume_meta_free(m1);
+    tt_volume_meta_free(m2);
     /* UIDs are valid DICOM UIDs */
     char uid[TT_UID_SIZE];
     tt_dicom_uid(UINT64_MAX, "series", UINT64_MAX, uid);
