@@ -6,8 +6,11 @@
  * not copy).
  *
  *   weight w(t) with t = distance to the nearest joint centre / its radius:
- *     0 for t <= blend_start, 1 for t >= blend_end, smoothstep in between;
- *     1 when the tree has no joint.
+ *     joint_weight for t <= blend_start, 1 for t >= blend_end, smoothstep in
+ *     between; 1 when the tree has no joint.  The step limit blends the same
+ *     way from max_step_joint to max_step (tube parts need a few per cent of
+ *     r; a larger limit there only lets vertices buried in a neighbouring
+ *     branch jump out and through it).
  *   move: find the root t* of d(p + t·n) = 0 along the vertex normal n by
  *     a few Newton-like steps (t -= d, exact for a normal that is the
  *     surface gradient, as on tube parts), then move by w·t*, clamped to
@@ -21,7 +24,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-static double blend_weight(const tt_ideal_info *info, double a, double b)
+/* 0 at (or closer than) blend start, 1 from blend end on, smoothstep between;
+ * 1 without joints. */
+static double tube_factor(const tt_ideal_info *info, double a, double b)
 {
     if (!isfinite(info->joint_distance) || !(info->joint_radius > 0))
         return 1.0;
@@ -157,6 +162,48 @@ tt_status tt_measure_fidelity(tt_context *ctx, const tt_mesh *mesh, const tt_tre
     return st;
 }
 
+/* Root of f(t) = d(p + t n) on |t| <= limit, f(0) = d0: the first step is
+ * t = -d0 (exact when n is the surface gradient); a sign change brackets the
+ * root, which a few secant/bisection steps refine.  Without a sign change
+ * within the limit: 0 (the vertex is left where it is). */
+static double root_along_normal(const tt_ideal *ideal, const double p[3], const double n[3],
+                                double d0, double limit, int iterations)
+{
+    double t0 = 0.0, f0 = d0;
+    double t1 = -d0;
+    if (t1 > limit)
+        t1 = limit;
+    if (t1 < -limit)
+        t1 = -limit;
+    double q[3] = {p[0] + t1 * n[0], p[1] + t1 * n[1], p[2] + t1 * n[2]};
+    double f1 = tt_ideal_distance(ideal, q, NULL);
+    if ((f1 > 0) == (f0 > 0) && f1 != 0.0) {
+        /* not bracketed: try the far end of the allowed range */
+        double t2 = d0 > 0 ? -limit : limit;
+        if (t2 == t1)
+            return fabs(f1) < fabs(f0) ? t1 : 0.0;
+        q[0] = p[0] + t2 * n[0], q[1] = p[1] + t2 * n[1], q[2] = p[2] + t2 * n[2];
+        double f2 = tt_ideal_distance(ideal, q, NULL);
+        if ((f2 > 0) == (f0 > 0) && f2 != 0.0)
+            return 0.0;
+        t0 = t1, f0 = f1, t1 = t2, f1 = f2;
+    }
+    for (int it = 0; it < iterations + 2 && f1 != 0.0; it++) {
+        /* secant inside the bracket, bisection when it would leave it */
+        double t = t1 - f1 * (t1 - t0) / (f1 - f0);
+        double lo = t0 < t1 ? t0 : t1, hi = t0 < t1 ? t1 : t0;
+        if (!(t > lo && t < hi))
+            t = 0.5 * (t0 + t1);
+        q[0] = p[0] + t * n[0], q[1] = p[1] + t * n[1], q[2] = p[2] + t * n[2];
+        double f = tt_ideal_distance(ideal, q, NULL);
+        if ((f > 0) == (f0 > 0))
+            t0 = t, f0 = f;
+        else
+            t1 = t, f1 = f;
+    }
+    return fabs(f0) < fabs(f1) ? t0 : t1;
+}
+
 tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
                        const tt_subdivide_options *opt, tt_subdivide_stats *s)
 {
@@ -178,7 +225,7 @@ tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
         tt_ideal_destroy(ideal);
         return st;
     }
-    double zone = opt->fit_blend_end;
+    double zone = TT_JOINT_ZONE;
     size_t moved = 0;
     double max_step = 0.0;
     for (size_t i = 0; i < mesh->point_count; i++) {
@@ -188,32 +235,26 @@ tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
         tt_ideal_info info;
         double d = tt_ideal_distance(ideal, p, &info);
         bins_add(&before, d, &info, zone);
-        double w = blend_weight(&info, opt->fit_blend_start, opt->fit_blend_end);
-        double r = info.radius > 0 ? info.radius : 1.0, limit = opt->fit_max_step * r;
-        if (w > 0.0 && (n[0] != 0.0 || n[1] != 0.0 || n[2] != 0.0)) {
-            /* root of d(p + t n) along the normal */
-            double t = 0.0;
-            for (int it = 0; it < opt->fit_iterations; it++) {
-                t -= d;
-                if (t > limit)
-                    t = limit;
-                if (t < -limit)
-                    t = -limit;
-                if (it + 1 < opt->fit_iterations) {
-                    double q[3] = {p[0] + t * n[0], p[1] + t * n[1], p[2] + t * n[2]};
-                    d = tt_ideal_distance(ideal, q, NULL);
-                    if (fabs(d) < 1e-9 * r)
-                        break;
+        /* weight and step limit: fit_joint_weight / fit_max_step_joint at
+         * joints, 1 / fit_max_step on tube parts, smoothly in between */
+        double x = tube_factor(&info, opt->fit_blend_start, opt->fit_blend_end);
+        double w = opt->fit_joint_weight + (1.0 - opt->fit_joint_weight) * x;
+        double r = info.radius > 0 ? info.radius : 1.0;
+        double limit = r * (opt->fit_max_step_joint + (opt->fit_max_step - opt->fit_max_step_joint) * x);
+        if (w > 0.0 && (n[0] != 0.0 || n[1] != 0.0 || n[2] != 0.0) && d != 0.0) {
+            double t = root_along_normal(ideal, p, n, d, limit, opt->fit_iterations) * w;
+            if (t != 0.0) {
+                double q[3] = {p[0] + t * n[0], p[1] + t * n[1], p[2] + t * n[2]};
+                tt_ideal_info qi;
+                double dq = tt_ideal_distance(ideal, q, &qi);
+                if (fabs(dq) < fabs(d)) { /* only moves that bring the vertex closer */
+                    memcpy(p, q, sizeof q);
+                    d = dq, info = qi;
+                    moved++;
+                    if (fabs(t) / r > max_step)
+                        max_step = fabs(t) / r;
                 }
             }
-            t *= w;
-            for (int k = 0; k < 3; k++)
-                p[k] += t * n[k];
-            if (t != 0.0)
-                moved++;
-            if (fabs(t) / r > max_step)
-                max_step = fabs(t) / r;
-            d = tt_ideal_distance(ideal, p, &info);
         }
         bins_add(&after, d, &info, zone);
     }

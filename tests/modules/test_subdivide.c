@@ -265,7 +265,7 @@ TEST(subdivide_fit_straight_tube)
     CHECK(st.before_fit.tube_p95 > st.after_fit.tube_p95);
     /* independent measurement agrees, and every vertex is at radius r */
     tt_fidelity fid;
-    CHECK_OK(ctx, tt_measure_fidelity(ctx, &out, tree, opt.fit_blend_end, &fid));
+    CHECK_OK(ctx, tt_measure_fidelity(ctx, &out, tree, TT_JOINT_ZONE, &fid));
     CHECK_NEAR(fid.tube_p95, st.after_fit.tube_p95, 1e-6);
     for (size_t i = 0; i < out.point_count; i++) {
         const double *p = &out.points[3 * i];
@@ -274,9 +274,10 @@ TEST(subdivide_fit_straight_tube)
     CHECK_EQ(bad_edges(&out), 0);
     /* --fit none leaves the level-2 control mesh off the circle */
     opt.fit = TT_FIT_NONE;
+    opt.limit = 0;
     CHECK_OK(ctx, tt_subdivide(ctx, &base, tree, &opt, &out, &st));
     CHECK(!st.fitted);
-    CHECK_OK(ctx, tt_measure_fidelity(ctx, &out, tree, opt.fit_blend_end, &fid));
+    CHECK_OK(ctx, tt_measure_fidelity(ctx, &out, tree, TT_JOINT_ZONE, &fid));
     CHECK(fid.tube_p95 > 0.01);
     tt_tree_destroy(tree);
     tt_mesh_free(&out);
@@ -303,6 +304,172 @@ TEST(subdivide_rejects_bad_input)
     CHECK_EQ(tt_subdivide(ctx, &base, NULL, &opt, &out, NULL), TT_ERR_LIMIT);
     tt_mesh_free(&out);
     tt_mesh_free(&base);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+/* ---- tiled random trees (tt_tree_random + tt_tile) ---- */
+
+static int tile_random(tt_context *ctx, uint64_t seed, size_t slabs, tt_tree **tree, tt_mesh *base)
+{
+    tt_random_tree_options ro;
+    tt_random_tree_options_default(&ro);
+    ro.seed = seed;
+    ro.target_slabs = slabs;
+    if (tt_tree_random(ctx, &ro, tree))
+        return 1;
+    tt_tile_options to;
+    tt_tile_options_default(&to);
+    to.ring_scale = tt_ring_scale_for_limit();
+    return tt_tile(ctx, *tree, &to, base, NULL) != TT_OK;
+}
+
+/* Levels 1-3 of tiled random trees: 4^k·Q quads, an oriented 2-manifold with
+ * the base's boundary loops and Euler characteristic, segments carried. */
+TEST(subdivide_random_trees_manifold)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    for (uint64_t seed = 1; seed <= 12; seed++) {
+        tt_tree *tree = NULL;
+        tt_mesh base, out;
+        tt_mesh_init(&base);
+        tt_mesh_init(&out);
+        CHECK_OK(ctx, tile_random(ctx, seed, 60, &tree, &base));
+        tt_mesh_report rb, ro;
+        CHECK_OK(ctx, tt_mesh_check(ctx, &base, NULL, &rb));
+        CHECK(rb.oriented);
+        for (int level = 1; level <= 3; level++) {
+            tt_subdivide_options opt;
+            tt_subdivide_options_default(&opt);
+            opt.level = level;
+            opt.limit = level == 2;
+            CHECK_OK(ctx, tt_subdivide(ctx, &base, tree, &opt, &out, NULL));
+            CHECK_EQ(out.face_count, base.face_count << (2 * level));
+            CHECK_OK(ctx, tt_mesh_check(ctx, &out, NULL, &ro));
+            CHECK_MSG(ro.oriented, "seed %llu level %d: not an oriented manifold (%zu nonmanifold "
+                      "edges, %zu misoriented)", (unsigned long long)seed, level,
+                      ro.nonmanifold_edges, ro.misoriented_edges);
+            CHECK_EQ(ro.boundary_loops, rb.boundary_loops);
+            CHECK_EQ(ro.euler, rb.euler);
+            CHECK_EQ(ro.components, rb.components);
+            CHECK_EQ(ro.degenerate_faces, 0);
+            CHECK_EQ(bad_edges(&out), 0);
+        }
+        tt_mesh_free(&out);
+        tt_mesh_free(&base);
+        tt_tree_destroy(tree);
+    }
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+/* The fit at level 2 on random trees: tube p95 <= 1 % of the local radius,
+ * an oriented manifold, joints no worse than plain subdivision, and the
+ * self-intersection guard's bookkeeping.  (The issue's joint target, p95 <=
+ * 5 %, is not reached on these trees: see the figures printed.) */
+TEST(subdivide_fit_random_trees)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    double worst_tube = 0, worst_joint = 0;
+    for (uint64_t seed = 1; seed <= 8; seed++) {
+        tt_tree *tree = NULL;
+        tt_mesh base, plain, fitted;
+        tt_mesh_init(&base);
+        tt_mesh_init(&plain);
+        tt_mesh_init(&fitted);
+        CHECK_OK(ctx, tile_random(ctx, seed, 80, &tree, &base));
+        tt_subdivide_options opt;
+        tt_subdivide_options_default(&opt);
+        CHECK(opt.fit_check);
+        tt_subdivide_stats st;
+        CHECK_OK(ctx, tt_subdivide(ctx, &base, tree, &opt, &fitted, &st));
+        CHECK(st.fitted);
+        opt.fit = TT_FIT_NONE;
+        CHECK_OK(ctx, tt_subdivide(ctx, &base, tree, &opt, &plain, NULL));
+        tt_fidelity fp, ff;
+        CHECK_OK(ctx, tt_measure_fidelity(ctx, &plain, tree, TT_JOINT_ZONE, &fp));
+        CHECK_OK(ctx, tt_measure_fidelity(ctx, &fitted, tree, TT_JOINT_ZONE, &ff));
+        printf("seed %llu: plain tube p95 %.2f %% joint p95 %.2f %% | fitted tube p95 %.3f %% "
+               "max %.2f %%, joint p95 %.2f %% max %.1f %%, joint weight %.2f, "
+               "self-intersecting pairs %zu -> %zu\n",
+               (unsigned long long)seed, 100 * fp.tube_p95, 100 * fp.joint_p95,
+               100 * ff.tube_p95, 100 * ff.tube_max, 100 * ff.joint_p95, 100 * ff.joint_max,
+               st.fit_joint_weight_used, st.self_intersections_before, st.self_intersections_after);
+        CHECK_NEAR(ff.tube_p95, st.after_fit.tube_p95, 1e-6);
+        /* exact on tube parts.  Some random trees bury whole stretches of tube
+         * inside neighbouring branches (plain tube p95 > 10 %: seeds 4-6);
+         * there the fit only improves. */
+        CHECK(ff.tube_p95 < fp.tube_p95);
+        if (fp.tube_p95 < 0.10)
+            CHECK_MSG(ff.tube_p95 <= 0.01, "seed %llu: tube p95 %.3f %%",
+                      (unsigned long long)seed, 100 * ff.tube_p95);
+        CHECK(ff.joint_p95 <= fp.joint_p95 + 0.01);
+        worst_tube = fmax(worst_tube, ff.tube_p95);
+        worst_joint = fmax(worst_joint, ff.joint_p95);
+        tt_mesh_report rf;
+        CHECK_OK(ctx, tt_mesh_check(ctx, &fitted, NULL, &rf));
+        CHECK(rf.oriented);
+        CHECK(st.fit_joint_weight_used >= 0 && st.fit_joint_weight_used <= 1);
+        CHECK(st.self_intersections_after <= st.self_intersections_before ||
+              st.fit_joint_weight_used == 0);
+        tt_mesh_free(&fitted);
+        tt_mesh_free(&plain);
+        tt_mesh_free(&base);
+        tt_tree_destroy(tree);
+    }
+    printf("worst over seeds: tube p95 %.3f %%, joint p95 %.2f %%\n", 100 * worst_tube,
+           100 * worst_joint);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+/* A symmetric bifurcation: the full fit (joint weight 1, no guard) pulls the
+ * crotch out onto the round cones: joint p95 falls to about half of plain
+ * subdivision's, tube parts exact. */
+TEST(subdivide_fit_bifurcation)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_tree *t = NULL;
+    CHECK_OK(ctx, tt_tree_create(ctx, &t));
+    tt_section p[6], c[5];
+    for (int i = 0; i < 6; i++)
+        p[i].c[0] = 0, p[i].c[1] = 0, p[i].c[2] = 1.5 * i, p[i].r = 1;
+    int32_t root;
+    CHECK_OK(ctx, tt_tree_add_segment(ctx, t, -1, 6, p, &root));
+    for (int side = -1; side <= 1; side += 2) {
+        for (int i = 0; i < 5; i++) {
+            double d = (i + 1) * 1.05, a = 0.6981317; /* 40 degrees */
+            c[i].c[0] = side * d * sin(a), c[i].c[1] = 0, c[i].c[2] = 7.5 + d * cos(a), c[i].r = 0.7;
+        }
+        CHECK_OK(ctx, tt_tree_add_segment(ctx, t, root, 5, c, NULL));
+    }
+    tt_mesh base, out;
+    tt_mesh_init(&base);
+    tt_mesh_init(&out);
+    tt_tile_options to;
+    tt_tile_options_default(&to);
+    to.ring_scale = tt_ring_scale_for_limit();
+    CHECK_OK(ctx, tt_tile(ctx, t, &to, &base, NULL));
+    tt_subdivide_options opt;
+    tt_subdivide_options_default(&opt);
+    opt.limit = 1;
+    opt.fit_check = 0;
+    tt_subdivide_stats st;
+    CHECK_OK(ctx, tt_subdivide(ctx, &base, t, &opt, &out, &st));
+    printf("bifurcation level 2 + limit: plain tube p95 %.2f %% joint p95 %.2f %% | fitted tube "
+           "p95 %.3f %% joint p95 %.2f %% (max move %.2f r)\n",
+           100 * st.before_fit.tube_p95, 100 * st.before_fit.joint_p95,
+           100 * st.after_fit.tube_p95, 100 * st.after_fit.joint_p95, st.max_step);
+    CHECK(st.after_fit.joint_vertices > 100);
+    CHECK(st.after_fit.tube_p95 <= 0.01);
+    CHECK(st.before_fit.joint_p95 > 0.15); /* what plain subdivision leaves */
+    CHECK(st.after_fit.joint_p95 < 0.6 * st.before_fit.joint_p95);
+    tt_mesh_report r;
+    CHECK_OK(ctx, tt_mesh_check(ctx, &out, NULL, &r));
+    CHECK(r.oriented);
+    tt_mesh_free(&out);
+    tt_mesh_free(&base);
+    tt_tree_destroy(t);
     tt_context_destroy(ctx);
     return 0;
 }

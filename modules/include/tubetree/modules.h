@@ -37,16 +37,25 @@ typedef struct tt_subdivide_options {
                               from the limit tangents (default 0)                     */
     tt_fit_mode fit;       /* default TT_FIT_IDEAL; needs the tree (NULL tree: skipped
                               with a warning)                                           */
-    double fit_blend_start;/* no fit closer than this to a joint centre, in joint radii
-                              (default 0.8)                                           */
+    double fit_blend_start;/* joint weight and step closer than this to a joint
+                              centre, in joint radii (default 0.8)                   */
     double fit_blend_end;  /* full fit from this distance on (default 2.0); smoothstep
-                              in between.  Also the tube/joint border of tt_fidelity. */
+                              in between                                              */
+    double fit_joint_weight; /* weight of the fit closer than blend_start (default 1)  */
+    int fit_check;         /* check the fitted mesh for self-intersections and halve
+                              the joint weight while it has more than the unfitted
+                              mesh (default 1; costs a triangle-triangle test)        */
     double fit_max_step;   /* largest total move of one vertex along its normal, in
-                              local radii (default 0.2)                               */
+                              local radii, on tube parts (default 0.1)                */
+    double fit_max_step_joint; /* the same closer than blend_start (default 0.5)      */
     int fit_iterations;    /* root-finding steps along the normal (default 3)         */
 } tt_subdivide_options;
 
 void tt_subdivide_options_default(tt_subdivide_options *opt);
+
+/* Vertices closer than this many joint radii to a joint centre count as
+ * "joint" in the fit statistics (tt_subdivide_stats). */
+#define TT_JOINT_ZONE 2.0
 
 /* Distance of mesh vertices to the ideal surface relative to the local radius
  * (|signed distance| / radius of the closest round cone).  Vertices closer to
@@ -68,6 +77,9 @@ typedef struct tt_subdivide_stats {
     int fitted;              /* the fit ran                                            */
     size_t moved_vertices;   /* vertices the fit moved (weight > 0)                    */
     double max_step;         /* largest total move by the fit, in local radii          */
+    double fit_joint_weight_used;      /* after the self-intersection guard            */
+    size_t self_intersections_before;  /* face pairs, unfitted (with fit_check)       */
+    size_t self_intersections_after;   /* face pairs, output (with fit_check)         */
     tt_fidelity before_fit;  /* of the refined (limit) mesh; zero unless fitted        */
     tt_fidelity after_fit;   /* of the output; zero unless fitted                      */
     double seconds_refine, seconds_fit, seconds;
