@@ -3,6 +3,7 @@
 #include "peer_vtk.h"
 
 #include <vtkCellArray.h>
+#include <vtkCleanPolyData.h>
 #include <vtkDoubleArray.h>
 #include <vtkFlyingEdges3D.h>
 #include <vtkFloatArray.h>
@@ -67,10 +68,13 @@ extern "C" int peer_contour(const float *vox, const size_t dim[3], const double 
     fe->ComputeScalarsOff();
     vtkAlgorithm *last = fe;
     auto conn = vsp<vtkPolyDataConnectivityFilter>::New();
+    auto clean = vsp<vtkCleanPolyData>::New(); // drops the other regions' points
     if (largest_region) {
         conn->SetInputConnection(last->GetOutputPort());
         conn->SetExtractionModeToLargestRegion();
-        last = conn;
+        clean->SetInputConnection(conn->GetOutputPort());
+        clean->PointMergingOff();
+        last = clean;
     }
     auto ws = vsp<vtkWindowedSincPolyDataFilter>::New();
     if (smooth_iterations > 0) {

@@ -14,6 +14,7 @@
 #   TT_BENCH_MAX_SLABS [1e7]     largest tree of the mesher scaling
 #   TT_BENCH_L2_MAX_SLABS [1e6]  largest tree of the level-2 scaling
 #   TT_BENCH_TIMEOUT [900]       seconds per peer run / check before giving up
+#   TT_BENCH_MAX_VOXELS [3e8]    largest grid of the implicit route (4 bytes a voxel)
 #   TT_BENCH_HU ["200 700"]      threshold window of the volume peer
 #   TT_BENCH_SECTIONS [scaling trees volumes]
 #   TT_BENCH_RESULTS [tests/bench/results.md]
@@ -31,6 +32,7 @@ TREES=${TT_BENCH_TREES:-"100 1000 10000"}
 MAXS=${TT_BENCH_MAX_SLABS:-1e7}
 L2MAX=${TT_BENCH_L2_MAX_SLABS:-1e6}
 TMO=${TT_BENCH_TIMEOUT:-900}
+MAXVOX=${TT_BENCH_MAX_VOXELS:-3e8}
 HU=${TT_BENCH_HU:-"200 700"}
 SECTIONS=${TT_BENCH_SECTIONS:-"scaling trees volumes"}
 OUT=${TT_BENCH_RESULTS:-$here/results.md}
@@ -160,7 +162,8 @@ if has trees; then
   say ""
   say "Trees: \`tt_tree_random\` (default options, seed 1) and SimVascular centerlines (cm -> mm), as SWC."
   say "tubetree: \`tubetree mesh T.swc -o S.ply --level 2 --caps\` (default prepare + radius-exact fit)."
-  say "Implicit: round-cone distances sampled in a box around each slab (C), vtkFlyingEdges3D at 0."
+  say "Implicit: round-cone distances sampled in a box around each slab (C), vtkFlyingEdges3D at 0;"
+say "grids above $MAXVOX voxels are skipped (the dense grid over the tree's bounding box is the limit)."
   say "vtkTubeFilter: one polyline per segment, 16 sides, no caps. Blender 3.4: Skin (no X symmetry,"
   say "one root) + Subdivision Surface level 2.  Checks: \`tubetree check --self-intersections\`"
   say "(intersecting face pairs); distance: |d|/r of the vertices to the input tree's ideal surface"
@@ -186,8 +189,8 @@ if has trees; then
     tt_med=
     row "$lbl" "$swc" "tubetree level 2" "$work/tt.ply" tubetree \
       "$bin/tubetree" mesh "$swc" -o "$work/tt.ply" --level 2 --caps --quiet
-    row "$lbl" "$swc" "implicit r_min/2" "$work/imp2.ply" plain "$bin/peer_implicit" "$swc" 2 "$work/imp2.ply"
-    row "$lbl" "$swc" "implicit r_min/4" "$work/imp4.ply" plain "$bin/peer_implicit" "$swc" 4 "$work/imp4.ply"
+    row "$lbl" "$swc" "implicit r_min/2" "$work/imp2.ply" plain "$bin/peer_implicit" "$swc" 2 "$work/imp2.ply" "$MAXVOX"
+    row "$lbl" "$swc" "implicit r_min/4" "$work/imp4.ply" plain "$bin/peer_implicit" "$swc" 4 "$work/imp4.ply" "$MAXVOX"
     row "$lbl" "$swc" "vtkTubeFilter" "$work/tube.ply" plain "$bin/peer_tubes" "$swc" 16 "$work/tube.ply"
     if [ $blender_ok = 1 ]; then
       row "$lbl" "$swc" "Blender Skin+Subsurf 2" "$work/blender.obj" blender \
@@ -206,7 +209,8 @@ if has volumes; then
   say "tubetree: \`tubetree run CT -o DIR\` (read, extract, prepare, tile, subdivide, export: surface.vtp and"
   say "the rest of its outputs). Slicer route: threshold $HU HU, largest island, vtkFlyingEdges3D +"
   say "vtkWindowedSincPolyDataFilter (20 iterations, pass band 0.01 = Slicer's smoothing 0.5), PLY."
-  say "Distance (phantom only): to the ideal surface of the phantom's true tree."
+  say "Distance (phantom only): to the ideal surface of the phantom's true tree; the row in"
+say "parentheses meshes the true tree itself (the mesher alone, without extraction)."
   say ""
   say "| volume | method | time s | x tt | triangles | closed 2-manifold | self-isect | dist mean % | dist p95 % |"
   say "|---|---|---:|---:|---:|---|---:|---:|---:|"
@@ -224,6 +228,10 @@ if has volumes; then
     tt_med=
     row "$name" "$truth" "tubetree run" "$work/run/surface.vtp" tubetree \
       "$bin/tubetree" run "$input" -o "$work/run" --force --quiet
+    if [ "$truth" != - ]; then  # the mesher alone on the true tree: what extraction costs
+      row "$name" "$truth" "(tubetree mesh of the true tree)" "$work/truth.ply" plain \
+        "$bin/tubetree" mesh "$truth" -o "$work/truth.ply" --level 2 --caps --quiet
+    fi
     # shellcheck disable=SC2086
     row "$name" "$truth" "threshold+FlyingEdges+WindowedSinc" "$work/slicer.ply" plain \
       "$bin/peer_volume" "$input" $HU "$work/slicer.ply"
