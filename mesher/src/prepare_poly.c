@@ -283,7 +283,18 @@ tt_status pp_resample(pp_work *w, pp_seg *g)
                 t = hi;
             if (k == 0) t = lo;
             if (k == m) t = hi;
-            pp_at(g->p, n, 0, t, &g->q[g->nq++]);
+            /* interpolate on the current piece (pp_at would walk from the
+             * start: quadratic on long dense segments) */
+            if (i + 1 < n && t >= acc) {
+                double d = dist(&g->p[i], &g->p[i + 1]);
+                double f = d > 0 ? (t - acc) / d : 0;
+                if (f > 1) f = 1;
+                tt_section *o = &g->q[g->nq++];
+                for (int c = 0; c < 3; c++)
+                    o->c[c] = g->p[i].c[c] + f * (g->p[i + 1].c[c] - g->p[i].c[c]);
+                o->r = g->p[i].r + f * (g->p[i + 1].r - g->p[i].r);
+            } else
+                pp_at(g->p, n, 0, t, &g->q[g->nq++]);
         }
     }
     g->q[g->nq++] = g->p[n - 1];
