@@ -23,7 +23,7 @@ target_include_directories(tt_preview PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 target_link_libraries(tt_preview PUBLIC tt_extraction tt_mesher PRIVATE tt_spng m)
 tt_strict(tt_preview)
 target_link_libraries(tt_modules PUBLIC tt_preview)
-add_library(tt_surface_seg STATIC src/surface_seg.c src/dicom_uid.c src/gdcm_seg.cxx)
+add_library(tt_surface_seg STATIC src/surface_seg.c src/gdcm_seg.cxx)
 target_include_directories(tt_surface_seg PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tt_surface_seg PUBLIC tt_extraction tt_mesher PRIVATE gdcmMSFF m)
 tt_strict(tt_surface_seg)

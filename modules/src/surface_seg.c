@@ -5,7 +5,6 @@
 #define _POSIX_C_SOURCE 200809L
 #include "tubetree/modules.h"
 
-#include "dicom_uid.h"
 #include "gdcm_seg.h"
 
 #include <math.h>
@@ -32,6 +31,17 @@ void tt_seg_options_default(tt_seg_options *opt)
 }
 
 static const char *or_default(const char *s, const char *d) { return s && *s ? s : d; }
+
+#define FNV_OFFSET 0xcbf29ce484222325ULL
+
+/* FNV-1a 64 over bytes, continuing from h (the reproducible UIDs' seed). */
+static uint64_t fnv1a(uint64_t h, const void *data, size_t size)
+{
+    const unsigned char *p = data;
+    for (size_t i = 0; i < size; i++)
+        h = (h ^ p[i]) * 0x100000001b3ULL;
+    return h;
+}
 
 static int has_high_bytes(const char *s)
 {
@@ -160,23 +170,24 @@ tt_status tt_write_surface_segmentation(tt_context *ctx, const tt_mesh *surface,
                 path, source ? "the source volume has no DICOM Study/Frame of Reference UID"
                              : "no source DICOM series given");
     const char *label = or_default(opt->label, "Vessels");
-    tt_uid_digest content;
-    tt_uid_digest_init_(&content, "tubetree surface segmentation");
-    tt_uid_digest_add_string_(&content, joined ? source->series_uid : "");
-    tt_uid_digest_add_string_(&content, label);
-    tt_uid_digest_add_(&content, pts, 3 * np * sizeof(float));
-    tt_uid_digest_add_(&content, idx, 3 * nt * sizeof(uint32_t));
-    char series_uid[65], sop_uid[65], study_uid[65], for_uid[65];
-    const char *purposes[4] = {"series", "instance", "study", "frame of reference"};
-    char *uids[4] = {series_uid, sop_uid, study_uid, for_uid};
-    for (int i = 0; i < 4; i++) {
-        if (opt->reproducible_uids) {
-            tt_uid_digest d = content;
-            tt_uid_digest_add_string_(&d, purposes[i]);
-            tt_uid_from_digest_(&d, uids[i]);
-        } else
-            tt_uid_random_(uids[i]);
+    /* UIDs from one seed (tt_dicom_uid): random, or a digest of what makes
+     * this object this object, so the same input gives the same UIDs */
+    uint64_t seed = tt_dicom_uid_seed_random();
+    if (opt->reproducible_uids) {
+        static const char what[] = "tubetree surface segmentation";
+        seed = fnv1a(FNV_OFFSET, what, sizeof what);
+        const char *sid = joined ? source->series_uid : "";
+        seed = fnv1a(seed, sid, strlen(sid) + 1);
+        seed = fnv1a(seed, label, strlen(label) + 1);
+        seed = fnv1a(seed, pts, 3 * np * sizeof(float));
+        seed = fnv1a(seed, idx, 3 * nt * sizeof(uint32_t));
     }
+    char series_uid[TT_UID_SIZE], sop_uid[TT_UID_SIZE], study_uid[TT_UID_SIZE],
+        for_uid[TT_UID_SIZE];
+    tt_dicom_uid(seed, "surface series", 0, series_uid);
+    tt_dicom_uid(seed, "surface instance", 0, sop_uid);
+    tt_dicom_uid(seed, "study", 0, study_uid);
+    tt_dicom_uid(seed, "frame-of-reference", 0, for_uid);
     char date[9], tod[7], clabel[17];
     content_datetime(date, tod);
     content_label(label, clabel);

@@ -385,7 +385,7 @@ typedef struct tt_seg_options {
     unsigned char color[3];        /* sRGB, stored as CIELab (default 216, 101, 79)      */
     double opacity;                /* Recommended Presentation Opacity (default 1)        */
     int series_number;             /* default 9001                                       */
-    /* 0: fresh UIDs (2.25.<random>) for the new series and instance.
+    /* 0: fresh UIDs (2.25.<random seed>, tt_dicom_uid) for the new series and instance.
      * 1: UIDs derived from the source series UID, the label and the surface's
      *    points and faces, so the same input gives the same UIDs (and, with
      *    SOURCE_DATE_EPOCH set, the same bytes). */
