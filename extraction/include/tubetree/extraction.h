@@ -102,12 +102,15 @@ typedef struct tt_read_options {
 } tt_read_options;
 void tt_read_options_default(tt_read_options *opt);
 
-/* Read a CT volume: a DICOM directory (or one DICOM file of it), or a .nii,
- * .nii.gz, .nrrd, .nhdr, .mha or .mhd file.  Values in HU for CT, geometry in
- * LPS mm.  A directory holding several series: the one taken is named by a
- * warning and in meta->notes.  Irregular series (uneven steps, missing or
- * duplicate slices, gantry tilt) are resampled in physical space onto a
- * regular grid, with a warning.  `out` must be initialised; opt may be NULL. */
+/* Read a CT volume: a DICOM directory (its subfolders included, up to 8
+ * levels), one DICOM file (= its series), or a .nii, .nii.gz, .nrrd, .nhdr,
+ * .mha or .mhd file.  Values in HU for CT, geometry in LPS mm.  Several
+ * series: the one taken is named by a warning and in meta->notes.  Irregular
+ * series (uneven steps, a missing slice, identical duplicates, gantry tilt)
+ * are resampled in physical space onto a regular grid, with a warning; gaps
+ * of several missing slices, different images at one position, mixed sizes,
+ * truncated files and single slices are refused with a message naming the
+ * file.  `out` must be initialised (left untouched on failure); opt may be NULL. */
 tt_status tt_volume_read(tt_context *ctx, const char *path, const tt_read_options *opt,
                          tt_volume *out);
 /* Write .nii, .nii.gz, .nrrd, .nhdr, .mha or .mhd (float32), atomically. */
