@@ -6,7 +6,11 @@
  * (Quilez's round-cone formula) into the voxels of its own box (+2h), the
  * grid keeps the minimum (the union; outside every box +2h); then
  * vtkFlyingEdges3D at 0 (peer_vtk.cxx).  Prints one line of key=value
- * figures; exit 3 (with "skipped: ...") when the grid exceeds MAX_VOXELS. */
+ * figures; exit 3 (with "skipped: ...") when the grid exceeds MAX_VOXELS.
+ * VERIFY (5th argument "verify"): also compare every 101st voxel within 2h of
+ * the surface with tt_ideal_distance (the exact union): signs must agree, and
+ * outside the tubes the values too (inside, a minimum of cone distances is
+ * not the union's distance, only its sign); prints the mismatches. */
 #include "bench_peer.h"
 
 #include <math.h>
@@ -49,6 +53,7 @@ int main(int argc, char **argv)
         return 1;
     }
     double divisor = atof(argv[2]), maxvox = argc > 4 ? atof(argv[4]) : 3e8;
+    int verify = argc > 5 && !strcmp(argv[5], "verify");
     tt_context *ctx = tt_context_create(NULL);
     tt_tree *tree;
     if (!ctx || tt_swc_read(ctx, argv[1], &tree))
@@ -117,6 +122,28 @@ int main(int argc, char **argv)
         return 2;
     }
     double t2 = peer_now();
+    if (verify) {
+        tt_ideal *id;
+        if (tt_ideal_create(ctx, tree, &id))
+            return peer_fail("peer_implicit", ctx);
+        size_t checked = 0, sign_bad = 0;
+        double worst = 0;
+        for (size_t i = 0; i < n; i += 101) {
+            if (fabs(vox[i]) >= far)
+                continue;
+            size_t x = i % dim[0], y = (i / dim[0]) % dim[1], z = i / (dim[0] * dim[1]);
+            double p[3] = {lo[0] + (double)x * h, lo[1] + (double)y * h, lo[2] + (double)z * h};
+            double d = tt_ideal_distance(id, p, NULL);
+            checked++;
+            if ((d > 1e-6 * h && vox[i] < -1e-6 * h) || (d < -1e-6 * h && vox[i] > 1e-6 * h))
+                sign_bad++;
+            if (d > 0 && fabs(d - vox[i]) > worst)
+                worst = fabs(d - vox[i]);
+        }
+        printf("verify: %zu voxels near the surface, %zu sign mismatches, outside max |grid - "
+               "tt_ideal| = %.3g mm (h %.3g mm)\n", checked, sign_bad, worst, h);
+        tt_ideal_destroy(id);
+    }
     free(vox);
     char comment[128];
     snprintf(comment, sizeof comment, "peer_implicit: h = r_min/%g = %g mm", divisor, h);

@@ -10,7 +10,7 @@
 # 3D Slicer's segment-and-contour route, against tubetree run).
 # Environment (defaults in brackets):
 #   TT_BENCH_RUNS [3]            timed runs per measurement (the median is shown)
-#   TT_BENCH_TREES [100 1000 10000]  slabs of the random peer trees
+#   TT_BENCH_TREES [100 300 1000 10000]  slabs of the random peer trees
 #   TT_BENCH_MAX_SLABS [1e7]     largest tree of the mesher scaling
 #   TT_BENCH_L2_MAX_SLABS [1e6]  largest tree of the level-2 scaling
 #   TT_BENCH_TIMEOUT [900]       seconds per peer run / check before giving up
@@ -28,7 +28,7 @@ root=$(cd "$here/../.." && pwd)
 B=$(cd "${1:-$root/build}" && pwd) || exit 2
 bin=$B/bin
 RUNS=${TT_BENCH_RUNS:-3}
-TREES=${TT_BENCH_TREES:-"100 1000 10000"}
+TREES=${TT_BENCH_TREES:-"100 300 1000 10000"}
 MAXS=${TT_BENCH_MAX_SLABS:-1e7}
 L2MAX=${TT_BENCH_L2_MAX_SLABS:-1e6}
 TMO=${TT_BENCH_TIMEOUT:-900}
@@ -124,7 +124,7 @@ row() {
   for ((i = 0; i < RUNS; i++)); do
     rm -f "$out"
     t=$(wall nice -n 5 "$@"); rc=$?
-    if [ $rc -eq 3 ]; then say "| $lbl | $meth | skipped: $(head -c 150 "$work/last.out") ||||||"; return; fi
+    if [ $rc -eq 3 ]; then say "| $lbl | $meth | $(head -c 150 "$work/last.out") ||||||"; return; fi
     if [ $rc -eq 124 ]; then say "| $lbl | $meth | timeout (> $TMO s) ||||||"; return; fi
     if [ $rc -ne 0 ] || [ ! -s "$out" ]; then
       say "| $lbl | $meth | failed (exit $rc): $(tail -c 150 "$work/last.err" | tr '\n|' '  ') ||||||"; return
@@ -161,7 +161,8 @@ if has trees; then
   say "## Peers on the same trees"
   say ""
   say "Trees: \`tt_tree_random\` (default options, seed 1) and SimVascular centerlines (cm -> mm), as SWC."
-  say "tubetree: \`tubetree mesh T.swc -o S.ply --level 2 --caps\` (default prepare + radius-exact fit)."
+  say "tubetree: \`tubetree mesh T.swc -o S.ply --level 2 --caps\` (default prepare + radius-exact fit;"
+say "with \`--fit none\`: plain Catmull-Clark of the radius-true base mesh)."
   say "Implicit: round-cone distances sampled in a box around each slab (C), vtkFlyingEdges3D at 0;"
 say "grids above $MAXVOX voxels are skipped (the dense grid over the tree's bounding box is the limit)."
   say "vtkTubeFilter: one polyline per segment, 16 sides, no caps. Blender 3.4: Skin (no X symmetry,"
@@ -189,6 +190,11 @@ say "grids above $MAXVOX voxels are skipped (the dense grid over the tree's boun
     tt_med=
     row "$lbl" "$swc" "tubetree level 2" "$work/tt.ply" tubetree \
       "$bin/tubetree" mesh "$swc" -o "$work/tt.ply" --level 2 --caps --quiet
+    row "$lbl" "$swc" "tubetree level 2 --fit none" "$work/ttnf.ply" plain \
+      "$bin/tubetree" mesh "$swc" -o "$work/ttnf.ply" --level 2 --caps --fit none --quiet
+    if v=$(nice -n 5 timeout "$TMO" "$bin/peer_implicit" "$swc" 2 "$work/verify.ply" "$MAXVOX" verify | grep '^verify'); then
+      echo "- $n, implicit r_min/2 grid against tt_ideal_distance: ${v#verify: }" >> "$work/notes.txt"
+    fi
     row "$lbl" "$swc" "implicit r_min/2" "$work/imp2.ply" plain "$bin/peer_implicit" "$swc" 2 "$work/imp2.ply" "$MAXVOX"
     row "$lbl" "$swc" "implicit r_min/4" "$work/imp4.ply" plain "$bin/peer_implicit" "$swc" 4 "$work/imp4.ply" "$MAXVOX"
     row "$lbl" "$swc" "vtkTubeFilter" "$work/tube.ply" plain "$bin/peer_tubes" "$swc" 16 "$work/tube.ply"
@@ -200,6 +206,11 @@ say "grids above $MAXVOX voxels are skipped (the dense grid over the tree's boun
     fi
   done
   say ""
+  if [ -s "$work/notes.txt" ]; then
+    say "Harness check (the sampler's round-cone distances against the exact union, tt_ideal):"
+    while read -r l; do say "$l"; done < "$work/notes.txt"
+    say ""
+  fi
 fi
 
 # ---------------------------------------------------------------- peers on volumes
