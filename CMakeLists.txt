@@ -24,6 +24,13 @@ if(TT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+if(TT_FUZZ)
+  # Coverage for libFuzzer in every own target; the fuzz_* executables add
+  # -fsanitize=fuzzer (tests/fuzz).  Configure with CC=clang-14 CXX=clang++-14.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # Warnings are errors for own code (never for third-party headers, which are
 # included as SYSTEM by their imported targets).

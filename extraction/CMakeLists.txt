@@ -12,6 +12,14 @@ tt_strict(tt_extraction)
 
 # The ITK adapters (extern "C" headers, no own algorithms): the only
 # translation units that see ITK headers, in one target.
+if(TT_FUZZ_ITK_LIB)
+  # Fuzz build (clang): Debian's ITK headers accept only GCC, so the adapters
+  # come prebuilt from a GCC build (tests/fuzz/run.sh passes its library).
+  add_library(tt_extraction_itk STATIC IMPORTED)
+  set_target_properties(tt_extraction_itk PROPERTIES IMPORTED_LOCATION ${TT_FUZZ_ITK_LIB}
+                        IMPORTED_LINK_INTERFACE_LANGUAGES CXX
+                        INTERFACE_LINK_LIBRARIES "${ITK_LIBRARIES};gdcmMSFF")
+else()
 add_library(tt_extraction_itk STATIC
   src/itk_filters.cxx
   src/itk_io.cxx
@@ -19,3 +27,4 @@ add_library(tt_extraction_itk STATIC
 target_include_directories(tt_extraction_itk SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 target_link_libraries(tt_extraction_itk PRIVATE ${ITK_LIBRARIES} gdcmMSFF)
 tt_strict(tt_extraction_itk)
+endif()

@@ -33,6 +33,8 @@ foreach(list ${TT_TEST_LISTS})
 endforeach()
 
 add_subdirectory(bench)
+# Fuzz targets and the replay of their corpora (owner: harden).
+add_subdirectory(fuzz)
 
 # vtkTubeTreeSurfaceFilter in a real VTK pipeline: a small C++ program of its
 # own (the runner is C), one ctest entry (owner: seg).

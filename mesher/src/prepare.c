@@ -317,6 +317,22 @@ tt_status tt_prepare(tt_context *ctx, const tt_tree *in, const tt_prepare_option
     /* 6: radius slope on the result and the tree (in build, parents first) */
     if ((st = build(&w, out)))
         goto done;
+    /* repairs may leave a lone root whose ends coincide (all its children
+     * dropped or merged into it): nothing to tile, refuse it like a zero-length
+     * input root (found by tests/fuzz/fuzz_tree_mesh) */
+    for (size_t i = 0; i < tt_tree_segment_count(*out); i++) {
+        const tt_segment *g = &tt_tree_segments(*out)[i];
+        const tt_section *q = tt_tree_sections(*out) + g->first;
+        if (g->parent < 0 && g->first_child < 0 && pp_length(q, g->count) < 1e-3 * q[0].r) {
+            st = tt_error(ctx, TT_ERR_INVALID,
+                          "prepare: tree %d collapses to a point at %g %g %g (its branches are "
+                          "shorter than their radii)", (int)g->component, q[0].c[0], q[0].c[1],
+                          q[0].c[2]);
+            tt_tree_destroy(*out);
+            *out = NULL;
+            goto done;
+        }
+    }
     local.segments_out = tt_tree_segment_count(*out);
     local.sections_out = tt_tree_section_count(*out);
     {

@@ -1,0 +1,40 @@
+# Fuzz targets (issue 7).  TT_FUZZ=ON (clang): libFuzzer executables
+# fuzz_<target>, run by tests/fuzz/run.sh.  Every build: ctest replays each
+# target's seed corpus and its regression inputs (normal build: through
+# replay.c; fuzz build: the libFuzzer binary with -runs=0).
+set(TT_FUZZ_TARGETS swc tre vtp_paths mesh_read tree_mesh)
+set(TT_FUZZ_LIBS_swc tt_mesher)
+set(TT_FUZZ_LIBS_tre tt_mesher)
+set(TT_FUZZ_LIBS_vtp_paths tt_mesher)
+set(TT_FUZZ_LIBS_mesh_read tt_mesher)
+set(TT_FUZZ_LIBS_tree_mesh tt_mesher)
+if(NOT TT_MESHER_ONLY)
+  list(APPEND TT_FUZZ_TARGETS dicom vtp_read)
+  set(TT_FUZZ_LIBS_dicom tt_extraction)
+  set(TT_FUZZ_LIBS_vtp_read tt_modules)
+endif()
+
+foreach(t ${TT_FUZZ_TARGETS})
+  set(dirs ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t} ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${t})
+  if(TT_FUZZ)
+    add_executable(fuzz_${t} fuzz_${t}.c)
+    target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+    set(exe fuzz_${t})
+    set(cmd fuzz_${t} -runs=0 ${dirs})
+  else()
+    add_executable(replay_${t} replay.c fuzz_${t}.c)
+    set(exe replay_${t})
+    set(cmd replay_${t} ${dirs})
+  endif()
+  target_link_libraries(${exe} PRIVATE ${TT_FUZZ_LIBS_${t}})
+  tt_strict(${exe})
+  add_test(NAME fuzz_replay_${t} COMMAND ${cmd})
+  set_tests_properties(fuzz_replay_${t} PROPERTIES TIMEOUT 600)
+endforeach()
+
+# Writes fuzz_dicom's seed (run by hand; the seed is committed).
+if(NOT TT_MESHER_ONLY)
+  add_executable(fuzz_make_dicom_seed make_dicom_seed.c)
+  target_link_libraries(fuzz_make_dicom_seed PRIVATE tt_extraction)
+  tt_strict(fuzz_make_dicom_seed)
+endif()
