@@ -15,6 +15,8 @@ struct tt_context {
     char **warnings;
     size_t nwarnings, capwarnings;
     uint64_t limits[TT_LIMIT_COUNT_];
+    void *scratch; /* tt_scratch_: kept between calls (no page faults when reused) */
+    size_t scratch_size;
 };
 
 static void *std_alloc(void *u, size_t n) { (void)u; return malloc(n); }
@@ -58,7 +60,29 @@ void tt_context_destroy(tt_context *ctx)
         return;
     tt_clear_warnings(ctx);
     ctx->a.free(ctx->a.user, ctx->warnings);
+    tt_free(ctx, ctx->scratch);
     ctx->a.free(ctx->a.user, ctx);
+}
+
+void *tt_scratch_(tt_context *ctx, size_t bytes)
+{
+    if (bytes <= ctx->scratch_size)
+        return ctx->scratch;
+    /* no realloc: the old contents are not needed, and copying them would
+     * touch the new pages twice */
+    tt_free(ctx, ctx->scratch);
+    ctx->scratch_size = 0;
+    ctx->scratch = tt_alloc(ctx, bytes);
+    if (ctx->scratch)
+        ctx->scratch_size = bytes;
+    return ctx->scratch;
+}
+
+void tt_scratch_release_(tt_context *ctx)
+{
+    tt_free(ctx, ctx->scratch);
+    ctx->scratch = NULL;
+    ctx->scratch_size = 0;
 }
 
 const char *tt_context_message(const tt_context *ctx) { return ctx ? ctx->message : ""; }

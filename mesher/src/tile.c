@@ -723,7 +723,10 @@ tt_status tt_tile(tt_context *ctx, const tt_tree *tree, const tt_tile_options *o
     T.caps = opt.caps;
     T.crit = opt.straightest;
     T.s = opt.ring_scale;
-    T.rec = tt_alloc(ctx, (tree->nseg + 1) * sizeof *T.rec);
+    /* the per-segment records in the context's scratch: tiling again on the
+     * same context reuses mapped pages (10^7 slabs: 300 MB of fresh records
+     * page-faulted in every call cost as much as the tiling itself) */
+    T.rec = tt_scratch_(ctx, (tree->nseg + 1) * sizeof *T.rec);
     if (!T.rec) {
         st = tt_error(ctx, TT_ERR_NOMEM, "tile.c: out of memory for %zu segments", tree->nseg);
         goto done;
@@ -789,7 +792,6 @@ tt_status tt_tile(tt_context *ctx, const tt_tree *tree, const tt_tile_options *o
     T.st.quads = F;
     T.st.max_twist_deg = tt_chord2_deg_(T.max_chord2);
 done:
-    tt_free(ctx, T.rec);
     tt_free(ctx, T.subtree);
     tt_free(ctx, T.kids);
     tt_free(ctx, T.next);
