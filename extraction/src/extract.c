@@ -20,6 +20,7 @@ void tt_extract_options_default(tt_extract_options *o)
     o->max_trees = 1;
     o->close_mm = 0.0;
     o->threads = 2;
+    o->widening_factor = 1.6;
 }
 
 static double hmin_of(const double s[3]) { return fmin(s[0], fmin(s[1], s[2])); }
@@ -71,12 +72,82 @@ static int mask_box(const tt_grid_ *g, const uint8_t *m, size_t pad, size_t lo[3
     return 1;
 }
 
+static int cmp_float(const void *x, const void *y)
+{
+    float a = *(const float *)x, b = *(const float *)y;
+    return (a > b) - (a < b);
+}
+
+/* A vessel tree narrows away from its root; where a branch is much wider
+ * than the narrowest branch on its way back to the root, the lumen has run
+ * through a neck (a valve, a partial-volume contact) into a chamber or a
+ * neighbouring vessel.  Branch width = the median distance-map radius of
+ * its voxels (the joint excluded; the root branch: its widest); a branch wider than factor x the
+ * narrowest ancestor goes with all its descendants.  Branches are in
+ * parent-before-child order, so one pass decides and one compacts. */
+static tt_status prune_widening(tt_context *ctx, const float *dist, double factor,
+                                tt_branches_ *br, size_t *pruned)
+{
+    const size_t nb = br->nbranch;
+    *pruned = 0;
+    if (!(factor > 0) || nb == 0)
+        return TT_OK;
+    float *narrow = tt_alloc(ctx, nb * sizeof *narrow), *buf = NULL;
+    int32_t *map = tt_alloc(ctx, nb * sizeof *map);
+    size_t maxc = 0;
+    for (size_t b = 0; b < nb; ++b)
+        maxc = br->count[b] > maxc ? br->count[b] : maxc;
+    buf = tt_alloc(ctx, (maxc + 1) * sizeof *buf);
+    if (!narrow || !map || !buf) {
+        tt_free(ctx, narrow);
+        tt_free(ctx, map);
+        tt_free(ctx, buf);
+        return tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for %zu branches", nb);
+    }
+    size_t kept = 0, nvox = 0;
+    for (size_t b = 0; b < nb; ++b) {
+        int32_t p = br->parent[b];
+        size_t skip = p >= 0 && br->count[b] > 1 ? 1 : 0, m = 0;
+        for (size_t k = skip; k < br->count[b]; ++k)
+            buf[m++] = dist[br->vox[br->first[b] + k]];
+        qsort(buf, m, sizeof *buf, cmp_float);
+        /* the root branch runs from the seed to the nearest end: its widest
+         * voxel is the vessel the seed is in, its tip is not */
+        float w = m ? buf[p >= 0 ? m / 2 : m - 1] : 0.0f;
+        if (p >= 0 && (map[p] < 0 || (double)w > factor * (double)narrow[p])) {
+            map[b] = -1;
+            continue;
+        }
+        narrow[b] = p >= 0 && narrow[p] < w ? narrow[p] : w;
+        map[b] = (int32_t)kept++;
+    }
+    for (size_t b = 0; b < nb; ++b) { /* compact in place: kept indices only decrease */
+        if (map[b] < 0)
+            continue;
+        size_t nbi = (size_t)map[b];
+        size_t first = br->first[b], count = br->count[b];
+        memmove(br->vox + nvox, br->vox + first, count * sizeof *br->vox);
+        br->parent[nbi] = br->parent[b] >= 0 ? map[br->parent[b]] : -1;
+        br->tree[nbi] = br->tree[b];
+        br->first[nbi] = nvox;
+        br->count[nbi] = count;
+        nvox += count;
+    }
+    *pruned = nb - kept;
+    br->nbranch = kept;
+    br->nvox = nvox;
+    tt_free(ctx, narrow);
+    tt_free(ctx, map);
+    tt_free(ctx, buf);
+    return TT_OK;
+}
+
 /* Distance map, thinning, skeleton tree and sections of a lumen on g, with
  * the boundary field f (f > level inside). */
 static tt_status centerlines(tt_context *ctx, const tt_grid_ *g0, const uint8_t *lumen0,
                              const float *f0, float level, const tt_extract_options *o,
-                             int has_root, const double root_ijk0[3], tt_tree *tree,
-                             tt_extract_stats *stats)
+                             int has_root, const double root_ijk0[3], double widening,
+                             tt_tree *tree, tt_extract_stats *stats)
 {
     tt_status st = TT_OK;
     size_t lo[3], dim[3];
@@ -122,6 +193,13 @@ static tt_status centerlines(tt_context *ctx, const tt_grid_ *g0, const uint8_t 
     st = tt_skeleton_branches_(ctx, &g, skel, dist, &sp, &br);
     if (st != TT_OK)
         goto done;
+    if (widening > 0) {
+        size_t cut = 0;
+        st = prune_widening(ctx, dist, widening, &br, &cut);
+        if (st != TT_OK)
+            goto done;
+        stats->widening_pruned += cut;
+    }
     stats->spurs_pruned += br.spurs_pruned;
     stats->cycles_broken += br.cycles_broken;
     stats->trees = br.trees;
@@ -200,7 +278,7 @@ tt_status tt_mask_centerlines(tt_context *ctx, const tt_volume *grid, const uint
     tt_tree *tree = NULL;
     st = tt_tree_create(ctx, &tree);
     if (st == TT_OK)
-        st = centerlines(ctx, &g, m, f, 0.5f, &o, o.has_seed, root, tree, &stats);
+        st = centerlines(ctx, &g, m, f, 0.5f, &o, o.has_seed, root, 0.0, tree, &stats);
     tt_free(ctx, f);
     tt_free(ctx, m);
     if (st != TT_OK) {
@@ -752,7 +830,8 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
         double root[3] = {0, 0, 0};
         if (o.has_seed)
             tt_grid_from_lps_(&g, o.seed, root);
-        st = centerlines(ctx, &g, lumen, f, low, &o, o.has_seed, root, tree, &stats);
+        st = centerlines(ctx, &g, lumen, f, low, &o, o.has_seed, root, o.widening_factor,
+                         tree, &stats);
     }
 done:
     tt_free(ctx, f);

@@ -212,6 +212,11 @@ typedef struct tt_extract_options {
                                  the lumen, e.g. a dissection flap (default 0 =
                                  off: it can merge vessels that run close)     */
     int threads;              /* for the ITK filters (0 = 2)                  */
+    double widening_factor;   /* a branch whose median radius exceeds this x
+                                 the narrowest branch between it and the root
+                                 has leaked through a neck (valve, contact)
+                                 into a chamber or a neighbour: it goes with
+                                 its subtree (default 1.6; 0 = off)          */
 } tt_extract_options;
 
 void tt_extract_options_default(tt_extract_options *opt);
@@ -225,6 +230,7 @@ typedef struct tt_extract_stats {
     size_t branches;          /* segments of the output tree                  */
     size_t spurs_pruned, cycles_broken, trees;
     int leak_stopped;         /* the lower growth level leaked and was dropped */
+    size_t widening_pruned;   /* branches cut by widening_factor (with subtrees) */
     size_t wide_removed;      /* lumen voxels of blobs wider than radius_max  */
     double seed_used[3];      /* LPS mm                                        */
     double low_hu, high_hu;   /* the lumen window used                         */
