@@ -264,12 +264,13 @@ static uint32_t tube(tiler *T, const tt_section *sec, uint32_t m, int32_t s, int
             double nA[3] = {npx, npy, npz}, uA[3] = {upx, upy, upz}, nB[3] = {nix, niy, niz},
                    uB[3] = {rx, ry, rz};
             tw = tt_twist_chord2_(nA, uA, nB, uB);
-        } else {
-            double kx = npy * niz - npz * niy, ky = npz * nix - npx * niz, kz = npx * niy - npy * nix;
-            double f = (kx * upx + ky * upy + kz * upz) / (1.0 + cc);
-            double ox = cc * upx + (ky * upz - kz * upy) + f * kx - rx;
-            double oy = cc * upy + (kz * upx - kx * upz) + f * ky - ry;
-            double oz = cc * upz + (kx * upy - ky * upx) + f * kz - rz;
+        } else { /* for u_prev perpendicular to n_prev (a square's frame) the
+                  * minimal rotation is R u = u - (u . n_i) / (1 + cc) (n_prev + n_i):
+                  * the same value as tt_rotate_min_ to rounding, a third of the work */
+            double g = (upx * nix + upy * niy + upz * niz) / (1.0 + cc);
+            double ox = upx - rx - g * (npx + nix);
+            double oy = upy - ry - g * (npy + niy);
+            double oz = upz - rz - g * (npz + niz);
             tw = ox * ox + oy * oy + oz * oz;
         }
         if (tw > mc)
