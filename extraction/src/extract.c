@@ -79,27 +79,33 @@ static int cmp_float(const void *x, const void *y)
 }
 
 /* A vessel tree narrows away from its root; where a branch is much wider
- * than the narrowest branch on its way back to the root, the lumen has run
- * through a neck (a valve, a partial-volume contact) into a chamber or a
- * neighbouring vessel.  Branch width = the median distance-map radius of
- * its voxels (the joint excluded; the root branch: its widest); a branch wider than factor x the
- * narrowest ancestor goes with all its descendants.  Branches are in
+ * than the narrowest branch on its way back to the root, and wider than
+ * any of them, the lumen has run through a neck (a valve, a partial-volume
+ * contact) into a chamber or a neighbouring vessel.  (Behind a stenosis, or
+ * a true lumen squeezed by a dissection, a vessel widens again, but not
+ * beyond its width upstream.)  Branch width = the median distance-map
+ * radius of its voxels (the joint excluded; the root branch: its widest);
+ * only branches at least as long as their radius set the narrowest and
+ * widest references.  A branch wider than factor x the narrowest and than
+ * the widest goes with all its descendants.  Branches are in
  * parent-before-child order, so one pass decides and one compacts. */
-static tt_status prune_widening(tt_context *ctx, const float *dist, double factor,
+static tt_status prune_widening(tt_context *ctx, const float *dist, double h, double factor,
                                 tt_branches_ *br, size_t *pruned)
 {
     const size_t nb = br->nbranch;
     *pruned = 0;
     if (!(factor > 0) || nb == 0)
         return TT_OK;
-    float *narrow = tt_alloc(ctx, nb * sizeof *narrow), *buf = NULL;
+    float *narrow = tt_alloc(ctx, nb * sizeof *narrow), *widest = tt_alloc(ctx, nb * sizeof *widest),
+          *buf = NULL;
     int32_t *map = tt_alloc(ctx, nb * sizeof *map);
     size_t maxc = 0;
     for (size_t b = 0; b < nb; ++b)
         maxc = br->count[b] > maxc ? br->count[b] : maxc;
     buf = tt_alloc(ctx, (maxc + 1) * sizeof *buf);
-    if (!narrow || !map || !buf) {
+    if (!narrow || !widest || !map || !buf) {
         tt_free(ctx, narrow);
+        tt_free(ctx, widest);
         tt_free(ctx, map);
         tt_free(ctx, buf);
         return tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for %zu branches", nb);
@@ -114,11 +120,17 @@ static tt_status prune_widening(tt_context *ctx, const float *dist, double facto
         /* the root branch runs from the seed to the nearest end: its widest
          * voxel is the vessel the seed is in, its tip is not */
         float w = m ? buf[p >= 0 ? m / 2 : m - 1] : 0.0f;
-        if (p >= 0 && (map[p] < 0 || (double)w > factor * (double)narrow[p])) {
+        if (p >= 0 && (map[p] < 0 ||
+                       ((double)w > factor * (double)narrow[p] && w > widest[p]))) {
             map[b] = -1;
             continue;
         }
-        narrow[b] = p >= 0 && narrow[p] < w ? narrow[p] : w;
+        /* a piece shorter than its radius lies in a junction (or on a
+         * dissection flap between two lumens): it says nothing about the
+         * vessel's width and does not lower the reference */
+        int counts = p < 0 || (double)m * h >= (double)w;
+        narrow[b] = p < 0 ? w : (counts && w < narrow[p] ? w : narrow[p]);
+        widest[b] = p < 0 ? w : (counts && w > widest[p] ? w : widest[p]);
         map[b] = (int32_t)kept++;
     }
     for (size_t b = 0; b < nb; ++b) { /* compact in place: kept indices only decrease */
@@ -137,6 +149,7 @@ static tt_status prune_widening(tt_context *ctx, const float *dist, double facto
     br->nbranch = kept;
     br->nvox = nvox;
     tt_free(ctx, narrow);
+    tt_free(ctx, widest);
     tt_free(ctx, map);
     tt_free(ctx, buf);
     return TT_OK;
@@ -195,7 +208,7 @@ static tt_status centerlines(tt_context *ctx, const tt_grid_ *g0, const uint8_t 
         goto done;
     if (widening > 0) {
         size_t cut = 0;
-        st = prune_widening(ctx, dist, widening, &br, &cut);
+        st = prune_widening(ctx, dist, hmin_of(g.spacing), widening, &br, &cut);
         if (st != TT_OK)
             goto done;
         stats->widening_pruned += cut;

@@ -267,16 +267,17 @@ TEST(extract_chest_cta_aorta)
         CHECK_OK(ctx, tt_volume_read(ctx, mp, NULL, &mask[i]));
     }
     /* aorta_report.json landmarks: the middle of each measured diameter
-     * (RAS mm -> LPS: x and y negated here already), diameter mm. */
+     * (RAS mm -> LPS: x and y negated here already), diameter and true-lumen
+     * diameter (mm). */
     static const char *const lm_name[10] = {
         "annulus", "sinuses of Valsalva", "sinotubular junction", "mid ascending",
         "distal ascending", "mid arch", "proximal descending", "mid descending",
         "descending (T12)", "abdominal (celiac)"};
-    const double lm[10][4] = {{13.8, -182.8, 661.1, 27}, {7.8, -189.6, 671.3, 35},
-                              {4.9, -186.1, 681.0, 34},  {4.9, -184.5, 698.6, 35},
-                              {5.8, -178.0, 717.6, 33},  {15.3, -172.9, 733.9, 33},
-                              {18.6, -156.5, 745.9, 33}, {30.1, -103.7, 665.8, 31},
-                              {-2.7, -136.9, 573.7, 31}, {-1.0, -136.5, 565.3, 30}};
+    const double lm[10][5] = {{13.8, -182.8, 661.1, 27, 27}, {7.8, -189.6, 671.3, 35, 35},
+                              {4.9, -186.1, 681.0, 34, 32},  {4.9, -184.5, 698.6, 35, 33},
+                              {5.8, -178.0, 717.6, 33, 32},  {15.3, -172.9, 733.9, 33, 24},
+                              {18.6, -156.5, 745.9, 33, 28}, {30.1, -103.7, 665.8, 31, 0},
+                              {-2.7, -136.9, 573.7, 31, 0},  {-1.0, -136.5, 565.3, 30, 3}};
     tt_extract_options eo;
     tt_extract_options_default(&eo);
     eo.has_seed = 1; /* the mid ascending aorta */
@@ -295,26 +296,34 @@ TEST(extract_chest_cta_aorta)
     fprintf(stderr, "chest CTA: %.0f mm inside the aorta mask, %zu segments (%zu cut as "
             "widening), %.2f s\n", length_in(t, &mask[0]), tt_tree_segment_count(t),
             st.widening_pruned, st.seconds_total);
-    /* The aortic centerline: from the root (at the seed) along the widest
-     * path, i.e. at each junction into the child of the largest mean
-     * radius, down to a leaf. */
+    /* The aortic centerline: the main trunk from the root (at the seed):
+     * at each junction into the child whose subtree holds the most lumen
+     * (sum of r^2 ds), down to a leaf.  Segments come parent before child,
+     * so one backward pass sums the subtrees. */
+    size_t nseg = tt_tree_segment_count(t);
+    double *vol = calloc(nseg, sizeof *vol);
+    CHECK(vol != NULL);
+    for (size_t s = nseg; s-- > 0;) {
+        for (uint32_t k = 1; k < sg[s].count; ++k) {
+            const tt_section *x = sc + sg[s].first + k - 1, *y = x + 1;
+            vol[s] += 0.5 * (x->r * x->r + y->r * y->r) *
+                      sqrt((x->c[0] - y->c[0]) * (x->c[0] - y->c[0]) +
+                           (x->c[1] - y->c[1]) * (x->c[1] - y->c[1]) +
+                           (x->c[2] - y->c[2]) * (x->c[2] - y->c[2]));
+        }
+        if (sg[s].parent >= 0)
+            vol[sg[s].parent] += vol[s];
+    }
     size_t path_seg[4096], npath = 0;
     for (int32_t s = 0; s >= 0 && npath < 4096;) {
         path_seg[npath++] = (size_t)s;
         int32_t best = -1;
-        double bw = 0;
-        for (int32_t c = sg[s].first_child; c >= 0; c = sg[c].next_sibling) {
-            double w = 0;
-            for (uint32_t k = 0; k < sg[c].count; ++k)
-                w += sc[sg[c].first + k].r;
-            w /= sg[c].count;
-            if (w > bw) {
-                bw = w;
+        for (int32_t c = sg[s].first_child; c >= 0; c = sg[c].next_sibling)
+            if (best < 0 || vol[c] > vol[best])
                 best = c;
-            }
-        }
         s = best;
     }
+    free(vol);
     double plen = 0, pin = 0;
     for (size_t q = 0; q < npath; ++q)
         for (uint32_t k = 1; k < sg[path_seg[q]].count; ++k) {
@@ -328,13 +337,20 @@ TEST(extract_chest_cta_aorta)
         }
     fprintf(stderr, "chest CTA: aortic centerline %.0f mm, %.1f %% inside masks/aorta\n", plen,
             100.0 * pin / plen);
-    CHECK_MSG(plen >= 150.0, "the aortic centerline is only %.0f mm long", plen);
+    /* root, ascending aorta, arch, descending aorta to the mid descending
+     * landmark: 464 mm (the trunk turned into the heart or stopped at the
+     * arch before branches that widen past a neck were cut) */
+    CHECK_MSG(plen >= 300.0, "the aortic centerline is only %.0f mm long", plen);
     CHECK_MSG(pin >= 0.95 * plen, "only %.1f %% of the aortic centerline inside the aorta mask",
               100.0 * pin / plen);
     /* Diameter at each landmark: twice the radius of the aortic centerline's
-     * section nearest to it.  Asserted within 20 % at the annulus ... mid
-     * arch (one lumen); printed for the dissected arch and descending aorta,
-     * where the report's diameter spans true and false lumen. */
+     * section nearest to it.  Asserted within 20 % of the report from the
+     * sinuses to the distal ascending aorta (one lumen).  Printed elsewhere:
+     * the annulus lies below the root (the trunk starts at the seed's
+     * nearest skeleton end, in the sinuses); in the dissected arch and
+     * descending aorta the report's diameter spans true and false lumen,
+     * the tracked lumen is the enhanced one (compare with lm[][4], the
+     * report's true-lumen diameter, 0 where it has none). */
     for (int l = 0; l < 10; ++l) {
         double best = INFINITY, r = 0;
         for (size_t q = 0; q < npath; ++q)
@@ -350,7 +366,13 @@ TEST(extract_chest_cta_aorta)
             }
         double err = (2.0 * r - lm[l][3]) / lm[l][3];
         fprintf(stderr, "chest CTA: %-22s centerline %5.1f mm away, diameter %.1f mm vs report "
-                "%.0f mm (%+.0f %%)\n", lm_name[l], best, 2.0 * r, lm[l][3], 100.0 * err);
+                "%.0f mm (%+.0f %%), true lumen %.0f mm\n", lm_name[l], best, 2.0 * r, lm[l][3],
+                100.0 * err, lm[l][4]);
+        if (l >= 1 && l <= 4) {
+            CHECK_MSG(best < 6.0, "%s: the aortic centerline passes %.1f mm away", lm_name[l], best);
+            CHECK_MSG(fabs(err) <= 0.20, "%s: diameter %.1f mm vs %.0f mm", lm_name[l], 2.0 * r,
+                      lm[l][3]);
+        }
     }
     tt_tree_destroy(t);
     tt_volume_free(&ct);
