@@ -23,6 +23,10 @@ static const tt_param_def params[] = {
     {"seg", TT_PARAM_BOOL, "true", 0, 0, NULL,
      "write surface-seg.dcm: a DICOM Surface Segmentation of the surface", "DICOM surface", 0,
      TT_PARAM_NO_SLICER},
+    {"reproducible", TT_PARAM_BOOL, "false", 0, 0, NULL,
+     "UIDs derived from the input instead of random ones (with SOURCE_DATE_EPOCH set, "
+     "byte-identical outputs for the same input and options)", "Reproducible", 0,
+     TT_PARAM_ADVANCED},
     {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0},
 };
 
@@ -81,6 +85,7 @@ static tt_status write_outdir(tt_context *ctx, const tt_params *p, tt_job *job, 
     if (tt_params_bool(p, "seg")) {
         tt_seg_options so;
         tt_seg_options_default(&so);
+        so.reproducible_uids = tt_params_bool(p, "reproducible");
         if ((st = join(ctx, path, sizeof path, dir, TT_OUT_SEGMENTATION)) ||
             (st = tt_write_surface_segmentation(ctx, m, vol->data ? vol->meta : NULL, &so, path)) ||
             (st = tt_job_add_file(job, path)))

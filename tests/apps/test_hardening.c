@@ -1,0 +1,141 @@
+/* Hardening of the command line (issue 7): the resource caps end with
+ * TT_ERR_LIMIT (exit 7) and a message, leaving no output; the same input and
+ * options give byte-identical output files across runs and thread counts
+ * with --reproducible (dates from SOURCE_DATE_EPOCH). */
+#define _POSIX_C_SOURCE 200809L
+#include "tt_test.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+static const char *const y_tree =
+    "1 1 0 0 0 2.0 -1\n2 1 0 0 6 2.0 1\n3 1 0 0 12 2.0 2\n4 1 4 0 18 1.4 3\n"
+    "5 1 8 0 24 1.4 4\n6 1 -4 0 18 1.2 3\n7 1 -8 0 24 1.2 6\n";
+
+static const char *tmp(const char *name)
+{
+    static char buf[8][4096];
+    static int k;
+    k = (k + 1) % 8;
+    snprintf(buf[k], sizeof buf[k], "%.3900s/%.150s", tt_test_tmpdir(), name);
+    return buf[k];
+}
+
+static int tubetree(const char *args)
+{
+    return tt_test_run("%s %s >%s 2>%s", tt_test_bin("tubetree"), args, tmp("stdout.txt"),
+                       tmp("stderr.txt"));
+}
+
+static int stderr_has(const char *what)
+{
+    char *e = tt_test_read_file(tmp("stderr.txt"), NULL);
+    int ok = e && strstr(e, what);
+    if (!ok)
+        fprintf(stderr, "stderr lacks '%s': %s\n", what, e ? e : "(none)");
+    free(e);
+    return ok;
+}
+
+static int write_text(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    if (!f)
+        return 0;
+    fputs(text, f);
+    return fclose(f) == 0;
+}
+
+static int small_phantom(const char *dir)
+{
+    char args[4608];
+    snprintf(args, sizeof args,
+             "phantom -o %s --size 64,64,48 --spacing 0.8,0.8,0.8 --root-radius 3 "
+             "--min-radius 1 --max-segments 6 -q",
+             dir);
+    return tubetree(args);
+}
+
+TEST(cli_limits_end_with_limit_error)
+{
+    char args[8192];
+    CHECK(write_text(tmp("y.swc"), y_tree));
+    /* tree nodes */
+    snprintf(args, sizeof args, "mesh %s -o %s --max-nodes 4 -q", tmp("y.swc"), tmp("y.ply"));
+    CHECK_EQ(tubetree(args), 7);
+    CHECK(stderr_has("y.swc") && stderr_has("limit"));
+    CHECK(!tt_test_file_exists(tmp("y.ply")));
+    snprintf(args, sizeof args, "mesh %s -o %s --max-nodes 10000 -q", tmp("y.swc"), tmp("y.ply"));
+    CHECK_EQ(tubetree(args), 0);
+    /* faces: of the mesh produced, and of a mesh read by check */
+    snprintf(args, sizeof args, "mesh %s -o %s --level 3 --max-faces 1000 -q", tmp("y.swc"),
+             tmp("y3.ply"));
+    CHECK_EQ(tubetree(args), 7);
+    CHECK(!tt_test_file_exists(tmp("y3.ply")));
+    snprintf(args, sizeof args, "check %s --max-faces 5", tmp("y.ply"));
+    CHECK_EQ(tubetree(args), 7);
+    CHECK(stderr_has("y.ply"));
+    /* output size: a level-6 surface is several MB */
+    snprintf(args, sizeof args, "mesh %s -o %s --level 6 --max-output-mb 1 -q", tmp("y.swc"),
+             tmp("y6.ply"));
+    CHECK_EQ(tubetree(args), 7);
+    CHECK(stderr_has("y6.ply"));
+    CHECK(!tt_test_file_exists(tmp("y6.ply")));
+    /* voxels: refused before the pixels are read, no OUTDIR left */
+    CHECK_EQ(small_phantom(tmp("ph")), 0);
+    snprintf(args, sizeof args, "run %s -o %s --max-voxels 100000 -q", tmp("ph/dicom"),
+             tmp("out"));
+    CHECK_EQ(tubetree(args), 7);
+    CHECK(stderr_has("voxel"));
+    CHECK(!tt_test_file_exists(tmp("out")));
+    /* a bad cap is a usage error naming the option */
+    snprintf(args, sizeof args, "mesh %s -o %s --max-nodes 0", tmp("y.swc"), tmp("y.ply"));
+    CHECK_EQ(tubetree(args), 1);
+    CHECK(stderr_has("--max-nodes"));
+    return 0;
+}
+
+static int same_file(const char *a, const char *b)
+{
+    size_t na = 0, nb = 0;
+    char *x = tt_test_read_file(a, &na), *y = tt_test_read_file(b, &nb);
+    int same = x && y && na == nb && !memcmp(x, y, na);
+    free(x);
+    free(y);
+    return same;
+}
+
+TEST(cli_run_reproducible_byte_identical)
+{
+    static const char *const files[] = {"surface.vtp",   "surface.stl",    "centerlines.swc",
+                                        "centerlines.vtp", "surface-seg.dcm", "preview.png"};
+    char args[8192];
+    CHECK_EQ(small_phantom(tmp("ph")), 0);
+    const char *runs[3][2] = {{"a", "1"}, {"b", "1"}, {"c", "2"}};
+    for (int r = 0; r < 3; r++) {
+        snprintf(args, sizeof args,
+                 "run %s -o %s --reproducible --threads %s --level 1 -q", tmp("ph/dicom"),
+                 tmp(runs[r][0]), runs[r][1]);
+        CHECK_EQ(tt_test_run("SOURCE_DATE_EPOCH=1700000000 %s %s >%s 2>%s",
+                             tt_test_bin("tubetree"), args, tmp("stdout.txt"), tmp("stderr.txt")),
+                 0);
+    }
+    for (size_t f = 0; f < sizeof files / sizeof files[0]; f++) {
+        char a[4608], b[4608];
+        for (int r = 1; r < 3; r++) {
+            snprintf(a, sizeof a, "%s/%s", tmp("a"), files[f]);
+            snprintf(b, sizeof b, "%s/%s", tmp(runs[r][0]), files[f]);
+            CHECK_MSG(tt_test_file_exists(a), "%s missing", a);
+            CHECK_MSG(same_file(a, b), "%s differs between run a and run %s (threads %s)",
+                      files[f], runs[r][0], runs[r][1]);
+        }
+    }
+    /* without --reproducible the surface segmentation gets fresh UIDs */
+    snprintf(args, sizeof args, "run %s -o %s --threads 1 --level 1 -q", tmp("ph/dicom"), tmp("d"));
+    CHECK_EQ(tt_test_run("SOURCE_DATE_EPOCH=1700000000 %s %s >%s 2>%s", tt_test_bin("tubetree"),
+                         args, tmp("stdout.txt"), tmp("stderr.txt")),
+             0);
+    CHECK(!same_file(tmp("a/surface-seg.dcm"), tmp("d/surface-seg.dcm")));
+    CHECK(same_file(tmp("a/surface.vtp"), tmp("d/surface.vtp")));
+    return 0;
+}
