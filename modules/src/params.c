@@ -173,6 +173,19 @@ static char *dup_text(tt_context *ctx, const char *s)
 
 static int has_range(const tt_param_def *d) { return d->min < d->max; }
 
+/* The shortest of %.15g..%.17g that reads back as exactly v ("0.8", not
+ * "0.80000000000000004"). */
+static int shortest(char *buf, size_t size, double v)
+{
+    int n = 0;
+    for (int prec = 15; prec <= 17; prec++) {
+        n = snprintf(buf, size, "%.*g", prec, v);
+        if (strtod(buf, NULL) == v)
+            break;
+    }
+    return n;
+}
+
 /* Parse text for def into *out (out->text allocated).  `who` is how messages
  * name the option ("--level"). */
 static tt_status parse_value(tt_context *ctx, const tt_param_def *d, const char *t, value *out)
@@ -199,7 +212,7 @@ static tt_status parse_value(tt_context *ctx, const tt_param_def *d, const char 
         if (has_range(d) && (out->d < d->min || out->d > d->max))
             return tt_error(ctx, TT_ERR_USAGE, "--%s: %g is out of range [%g, %g]", who, out->d,
                             d->min, d->max);
-        snprintf(canon, sizeof canon, "%.17g", out->d);
+        shortest(canon, sizeof canon, out->d);
         break;
     case TT_PARAM_ENUM: {
         int k = find_choice(d->choices, t, canon);
@@ -213,7 +226,14 @@ static tt_status parse_value(tt_context *ctx, const tt_param_def *d, const char 
         if (!parse_point(t, out->p))
             return tt_error(ctx, TT_ERR_USAGE,
                             "--%s: '%s' is not a point x,y,z (three numbers, LPS mm)", who, t);
-        snprintf(canon, sizeof canon, "%.17g,%.17g,%.17g", out->p[0], out->p[1], out->p[2]);
+    {
+        size_t n = 0;
+        for (int k = 0; k < 3; k++) {
+            if (k)
+                canon[n++] = ',';
+            n += (size_t)shortest(canon + n, sizeof canon - n, out->p[k]);
+        }
+    }
         break;
     case TT_PARAM_PATH:
         if (!*t)

@@ -132,6 +132,9 @@ TEST(params_set_checks_type_range_choice)
     CHECK_NEAR(xyz[0], 1.5, 0);
     CHECK_NEAR(xyz[1], -2, 0);
     CHECK_NEAR(xyz[2], 30, 0);
+    CHECK(!strcmp(tt_params_text(p, "seed"), "1.5,-2,30")); /* canonical, shortest */
+    CHECK_OK(ctx, tt_params_set(ctx, p, "radius-min", "0.8"));
+    CHECK(!strcmp(tt_params_text(p, "radius-min"), "0.8"));
     CHECK_EQ(tt_params_set(ctx, p, "seed", "1,2"), TT_ERR_USAGE);
     CHECK(message_has(ctx, "--seed"));
     CHECK_EQ(tt_params_set(ctx, p, "seed", "1,2,3,4"), TT_ERR_USAGE);
