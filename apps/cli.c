@@ -29,6 +29,30 @@ const tt_param_def cli_opt_output_dir[] = {
     {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0},
 };
 
+/* Resource caps of every command (issue 7): a run that would exceed one ends
+ * with TT_ERR_LIMIT and a message instead of being killed for memory. */
+static const tt_param_def limit_opts[] = {
+    {"max-voxels", TT_PARAM_INT, "2000000000", 1, 1e15, NULL,
+     "refuse volumes of more voxels (4 bytes each in memory)", "Max voxels", 0, TT_PARAM_NO_SLICER},
+    {"max-nodes", TT_PARAM_INT, "50000000", 1, 1e15, NULL,
+     "refuse trees of more cross-sections", "Max tree nodes", 0, TT_PARAM_NO_SLICER},
+    {"max-faces", TT_PARAM_INT, "400000000", 1, 1e15, NULL,
+     "refuse meshes of more faces", "Max faces", 0, TT_PARAM_NO_SLICER},
+    {"max-output-mb", TT_PARAM_INT, "16000", 1, 1e12, NULL,
+     "refuse to write an output file larger than this many MB", "Max output MB", 0,
+     TT_PARAM_NO_SLICER},
+    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0},
+};
+
+static void apply_limits(cli *c)
+{
+    tt_context_set_limit(c->ctx, TT_LIMIT_VOXELS, (uint64_t)tt_params_int(c->params, "max-voxels"));
+    tt_context_set_limit(c->ctx, TT_LIMIT_TREE_NODES, (uint64_t)tt_params_int(c->params, "max-nodes"));
+    tt_context_set_limit(c->ctx, TT_LIMIT_MESH_FACES, (uint64_t)tt_params_int(c->params, "max-faces"));
+    tt_context_set_limit(c->ctx, TT_LIMIT_OUTPUT_BYTES,
+                         (uint64_t)tt_params_int(c->params, "max-output-mb") * 1000000u);
+}
+
 double cli_now(void)
 {
     struct timespec ts;
@@ -104,6 +128,8 @@ int cli_begin(cli *c, const cli_spec *spec, int argc, char **argv)
         st = tt_params_add(c->ctx, c->params, spec->command, spec->own[i]);
     if (!st && spec->first)
         st = tt_params_add_stages(c->ctx, c->params, spec->first, spec->last);
+    if (!st)
+        st = tt_params_add(c->ctx, c->params, "limits", limit_opts);
     for (const char *const *d = spec->defaults; !st && d && d[0]; d += 2)
         st = tt_params_set(c->ctx, c->params, d[0], d[1]);
     if (st) {
@@ -133,6 +159,7 @@ int cli_begin(cli *c, const cli_spec *spec, int argc, char **argv)
         cli_end(c);
         return rc;
     }
+    apply_limits(c);
     c->quiet = tt_params_has(c->params, "quiet") && tt_params_bool(c->params, "quiet");
     c->tty = isatty(STDERR_FILENO);
     return -1;
