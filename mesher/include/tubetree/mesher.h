@@ -248,6 +248,8 @@ tt_status tt_tile_bound(tt_context *ctx, const tt_tree *tree, const tt_tile_opti
  * through the same ctx keeps its buffers: tiling again reuses them).  On
  * failure the mesh is empty.  mesh->face_segment gets each face's segment;
  * mesh->normals is NULL.  stats may be NULL.
+ * Its per-segment scratch (about 150 bytes per segment) stays with ctx for
+ * the next call on the same ctx, until tt_context_destroy.
  * Uses no recursion on the C stack: any depth of tree is fine. */
 tt_status tt_tile(tt_context *ctx, const tt_tree *tree, const tt_tile_options *opt,
                   tt_mesh *mesh, tt_tile_stats *stats);
