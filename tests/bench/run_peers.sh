@@ -88,7 +88,14 @@ if has scaling; then
   while read -r order S seg quads visits runs cold wns cns usr sys mps bps tbps; do
     [ "$order" = dfs ] || continue
     l2q=-; l2ns=-; l2mb=-
-    if awk -v s="$S" -v m="$L2MAX" 'BEGIN { exit !(s <= m * 1.0001) }'; then
+    # level 2 keeps ~12.7 kB per slab (16 x 4S quads with points and normals): skip
+    # sizes that would take more than half of the memory available now
+    avail=$(awk '/MemAvailable/ { print int($2 / 1024) }' /proc/meminfo)
+    need=$(calc "%.0f" "$S * 0.0127")
+    if awk -v s="$S" -v m="$L2MAX" 'BEGIN { exit !(s <= m * 1.0001) }' &&
+       [ "$need" -gt $((avail / 2)) ]; then
+      l2q="skipped: needs ~$need MB, $avail MB available"
+    elif awk -v s="$S" -v m="$L2MAX" 'BEGIN { exit !(s <= m * 1.0001) }'; then
       if nice -n 5 timeout "$TMO" "$bin/bench_subdivide" $((4 * S)) 2 0 none 2 > "$work/sub.txt" 2>&1; then
         l2q=$(sed -n 's/.*level 2: \([0-9]*\) quads.*/\1/p' "$work/sub.txt")
         l2ns=$(calc "%.0f" "$(sed -n 's/.*total \([0-9.]*\) s.*/\1/p' "$work/sub.txt") * 1e9 / $S")
@@ -142,9 +149,11 @@ row() {
     tris=$(( $(jget faces "$work/check.json") * ($(jget face_size "$work/check.json") == 4 ? 2 : 1) ))
     closed=$(jget closed "$work/check.json"); man=$(jget manifold "$work/check.json")
     si=$(jget self_intersections "$work/check.json")
-    local be nme
+    local be nme nmv dg cc
     be=$(jget boundary_edges "$work/check.json"); nme=$(jget nonmanifold_edges "$work/check.json")
-    man="closed $closed, manifold $man ($be boundary, $nme non-manifold edges)"
+    nmv=$(jget nonmanifold_vertices "$work/check.json"); dg=$(jget degenerate_faces "$work/check.json")
+    cc=$(jget components "$work/check.json")
+    man="closed $closed, manifold $man ($be boundary, $nme+$nmv non-manifold edges+vertices, $dg degenerate faces; $cc components)"
   else
     tris=?; man="check failed/timeout"; si=?
   fi
