@@ -78,59 +78,109 @@ static int cmp_float(const void *x, const void *y)
     return (a > b) - (a < b);
 }
 
-/* A vessel tree narrows away from its root; where a branch is much wider
- * than the narrowest branch on its way back to the root, and wider than
- * any of them, the lumen has run through a neck (a valve, a partial-volume
+/* A vessel tree narrows away from its root; where the lumen becomes much
+ * wider than the narrowest piece on its way back to the root, and wider
+ * than any of them, it has run through a neck (a valve, a partial-volume
  * contact) into a chamber or a neighbouring vessel.  (Behind a stenosis, or
  * a true lumen squeezed by a dissection, a vessel widens again, but not
- * beyond its width upstream.)  Branch width = the median distance-map
- * radius of its voxels (the joint excluded; the root branch: its widest);
- * only branches at least as long as their radius set the narrowest and
- * widest references.  A branch wider than factor x the narrowest and than
- * the widest goes with all its descendants.  Branches are in
- * parent-before-child order, so one pass decides and one compacts. */
-static tt_status prune_widening(tt_context *ctx, const float *dist, double h, double factor,
+ * beyond its width upstream.)  Each branch is read in pieces about two
+ * radii long; a piece's width is the median distance-map radius of its
+ * voxels, and only pieces at least as long as their width set the
+ * narrowest and widest references (shorter ones lie in junctions).  The
+ * reference starts at the root: the radius at the seed (the root branch
+ * runs from its nearest end, whose tip says nothing), else at the root.
+ * At a piece wider than factor x the narrowest and than the widest the
+ * branch ends, and its descendants go.  Branches are in parent-before-
+ * child order, so one pass decides and one compacts. */
+static tt_status prune_widening(tt_context *ctx, const tt_grid_ *g, const float *dist,
+                                double factor, int has_root, const double root_ijk[3],
                                 tt_branches_ *br, size_t *pruned)
 {
     const size_t nb = br->nbranch;
+    const double h = hmin_of(g->spacing);
     *pruned = 0;
     if (!(factor > 0) || nb == 0)
         return TT_OK;
     float *narrow = tt_alloc(ctx, nb * sizeof *narrow), *widest = tt_alloc(ctx, nb * sizeof *widest),
           *buf = NULL;
     int32_t *map = tt_alloc(ctx, nb * sizeof *map);
+    uint8_t *ended = tt_alloc(ctx, nb);
     size_t maxc = 0;
     for (size_t b = 0; b < nb; ++b)
         maxc = br->count[b] > maxc ? br->count[b] : maxc;
     buf = tt_alloc(ctx, (maxc + 1) * sizeof *buf);
-    if (!narrow || !widest || !map || !buf) {
+    if (!narrow || !widest || !map || !ended || !buf) {
         tt_free(ctx, narrow);
         tt_free(ctx, widest);
         tt_free(ctx, map);
+        tt_free(ctx, ended);
         tt_free(ctx, buf);
         return tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for %zu branches", nb);
     }
     size_t kept = 0, nvox = 0;
     for (size_t b = 0; b < nb; ++b) {
         int32_t p = br->parent[b];
-        size_t skip = p >= 0 && br->count[b] > 1 ? 1 : 0, m = 0;
-        for (size_t k = skip; k < br->count[b]; ++k)
-            buf[m++] = dist[br->vox[br->first[b] + k]];
-        qsort(buf, m, sizeof *buf, cmp_float);
-        /* the root branch runs from the seed to the nearest end: its widest
-         * voxel is the vessel the seed is in, its tip is not */
-        float w = m ? buf[p >= 0 ? m / 2 : m - 1] : 0.0f;
-        if (p >= 0 && (map[p] < 0 ||
-                       ((double)w > factor * (double)narrow[p] && w > widest[p]))) {
+        const size_t *v = br->vox + br->first[b], count = br->count[b];
+        ended[b] = 0;
+        if (p >= 0 && (map[p] < 0 || ended[p])) {
             map[b] = -1;
             continue;
         }
-        /* a piece shorter than its radius lies in a junction (or on a
-         * dissection flap between two lumens): it says nothing about the
-         * vessel's width and does not lower the reference */
-        int counts = p < 0 || (double)m * h >= (double)w;
-        narrow[b] = p < 0 ? w : (counts && w < narrow[p] ? w : narrow[p]);
-        widest[b] = p < 0 ? w : (counts && w > widest[p] ? w : widest[p]);
+        size_t k = p >= 0 ? 1 : 0;
+        float nar, wid;
+        if (p >= 0) {
+            nar = narrow[p];
+            wid = widest[p];
+        } else {
+            size_t at = 0;
+            if (has_root && (b == 0 || br->tree[b] == br->tree[0])) {
+                double best = INFINITY;
+                for (size_t q = 0; q < count; ++q) {
+                    double d2 = 0;
+                    size_t c[3] = {v[q] % g->dim[0], (v[q] / g->dim[0]) % g->dim[1],
+                                   v[q] / (g->dim[0] * g->dim[1])};
+                    for (int a = 0; a < 3; ++a)
+                        d2 += ((double)c[a] - root_ijk[a]) * ((double)c[a] - root_ijk[a]) *
+                              g->spacing[a] * g->spacing[a];
+                    if (d2 < best) {
+                        best = d2;
+                        at = q;
+                    }
+                }
+            }
+            nar = wid = dist[v[at]];
+            k = at;
+        }
+        size_t end = count;
+        while (k < count) {
+            size_t len = (size_t)ceil(2.0 * (double)dist[v[k]] / h);
+            if (len < 3)
+                len = 3;
+            size_t e = k + len < count ? k + len : count, m = 0;
+            for (size_t q = k; q < e; ++q)
+                buf[m++] = dist[v[q]];
+            qsort(buf, m, sizeof *buf, cmp_float);
+            float w = buf[m / 2];
+            if ((double)w > factor * (double)nar && w > wid) {
+                end = k;
+                break;
+            }
+            if ((double)m * h >= (double)w) {
+                nar = w < nar ? w : nar;
+                wid = w > wid ? w : wid;
+            }
+            k = e;
+        }
+        narrow[b] = nar;
+        widest[b] = wid;
+        if (end < count) {
+            ended[b] = 1;
+            if (end < 2) {
+                map[b] = -1;
+                continue;
+            }
+            br->count[b] = end;
+        }
         map[b] = (int32_t)kept++;
     }
     for (size_t b = 0; b < nb; ++b) { /* compact in place: kept indices only decrease */
@@ -151,6 +201,7 @@ static tt_status prune_widening(tt_context *ctx, const float *dist, double h, do
     tt_free(ctx, narrow);
     tt_free(ctx, widest);
     tt_free(ctx, map);
+    tt_free(ctx, ended);
     tt_free(ctx, buf);
     return TT_OK;
 }
@@ -208,7 +259,7 @@ static tt_status centerlines(tt_context *ctx, const tt_grid_ *g0, const uint8_t 
         goto done;
     if (widening > 0) {
         size_t cut = 0;
-        st = prune_widening(ctx, dist, hmin_of(g.spacing), widening, &br, &cut);
+        st = prune_widening(ctx, &g, dist, widening, has_root, sp.root_ijk, &br, &cut);
         if (st != TT_OK)
             goto done;
         stats->widening_pruned += cut;

@@ -186,6 +186,57 @@ TEST(mask_centerlines_of_a_phantom_lumen)
     return 0;
 }
 
+/* A vessel that runs through a neck into a chamber (a valve, a partial-
+ * volume contact): tube r 4 mm, neck r 1.5 mm, ball r 12 mm.  The branch
+ * into the ball is wider than 1.6 x the neck and than the tube: it is cut,
+ * and only that cut keeps the centerline out of the ball. */
+static size_t sections_in_ball(tt_context *ctx, const tt_volume *vol, double widening)
+{
+    tt_extract_options eo;
+    tt_extract_options_default(&eo);
+    eo.has_seed = 1;
+    eo.seed[0] = 20;
+    eo.seed[1] = 20;
+    eo.seed[2] = 20;
+    eo.widening_factor = widening;
+    tt_tree *t = NULL;
+    if (tt_extract(ctx, vol, &eo, &t, NULL) != TT_OK)
+        return SIZE_MAX;
+    size_t in = 0;
+    for (size_t i = 0; i < tt_tree_section_count(t); ++i)
+        in += tt_tree_sections(t)[i].c[0] > 62.0;
+    tt_tree_destroy(t);
+    return in;
+}
+
+TEST(extract_cut_at_a_neck)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_volume vol;
+    tt_volume_init(&vol);
+    size_t dim[3] = {90, 40, 40};
+    double sp[3] = {1, 1, 1};
+    CHECK_OK(ctx, tt_volume_alloc(ctx, &vol, dim, NULL, sp, NULL));
+    for (size_t k = 0; k < dim[2]; ++k)
+        for (size_t j = 0; j < dim[1]; ++j)
+            for (size_t i = 0; i < dim[0]; ++i) {
+                double x = (double)i, r = hypot((double)j - 20.0, (double)k - 20.0);
+                double d = x < 2 ? -1.0 : x < 50 ? 4.0 - r : x < 60 ? 1.5 - r : -1.0;
+                double ball = 12.0 - sqrt((x - 72) * (x - 72) + r * r);
+                d = fmax(d, ball); /* > 0 inside, mm */
+                double w = fmin(1.0, fmax(0.0, d + 0.5)); /* one-voxel partial volume */
+                TT_VOXEL(&vol, i, j, k) = (float)(60.0 + 290.0 * w);
+            }
+    size_t cut = sections_in_ball(ctx, &vol, 1.6), uncut = sections_in_ball(ctx, &vol, 0.0);
+    fprintf(stderr, "neck: %zu sections in the ball with the widening cut, %zu without\n", cut,
+            uncut);
+    CHECK_EQ(cut, (size_t)0);
+    CHECK(uncut != SIZE_MAX && uncut > 0);
+    tt_volume_free(&vol);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
 TEST(extract_refuses_bad_input)
 {
     tt_context *ctx = tt_context_create(NULL);

@@ -212,11 +212,13 @@ typedef struct tt_extract_options {
                                  the lumen, e.g. a dissection flap (default 0 =
                                  off: it can merge vessels that run close)     */
     int threads;              /* for the ITK filters (0 = 2)                  */
-    double widening_factor;   /* a branch whose median radius exceeds this x
-                                 the narrowest branch between it and the root
-                                 has leaked through a neck (valve, contact)
-                                 into a chamber or a neighbour: it goes with
-                                 its subtree (default 1.6; 0 = off)          */
+    double widening_factor;   /* where the lumen along a branch (pieces ~2
+                                 radii long, median radius) gets wider than
+                                 this x the narrowest piece back to the root
+                                 and than the widest, it has leaked through a
+                                 neck (valve, contact) into a chamber or a
+                                 neighbour: the branch ends there and its
+                                 subtree goes (default 1.6; 0 = off)         */
 } tt_extract_options;
 
 void tt_extract_options_default(tt_extract_options *opt);
@@ -230,7 +232,7 @@ typedef struct tt_extract_stats {
     size_t branches;          /* segments of the output tree                  */
     size_t spurs_pruned, cycles_broken, trees;
     int leak_stopped;         /* the lower growth level leaked and was dropped */
-    size_t widening_pruned;   /* branches cut by widening_factor (with subtrees) */
+    size_t widening_pruned;   /* branches removed by widening_factor          */
     size_t wide_removed;      /* lumen voxels of blobs wider than radius_max  */
     double seed_used[3];      /* LPS mm                                        */
     double low_hu, high_hu;   /* the lumen window used                         */
