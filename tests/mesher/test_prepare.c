@@ -296,7 +296,12 @@ TEST(prepare_tight_bend_sections_do_not_cross)
  * self-intersections the raw trees tile into, and keep the surface one
  * 2-manifold per tree.  (Zero is reached on the hand-made joints and bends
  * above and on the SimVascular files; on these random trees some joints still
- * fold: see the report of issue 3.) */
+ * fold.)  Measured: raw 1426, prepared 251 face pairs over the 6 seeds
+ * (per seed 65 54 9 25 56 42); tests/bench/bench_selfint_causes sorts them:
+ * 38 are branches that tt_tree_random lets cross away from any joint (no
+ * preparation removes those), 148 sit at two joints closer than 2 (r0 + r1)
+ * that preparation keeps apart, 143 have both faces at joints.  The bound:
+ * at most a fifth of the raw count, and no seed worse than 70 pairs. */
 TEST(prepare_random_trees_fewer_self_intersections)
 {
     tt_context *ctx = tt_context_create(NULL);
@@ -327,6 +332,8 @@ TEST(prepare_random_trees_fewer_self_intersections)
         CHECK(rep.manifold && rep.oriented);
         CHECK_EQ(rep.components, tt_tree_component_count(p));
         prep_total += rep.self_intersections;
+        CHECK_MSG(rep.self_intersections <= 70, "seed %u: %zu intersecting pairs after preparation",
+                  (unsigned)seed, rep.self_intersections);
         tt_mesh_free(&m);
         tt_tree_destroy(p);
         tt_tree_destroy(t);
@@ -334,7 +341,7 @@ TEST(prepare_random_trees_fewer_self_intersections)
     }
     printf("self-intersecting face pairs: raw %zu, prepared %zu\n", raw_total, prep_total);
     CHECK(raw_total > 0);
-    CHECK_MSG(prep_total * 3 <= raw_total, "prepared %zu vs raw %zu", prep_total, raw_total);
+    CHECK_MSG(prep_total * 5 <= raw_total, "prepared %zu vs raw %zu", prep_total, raw_total);
     tt_context_destroy(ctx);
     return 0;
 }

@@ -298,6 +298,18 @@ double tt_ideal_distance(const tt_ideal *ideal, const double p[3], tt_ideal_info
 /*    direction over a length of more than their clearance (siblings that   */
 /*    run together are pushed apart by skipping, and dropped when they      */
 /*    never part: counted in parallel_siblings / short_leaves_removed).     */
+/*  - consecutive joints stay apart by more than about 2 (r0 + r1) along    */
+/*    the segment between them, or are close enough to be merged (the      */
+/*    segment shorter than the clear offsets at its two ends).              */
+/* Verified clean (0 intersecting face pairs at level 0): Y and T joints,   */
+/* side branches at 20-45 degrees, trifurcations, star joints of 2-6        */
+/* children at 30-150 degrees, tight bends, the SimVascular centerlines.    */
+/* Not yet clean: seeded random trees (tt_tree_random, 200 slabs, 6         */
+/* children, 150 degrees, 25 deg/slab) keep ~1/6 of their raw intersecting */
+/* pairs (251 of 1426 over 6 seeds): mostly at two joints closer than the  */
+/* bound above that preparation keeps apart (a joint made by moving a       */
+/* parallel sibling is never merged back), the rest where a child's first  */
+/* slab leaves a crowded joint; tests/bench/bench_selfint_causes lists them.*/
 /* ------------------------------------------------------------------------ */
 typedef struct tt_prepare_options {
     double spacing_factor;   /* cross-section spacing = factor x local diameter (default 1) */
