@@ -9,7 +9,7 @@ static const tt_param_def params[] = {
      "tubular structure)", "Seed point", 0, 0},
     {"radius-min", TT_PARAM_DOUBLE, "0.5", 0.05, 100, NULL,
      "smallest vessel radius searched, mm", "Minimum radius (mm)", 0, 0},
-    {"radius-max", TT_PARAM_DOUBLE, "16", 0.1, 200, NULL,
+    {"radius-max", TT_PARAM_DOUBLE, "20", 0.1, 200, NULL,
      "largest vessel radius searched, mm", "Maximum radius (mm)", 0, 0},
     {"lumen-low", TT_PARAM_DOUBLE, NULL, -2000, 5000, NULL,
      "lower HU bound of the lumen (default: automatic)", "Lumen low (HU)", 0, TT_PARAM_ADVANCED},
@@ -24,7 +24,7 @@ static const tt_param_def params[] = {
      TT_PARAM_ADVANCED},
     {"roi-max", TT_PARAM_POINT, NULL, 0, 0, NULL,
      "opposite corner of the box to work in, x,y,z LPS mm", "ROI corner 2", 0, TT_PARAM_ADVANCED},
-    {"spur-factor", TT_PARAM_DOUBLE, "1.5", 0, 20, NULL,
+    {"spur-factor", TT_PARAM_DOUBLE, "2", 0, 20, NULL,
      "a leaf branch shorter than this times the radius at its junction is pruned",
      "Spur factor", 0, TT_PARAM_ADVANCED},
     {"min-branch", TT_PARAM_DOUBLE, "0", 0, 1000, NULL,
@@ -32,7 +32,7 @@ static const tt_param_def params[] = {
      TT_PARAM_ADVANCED},
     {"max-trees", TT_PARAM_INT, "1", 1, 1000, NULL, "keep this many largest trees",
      "Trees kept", 0, TT_PARAM_ADVANCED},
-    {"threads", TT_PARAM_INT, "0", 0, 256, NULL, "threads for the image filters (0: 2)",
+    {"threads", TT_PARAM_INT, "2", 0, 256, NULL, "threads for the image filters (0: 2)",
      "Threads", 0, TT_PARAM_ADVANCED},
     {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0},
 };
@@ -41,8 +41,8 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
 {
     tt_extract_options opt;
     tt_extract_options_default(&opt);
-    opt.radius_min_mm = tt_params_double(p, "radius-min");
-    opt.radius_max_mm = tt_params_double(p, "radius-max");
+    tt_opt_double_(p, "radius-min", &opt.radius_min_mm);
+    tt_opt_double_(p, "radius-max", &opt.radius_max_mm);
     if (opt.radius_min_mm >= opt.radius_max_mm)
         return tt_error(ctx, TT_ERR_USAGE, "--radius-min (%g) must be below --radius-max (%g)",
                         opt.radius_min_mm, opt.radius_max_mm);
@@ -51,15 +51,16 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
         opt.lumen_low_hu = tt_params_double(p, "lumen-low");
     if (tt_params_string(p, "lumen-high"))
         opt.lumen_high_hu = tt_params_double(p, "lumen-high");
-    opt.use_vesselness = tt_params_bool(p, "vesselness");
+    tt_opt_bool_(p, "vesselness", &opt.use_vesselness);
     int a = tt_params_point(p, "roi-min", opt.roi_min), b = tt_params_point(p, "roi-max", opt.roi_max);
     if (a != b)
         return tt_error(ctx, TT_ERR_USAGE, "--roi-min and --roi-max go together");
     opt.has_roi = a && b;
-    opt.spur_factor = tt_params_double(p, "spur-factor");
-    opt.min_branch_mm = tt_params_double(p, "min-branch");
-    opt.max_trees = (size_t)tt_params_int(p, "max-trees");
-    opt.threads = (int)tt_params_int(p, "threads");
+    tt_opt_double_(p, "spur-factor", &opt.spur_factor);
+    tt_opt_double_(p, "min-branch", &opt.min_branch_mm);
+    if (tt_params_is_set(p, "max-trees"))
+        opt.max_trees = (size_t)tt_params_int(p, "max-trees");
+    tt_opt_int_(p, "threads", &opt.threads);
     tt_extract_stats stats;
     memset(&stats, 0, sizeof stats);
     tt_tree *tree = NULL;

@@ -36,9 +36,9 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
     }
     tt_prepare_options opt;
     tt_prepare_options_default(&opt);
-    opt.spacing_factor = tt_params_double(p, "spacing-factor");
-    opt.smoothing = tt_params_bool(p, "smooth");
-    opt.merge_joints = tt_params_bool(p, "merge-joints");
+    tt_opt_double_(p, "spacing-factor", &opt.spacing_factor);
+    tt_opt_bool_(p, "smooth", &opt.smoothing);
+    tt_opt_bool_(p, "merge-joints", &opt.merge_joints);
     tt_prepare_stats s;
     memset(&s, 0, sizeof s);
     tt_tree *out = NULL;

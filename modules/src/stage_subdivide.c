@@ -23,9 +23,10 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
         return TT_OK; /* the final mesh is the base mesh */
     tt_subdivide_options opt;
     tt_subdivide_options_default(&opt);
-    opt.level = (int)tt_params_int(p, "level");
-    opt.limit = tt_params_bool(p, "limit");
-    opt.fit = tt_params_enum(p, "fit") == 1 ? TT_FIT_NONE : TT_FIT_IDEAL;
+    opt.level = (int)tt_params_int(p, "level"); /* always: tile places its rings by it */
+    tt_opt_bool_(p, "limit", &opt.limit);
+    if (tt_params_is_set(p, "fit"))
+        opt.fit = tt_params_enum(p, "fit") == 1 ? TT_FIT_NONE : TT_FIT_IDEAL;
     tt_subdivide_stats s;
     memset(&s, 0, sizeof s);
     tt_status st = tt_subdivide(ctx, tt_job_base_mesh(job), tt_job_tree(job), &opt, surface, &s);

@@ -12,6 +12,25 @@ extern const tt_stage tt_stage_tile;
 extern const tt_stage tt_stage_subdivide;
 extern const tt_stage tt_stage_export;
 
+/* Copy an option into a library options struct only when it was set: the
+ * library's own default stays the default (the tables repeat it for help and
+ * Slicer; a test checks that they agree). */
+static inline void tt_opt_double_(const tt_params *p, const char *name, double *field)
+{
+    if (tt_params_is_set(p, name))
+        *field = tt_params_double(p, name);
+}
+static inline void tt_opt_int_(const tt_params *p, const char *name, int *field)
+{
+    if (tt_params_is_set(p, name))
+        *field = (int)tt_params_int(p, name);
+}
+static inline void tt_opt_bool_(const tt_params *p, const char *name, int *field)
+{
+    if (tt_params_is_set(p, name))
+        *field = tt_params_bool(p, name);
+}
+
 /* The stage tt_pipeline_run is running (for tt_job_fact's group); set by the
  * runner. */
 void tt_job_begin_stage_(tt_job *job, const tt_stage *stage, int index, int count);

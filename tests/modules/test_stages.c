@@ -456,3 +456,45 @@ TEST(slicer_xml_wellformed_lists_parameters)
     tt_context_destroy(ctx);
     return 0;
 }
+
+/* The tables repeat the library defaults for --help and Slicer; the stages
+ * pass an option on only when it is set.  Both must tell the same story. */
+TEST(stage_defaults_match_library)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_params *p; /* empty: every getter reads the table default */
+    CHECK_OK(ctx, tt_params_create(ctx, &p));
+    tt_extract_options e;
+    tt_extract_options_default(&e);
+    CHECK_NEAR(tt_params_double(p, "radius-min"), e.radius_min_mm, 0);
+    CHECK_NEAR(tt_params_double(p, "radius-max"), e.radius_max_mm, 0);
+    CHECK_NEAR(tt_params_double(p, "spur-factor"), e.spur_factor, 0);
+    CHECK_NEAR(tt_params_double(p, "min-branch"), e.min_branch_mm, 0);
+    CHECK_EQ(tt_params_int(p, "max-trees"), e.max_trees);
+    CHECK_EQ(tt_params_int(p, "threads") == 0 ? 2 : tt_params_int(p, "threads"),
+             e.threads == 0 ? 2 : e.threads);
+    CHECK_EQ(tt_params_bool(p, "vesselness"), e.use_vesselness);
+    CHECK(!e.has_seed && !tt_params_string(p, "seed"));
+    CHECK(isnan(e.lumen_low_hu) && !tt_params_string(p, "lumen-low"));
+    tt_prepare_options pr;
+    tt_prepare_options_default(&pr);
+    CHECK_NEAR(tt_params_double(p, "spacing-factor"), pr.spacing_factor, 0);
+    CHECK_EQ(tt_params_bool(p, "smooth"), pr.smoothing);
+    CHECK_EQ(tt_params_bool(p, "merge-joints"), pr.merge_joints);
+    tt_tile_options t;
+    tt_tile_options_default(&t);
+    CHECK_EQ(tt_params_bool(p, "caps"), t.caps);
+    CHECK_EQ(tt_params_enum(p, "straightest"), (int)t.straightest);
+    tt_subdivide_options s;
+    tt_subdivide_options_default(&s);
+    CHECK_EQ(tt_params_int(p, "level"), s.level);
+    CHECK_EQ(tt_params_bool(p, "limit"), s.limit);
+    CHECK_EQ(tt_params_enum(p, "fit") == 0 ? TT_FIT_IDEAL : TT_FIT_NONE, s.fit);
+    tt_read_options r;
+    tt_read_options_default(&r);
+    CHECK_EQ(tt_params_enum(p, "modality"), r.any_modality);
+    CHECK_EQ(tt_params_enum(p, "irregular"), r.refuse_irregular);
+    tt_params_destroy(p);
+    tt_context_destroy(ctx);
+    return 0;
+}
