@@ -35,6 +35,13 @@ endforeach()
 add_subdirectory(bench)
 # Fuzz targets and the replay of their corpora (owner: harden).
 add_subdirectory(fuzz)
+# The CLI under valgrind memcheck (owner: harden): not in sanitizer builds.
+find_program(TT_VALGRIND valgrind)
+if(NOT TT_MESHER_ONLY AND NOT TT_SANITIZE AND NOT TT_FUZZ AND TT_VALGRIND)
+  add_test(NAME valgrind_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/valgrind.sh
+           $<TARGET_FILE:tubetree> ${CMAKE_CURRENT_BINARY_DIR}/valgrind-work)
+  set_tests_properties(valgrind_cli PROPERTIES TIMEOUT 900)
+endif()
 
 # vtkTubeTreeSurfaceFilter in a real VTK pipeline: a small C++ program of its
 # own (the runner is C), one ctest entry (owner: seg).

@@ -56,9 +56,10 @@ void tt_lumen_blocked_(const tt_grid_ *g, const float *f, float low, float high,
     const size_t n = tt_grid_count_(g);
     const size_t nx = g->dim[0], ny = g->dim[1], nz = g->dim[2];
     /* state: 0 free, 1 lumen, 2 blocked (bone or its shell, or out of window) */
+    /* every voxel written: callers may pass uninitialised memory (valgrind
+     * found tubular_seed's state read before it was set) */
     for (size_t i = 0; i < n; ++i)
-        if (!(f[i] >= low && f[i] <= high))
-            state[i] = 2;
+        state[i] = f[i] >= low && f[i] <= high ? 0 : 2;
     for (size_t z = 0; z < nz; ++z)
         for (size_t y = 0; y < ny; ++y)
             for (size_t x = 0; x < nx; ++x) {

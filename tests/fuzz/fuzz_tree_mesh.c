@@ -118,7 +118,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         return 0;
     tt_context *ctx = tt_context_create(NULL);
     tt_context_set_limit(ctx, TT_LIMIT_TREE_NODES, 200000);
-    tt_context_set_limit(ctx, TT_LIMIT_MESH_FACES, 2000000);
+    tt_context_set_limit(ctx, TT_LIMIT_MESH_FACES, 200000);
     tt_tile_options to;
     tt_tile_options_default(&to);
     to.caps = (data[0] >> 1) & 1;
