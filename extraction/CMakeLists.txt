@@ -27,4 +27,10 @@ add_library(tt_extraction_itk STATIC
 target_include_directories(tt_extraction_itk SYSTEM PRIVATE ${ITK_INCLUDE_DIRS})
 target_link_libraries(tt_extraction_itk PRIVATE ${ITK_LIBRARIES} gdcmMSFF)
 tt_strict(tt_extraction_itk)
+if(TT_SANITIZE)
+  # UBSan flags pointer arithmetic on null inside ITK 5.2's own templates
+  # (ConstNeighborhoodIterator::SetPixelPointers via BinaryContourImageFilter);
+  # these adapters hold no own algorithms, ASan stays on.
+  target_compile_options(tt_extraction_itk PRIVATE -fno-sanitize=pointer-overflow)
+endif()
 endif()
