@@ -92,6 +92,7 @@ TEST(centerlines_vtp_round_trip)
         }
         CHECK_MSG(found, "section %zu not read back", i);
     }
+    tt_tree_destroy(u); /* LeakSanitizer: the next reads set u to NULL */
     /* a missing radius array is named, with the arrays the file has */
     CHECK(tt_vmtk_read(ctx, path, "Radius", 0, &u) == TT_ERR_NOT_FOUND);
     CHECK(strstr(tt_context_message(ctx), "MaximumInscribedSphereRadius"));
