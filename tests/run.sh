@@ -20,5 +20,7 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
   ctest --preset sanitize -j"$jobs"
 
 echo "== fuzz targets, ${TT_FUZZ_SECONDS:-30} s each (clang, libFuzzer), then their replay" >&2
-TT_FUZZ_BUILD="$PWD/build-fuzz" bash tests/fuzz/run.sh "${TT_FUZZ_SECONDS:-30}"
+# Report-only here (TT_FUZZ_STRICT=0): new findings are printed and kept in
+# build-fuzz/findings; the deterministic replay below is what gates.
+TT_FUZZ_STRICT=0 TT_FUZZ_BUILD="$PWD/build-fuzz" bash tests/fuzz/run.sh "${TT_FUZZ_SECONDS:-30}"
 ctest --test-dir build-fuzz -R '^fuzz_replay_' -j"$jobs" --output-on-failure

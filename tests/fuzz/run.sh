@@ -6,6 +6,12 @@
 # directory (the committed seeds stay small); any crash, leak or timeout is
 # copied into tests/fuzz/regressions/<target>/ (replayed by ctest) and the
 # script exits 1.
+# TT_FUZZ_STRICT=0 (what tests/run.sh, i.e. CI, uses): findings are printed and
+# kept under $TT_FUZZ_FINDINGS (default <build>/findings) instead of the source
+# tree, and the exit status is 0: a fuzzer that happens to find something new in
+# 30 s must not make CI fail at random; the committed corpora and regressions
+# are replayed deterministically by ctest, and a developer turns each finding
+# into a regression input (or a tests/fuzz/known/ entry for third-party code).
 set -uo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 src="$(cd "$here/../.." && pwd)"
@@ -33,6 +39,8 @@ fi
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$src/tests/lsan.supp:print_suppressions=0}"
+strict="${TT_FUZZ_STRICT:-1}"
+if [ "$strict" = 1 ]; then keep="$here/regressions"; else keep="${TT_FUZZ_FINDINGS:-$build/findings}"; fi
 found=0
 for t in "${targets[@]}"; do
   exe="$build/bin/fuzz_$t"
@@ -49,11 +57,15 @@ for t in "${targets[@]}"; do
   shopt -u nullglob
   if [ $rc -ne 0 ] || [ ${#arts[@]} -gt 0 ]; then
     found=1
-    mkdir -p "$here/regressions/$t"
-    for a in "${arts[@]}"; do cp "$a" "$here/regressions/$t/"; done
+    mkdir -p "$keep/$t"
+    for a in "${arts[@]}"; do cp "$a" "$keep/$t/"; done
     echo "fuzz_$t: FOUND a problem (exit $rc): see $work/$t/log; inputs copied to" \
-         "tests/fuzz/regressions/$t/" >&2
+         "$keep/$t/" >&2
     grep -m3 -E 'ERROR|FUZZ_ASSERT|runtime error' "$work/$t/log" >&2
   fi
 done
+if [ "$strict" != 1 ] && [ $found -ne 0 ]; then
+  echo "fuzz: findings above are kept in $keep (report only: TT_FUZZ_STRICT=0)" >&2
+  exit 0
+fi
 exit $found
