@@ -562,15 +562,8 @@ static size_t tubular_seed(tt_context *ctx, const tt_grid_ *g, const float *f, f
             score += ves[i];
             if (ves[i] > ves[arg])
                 arg = i;
-            size_t x = i % d[0], y = (i / d[0]) % d[1], z = i / (d[0] * d[1]);
             size_t nb[6];
-            int k = 0;
-            if (x > 0) nb[k++] = i - 1;
-            if (x + 1 < d[0]) nb[k++] = i + 1;
-            if (y > 0) nb[k++] = i - d[0];
-            if (y + 1 < d[1]) nb[k++] = i + d[0];
-            if (z > 0) nb[k++] = i - d[0] * d[1];
-            if (z + 1 < d[2]) nb[k++] = i + d[0] * d[1];
+            int k = tt_grid_neighbours6_(&gd, i, nb);
             for (int m = 0; m < k; ++m)
                 if (!state[nb[m]]) {
                     state[nb[m]] = 1;
@@ -608,7 +601,7 @@ done:
 static size_t largest_component(tt_context *ctx, const tt_grid_ *g, const float *f, float low,
                                 float high, size_t *size)
 {
-    const size_t n = tt_grid_count_(g), nx = g->dim[0], ny = g->dim[1];
+    const size_t n = tt_grid_count_(g);
     uint8_t *seen = tt_alloc(ctx, n);
     size_t *q = tt_alloc(ctx, n * sizeof *q);
     size_t best = SIZE_MAX, best_size = 0;
@@ -623,15 +616,8 @@ static size_t largest_component(tt_context *ctx, const tt_grid_ *g, const float 
         seen[s] = 1;
         while (head < tail) {
             size_t i = q[head++];
-            size_t x = i % nx, y = (i / nx) % ny, z = i / (nx * ny);
             size_t nb[6];
-            int k = 0;
-            if (x > 0) nb[k++] = i - 1;
-            if (x + 1 < nx) nb[k++] = i + 1;
-            if (y > 0) nb[k++] = i - nx;
-            if (y + 1 < ny) nb[k++] = i + nx;
-            if (z > 0) nb[k++] = i - nx * ny;
-            if (z + 1 < g->dim[2]) nb[k++] = i + nx * ny;
+            int k = tt_grid_neighbours6_(g, i, nb);
             for (int m = 0; m < k; ++m)
                 if (!seen[nb[m]]) {
                     seen[nb[m]] = 1;

@@ -24,6 +24,22 @@ static inline size_t tt_grid_index_(const tt_grid_ *g, size_t i, size_t j, size_
 {
     return i + g->dim[0] * (j + g->dim[1] * k);
 }
+/* The face neighbours (6-connectivity) of voxel i inside the grid: writes up
+ * to 6 indices to nb and returns how many. */
+static inline int tt_grid_neighbours6_(const tt_grid_ *g, size_t i, size_t nb[6])
+{
+    const size_t nx = g->dim[0], ny = g->dim[1], nxy = nx * ny;
+    const size_t x = i % nx, y = (i / nx) % ny, z = i / nxy;
+    int k = 0;
+    if (x > 0) nb[k++] = i - 1;
+    if (x + 1 < nx) nb[k++] = i + 1;
+    if (y > 0) nb[k++] = i - nx;
+    if (y + 1 < ny) nb[k++] = i + nx;
+    if (z > 0) nb[k++] = i - nxy;
+    if (z + 1 < g->dim[2]) nb[k++] = i + nxy;
+    return k;
+}
+
 void tt_grid_to_lps_(const tt_grid_ *g, const double ijk[3], double lps[3]);
 /* 0 when the direction is singular. */
 int tt_grid_from_lps_(const tt_grid_ *g, const double lps[3], double ijk[3]);

@@ -237,15 +237,8 @@ tt_status tt_lumen_fill_holes_(tt_context *ctx, const tt_grid_ *g, uint8_t *lume
             }
     while (head < tail) {
         size_t i = q[head++];
-        size_t x = i % nx, y = (i / nx) % ny, z = i / (nx * ny);
         size_t nb[6];
-        int k = 0;
-        if (x > 0) nb[k++] = i - 1;
-        if (x + 1 < nx) nb[k++] = i + 1;
-        if (y > 0) nb[k++] = i - nx;
-        if (y + 1 < ny) nb[k++] = i + nx;
-        if (z > 0) nb[k++] = i - nx * ny;
-        if (z + 1 < nz) nb[k++] = i + nx * ny;
+        int k = tt_grid_neighbours6_(g, i, nb);
         for (int m = 0; m < k; ++m)
             if (lumen[nb[m]] == 0) {
                 lumen[nb[m]] = 2;
@@ -261,7 +254,7 @@ tt_status tt_lumen_fill_holes_(tt_context *ctx, const tt_grid_ *g, uint8_t *lume
 tt_status tt_lumen_keep_component_(tt_context *ctx, const tt_grid_ *g, uint8_t *mask, size_t seed,
                                    size_t *voxels)
 {
-    const size_t n = tt_grid_count_(g), nx = g->dim[0], ny = g->dim[1], nz = g->dim[2];
+    const size_t n = tt_grid_count_(g);
     *voxels = 0;
     if (seed >= n || !mask[seed]) {
         memset(mask, 0, n);
@@ -275,15 +268,8 @@ tt_status tt_lumen_keep_component_(tt_context *ctx, const tt_grid_ *g, uint8_t *
     mask[seed] = 2;
     while (head < tail) {
         size_t i = q[head++];
-        size_t x = i % nx, y = (i / nx) % ny, z = i / (nx * ny);
         size_t nb[6];
-        int k = 0;
-        if (x > 0) nb[k++] = i - 1;
-        if (x + 1 < nx) nb[k++] = i + 1;
-        if (y > 0) nb[k++] = i - nx;
-        if (y + 1 < ny) nb[k++] = i + nx;
-        if (z > 0) nb[k++] = i - nx * ny;
-        if (z + 1 < nz) nb[k++] = i + nx * ny;
+        int k = tt_grid_neighbours6_(g, i, nb);
         for (int m = 0; m < k; ++m)
             if (mask[nb[m]] == 1) {
                 mask[nb[m]] = 2;
