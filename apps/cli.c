@@ -185,6 +185,33 @@ int cli_fail(cli *c, tt_status st)
     return (int)st;
 }
 
+tt_status cli_run_stages(cli *c, const char *meta, int set_output, const char *first,
+                         const char *last, tt_job **job)
+{
+    *job = NULL;
+    const char *out = tt_params_string(c->params, "output");
+    if (!out)
+        return tt_error(c->ctx, TT_ERR_USAGE, "-o/--output %s is required", meta);
+    tt_status st = tt_job_create(c->ctx, job);
+    if (!st)
+        st = tt_job_set_input(*job, c->pos[0]);
+    if (!st && set_output)
+        st = tt_job_set_output(*job, out);
+    if (!st) {
+        tt_job_set_progress(*job, cli_progress, c);
+        st = tt_pipeline_run(c->ctx, c->params, first, last, *job);
+    }
+    return st;
+}
+
+void cli_print_warnings(const cli *c, const tt_job *job)
+{
+    if (c->quiet || !job)
+        return;
+    for (size_t i = 0; i < tt_job_warning_count(job); i++)
+        fprintf(stderr, "tubetree %s: warning: %s\n", c->command, tt_job_warning(job, i));
+}
+
 int cli_progress(void *user, const char *stage, int index, int count, double fraction)
 {
     cli *c = user;

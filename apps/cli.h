@@ -42,6 +42,14 @@ int cli_begin(cli *c, const cli_spec *spec, int argc, char **argv);
 void cli_end(cli *c);
 /* Print "tubetree CMD: MESSAGE" for a failed status and return it. */
 int cli_fail(cli *c, tt_status st);
+/* The job of a command that runs stages first..last on its positional input:
+ * -o/--output must be given ("-o/--output META is required" otherwise), the
+ * job is created with the input (and, when set_output, the output path) and
+ * run with the command's progress.  *job is NULL or the caller's to destroy. */
+tt_status cli_run_stages(cli *c, const char *meta, int set_output, const char *first,
+                         const char *last, tt_job **job);
+/* Print the job's warnings as "tubetree CMD: warning: ..." unless quiet. */
+void cli_print_warnings(const cli *c, const tt_job *job);
 /* Progress callback for tt_job_set_progress (user = cli*). */
 int cli_progress(void *user, const char *stage, int index, int count, double fraction);
 /* Seconds on a monotonic clock. */

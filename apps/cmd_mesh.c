@@ -60,19 +60,9 @@ int cmd_mesh(int argc, char **argv)
     int rc = cli_begin(&c, &spec, argc, argv);
     if (rc >= 0)
         return rc;
-    tt_job *job = NULL;
+    tt_job *job;
     const char *out = tt_params_string(c.params, "output");
-    tt_status st = out ? TT_OK : tt_error(c.ctx, TT_ERR_USAGE, "-o/--output OUT is required");
-    if (!st)
-        st = tt_job_create(c.ctx, &job);
-    if (!st)
-        st = tt_job_set_input(job, c.pos[0]);
-    if (!st)
-        st = tt_job_set_output(job, out);
-    if (!st) {
-        tt_job_set_progress(job, cli_progress, &c);
-        st = tt_pipeline_run(c.ctx, c.params, "prepare", "export", job);
-    }
+    tt_status st = cli_run_stages(&c, "OUT", 1, "prepare", "export", &job);
     const char *stats = tt_params_string(c.params, "stats");
     if (!st && stats)
         st = write_stats(c.ctx, tt_job_tile_stats(job), stats);

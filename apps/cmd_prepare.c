@@ -16,17 +16,9 @@ int cmd_prepare(int argc, char **argv)
     int rc = cli_begin(&c, &spec, argc, argv);
     if (rc >= 0)
         return rc;
-    tt_job *job = NULL;
+    tt_job *job;
     const char *out = tt_params_string(c.params, "output");
-    tt_status st = out ? TT_OK : tt_error(c.ctx, TT_ERR_USAGE, "-o/--output OUT is required");
-    if (!st)
-        st = tt_job_create(c.ctx, &job);
-    if (!st)
-        st = tt_job_set_input(job, c.pos[0]);
-    if (!st) {
-        tt_job_set_progress(job, cli_progress, &c);
-        st = tt_pipeline_run(c.ctx, c.params, "prepare", "prepare", job);
-    }
+    tt_status st = cli_run_stages(&c, "OUT", 0, "prepare", "prepare", &job);
     if (!st) {
         char header[512];
         snprintf(header, sizeof header, "tubetree %s prepared centerlines of %s; space LPS; units mm",
@@ -34,8 +26,7 @@ int cmd_prepare(int argc, char **argv)
         st = cli_write_tree(c.ctx, tt_job_tree(job), out, header);
     }
     if (!st && !c.quiet) {
-        for (size_t i = 0; i < tt_job_warning_count(job); i++)
-            fprintf(stderr, "tubetree prepare: warning: %s\n", tt_job_warning(job, i));
+        cli_print_warnings(&c, job);
         fprintf(stderr, "tubetree prepare: wrote %s: %zu segments, %zu cross-sections\n", out,
                 tt_tree_segment_count(tt_job_tree(job)), tt_tree_section_count(tt_job_tree(job)));
     }

@@ -32,9 +32,7 @@ int cmd_run(int argc, char **argv)
         st = tt_run(c.ctx, c.params, c.pos[0], out, tt_params_bool(c.params, "force"), job);
     }
     if (!st) {
-        if (!c.quiet)
-            for (size_t i = 0; i < tt_job_warning_count(job); i++)
-                fprintf(stderr, "tubetree run: warning: %s\n", tt_job_warning(job, i));
+        cli_print_warnings(&c, job);
         cli_summary(stdout, job, out, cli_now() - t0);
     }
     rc = cli_fail(&c, st);
