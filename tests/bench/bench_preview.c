@@ -4,6 +4,7 @@
  * in DIR for a look.  Median of 3 runs each. */
 #define _POSIX_C_SOURCE 200809L
 #include "tubetree/modules.h"
+#include "../tt_tube_fixture.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -28,32 +29,21 @@ static int cmp(const void *a, const void *b)
 
 /* A helical vessel of radius r around the z axis: n points per ring, rings
  * along z, quads (so 2 n (rings - 1) triangles). */
+typedef struct { double r; unsigned rings; } vessel;
+
+static void vessel_ring(void *user, unsigned i, double c[3], double *r)
+{
+    const vessel *v = user;
+    double z = -140.0 + 280.0 * i / (v->rings - 1);
+    c[0] = 40 * cos(z / 60), c[1] = 25 * sin(z / 60), c[2] = z;
+    *r = v->r;
+}
+
 static int make_vessel(tt_context *ctx, tt_mesh *m, unsigned n, unsigned rings, double r)
 {
-    tt_mesh_init(m);
-    if (tt_mesh_reserve(ctx, m, (size_t)n * rings, (size_t)n * (rings - 1), 4, 0, 0))
-        return -1;
-    for (unsigned i = 0; i < rings; i++) {
-        double z = -140.0 + 280.0 * i / (rings - 1);
-        double cx = 40 * cos(z / 60), cy = 25 * sin(z / 60);
-        for (unsigned k = 0; k < n; k++) {
-            double t = 2 * PI * k / n, *p = m->points + 3 * ((size_t)i * n + k);
-            p[0] = cx + r * cos(t);
-            p[1] = cy + r * sin(t);
-            p[2] = z;
-        }
-    }
-    m->point_count = (size_t)n * rings;
-    for (unsigned i = 0; i + 1 < rings; i++)
-        for (unsigned k = 0; k < n; k++) {
-            uint32_t *f = m->faces + 4 * ((size_t)i * n + k);
-            f[0] = i * n + k;
-            f[1] = i * n + (k + 1) % n;
-            f[2] = (i + 1) * n + (k + 1) % n;
-            f[3] = (i + 1) * n + k;
-        }
-    m->face_count = (size_t)n * (rings - 1);
-    return 0;
+    vessel v = {r, rings};
+    tt_tube_fixture t = {n, rings, vessel_ring, &v, 0, 0};
+    return tt_tube_fixture_build(ctx, &t, m) ? -1 : 0;
 }
 
 /* 512 x 512 x 300 at 0.7 x 0.7 x 1 mm, centred on 0: soft tissue with a

@@ -6,6 +6,7 @@
  * Target: binary PLY of 1.6 M quads in <= 0.3 s. */
 #define _POSIX_C_SOURCE 200809L
 #include "tubetree/mesher.h"
+#include "../tt_tube_fixture.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -31,40 +32,17 @@ static int cmp_double(const void *a, const void *b)
 }
 
 /* An open tube along a gently curved axis: rings x AROUND quads. */
+static void write_ring(void *user, unsigned i, double c[3], double *r)
+{
+    double t = (double)i / *(const unsigned *)user;
+    c[0] = 30 * sin(3 * t) - 80, c[1] = 20 * cos(2 * t) + 15, c[2] = 400 * t - 200;
+    *r = 3 + 2 * sin(40 * t);
+}
+
 static tt_status make_tube(tt_context *ctx, tt_mesh *m, unsigned rings)
 {
-    size_t np = (size_t)(rings + 1) * AROUND, nf = (size_t)rings * AROUND;
-    tt_mesh_init(m);
-    tt_status st = tt_mesh_reserve(ctx, m, np, nf, 4, 1, 0);
-    if (st)
-        return st;
-    const double two_pi = 6.283185307179586;
-    for (unsigned i = 0; i <= rings; i++) {
-        double t = (double)i / rings, z = 400 * t - 200, r = 3 + 2 * sin(40 * t);
-        double cx = 30 * sin(3 * t) - 80, cy = 20 * cos(2 * t) + 15;
-        for (unsigned j = 0; j < AROUND; j++) {
-            double a = two_pi * j / AROUND;
-            size_t k = (size_t)i * AROUND + j;
-            m->points[3 * k] = cx + r * cos(a);
-            m->points[3 * k + 1] = cy + r * sin(a);
-            m->points[3 * k + 2] = z;
-            m->normals[3 * k] = (float)cos(a);
-            m->normals[3 * k + 1] = (float)sin(a);
-            m->normals[3 * k + 2] = 0;
-        }
-    }
-    for (unsigned i = 0; i < rings; i++)
-        for (unsigned j = 0; j < AROUND; j++) {
-            uint32_t *f = &m->faces[4 * ((size_t)i * AROUND + j)];
-            uint32_t j1 = (j + 1) % AROUND;
-            f[0] = i * AROUND + j;
-            f[1] = i * AROUND + j1;
-            f[2] = (i + 1) * AROUND + j1;
-            f[3] = (i + 1) * AROUND + j;
-        }
-    m->point_count = np;
-    m->face_count = nf;
-    return TT_OK;
+    tt_tube_fixture t = {AROUND, rings + 1, write_ring, &rings, 1, 0};
+    return tt_tube_fixture_build(ctx, &t, m);
 }
 
 int main(int argc, char **argv)

@@ -1,34 +1,28 @@
 /* Mesh export (tt_export_mesh): round trips through VTK's own readers and a
  * glTF loader, the space conversion and the space strings of each format. */
 #include "tt_test.h"
+#include "tt_tube_fixture.h"
 #include "tubetree/modules.h"
 
 #include <stdlib.h>
 #include <string.h>
 
 /* A level-1 subdivided bent tube off the origin: quads, normals, segments. */
+static void export_ring(void *user, unsigned i, double c[3], double *r)
+{
+    (void)user;
+    c[0] = 100.25 + 0.3 * i * i, c[1] = -50.5, c[2] = 1200 + 4 * i;
+    *r = 3;
+}
+
 static int make_mesh(tt_context *ctx, tt_mesh *out)
 {
-    const int rings = 4;
     tt_mesh base;
-    tt_mesh_init(&base);
-    if (tt_mesh_reserve(ctx, &base, 4 * rings, 4 * (rings - 1), 4, 0, 1))
+    tt_tube_fixture t = {4, 4, export_ring, NULL, 0, 1};
+    if (tt_tube_fixture_build(ctx, &t, &base))
         return 1;
-    for (int i = 0; i < rings; i++)
-        for (int k = 0; k < 4; k++) {
-            double a = k * 1.57079632679489661923;
-            double *p = &base.points[3 * (4 * i + k)];
-            p[0] = 100.25 + 3 * cos(a) + 0.3 * i * i, p[1] = -50.5 + 3 * sin(a), p[2] = 1200 + 4 * i;
-        }
-    base.point_count = 4 * rings;
-    for (int i = 0, f = 0; i + 1 < rings; i++)
-        for (int k = 0; k < 4; k++, f++) {
-            uint32_t *q = &base.faces[4 * f];
-            q[0] = 4 * i + k, q[1] = 4 * i + (k + 1) % 4, q[2] = 4 * (i + 1) + (k + 1) % 4,
-            q[3] = 4 * (i + 1) + k;
-            base.face_segment[f] = i;
-        }
-    base.face_count = 4 * (rings - 1);
+    for (size_t f = 0; f < base.face_count; f++)
+        base.face_segment[f] = (int32_t)(f / 4); /* one segment per ring step */
     tt_subdivide_options opt;
     tt_subdivide_options_default(&opt);
     opt.level = 1;

@@ -1,5 +1,6 @@
 /* preview.png: layout, projection in physical space, surface placement, PNG. */
 #include "tt_test.h"
+#include "tt_tube_fixture.h"
 #include "tubetree/modules.h"
 
 #include <spng.h>
@@ -10,30 +11,21 @@
 
 /* A straight tube along z: n points per ring, rings from z0 to z1, quads
  * counter-clockwise seen from outside. */
+typedef struct { double cx, cy, r, z0, z1; unsigned rings; } preview_tube;
+
+static void preview_ring(void *user, unsigned i, double c[3], double *r)
+{
+    const preview_tube *t = user;
+    c[0] = t->cx, c[1] = t->cy, c[2] = t->z0 + (t->z1 - t->z0) * i / (t->rings - 1);
+    *r = t->r;
+}
+
 static int make_tube(tt_context *ctx, tt_mesh *m, double cx, double cy, double r, double z0,
                      double z1, unsigned n, unsigned rings)
 {
-    tt_mesh_init(m);
-    if (tt_mesh_reserve(ctx, m, (size_t)n * rings, (size_t)n * (rings - 1), 4, 0, 0))
-        return -1;
-    for (unsigned i = 0; i < rings; i++)
-        for (unsigned k = 0; k < n; k++) {
-            double t = 2 * PI * k / n, *p = m->points + 3 * ((size_t)i * n + k);
-            p[0] = cx + r * cos(t);
-            p[1] = cy + r * sin(t);
-            p[2] = z0 + (z1 - z0) * i / (rings - 1);
-        }
-    m->point_count = (size_t)n * rings;
-    for (unsigned i = 0; i + 1 < rings; i++)
-        for (unsigned k = 0; k < n; k++) {
-            uint32_t *f = m->faces + 4 * ((size_t)i * n + k);
-            f[0] = i * n + k;
-            f[1] = i * n + (k + 1) % n;
-            f[2] = (i + 1) * n + (k + 1) % n;
-            f[3] = (i + 1) * n + k;
-        }
-    m->face_count = (size_t)n * (rings - 1);
-    return 0;
+    preview_tube p = {cx, cy, r, z0, z1, rings};
+    tt_tube_fixture t = {n, rings, preview_ring, &p, 0, 0};
+    return tt_tube_fixture_build(ctx, &t, m) ? -1 : 0;
 }
 
 /* A volume with direction = rotation by `angle_deg` about axis (0 = x, 2 = z),

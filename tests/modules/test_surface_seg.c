@@ -1,41 +1,24 @@
 /* DICOM Surface Segmentation: validity (dciodvfy), read-back of points,
  * triangles and UIDs, reproducible UIDs, no half-written files. */
 #include "tt_test.h"
+#include "tt_tube_fixture.h"
 #include "tubetree/modules.h"
 
 #include <stdlib.h>
 #include <string.h>
 
-#define PI 3.14159265358979323846
 
-/* A closed-ish tube (quads, CCW from outside), with normals. */
+/* A tube along z (quads, CCW from outside) with normals, shifted in x. */
+static void seg_ring(void *user, unsigned i, double c[3], double *r)
+{
+    c[0] = -12.25 + *(const double *)user, c[1] = 40.5, c[2] = 101.125 + 2.0 * i;
+    *r = 3.1;
+}
+
 static int make_tube(tt_context *ctx, tt_mesh *m, unsigned n, unsigned rings, double shift)
 {
-    tt_mesh_init(m);
-    if (tt_mesh_reserve(ctx, m, (size_t)n * rings, (size_t)n * (rings - 1), 4, 1, 0))
-        return -1;
-    for (unsigned i = 0; i < rings; i++)
-        for (unsigned k = 0; k < n; k++) {
-            double t = 2 * PI * k / n;
-            size_t v = (size_t)i * n + k;
-            m->points[3 * v] = -12.25 + 3.1 * cos(t) + shift;
-            m->points[3 * v + 1] = 40.5 + 3.1 * sin(t);
-            m->points[3 * v + 2] = 101.125 + 2.0 * i;
-            m->normals[3 * v] = (float)cos(t);
-            m->normals[3 * v + 1] = (float)sin(t);
-            m->normals[3 * v + 2] = 0.f;
-        }
-    m->point_count = (size_t)n * rings;
-    for (unsigned i = 0; i + 1 < rings; i++)
-        for (unsigned k = 0; k < n; k++) {
-            uint32_t *f = m->faces + 4 * ((size_t)i * n + k);
-            f[0] = i * n + k;
-            f[1] = i * n + (k + 1) % n;
-            f[2] = (i + 1) * n + (k + 1) % n;
-            f[3] = (i + 1) * n + k;
-        }
-    m->face_count = (size_t)n * (rings - 1);
-    return 0;
+    tt_tube_fixture t = {n, rings, seg_ring, &shift, 1, 0};
+    return tt_tube_fixture_build(ctx, &t, m) ? -1 : 0;
 }
 
 /* A small fake CT identity: three slices. */
