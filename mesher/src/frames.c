@@ -26,10 +26,9 @@ void tt_rmf_step_(const double x0[3], const double t0[3], const double u0[3], co
 {
     double v1[3];
     v3_sub(x1, x0, v1);
-    if (v3_normalize_if(v1, 1e-300))
-        tt_rmf_step_unit_(v1, t0, u0, t1, u1);
-    else
-        tt_rmf_step_unit_(NULL, t0, u0, t1, u1);
+    if (!v3_normalize_if(v1, 1e-300))
+        v1[0] = v1[1] = v1[2] = 0; /* x1 == x0: no first reflection */
+    tt_rmf_step_unit_(v1, t0, u0, t1, u1);
 }
 
 double tt_chord2_deg_(double chord2)

@@ -82,6 +82,14 @@
 #define NONE UINT32_MAX
 #define FROM_NONE 4u
 
+/* The per-section step is inlined into both of its callers (the loop and the
+ * last section): out of line, its state would live in memory. */
+#if defined(__GNUC__)
+#define HOT_INLINE static inline __attribute__((always_inline))
+#else
+#define HOT_INLINE static inline
+#endif
+
 /* A slab that may host children: every segment's first slab (index = segment)
  * plus one temporary record for the last slab of the segment being tiled. */
 typedef struct rec {
@@ -124,19 +132,36 @@ typedef struct tiler {
 
 /* ---- output ---------------------------------------------------------------- */
 
-static uint32_t ring(tiler *T, const tt_section *sec, const double n[3], const double u[3])
+/* The square of section x in the frame (n, u) into p[0..11].  The centre is
+ * read before the stores (p could alias it as far as the compiler knows). */
+static inline void square_at(double *p, const tt_section *x, double s, const double n[3],
+                             const double u[3])
 {
-    double w[3];
+    double w[3], c[3] = {x->c[0], x->c[1], x->c[2]}, sr = s * x->r;
     v3_cross(n, u, w);
-    double sr = T->s * sec->r;
-    double *p = T->m->points + 3 * (size_t)T->nv;
     for (int j = 0; j < 3; j++) {
         double cu = sr * u[j], cw = sr * w[j];
-        p[j] = sec->c[j] + cu;
-        p[3 + j] = sec->c[j] + cw;
-        p[6 + j] = sec->c[j] - cu;
-        p[9 + j] = sec->c[j] - cw;
+        p[j] = c[j] + cu;
+        p[3 + j] = c[j] + cw;
+        p[6 + j] = c[j] - cu;
+        p[9 + j] = c[j] - cw;
     }
+}
+
+/* TileTrivially: the four quads (A_k, A_k+1, B_k+1, B_k) of a slab between
+ * squares a and b into f[0..15], fs[0..3]. */
+static inline void slab_quads(uint32_t *f, int32_t *fs, uint32_t a, uint32_t b, int32_t seg)
+{
+    for (uint32_t k = 0; k < 4; k++) {
+        uint32_t k1 = (k + 1) & 3;
+        f[4 * k + 0] = a + k, f[4 * k + 1] = a + k1, f[4 * k + 2] = b + k1, f[4 * k + 3] = b + k;
+        fs[k] = seg;
+    }
+}
+
+static uint32_t ring(tiler *T, const tt_section *sec, const double n[3], const double u[3])
+{
+    square_at(T->m->points + 3 * (size_t)T->nv, sec, T->s, n, u);
     uint32_t b = T->nv;
     T->nv += 4;
     return b;
@@ -157,20 +182,13 @@ static uint32_t quad(tiler *T, uint32_t a, uint32_t b, uint32_t c, uint32_t d, i
     return id;
 }
 
-/* TileTrivially: the four quads of a slab between two squares (written with
- * a local face counter: stores to the face array could alias T->nf). */
+/* TileTrivially with the slots recorded in face[4] (the root's first slab). */
 static void trivial(tiler *T, uint32_t a, uint32_t b, int32_t seg, uint32_t face[4])
 {
     uint32_t id = T->nf;
-    uint32_t *f = T->m->faces + 4 * (size_t)id;
-    int32_t *fs = T->m->face_segment + id;
-    for (uint32_t k = 0; k < 4; k++) {
-        uint32_t k1 = (k + 1) & 3;
-        f[4 * k + 0] = a + k, f[4 * k + 1] = a + k1, f[4 * k + 2] = b + k1, f[4 * k + 3] = b + k;
-        fs[k] = seg;
-        if (face)
-            face[k] = id + k;
-    }
+    slab_quads(T->m->faces + 4 * (size_t)id, T->m->face_segment + id, a, b, seg);
+    for (uint32_t k = 0; k < 4; k++)
+        face[k] = id + k;
     T->nf = id + 4;
 }
 
@@ -182,133 +200,111 @@ static void twist(tiler *T, const double nA[3], const double uA[3], const double
         T->max_chord2 = c2;
 }
 
-/* TileTree step 1 for one segment: squares at sections 2..m-1 and
- * TileTrivially for slabs 1..m-2 (the last one only if last_trivial).  The
- * hot loop, in scalar form so that it stays in registers; the steps are
- * those of tt_slab_dir_, tt_normal_between_, tt_rmf_step_unit_ and
- * tt_twist_chord2_ (eq. 1-2, double reflection, twist).  In: the unit
- * direction dc of slab 1 (ok: not degenerate), n1, u1 and ring r1 of
- * section 1; n_last = n_avg when the segment ends in a joint.  Returns the
- * ring of the last section, its up vector in uJ, the ring of section m-2 in
- * *lasta. */
-static uint32_t tube(tiler *T, const tt_section *sec, uint32_t m, int32_t s, int ok,
-                     const double dc_in[3], const double n1[3], const double u1[3], uint32_t r1,
-                     const double *n_last, int last_trivial, uint32_t *lasta, double uJ[3])
+/* ---- TileTree step 1: the squares along a segment --------------------------- */
+
+/* The frame walking along one segment, with the output counters in locals
+ * (the hot loop: stores to the face array could alias T->nv as far as the
+ * compiler knows, a local that does not escape cannot be aliased). */
+typedef struct walk {
+    double d[3];       /* direction of the slab ending at the current section */
+    int ok;            /* ... not degenerate (else d is the previous slab's)   */
+    double n[3], u[3]; /* normal and up vector of the current square          */
+    uint32_t ring;     /* the current square                                  */
+    uint32_t nv, nf;
+    double mc, s;      /* largest twist chord^2 so far, ring scale            */
+    double *pts;
+    uint32_t *fcs;
+    int32_t *fsg;
+} walk;
+
+/* Section 1 of segment seg (its square exists): the direction of slab 1 and
+ * the frame of square 1.  n1 = n_1 (eq. 2, as section1_normal). */
+static void walk_start(const tiler *T, walk *W, const tt_section *sec, const double d0[3],
+                       const rec *R0)
 {
-    double dcx = dc_in[0], dcy = dc_in[1], dcz = dc_in[2];
-    double npx = n1[0], npy = n1[1], npz = n1[2];
-    double upx = u1[0], upy = u1[1], upz = u1[2];
-    double mc = T->max_chord2;
-    const double sc = T->s;
-    uint32_t rprev = r1, nv = T->nv, nf = T->nf;
-    double *pts = T->m->points;
-    uint32_t *fcs = T->m->faces;
-    int32_t *fsg = T->m->face_segment;
-    for (uint32_t i = 2; i < m; i++) {
-        const double *c = sec[i].c;
-        double dnx = dcx, dny = dcy, dnz = dcz, nix, niy, niz;
-        int okn = 0;
-        if (i + 1 < m) { /* dir_i (eq. 1) and n_i = norm(dir_{i-1} + dir_i) (eq. 2) */
-            const double *c1 = sec[i + 1].c;
-            double ex = c1[0] - c[0], ey = c1[1] - c[1], ez = c1[2] - c[2];
-            double r = sec[i].r > sec[i + 1].r ? sec[i].r : sec[i + 1].r;
-            double l2 = ex * ex + ey * ey + ez * ez;
-            if (l2 > 1e-24 * r * r && l2 < 1e300) {
-                double inv = 1.0 / sqrt(l2);
-                dnx = ex * inv, dny = ey * inv, dnz = ez * inv;
-                okn = 1;
-            }
-            double sx = dcx + dnx, sy = dcy + dny, sz = dcz + dnz;
-            double q2 = sx * sx + sy * sy + sz * sz;
-            if (q2 > 1e-20) {
-                double inv = 1.0 / sqrt(q2);
-                nix = sx * inv, niy = sy * inv, niz = sz * inv;
-            } else {
-                nix = dnx, niy = dny, niz = dnz;
-            }
-        } else if (n_last) {
-            nix = n_last[0], niy = n_last[1], niz = n_last[2];
-        } else {
-            nix = dcx, niy = dcy, niz = dcz;
-        }
-        /* double reflection: first by the slab direction, then by v2 */
-        double rx = upx, ry = upy, rz = upz, tx = npx, ty = npy, tz = npz;
-        if (ok) {
-            double a = 2 * (dcx * rx + dcy * ry + dcz * rz);
-            double b = 2 * (dcx * tx + dcy * ty + dcz * tz);
-            rx -= a * dcx, ry -= a * dcy, rz -= a * dcz;
-            tx -= b * dcx, ty -= b * dcy, tz -= b * dcz;
-        }
-        double vx = nix - tx, vy = niy - ty, vz = niz - tz;
-        double c2 = vx * vx + vy * vy + vz * vz;
-        if (c2 > 1e-300) {
-            double f = 2.0 * (vx * rx + vy * ry + vz * rz) / c2;
-            rx -= f * vx, ry -= f * vy, rz -= f * vz;
-        }
-        double pr = rx * nix + ry * niy + rz * niz;
-        rx -= pr * nix, ry -= pr * niy, rz -= pr * niz;
-        double l2 = rx * rx + ry * ry + rz * rz;
-        if (fabs(l2 - 1) < 1e-3) {
-            double g = 1.5 - 0.5 * l2;
-            rx *= g, ry *= g, rz *= g;
-        } else { /* cannot happen for unit input; stay safe */
-            double t1[3] = {nix, niy, niz}, u[3] = {rx, ry, rz};
-            if (!v3_normalize_if(u, 1e-24))
-                tt_perpendicular_(t1, u);
-            rx = u[0], ry = u[1], rz = u[2];
-        }
-        /* twist: |R(n_prev -> n_i) u_prev - u_i|^2 */
-        double cc = npx * nix + npy * niy + npz * niz;
-        double tw;
-        if (cc < -1.0 + 1e-12) {
-            double nA[3] = {npx, npy, npz}, uA[3] = {upx, upy, upz}, nB[3] = {nix, niy, niz},
-                   uB[3] = {rx, ry, rz};
-            tw = tt_twist_chord2_(nA, uA, nB, uB);
-        } else { /* for u_prev perpendicular to n_prev (a square's frame) the
-                  * minimal rotation is R u = u - (u . n_i) / (1 + cc) (n_prev + n_i):
-                  * the same value as tt_rotate_min_ to rounding, a third of the work */
-            double g = (upx * nix + upy * niy + upz * niz) / (1.0 + cc);
-            double ox = upx - rx - g * (npx + nix);
-            double oy = upy - ry - g * (npy + niy);
-            double oz = upz - rz - g * (npz + niz);
-            tw = ox * ox + oy * oy + oz * oz;
-        }
-        if (tw > mc)
-            mc = tw;
-        /* the square: V0 = c + s r u, V1 = c + s r w, V2 = c - s r u, V3 = c - s r w */
-        double sr = sc * sec[i].r;
-        double wx = niy * rz - niz * ry, wy = niz * rx - nix * rz, wz = nix * ry - niy * rx;
-        double ux_ = sr * rx, uy_ = sr * ry, uz_ = sr * rz, wx_ = sr * wx, wy_ = sr * wy,
-               wz_ = sr * wz;
-        double *p = pts + 3 * (size_t)nv;
-        p[0] = c[0] + ux_, p[1] = c[1] + uy_, p[2] = c[2] + uz_;
-        p[3] = c[0] + wx_, p[4] = c[1] + wy_, p[5] = c[2] + wz_;
-        p[6] = c[0] - ux_, p[7] = c[1] - uy_, p[8] = c[2] - uz_;
-        p[9] = c[0] - wx_, p[10] = c[1] - wy_, p[11] = c[2] - wz_;
-        uint32_t ri = nv;
-        nv += 4;
-        if (i + 1 < m || last_trivial) { /* TileTrivially */
-            uint32_t a = rprev, b = ri, *f = fcs + 4 * (size_t)nf;
-            f[0] = a, f[1] = a + 1, f[2] = b + 1, f[3] = b;
-            f[4] = a + 1, f[5] = a + 2, f[6] = b + 2, f[7] = b + 1;
-            f[8] = a + 2, f[9] = a + 3, f[10] = b + 3, f[11] = b + 2;
-            f[12] = a + 3, f[13] = a, f[14] = b, f[15] = b + 3;
-            fsg[nf] = fsg[nf + 1] = fsg[nf + 2] = fsg[nf + 3] = s;
-            nf += 4;
-        } else {
-            *lasta = rprev;
-        }
-        dcx = dnx, dcy = dny, dcz = dnz;
-        ok = okn;
-        npx = nix, npy = niy, npz = niz;
-        upx = rx, upy = ry, upz = rz;
-        rprev = ri;
+    W->ok = tt_slab_dir_(&sec[1], &sec[2], W->d);
+    if (!W->ok)
+        v3_copy(d0, W->d);
+    tt_normal_between_(d0, W->d, W->n);
+    v3_copy(R0->u1, W->u);
+    W->ring = R0->b;
+    W->nv = T->nv, W->nf = T->nf;
+    W->mc = T->max_chord2, W->s = T->s;
+    W->pts = T->m->points, W->fcs = T->m->faces, W->fsg = T->m->face_segment;
+}
+
+/* The square of the next section x with normal n: its up vector by one
+ * double-reflection step from the current square along the slab direction
+ * W->d, the twist between the two squares, and (quads) TileTrivially of the
+ * slab between them.  Returns the square left behind. */
+HOT_INLINE uint32_t walk_to(walk *W, const tt_section *x, const double n[3], int32_t seg,
+                               int quads)
+{
+    double u[3], d[3] = {0, 0, 0};
+    if (W->ok)
+        v3_copy(W->d, d);
+    tt_rmf_step_unit_(d, W->n, W->u, n, u);
+    double tw = tt_twist_chord2_perp_(W->n, W->u, n, u);
+    if (tw > W->mc)
+        W->mc = tw;
+    square_at(W->pts + 3 * (size_t)W->nv, x, W->s, n, u);
+    uint32_t prev = W->ring;
+    W->ring = W->nv;
+    W->nv += 4;
+    if (quads) {
+        slab_quads(W->fcs + 4 * (size_t)W->nf, W->fsg + W->nf, prev, W->ring, seg);
+        W->nf += 4;
     }
-    T->nv = nv;
-    T->nf = nf;
-    T->max_chord2 = mc;
-    uJ[0] = upx, uJ[1] = upy, uJ[2] = upz;
-    return rprev;
+    v3_copy(n, W->n);
+    v3_copy(u, W->u);
+    return prev;
+}
+
+/* dir_a of slab a -> a+1 (eq. 1) into d; a degenerate slab takes prev. */
+static inline int slab_dir_or(const tt_section *a, const double prev[3], double d[3])
+{
+    int ok = tt_slab_dir_(&a[0], &a[1], d);
+    if (!ok)
+        v3_copy(prev, d);
+    return ok;
+}
+
+/* Sections 2 .. m-2 of a segment of m >= 3 sections: n_i = norm(dir_{i-1} +
+ * dir_i) (eq. 1-2) and TileTrivially for slabs 1 .. m-3.  Afterwards W->d is
+ * the direction of the segment's last non-degenerate slab (dir_0 if none):
+ * the n_in of its end joint, as tt_segment_last_dir_ finds it.
+ * Software-pipelined: the direction and normal of section i+1 (a chain of
+ * two square roots and divisions) are computed in the iteration of section
+ * i, independent of its up vector, so the two dependency chains overlap
+ * instead of following each other (a whole iteration does not fit in the
+ * processor's reorder window). */
+static void walk_inner(walk *W, const tt_section *sec, uint32_t m, int32_t seg)
+{
+    if (m < 4)
+        return;
+    double d[3], n[3]; /* dir_i and n_i of the section i to square next */
+    int ok = slab_dir_or(&sec[2], W->d, d);
+    tt_normal_between_(W->d, d, n);
+    for (uint32_t i = 2;; i++) {
+        double dn[3], nn[3];
+        /* at i = m-2 there is no slab i+1: slab i again, the result unused */
+        const tt_section *x = i + 2 < m ? &sec[i + 1] : &sec[i];
+        int okn = slab_dir_or(x, d, dn);
+        tt_normal_between_(d, dn, nn);
+        walk_to(W, &sec[i], n, seg, 1);
+        v3_copy(d, W->d);
+        W->ok = ok;
+        if (i + 2 >= m)
+            break;
+        v3_copy(dn, d);
+        v3_copy(nn, n);
+        ok = okn;
+    }
+}
+
+static void walk_end(tiler *T, const walk *W)
+{
+    T->nv = W->nv, T->nf = W->nf, T->max_chord2 = W->mc;
 }
 
 /* Normal of section 1 of segment c (eq. 2; n_avg if section 1 is a joint). */
@@ -532,27 +528,30 @@ static tt_status tile_segment(tiler *T, int32_t s, const double d0[3])
     memset(&J, 0, sizeof J);
     size_t nk = 0;
     T->cur = s;
+    const rec *R0 = &T->rec[s];
+    uint32_t jb = R0->b, lasta = NONE;
+    double uJ[3], n_in[3];
+    v3_copy(R0->u1, uJ);
+    v3_copy(d0, n_in); /* one slab: the last slab direction is dir_0 */
+    walk W;
+    if (m >= 3) { /* squares 2 .. m-2; the last one needs the joint's n_avg */
+        walk_start(T, &W, sec, d0, R0);
+        walk_inner(&W, sec, m, s);
+        v3_copy(W.d, n_in);
+    }
     if (has_kids) {
         nk = tt_child_count_(t, s);
         if (!tt_grow_(T->ctx, (void **)&T->kids, &T->capkids, nk, sizeof *T->kids) ||
             !tt_grow_(T->ctx, (void **)&T->next, &T->capnext, nk, sizeof *T->next))
             return tt_error(T->ctx, TT_ERR_NOMEM, "tile.c: out of memory for %zu children", nk);
-        double n_in[3];
-        tt_segment_last_dir_(t->sec, g, d0, n_in);
         tt_joint_classify_(t, s, n_in, T->crit, T->subtree, T->kids, &J);
     }
-    const rec *R0 = &T->rec[s];
-    uint32_t jb = R0->b, lasta = NONE;
-    double uJ[3];
-    v3_copy(R0->u1, uJ);
-    if (m >= 3) {
-        double dc[3], n1[3];
-        int ok = tt_slab_dir_(&sec[1], &sec[2], dc);
-        if (!ok)
-            v3_copy(d0, dc);
-        tt_normal_between_(d0, dc, n1); /* n_1, as section1_normal */
-        jb = tube(T, sec, m, s, ok, dc, n1, R0->u1, R0->b, has_kids ? J.n_avg : NULL,
-                  !has_kids || J.backward == 0, &lasta, uJ);
+    if (m >= 3) { /* the last square: normal n_avg at a joint, dir_{m-2} at a leaf;
+                   * its slab waits for the backward children, if any */
+        lasta = walk_to(&W, &sec[m - 1], has_kids ? J.n_avg : W.d, s, !has_kids || J.backward == 0);
+        walk_end(T, &W);
+        jb = W.ring;
+        v3_copy(W.u, uJ);
     }
     if (!has_kids) {
         T->st.leaves++;
