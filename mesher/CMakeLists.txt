@@ -15,6 +15,8 @@ add_library(tt_mesher
   src/prepare.c
   src/prepare_poly.c
   src/prepare_joint.c
+  src/prepare_verify.c
+  src/prepare_check.c
   src/paths_to_tree.c
   src/tre.c
   src/derived.c

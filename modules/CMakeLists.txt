@@ -12,7 +12,8 @@ tt_strict(tt_modules)
 # Stages, parameters, jobs and the pipeline runner (owner: pipeline).
 target_sources(tt_modules PRIVATE src/params.c src/job.c src/pipeline.c
   src/stage_read.c src/stage_extract.c src/stage_prepare.c src/stage_tile.c
-  src/stage_subdivide.c src/stage_export.c src/run.c src/report.c src/slicer_xml.c)
+  src/stage_subdivide.c src/stage_export.c src/run.c src/report.c src/slicer_xml.c
+  src/prepare_surface.c)
 target_link_libraries(tt_modules PRIVATE cjson)
 
 # Output pieces (owner: seg), each in its own target so only it sees its

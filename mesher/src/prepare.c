@@ -26,6 +26,8 @@ void tt_prepare_options_default(tt_prepare_options *o)
     o->max_radius_slope = 0.5;
     o->bend_tolerance = 0.02;
     o->parallel_deg = 15.0;
+    o->verify_rounds = 16;
+    o->ring_scale = 1.0;
 }
 
 static tt_status check_options(tt_context *ctx, const tt_prepare_options *o)
@@ -41,6 +43,11 @@ static tt_status check_options(tt_context *ctx, const tt_prepare_options *o)
     if (!(o->bend_tolerance >= 0.001 && o->bend_tolerance <= 1))
         return tt_error(ctx, TT_ERR_INVALID, "prepare: bend_tolerance %g is outside [0.001, 1]",
                         o->bend_tolerance);
+    if (!(o->ring_scale > 0 && o->ring_scale <= 5))
+        return tt_error(ctx, TT_ERR_INVALID, "prepare: ring_scale %g is outside (0, 5]", o->ring_scale);
+    if (o->verify_rounds < 0 || o->verify_rounds > 100)
+        return tt_error(ctx, TT_ERR_INVALID, "prepare: verify_rounds %d is outside [0, 100]",
+                        o->verify_rounds);
     if (!(o->parallel_deg >= 0 && o->parallel_deg <= 90))
         return tt_error(ctx, TT_ERR_INVALID, "prepare: parallel_deg %g is outside [0, 90]",
                         o->parallel_deg);
@@ -57,6 +64,7 @@ static void work_free(pp_work *w)
     tt_free(w->ctx, w->s);
     tt_free(w->ctx, w->first_child);
     tt_free(w->ctx, w->next_sib);
+    tt_free(w->ctx, w->wmap);
 }
 
 static tt_status load(pp_work *w, const tt_tree *t)
@@ -79,6 +87,7 @@ static tt_status load(pp_work *w, const tt_tree *t)
         g->n = seg[i].count;
         g->parent = seg[i].parent;
         g->alive = 1;
+        g->clear_mul = 1;
         g->source_id = seg[i].source_id;
         if (g->parent >= (int32_t)i)
             return tt_error(w->ctx, TT_ERR_TOPOLOGY, "prepare: segment %zu has parent %d after it",
@@ -117,6 +126,9 @@ static tt_status join_chains(pp_work *w)
             g->n += h->n - 1;
             g->source_id = h->source_id;
             g->pinned = h->pinned;
+            g->clear_mul = h->clear_mul;
+            g->widened = h->widened;
+            g->force_merge = h->force_merge;
             h->alive = 0;
             w->first_child[s] = -1;
             /* re-parent c's children (they come after c, so after s) */
@@ -160,11 +172,19 @@ static tt_status merge_and_drop(pp_work *w, int *changed)
             }
             continue;
         }
-        if (!w->opt->merge_joints || g->pinned || !(g->t0 + g->t1 > L))
+        if (!g->force_merge && (!w->opt->merge_joints || g->pinned || !(g->t0 + g->t1 > L)))
             continue;
+        /* the merged joint keeps the wider of the two clearances */
+        pp_seg *par = &w->s[g->parent];
+        if (g->clear_mul > par->clear_mul)
+            par->clear_mul = g->clear_mul;
+        if (g->widened > par->widened)
+            par->widened = g->widened;
         for (int32_t c = w->first_child[s]; c >= 0 && !st; c = w->next_sib[c]) {
             st = prefix(w, &w->s[c], g);
             w->s[c].parent = g->parent;
+            if (g->force_merge)
+                w->s[c].no_reattach = 1; /* else it would split the merged joint again */
             touched[c] = 1;
         }
         g->alive = 0;
@@ -186,8 +206,11 @@ static tt_status build(pp_work *w, tt_tree **out)
     if (st)
         return st;
     int32_t *map = tt_calloc(w->ctx, w->n ? w->n : 1, sizeof *map);
+    tt_free(w->ctx, w->wmap);
+    w->nwmap = 0;
+    w->wmap = tt_calloc(w->ctx, w->n ? w->n : 1, sizeof *w->wmap);
     int32_t *queue = tt_calloc(w->ctx, w->n ? w->n : 1, sizeof *queue);
-    if (!map || !queue) {
+    if (!map || !queue || !w->wmap) {
         st = tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory");
         goto done;
     }
@@ -212,6 +235,8 @@ static tt_status build(pp_work *w, tt_tree **out)
             if (st)
                 break;
             map[s] = idx;
+            w->wmap[idx] = s;
+            w->nwmap = (size_t)idx + 1 > w->nwmap ? (size_t)idx + 1 : w->nwmap;
             t->seg[idx].source_id = g->source_id;
             for (int32_t c = w->first_child[s]; c >= 0; c = w->next_sib[c])
                 queue[tail++] = c;
@@ -239,6 +264,18 @@ static size_t points_before(const tt_section *p, size_t n, double t)
             k++;
     }
     return k;
+}
+
+/* A lone root whose ends coincide (see below). */
+static int tree_collapses(const tt_tree *t)
+{
+    for (size_t i = 0; i < tt_tree_segment_count(t); i++) {
+        const tt_segment *g = &tt_tree_segments(t)[i];
+        const tt_section *q = tt_tree_sections(t) + g->first;
+        if (g->parent < 0 && g->first_child < 0 && pp_length(q, g->count) < 1e-3 * q[0].r)
+            return 1;
+    }
+    return 0;
 }
 
 tt_status tt_prepare(tt_context *ctx, const tt_tree *in, const tt_prepare_options *opt_in,
@@ -282,41 +319,70 @@ tt_status tt_prepare(tt_context *ctx, const tt_tree *in, const tt_prepare_option
                           "%g %g %g)", i, w.s[i].p[0].c[0], w.s[i].p[0].c[1], w.s[i].p[0].c[2]);
             goto done;
         }
-    /* 3: joints */
-    size_t max_iter = w.n + 16;
-    for (size_t iter = 0; iter <= max_iter; iter++) {
-        int changed, moved;
-        if ((st = join_chains(&w)) || (st = pp_reattach_parallel(&w, &moved)))
-            goto done;
-        if (moved && (st = join_chains(&w)))
-            goto done;
-        if ((st = pp_joint_offsets(&w)) || (st = merge_and_drop(&w, &changed)))
-            goto done;
-        if (!changed && !moved)
-            break;
-    }
-    if ((st = join_chains(&w)) || (st = pp_joint_offsets(&w)))
-        goto done;
-    /* 4: resample */
-    for (size_t i = 0; i < w.n; i++) {
-        pp_seg *g = &w.s[i];
-        if (!g->alive)
-            continue;
-        if (g->parent >= 0 && g->t0 > 0)
-            local.child_sections_skipped += points_before(g->p, g->n, g->t0);
-        if (isinf(g->t1)) {
-            g->t1 = 0; /* a root whose open end lies in its joint's clearance */
-            tt_warn(ctx, "prepare: root segment %zu is shorter than its joint's clearance", i);
+    /* 3-6, then 7: verify (tile, find intersecting face pairs, widen the
+     * joints they sit at) and redo 3-6 until clean or verify_rounds ran */
+    const tt_prepare_stats before = local;
+    int warned_short_root = 0;
+    for (int round = 0;; round++) {
+        local.child_sections_skipped = before.child_sections_skipped;
+        local.bend_sections_added = before.bend_sections_added;
+        local.crossing_sections_removed = before.crossing_sections_removed;
+        local.crossing_unresolved = before.crossing_unresolved;
+        local.radius_jumps = before.radius_jumps;
+        /* 3: joints */
+        size_t max_iter = w.n + 16;
+        for (size_t iter = 0; iter <= max_iter; iter++) {
+            int changed, moved;
+            if ((st = join_chains(&w)) || (st = pp_reattach_parallel(&w, &moved)))
+                goto done;
+            if (moved && (st = join_chains(&w)))
+                goto done;
+            if ((st = pp_joint_offsets(&w)) || (st = merge_and_drop(&w, &changed)))
+                goto done;
+            if (!changed && !moved)
+                break;
         }
-        if ((st = pp_resample(&w, g)))
+        if ((st = join_chains(&w)) || (st = pp_joint_offsets(&w)))
             goto done;
+        /* 4: resample */
+        for (size_t i = 0; i < w.n; i++) {
+            pp_seg *g = &w.s[i];
+            if (!g->alive)
+                continue;
+            if (g->parent >= 0 && g->t0 > 0)
+                local.child_sections_skipped += points_before(g->p, g->n, g->t0);
+            if (isinf(g->t1)) {
+                g->t1 = 0; /* a root whose open end lies in its joint's clearance */
+                if (!warned_short_root++)
+                    tt_warn(ctx, "prepare: root segment %zu is shorter than its joint's clearance",
+                            i);
+            }
+            if ((st = pp_resample(&w, g)))
+                goto done;
+        }
+        /* 5: bends */
+        if ((st = pp_uncross(&w)))
+            goto done;
+        /* 6: radius slope on the result and the tree (in build, parents first) */
+        if ((st = build(&w, out)))
+            goto done;
+        if (round >= opt.verify_rounds || tree_collapses(*out))
+            break;
+        /* 7: verify */
+        size_t pairs = 0, marked = 0;
+        if ((st = pp_verify(&w, *out, &pairs, &marked))) {
+            tt_tree_destroy(*out);
+            *out = NULL;
+            goto done;
+        }
+        local.verify_rounds = (size_t)round + 1;
+        local.self_intersections_left = pairs;
+        if (!pairs || !marked)
+            break;
+        local.joints_widened += marked;
+        tt_tree_destroy(*out);
+        *out = NULL;
     }
-    /* 5: bends */
-    if ((st = pp_uncross(&w)))
-        goto done;
-    /* 6: radius slope on the result and the tree (in build, parents first) */
-    if ((st = build(&w, out)))
-        goto done;
     /* repairs may leave a lone root whose ends coincide (all its children
      * dropped or merged into it): nothing to tile, refuse it like a zero-length
      * input root (found by tests/fuzz/fuzz_tree_mesh) */
@@ -346,6 +412,9 @@ tt_status tt_prepare(tt_context *ctx, const tt_tree *in, const tt_prepare_option
             {"nearly parallel sibling pairs", local.parallel_siblings},
             {"sections removed in tight bends", local.crossing_sections_removed},
             {"slabs whose cross-sections still cross", local.crossing_unresolved},
+            {"joints widened against self-intersections", local.joints_widened},
+            {"self-intersecting face pairs left (preconditions not met?)",
+             local.self_intersections_left},
         };
         for (size_t k = 0; k < sizeof rep / sizeof rep[0]; k++)
             if (rep[k].n)

@@ -16,6 +16,10 @@ typedef struct pp_seg {
     int alive;
     int pinned;     /* ends at a joint made by pp_reattach_parallel: never merged back */
     int64_t source_id;
+    double clear_mul; /* clearance multiplier at its end joint (widened by pp_verify) */
+    int widened;      /* times pp_verify widened its end joint */
+    int force_merge;  /* pp_verify: merge it into its start joint even if pinned */
+    int no_reattach;  /* a child of a force-merged joint: pp_reattach_parallel leaves it */
     double t0, t1;  /* clear arc length after the start joint / before the end joint */
     tt_section *q;  /* resampled sections */
     size_t nq, capq;
@@ -28,6 +32,8 @@ typedef struct pp_work {
     pp_seg *s;
     size_t n;
     int32_t *first_child, *next_sib; /* of alive segments, rebuilt by pp_children */
+    int32_t *wmap; /* segment of the built tree -> working segment (set by build) */
+    size_t nwmap;
 } pp_work;
 
 /* prepare_poly.c: one polyline at a time */
@@ -50,5 +56,10 @@ tt_status pp_joint_offsets(pp_work *w);
 tt_status pp_reattach_parallel(pp_work *w, int *changed);
 /* Thin sections so consecutive cross-sections do not cross. */
 tt_status pp_uncross(pp_work *w);
+
+/* prepare_verify.c: tile (or make the caller's surface), find intersecting
+ * face pairs and widen the joints they sit at.  *pairs = pairs found,
+ * *marked = joints widened (0: nothing more to repair). */
+tt_status pp_verify(pp_work *w, const tt_tree *built, size_t *pairs, size_t *marked);
 
 #endif

@@ -95,12 +95,12 @@ static void init_dir(const pp_work *w, branch *b, double rJ)
 /* Is the ball of branch bi at arc t clear of the others?  skip = index of the
  * one other branch exempt (-1 none). */
 static int clear_at(const pp_work *w, const branch *br, size_t nb, size_t bi, long skip, double t,
-                    double lim)
+                    double lim, double clearance)
 {
     const pp_seg *g = &w->s[br[bi].seg];
     tt_section x;
     pp_at(g->p, g->n, br[bi].reversed, t, &x);
-    double need = w->opt->clearance * x.r;
+    double need = clearance * x.r;
     for (size_t o = 0; o < nb; o++) {
         if (o == bi || (long)o == skip)
             continue;
@@ -157,12 +157,13 @@ tt_status pp_joint_offsets(pp_work *w)
             }
         }
         double tb[MAX_BRANCHES];
+        double clr = w->opt->clearance * (g->clear_mul > 0 ? g->clear_mul : 1.0);
         for (size_t b = 0; b < nb; b++) {
             long skip = -1;
             if (b == 0) skip = sstar;
             else if ((long)b == sstar) skip = 0;
             double L = br[b].len;
-            double lim = 4.0 * rmax * (1.0 + w->opt->clearance) + 1e-9;
+            double lim = 4.0 * rmax * (1.0 + clr) + 1e-9;
             double t = INFINITY, prev = 0;
             /* march in steps of a fifth of the local radius, then bisect */
             double x = 0;
@@ -170,11 +171,11 @@ tt_status pp_joint_offsets(pp_work *w)
                 tt_section at;
                 pp_at(w->s[br[b].seg].p, w->s[br[b].seg].n, br[b].reversed, x, &at);
                 double lm = x + lim;
-                if (clear_at(w, br, nb, b, skip, x, lm)) {
+                if (clear_at(w, br, nb, b, skip, x, lm, clr)) {
                     double lo = prev, hi = x;
                     for (int it = 0; it < 20 && x > 0; it++) {
                         double mid = 0.5 * (lo + hi);
-                        if (clear_at(w, br, nb, b, skip, mid, lm)) hi = mid;
+                        if (clear_at(w, br, nb, b, skip, mid, lm, clr)) hi = mid;
                         else lo = mid;
                     }
                     t = hi;
@@ -443,6 +444,10 @@ static tt_status split_at(pp_work *w, int32_t a, double s, int32_t *tail)
             w->s[i].parent = t;
     g->source_id = -1;
     h->pinned = g->pinned;
+    h->clear_mul = g->clear_mul;
+    h->widened = g->widened;
+    g->clear_mul = 1;
+    g->widened = 0;
     g->pinned = 1;
     g->p[k + 1] = mid;
     g->n = k + 2;
@@ -478,6 +483,8 @@ tt_status pp_reattach_parallel(pp_work *w, int *changed)
                 if (a == b)
                     continue;
                 const pp_seg *ga = &w->s[br[a].seg];
+                if (ga->no_reattach || gb->no_reattach)
+                    continue; /* children of a joint merged by pp_verify */
                 if (gb->p[gb->n - 1].r > ga->p[ga->n - 1].r * 1.5)
                     continue; /* only the thinner moves onto the thicker */
                 double t = 0, step = 0.25 * J.r, run = 0;

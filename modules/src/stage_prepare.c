@@ -39,6 +39,18 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
     tt_opt_double_(p, "spacing-factor", &opt.spacing_factor);
     tt_opt_bool_(p, "smooth", &opt.smoothing);
     tt_opt_bool_(p, "merge-joints", &opt.merge_joints);
+    /* verify the surface the pipeline outputs: subdivided when level > 0
+     * (the subdivide stage's options), else the base mesh */
+    tt_subdivide_options so;
+    tt_subdivide_options_default(&so);
+    so.level = (int)tt_params_int(p, "level");
+    tt_opt_bool_(p, "limit", &so.limit);
+    if (tt_params_is_set(p, "fit"))
+        so.fit = tt_params_enum(p, "fit") == 1 ? TT_FIT_NONE : TT_FIT_IDEAL;
+    if (so.level > 0) {
+        opt.surface = tt_prepare_subdivided_surface;
+        opt.surface_user = &so;
+    }
     tt_prepare_stats s;
     memset(&s, 0, sizeof s);
     tt_tree *out = NULL;
@@ -60,6 +72,10 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
     tt_job_fact(job, "parallel_siblings", (double)s.parallel_siblings);
     tt_job_fact(job, "crossing_sections_removed", (double)s.crossing_sections_removed);
     tt_job_fact(job, "crossing_unresolved", (double)s.crossing_unresolved);
+    tt_job_fact(job, "verify_rounds", (double)s.verify_rounds);
+    tt_job_fact(job, "joints_widened", (double)s.joints_widened);
+    tt_job_fact(job, "branches_removed", (double)s.branches_removed);
+    tt_job_fact(job, "self_intersections_left", (double)s.self_intersections_left);
     return TT_OK;
 }
 

@@ -380,3 +380,105 @@ TEST(prepare_shallow_side_branches_tile_clean)
     tt_context_destroy(ctx);
     return 0;
 }
+
+/* A copy of t with a radius jump (x 1.8) at every 7th section: the "sudden
+ * radius jumps" of the issue, on top of the random tree's slow variation. */
+static tt_tree *with_radius_jumps(tt_context *ctx, const tt_tree *t)
+{
+    tt_tree *o;
+    if (tt_tree_create(ctx, &o))
+        return NULL;
+    const tt_segment *g = tt_tree_segments(t);
+    const tt_section *q = tt_tree_sections(t);
+    tt_section buf[64];
+    size_t k = 0;
+    for (size_t i = 0; i < tt_tree_segment_count(t); i++) {
+        uint32_t skip = g[i].parent >= 0, m = g[i].count - skip;
+        if (m > 64) {
+            tt_tree_destroy(o);
+            return NULL;
+        }
+        for (uint32_t j = 0; j < m; j++, k++) {
+            buf[j] = q[g[i].first + skip + j];
+            if (k % 7 == 3)
+                buf[j].r *= 1.8;
+        }
+        if (tt_tree_add_segment(ctx, o, g[i].parent, m, buf, NULL)) {
+            tt_tree_destroy(o);
+            return NULL;
+        }
+    }
+    return o;
+}
+
+/* The family of the guarantee: seeded random trees of 60 slabs, up to 6
+ * children per joint, branch angles up to 150 degrees, 25 degrees of bend
+ * per slab; every other one with radius jumps.  Only trees that meet the
+ * preconditions (tt_prepare_precondition_violations == 0) are used. */
+static tt_tree *guarantee_tree(tt_context *ctx, uint64_t seed)
+{
+    tt_random_tree_options ro;
+    tt_random_tree_options_default(&ro);
+    ro.seed = seed;
+    ro.target_slabs = 60;
+    ro.max_children = 6;
+    ro.max_branch_angle_deg = 150;
+    ro.curvature_deg = 25;
+    tt_tree *t = NULL;
+    if (tt_tree_random(ctx, &ro, &t))
+        return NULL;
+    if (seed % 2) {
+        tt_tree *j = with_radius_jumps(ctx, t);
+        tt_tree_destroy(t);
+        t = j;
+    }
+    if (t && tt_prepare_precondition_violations(ctx, t, 1.25, 4.0) != 0) {
+        tt_tree_destroy(t);
+        return NULL;
+    }
+    return t;
+}
+
+/* The target of issue 3 at level 0: 200 random trees that meet the
+ * preconditions tile with no intersecting face pair after preparation.  The
+ * same trees prepared without verification (the geometric rules only) must
+ * leave pairs in some of them: the verification is what makes the zero. */
+TEST(prepare_random_trees_clean_at_level0)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    size_t used = 0, dirty_unverified = 0, jumps = 0, removed = 0, leaves_lost = 0;
+    for (uint64_t seed = 1; used < 200 && seed <= 2000; seed++) {
+        tt_tree *t = guarantee_tree(ctx, seed), *p, *p0;
+        if (!t)
+            continue;
+        used++;
+        tt_prepare_stats st, st0;
+        CHECK_OK(ctx, tt_prepare(ctx, t, NULL, &p, &st));
+        int ok;
+        size_t n = tile_selfint(ctx, p, &ok);
+        CHECK(ok);
+        CHECK_MSG(n == 0, "seed %u: %zu intersecting face pairs after preparation",
+                  (unsigned)seed, n);
+        CHECK_EQ(st.self_intersections_left, 0);
+        jumps += st.radius_jumps;
+        removed += st.branches_removed;
+        tt_prepare_options o;
+        tt_prepare_options_default(&o);
+        o.verify_rounds = 0;
+        CHECK_OK(ctx, tt_prepare(ctx, t, &o, &p0, &st0));
+        dirty_unverified += tile_selfint(ctx, p0, &ok) > 0;
+        leaves_lost += st.short_leaves_removed - st0.short_leaves_removed;
+        tt_tree_destroy(p0);
+        tt_tree_destroy(p);
+        tt_tree_destroy(t);
+        tt_clear_warnings(ctx);
+    }
+    printf("%zu trees clean; without verification %zu of them self-intersect; radius jumps "
+           "lowered %zu; verification removed %zu subtrees and %zu more short leaves\n",
+           used, dirty_unverified, jumps, removed, leaves_lost);
+    CHECK_EQ(used, 200);
+    CHECK(dirty_unverified > 0);
+    CHECK(jumps > 0);
+    tt_context_destroy(ctx);
+    return 0;
+}

@@ -94,6 +94,12 @@ typedef struct tt_subdivide_stats {
 tt_status tt_subdivide(tt_context *ctx, const tt_mesh *base, const tt_tree *tree,
                        const tt_subdivide_options *opt, tt_mesh *out, tt_subdivide_stats *stats);
 
+/* For tt_prepare_options.surface (user = const tt_subdivide_options *): tile
+ * the prepared tree (at tt_ring_scale_for_limit() when level > 0) and
+ * subdivide it, so preparation verifies the surface the pipeline outputs. */
+tt_status tt_prepare_subdivided_surface(tt_context *ctx, const tt_tree *prepared, void *user,
+                                        tt_mesh *surface);
+
 /* Area-weighted unit vertex normals of a quad/triangle mesh (allocates
  * mesh->normals if absent). */
 tt_status tt_mesh_compute_normals(tt_context *ctx, tt_mesh *mesh);

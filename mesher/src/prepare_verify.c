@@ -1,0 +1,201 @@
+/* tt_prepare, step 7: verification.  The geometric rules of prepare_joint.c
+ * (clear offsets, crossing rule) are sufficient conditions for a clean joint
+ * only for joints whose branches are spread out; crowded joints (several
+ * children in one quadrant, children re-attached close to their old joint,
+ * short segments between two joints) can still fold.  So the prepared tree
+ * is tiled (or the caller's surface is made), the intersecting face pairs
+ * are found (selfint.c), and each pair is charged to the joint nearest to
+ * its faces: that joint is widened (its clearance x 1.5: the children's
+ * first kept sections move out, Fig. 9's "step too small" side), or, when
+ * the segment ending there is shorter than 2 (r0 + r1) and widening did not
+ * help, merged into its start joint as one n-furcation.  A child that never
+ * clears a widened joint is dropped as a short leaf (counted).  Pairs with
+ * no joint near (branches that cross away from any joint: a precondition)
+ * are left and reported. */
+#include "prepare_internal.h"
+#include "selfint.h"
+#include "vec3.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+
+/* Faces further than this many joint radii from every joint are not
+ * charged to a joint. */
+#define JOINT_REACH 8.0
+#define MAX_WIDEN 3
+
+static void face_centroid(const tt_mesh *m, size_t f, double c[3])
+{
+    c[0] = c[1] = c[2] = 0;
+    for (unsigned k = 0; k < m->face_size; k++) {
+        const double *p = &m->points[3 * (size_t)m->faces[m->face_size * f + k]];
+        v3_add(c, p, c);
+    }
+    v3_scale(c, 1.0 / m->face_size);
+}
+
+/* The built tree's segment whose end is the joint nearest to face f (its
+ * segment's start or end joint), or -1. */
+static int32_t face_joint(const tt_tree *t, const tt_mesh *m, size_t f)
+{
+    const tt_segment *sg = tt_tree_segments(t);
+    const tt_section *q = tt_tree_sections(t);
+    int32_t a = m->face_segment[f];
+    if (a < 0 || (size_t)a >= tt_tree_segment_count(t))
+        return -1;
+    double c[3], best = JOINT_REACH;
+    face_centroid(m, f, c);
+    int32_t j = -1;
+    int32_t cand[2] = {sg[a].parent, sg[a].first_child >= 0 ? a : -1};
+    for (int k = 0; k < 2; k++) {
+        int32_t s = cand[k];
+        if (s < 0 || sg[s].first_child < 0)
+            continue;
+        const tt_section *J = &q[sg[s].first + sg[s].count - 1];
+        double d[3];
+        v3_sub(c, J->c, d);
+        double rel = sqrt(v3_norm2(d)) / J->r;
+        if (rel < best) {
+            best = rel;
+            j = s;
+        }
+    }
+    return j;
+}
+
+static tt_status make_surface(pp_work *w, const tt_tree *t, tt_mesh *m)
+{
+    if (w->opt->surface) {
+        tt_status st = w->opt->surface(w->ctx, t, w->opt->surface_user, m);
+        if (!st && !m->face_segment)
+            st = tt_error(w->ctx, TT_ERR_INVALID,
+                          "prepare: the verification surface has no face segments");
+        return st;
+    }
+    tt_tile_options to;
+    tt_tile_options_default(&to);
+    to.ring_scale = w->opt->ring_scale;
+    return tt_tile(w->ctx, t, &to, m, NULL);
+}
+
+/* Sections in the subtree of c (explicit stack). */
+static size_t subtree_size(const pp_work *w, int32_t c, int32_t *stack)
+{
+    size_t n = 0, top = 0;
+    stack[top++] = c;
+    while (top) {
+        int32_t s = stack[--top];
+        n += w->s[s].n;
+        for (int32_t k = w->first_child[s]; k >= 0; k = w->next_sib[k])
+            stack[top++] = k;
+    }
+    return n;
+}
+
+/* The child of joint s to drop: the smallest subtree among the children
+ * taking part in its pairs (bad & 2), else among all. */
+static int32_t drop_choice(pp_work *w, int32_t s, const char *bad)
+{
+    int32_t *stack = tt_alloc(w->ctx, (w->n ? w->n : 1) * sizeof *stack);
+    if (!stack)
+        return -1;
+    int32_t best = -1;
+    size_t bsize = SIZE_MAX;
+    for (int pass = 0; pass < 2 && best < 0; pass++)
+        for (int32_t c = w->first_child[s]; c >= 0; c = w->next_sib[c]) {
+            if (pass == 0 && !(bad[c] & 2))
+                continue;
+            size_t z = subtree_size(w, c, stack);
+            if (z < bsize) {
+                bsize = z;
+                best = c;
+            }
+        }
+    tt_free(w->ctx, stack);
+    return best;
+}
+
+static tt_status drop_subtree(pp_work *w, int32_t c)
+{
+    int32_t *stack = tt_alloc(w->ctx, (w->n ? w->n : 1) * sizeof *stack);
+    if (!stack)
+        return tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory");
+    size_t top = 0;
+    stack[top++] = c;
+    while (top) {
+        int32_t s = stack[--top];
+        w->s[s].alive = 0;
+        for (int32_t k = w->first_child[s]; k >= 0; k = w->next_sib[k])
+            stack[top++] = k;
+    }
+    tt_free(w->ctx, stack);
+    w->st->branches_removed++;
+    pp_children(w);
+    return TT_OK;
+}
+
+tt_status pp_verify(pp_work *w, const tt_tree *built, size_t *pairs, size_t *marked)
+{
+    *pairs = *marked = 0;
+    tt_mesh m;
+    tt_mesh_init(&m);
+    tt_status st = make_surface(w, built, &m);
+    size_t n = 0, maxp = 0;
+    uint32_t *pr = NULL;
+    char *bad = NULL;
+    if (!st)
+        st = tt_mesh_self_intersections_(w->ctx, &m, &n);
+    if (st || !n)
+        goto done;
+    maxp = n;
+    pr = tt_alloc(w->ctx, 2 * maxp * sizeof *pr);
+    bad = tt_calloc(w->ctx, w->n ? w->n : 1, 1);
+    if (!pr || !bad) {
+        st = tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory for %zu face pairs", n);
+        goto done;
+    }
+    if ((st = tt_mesh_self_intersection_pairs_(w->ctx, &m, &n, pr, maxp)))
+        goto done;
+    *pairs = n;
+    const tt_segment *sg = tt_tree_segments(built);
+    for (size_t i = 0; i < n && i < maxp; i++)
+        for (int k = 0; k < 2; k++) {
+            uint32_t f = pr[2 * i + k];
+            int32_t j = face_joint(built, &m, f);
+            if (j < 0 || (size_t)j >= w->nwmap)
+                continue;
+            bad[w->wmap[j]] |= 1;
+            int32_t a = m.face_segment[f];
+            if (sg[a].parent == j)
+                bad[w->wmap[a]] |= 2; /* a child at that joint takes part */
+        }
+    for (size_t s = 0; s < w->n; s++) {
+        pp_seg *g = &w->s[s];
+        if (!bad[s] || !g->alive)
+            continue;
+        if (!(bad[s] & 1))
+            continue;
+        double L = pp_length(g->p, g->n);
+        int is_short = g->parent >= 0 && L < 2.0 * (g->p[0].r + g->p[g->n - 1].r);
+        if (is_short && g->widened >= 1 && !g->force_merge) {
+            g->force_merge = 1;
+            (*marked)++;
+        } else if (g->widened < MAX_WIDEN) {
+            g->clear_mul = (g->clear_mul > 0 ? g->clear_mul : 1.0) * 1.5;
+            g->widened++;
+            (*marked)++;
+        } else {
+            int32_t c = drop_choice(w, (int32_t)s, bad);
+            if (c >= 0 && (st = drop_subtree(w, c)))
+                goto done;
+            if (c >= 0)
+                (*marked)++;
+        }
+    }
+done:
+    tt_free(w->ctx, pr);
+    tt_free(w->ctx, bad);
+    tt_mesh_free(&m);
+    return st;
+}
