@@ -273,32 +273,32 @@ static inline int slab_dir_or(const tt_section *a, const double prev[3], double 
  * dir_i) (eq. 1-2) and TileTrivially for slabs 1 .. m-3.  Afterwards W->d is
  * the direction of the segment's last non-degenerate slab (dir_0 if none):
  * the n_in of its end joint, as tt_segment_last_dir_ finds it.
- * Software-pipelined: the direction and normal of section i+1 (a chain of
- * two square roots and divisions) are computed in the iteration of section
- * i, independent of its up vector, so the two dependency chains overlap
- * instead of following each other (a whole iteration does not fit in the
- * processor's reorder window). */
+ * In blocks of WALK_BLOCK sections, two passes: first the directions and
+ * normals (two square roots and divisions deep, independent from section to
+ * section), then the up vectors and squares (one short chain through the up
+ * vector).  Interleaved in one pass the two chains follow each other, as a
+ * whole section does not fit in the processor's reorder window. */
+#define WALK_BLOCK 32
 static void walk_inner(walk *W, const tt_section *sec, uint32_t m, int32_t seg)
 {
-    if (m < 4)
-        return;
-    double d[3], n[3]; /* dir_i and n_i of the section i to square next */
-    int ok = slab_dir_or(&sec[2], W->d, d);
-    tt_normal_between_(W->d, d, n);
-    for (uint32_t i = 2;; i++) {
-        double dn[3], nn[3];
-        /* at i = m-2 there is no slab i+1: slab i again, the result unused */
-        const tt_section *x = i + 2 < m ? &sec[i + 1] : &sec[i];
-        int okn = slab_dir_or(x, d, dn);
-        tt_normal_between_(d, dn, nn);
-        walk_to(W, &sec[i], n, seg, 1);
-        v3_copy(d, W->d);
-        W->ok = ok;
-        if (i + 2 >= m)
-            break;
-        v3_copy(dn, d);
-        v3_copy(nn, n);
-        ok = okn;
+    double dir[WALK_BLOCK][3], nrm[WALK_BLOCK][3];
+    unsigned char ok[WALK_BLOCK];
+    for (uint32_t i0 = 2; i0 + 1 < m; i0 += WALK_BLOCK) {
+        uint32_t nb = m - 1 - i0 < WALK_BLOCK ? m - 1 - i0 : WALK_BLOCK;
+        const double *dp = W->d;
+        for (uint32_t j = 0; j < nb; j++) {
+            const tt_section *x = &sec[i0 + j];
+            ok[j] = (unsigned char)tt_slab_dir_(&x[0], &x[1], dir[j]);
+            if (!ok[j])
+                v3_copy(dp, dir[j]);
+            tt_normal_between_(dp, dir[j], nrm[j]);
+            dp = dir[j];
+        }
+        for (uint32_t j = 0; j < nb; j++) {
+            walk_to(W, &sec[i0 + j], nrm[j], seg, 1);
+            v3_copy(dir[j], W->d);
+            W->ok = ok[j];
+        }
     }
 }
 
