@@ -24,44 +24,51 @@ void tt_rmf_step_(const double x0[3], const double t0[3], const double u0[3], co
 /* The angle (degrees) of a squared chord between unit vectors. */
 double tt_chord2_deg_(double chord2);
 
-/* The same step when the unit slab direction d = norm(x1 - x0) is known
- * (d = 0: a degenerate slab, first reflection skipped).  The result is
- * orthogonal to t1 and unit to rounding (one Newton step), so frames do not
- * drift over long segments.
- *
- * R = R2 R1, R1 the reflection by d, R2 the one by v = t1 - R1 t0 (so that
- * R t0 = t1).  The input is projected first, x = u0 - p t0 with p = u0 . t0,
- * and since R is linear and R t0 = t1, R x = R u0 - p t1:
- *   u1 = g (u0 - 2 a d - f v - p t1),  a = d . u0,  f = k (v . u0 - 2 a (v . d)),
- *   k = 2 / |v|^2,  g = 1.5 - |x|^2 / 2,  |x|^2 = u0 . u0 - p^2.
- * The four dot products of u0 are independent, so the chain from u0 to u1
- * (the tiler's loop-carried dependency) is a third as long as reflecting,
- * projecting and normalising one after the other; everything else depends on
- * the directions only.  Equal to that sequence to rounding. */
-static inline void tt_rmf_step_unit_(const double d[3], const double t0[3], const double u0[3],
-                                     const double t1[3], double u1[3])
+/* The rotation of one double-reflection step when the unit slab direction
+ * d = norm(x1 - x0) is known (d = 0: a degenerate slab, first reflection
+ * skipped): u1 = R2 R1 u0, R1 the reflection by d, R2 the one by
+ * v = t1 - R1 t0 (so that R2 R1 t0 = t1).  R is orthogonal: u1 is unit and
+ * perpendicular to t1 as far as u0 is to t0, up to rounding. */
+static inline void tt_rmf_rotate_(const double d[3], const double t0[3], const double u0[3],
+                                  const double t1[3], double u1[3])
 {
-    double e[3] = {d[0], d[1], d[2]}, t[3] = {t0[0], t0[1], t0[2]};
-    v3_axpy(-2 * v3_dot(e, t), e, t);
+    double r[3] = {u0[0], u0[1], u0[2]}, t[3] = {t0[0], t0[1], t0[2]};
+    double a = 2 * v3_dot(d, r), b = 2 * v3_dot(d, t);
+    v3_axpy(-a, d, r);
+    v3_axpy(-b, d, t);
     double v[3];
     v3_sub(t1, t, v);
     double c2 = v3_norm2(v);
-    double k = c2 > 1e-300 ? 2.0 / c2 : 0.0; /* t1 == R1 t0: no second reflection */
-    double a = v3_dot(e, u0), b = v3_dot(v, u0), p = v3_dot(t0, u0), l2 = v3_norm2(u0) - p * p;
-    double f = k * (b - 2 * a * v3_dot(v, e));
-    double r[3];
-    for (int j = 0; j < 3; j++)
-        r[j] = u0[j] - 2 * a * e[j] - f * v[j] - p * t1[j];
+    if (c2 > 1e-300) /* else t1 == R1 t0: no second reflection */
+        v3_axpy(-(2.0 / c2) * v3_dot(v, r), v, r);
+    v3_copy(r, u1);
+}
+
+/* u made perpendicular to unit t and unit (one Newton step), against the
+ * drift of rounding; far from unit (cannot happen for the tiler's frames)
+ * normalised, or any perpendicular when it vanishes.  (Copies in the
+ * fallback: no address of the caller's vectors escapes, they can stay in
+ * registers.) */
+static inline void tt_frame_fix_(const double t[3], double u[3])
+{
+    v3_axpy(-v3_dot(u, t), t, u);
+    double l2 = v3_norm2(u);
     if (fabs(l2 - 1) < 1e-3) {
-        v3_scale(r, 1.5 - 0.5 * l2);
-    } else { /* cannot happen for unit input; stay safe (copies: no address of
-              * the caller's vectors escapes, they stay in registers) */
-        double q[3] = {r[0], r[1], r[2]}, n[3] = {t1[0], t1[1], t1[2]};
+        v3_scale(u, 1.5 - 0.5 * l2);
+    } else {
+        double q[3] = {u[0], u[1], u[2]}, n[3] = {t[0], t[1], t[2]};
         if (!v3_normalize_if(q, 1e-24))
             tt_perpendicular_(n, q);
-        v3_copy(q, r);
+        v3_copy(q, u);
     }
-    v3_copy(r, u1);
+}
+
+/* One step with the drift removed: u1 unit and perpendicular to t1. */
+static inline void tt_rmf_step_unit_(const double d[3], const double t0[3], const double u0[3],
+                                     const double t1[3], double u1[3])
+{
+    tt_rmf_rotate_(d, t0, u0, t1, u1);
+    tt_frame_fix_(t1, u1);
 }
 
 /* out = R(a -> b) v, R the rotation about a x b by the angle between unit
@@ -108,7 +115,7 @@ static inline double tt_twist_chord2_perp_(const double nA[3], const double uA[3
                                            const double nB[3], const double uB[3])
 {
     double c = v3_dot(nA, nB);
-    if (c < -1.0 + 1e-12) { /* copies, as in tt_rmf_step_unit_ */
+    if (c < -1.0 + 1e-12) { /* copies, as in tt_frame_fix_ */
         double a[3] = {nA[0], nA[1], nA[2]}, b[3] = {uA[0], uA[1], uA[2]},
                x[3] = {nB[0], nB[1], nB[2]}, y[3] = {uB[0], uB[1], uB[2]};
         return tt_twist_chord2_(a, b, x, y);

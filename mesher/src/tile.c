@@ -243,7 +243,7 @@ HOT_INLINE uint32_t walk_to(walk *W, const tt_section *x, const double n[3], int
     double u[3], d[3] = {0, 0, 0};
     if (W->ok)
         v3_copy(W->d, d);
-    tt_rmf_step_unit_(d, W->n, W->u, n, u);
+    tt_rmf_rotate_(d, W->n, W->u, n, u); /* the drift: see walk_inner */
     double tw = tt_twist_chord2_perp_(W->n, W->u, n, u);
     if (tw > W->mc)
         W->mc = tw;
@@ -277,7 +277,11 @@ static inline int slab_dir_or(const tt_section *a, const double prev[3], double 
  * normals (two square roots and divisions deep, independent from section to
  * section), then the up vectors and squares (one short chain through the up
  * vector).  Interleaved in one pass the two chains follow each other, as a
- * whole section does not fit in the processor's reorder window. */
+ * whole section does not fit in the processor's reorder window.  The up
+ * vector is rotated by the orthogonal R of each step and made unit and
+ * perpendicular again once per block (tt_frame_fix_): between two fixes it
+ * drifts by rounding only, 1e-15 at most (the twist measure assumes u
+ * perpendicular to n: its error is the square of that). */
 #define WALK_BLOCK 32
 static void walk_inner(walk *W, const tt_section *sec, uint32_t m, int32_t seg)
 {
@@ -299,11 +303,14 @@ static void walk_inner(walk *W, const tt_section *sec, uint32_t m, int32_t seg)
             v3_copy(dir[j], W->d);
             W->ok = ok[j];
         }
+        tt_frame_fix_(W->n, W->u);
     }
 }
 
-static void walk_end(tiler *T, const walk *W)
+/* The last square's up vector fixed (see walk_inner), the counters back. */
+static void walk_end(tiler *T, walk *W)
 {
+    tt_frame_fix_(W->n, W->u);
     T->nv = W->nv, T->nf = W->nf, T->max_chord2 = W->mc;
 }
 
