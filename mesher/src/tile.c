@@ -446,9 +446,30 @@ static unsigned attach(tiler *T, size_t ci, int32_t R, unsigned q, const double 
     return mod;
 }
 
+/* TileJoint(G, slab h, from) for an empty G: (a) in every quadrant but
+ * `from` (the closing patches, or the quad already there); the frame
+ * loop below without a frame (the usual case: a branch with no sibling in
+ * its quadrant, a joint whose only forward child is the straightest). */
+static void close_quadrants(tiler *T, int32_t h, unsigned from)
+{
+    rec *H = &T->rec[h];
+    int32_t owner = h < (int32_t)T->t->nseg ? h : T->cur;
+    for (unsigned k = 0; k < 4; k++) {
+        if (k == from)
+            continue;
+        T->st.tilejoint_visits++;
+        if (H->face[k] == NONE)
+            H->face[k] = quad(T, H->a[k], H->a[(k + 1) & 3], H->b + ((k + 1) & 3), H->b + k, owner);
+    }
+}
+
 static tt_status tile_joint(tiler *T, int32_t list, size_t nlist, int32_t host, const double t[3],
                             const double u[3])
 {
+    if (list < 0) {
+        close_quadrants(T, host, FROM_NONE);
+        return TT_OK;
+    }
     if (!tt_grow_(T->ctx, (void **)&T->js, &T->capjs, nlist + 2, sizeof *T->js))
         return tt_error(T->ctx, TT_ERR_NOMEM, "tile.c: out of memory for a joint of %zu children",
                         nlist);
@@ -512,6 +533,10 @@ static tt_status tile_joint(tiler *T, int32_t list, size_t nlist, int32_t host, 
         T->rec[R].occ[q] = cseg;
         T->rec[R].occq[q] = (uint8_t)mod;
         /* (e) TileJoint(Q_k, C's first slab, modify(k)) */
+        if (rest < 0) {
+            close_quadrants(T, cseg, mod);
+            continue;
+        }
         jframe *G = &T->js[n++];
         G->host = cseg, G->from = (uint8_t)mod, G->k = 0, G->top = 0;
         classify(T, rest, C->t, C->u, mod, G->head);
