@@ -98,9 +98,13 @@ typedef struct rec {
     uint32_t face[4]; /* face slot per quadrant, NONE until emitted          */
     int32_t occ[4];   /* occupant of the slot: -1 = this slab's own quad      */
     uint8_t occq[4];  /* ... else slab occ[k], its quadrant occq[k]           */
+    uint8_t ok1;      /* d1 is the direction of slab 1 (not degenerate)       */
     double t[3], u[3];/* frame of the slab's quadrants                       */
     double u1[3];     /* up vector of the B square (continues the segment)   */
     double d0[3];     /* the segment's dir_0 (set with its first slab)        */
+    double n1[3], d1[3]; /* n_1 of the B square, dir_1 (segments of >= 3
+                          * sections): computed with the square, the
+                          * segment's own tiling continues from them */
 } rec;
 
 typedef struct jframe { /* one TileJoint(G, slab, from) call */
@@ -217,15 +221,13 @@ typedef struct walk {
     int32_t *fsg;
 } walk;
 
-/* Section 1 of segment seg (its square exists): the direction of slab 1 and
- * the frame of square 1.  n1 = n_1 (eq. 2, as section1_normal). */
-static void walk_start(const tiler *T, walk *W, const tt_section *sec, const double d0[3],
-                       const rec *R0)
+/* Section 1 of a segment (its square exists): the direction of slab 1 and
+ * the frame of square 1 (section1 computed them with the square). */
+static void walk_start(const tiler *T, walk *W, const rec *R0)
 {
-    W->ok = tt_slab_dir_(&sec[1], &sec[2], W->d);
-    if (!W->ok)
-        v3_copy(d0, W->d);
-    tt_normal_between_(d0, W->d, W->n);
+    W->ok = R0->ok1;
+    v3_copy(R0->d1, W->d);
+    v3_copy(R0->n1, W->n);
     v3_copy(R0->u1, W->u);
     W->ring = R0->b;
     W->nv = T->nv, W->nf = T->nf;
@@ -314,20 +316,21 @@ static void walk_end(tiler *T, walk *W)
     T->nv = W->nv, T->nf = W->nf, T->max_chord2 = W->mc;
 }
 
-/* Normal of section 1 of segment c (eq. 2; n_avg if section 1 is a joint). */
-static void section1_normal(const tiler *T, int32_t c, const double d0[3], double n1[3])
+/* Normal n1 of section 1 of segment c (eq. 2; n_avg if section 1 is a
+ * joint) into C->n1, with the direction of slab 1 (C->d1, C->ok1). */
+static void section1(const tiler *T, int32_t c, const double d0[3], rec *C)
 {
     const tt_segment *g = &T->t->seg[c];
     const tt_section *s = T->t->sec + g->first;
+    C->ok1 = 0;
+    v3_copy(d0, C->d1);
     if (g->count >= 3) {
-        double d1[3];
-        if (!tt_slab_dir_(&s[1], &s[2], d1))
-            v3_copy(d0, d1);
-        tt_normal_between_(d0, d1, n1);
+        C->ok1 = (uint8_t)tt_slab_dir_(&s[1], &s[2], C->d1);
+        tt_normal_between_(d0, C->d1, C->n1);
     } else if (g->first_child >= 0) {
-        tt_joint_navg_(T->t, c, d0, n1); /* n_in of a one-slab segment = its dir_0 */
+        tt_joint_navg_(T->t, c, d0, C->n1); /* n_in of a one-slab segment = its dir_0 */
     } else {
-        v3_copy(d0, n1);
+        v3_copy(d0, C->n1);
     }
 }
 
@@ -437,8 +440,9 @@ static unsigned attach(tiler *T, size_t ci, int32_t R, unsigned q, const double 
         tt_perpendicular_(K->dir0, uc);
     const tt_segment *g = &T->t->seg[K->seg];
     const tt_section *s = T->t->sec + g->first;
-    double n1[3], u1[3];
-    section1_normal(T, K->seg, K->dir0, n1);
+    double u1[3];
+    section1(T, K->seg, K->dir0, C);
+    const double *n1 = C->n1;
     tt_rmf_step_(s[0].c, K->dir0, uc, s[1].c, n1, u1);
     C->b = ring(T, &s[1], n1, u1);
     rec_init(C, K->dir0, uc, u1);
@@ -567,7 +571,7 @@ static tt_status tile_segment(tiler *T, int32_t s, const double d0[3])
     v3_copy(d0, n_in); /* one slab: the last slab direction is dir_0 */
     walk W;
     if (m >= 3) { /* squares 2 .. m-2; the last one needs the joint's n_avg */
-        walk_start(T, &W, sec, d0, R0);
+        walk_start(T, &W, R0);
         walk_inner(&W, sec, m, s);
         v3_copy(W.d, n_in);
     }
@@ -630,8 +634,10 @@ static tt_status tile_segment(tiler *T, int32_t s, const double d0[3])
         const tt_child_ *K = &T->kids[J.straightest];
         const tt_segment *cg = &t->seg[K->seg];
         const tt_section *cs = t->sec + cg->first;
-        double n1[3], u1[3];
-        section1_normal(T, K->seg, K->dir0, n1);
+        double u1[3];
+        rec *C = &T->rec[K->seg];
+        section1(T, K->seg, K->dir0, C);
+        const double *n1 = C->n1;
         /* J -> N: the minimal rotation n_avg -> n_1, not the double
          * reflection: n_avg is an average, not the tangent of a curve
          * through the chord J -> N, and the reflection along that chord
@@ -641,7 +647,6 @@ static tt_status tile_segment(tiler *T, int32_t s, const double d0[3])
         v3_axpy(-v3_dot(u1, n1), n1, u1);
         if (!v3_normalize_if(u1, 1e-24))
             tt_perpendicular_(n1, u1);
-        rec *C = &T->rec[K->seg];
         for (uint32_t k = 0; k < 4; k++)
             C->a[k] = jb + k;
         C->b = ring(T, &cs[1], n1, u1);
@@ -788,15 +793,16 @@ tt_status tt_tile(tt_context *ctx, const tt_tree *tree, const tt_tile_options *o
         /* the root's first slab: TileTrivially */
         const tt_section *sec = tree->sec + g->first;
         static const double zaxis[3] = {0, 0, 1};
-        double d0[3], u0[3], n1[3], u1[3];
+        double d0[3], u0[3], u1[3];
         tt_segment_first_dir_(tree->sec, g, zaxis, d0);
         tt_perpendicular_(d0, u0);
         uint32_t r0 = ring(&T, &sec[0], d0, u0);
-        section1_normal(&T, (int32_t)r, d0, n1);
+        rec *R = &T.rec[r];
+        section1(&T, (int32_t)r, d0, R);
+        const double *n1 = R->n1;
         tt_rmf_step_(sec[0].c, d0, u0, sec[1].c, n1, u1);
         uint32_t r1 = ring(&T, &sec[1], n1, u1);
         twist(&T, d0, u0, n1, u1);
-        rec *R = &T.rec[r];
         rec_init(R, d0, u0, u1);
         for (uint32_t k = 0; k < 4; k++)
             R->a[k] = r0 + k;
