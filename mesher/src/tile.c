@@ -156,11 +156,15 @@ static inline void square_at(double *p, const tt_section *x, double s, const dou
  * squares a and b into f[0..15], fs[0..3]. */
 static inline void slab_quads(uint32_t *f, int32_t *fs, uint32_t a, uint32_t b, int32_t seg)
 {
-    for (uint32_t k = 0; k < 4; k++) {
-        uint32_t k1 = (k + 1) & 3;
-        f[4 * k + 0] = a + k, f[4 * k + 1] = a + k1, f[4 * k + 2] = b + k1, f[4 * k + 3] = b + k;
-        fs[k] = seg;
+    /* quad k = (a + k, a + k1, b + k1, b + k), k1 = (k + 1) mod 4: as one
+     * loop of 16 (compilers turn it into a few vector additions) */
+    static const uint32_t off[16] = {0, 1, 1, 0, 1, 2, 2, 1, 2, 3, 3, 2, 3, 0, 0, 3};
+    for (int j = 0; j < 16; j += 4) {
+        f[j] = a + off[j], f[j + 1] = a + off[j + 1];
+        f[j + 2] = b + off[j + 2], f[j + 3] = b + off[j + 3];
     }
+    for (int k = 0; k < 4; k++)
+        fs[k] = seg;
 }
 
 static uint32_t ring(tiler *T, const tt_section *sec, const double n[3], const double u[3])
