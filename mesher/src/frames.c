@@ -1,6 +1,6 @@
 /* Up-vectors (paper §2.3.4): double-reflection rotation-minimising frames,
- * the minimal rotation, the twist measure.  See frames.h (the per-slab steps
- * are inline there). */
+ * the minimal rotation, the twist measure.  See frames.h (the steps are
+ * inline there; here what is not hot). */
 #include "frames.h"
 
 #include <stddef.h>
@@ -19,16 +19,6 @@ void tt_perpendicular_(const double n[3], double u[3])
     if (!v3_normalize_if(u, 1e-300)) { /* n not unit or zero: any axis */
         u[0] = 1, u[1] = 0, u[2] = 0;
     }
-}
-
-void tt_rmf_step_(const double x0[3], const double t0[3], const double u0[3], const double x1[3],
-                  const double t1[3], double u1[3])
-{
-    double v1[3];
-    v3_sub(x1, x0, v1);
-    if (!v3_normalize_if(v1, 1e-300))
-        v1[0] = v1[1] = v1[2] = 0; /* x1 == x0: no first reflection */
-    tt_rmf_step_unit_(v1, t0, u0, t1, u1);
 }
 
 double tt_chord2_deg_(double chord2)

@@ -15,11 +15,6 @@
  * axis least aligned with n. */
 void tt_perpendicular_(const double n[3], double u[3]);
 
-/* One double-reflection step: frame (t0, u0) at x0 to tangent t1 at x1;
- * writes u1 (unit, perpendicular to t1).  x1 == x0 skips the first
- * reflection; t1 == the reflected t0 skips the second. */
-void tt_rmf_step_(const double x0[3], const double t0[3], const double u0[3], const double x1[3],
-                  const double t1[3], double u1[3]);
 
 /* The angle (degrees) of a squared chord between unit vectors. */
 double tt_chord2_deg_(double chord2);
@@ -69,6 +64,19 @@ static inline void tt_rmf_step_unit_(const double d[3], const double t0[3], cons
 {
     tt_rmf_rotate_(d, t0, u0, t1, u1);
     tt_frame_fix_(t1, u1);
+}
+
+/* One double-reflection step: frame (t0, u0) at x0 to tangent t1 at x1;
+ * writes u1 (unit, perpendicular to t1).  x1 == x0 skips the first
+ * reflection; t1 == the reflected t0 skips the second. */
+static inline void tt_rmf_step_(const double x0[3], const double t0[3], const double u0[3],
+                                const double x1[3], const double t1[3], double u1[3])
+{
+    double v1[3];
+    v3_sub(x1, x0, v1);
+    if (!v3_normalize_if(v1, 1e-300))
+        v1[0] = v1[1] = v1[2] = 0; /* x1 == x0: no first reflection */
+    tt_rmf_step_unit_(v1, t0, u0, t1, u1);
 }
 
 /* out = R(a -> b) v, R the rotation about a x b by the angle between unit
