@@ -8,10 +8,14 @@
  * its faces: that joint is widened (its clearance x 1.5: the children's
  * first kept sections move out, Fig. 9's "step too small" side), or, when
  * the segment ending there is shorter than 2 (r0 + r1) and widening did not
- * help, merged into its start joint as one n-furcation.  A child that never
- * clears a widened joint is dropped as a short leaf (counted).  Pairs with
- * no joint near (branches that cross away from any joint: a precondition)
- * are left and reported. */
+ * help, merged into its start joint as one n-furcation (its children are
+ * then never re-attached by pp_reattach_parallel, which would split the
+ * joint again).  A child that never clears a widened joint is dropped as a
+ * short leaf (counted).  A joint widened MAX_WIDEN times that still folds
+ * loses the smallest child subtree taking part in its pairs (counted in
+ * branches_removed): the last resort that makes the loop end clean.  Pairs
+ * with no joint within JOINT_REACH joint radii (branches that cross away
+ * from any joint: a precondition) are left and reported. */
 #include "prepare_internal.h"
 #include "selfint.h"
 #include "vec3.h"

@@ -1,7 +1,12 @@
 /* bench_fidelity: how close the surface is to the ideal surface (the union
  * of round cones of the INPUT tree), per case, relative to the local radius.
  *
- *   bench_fidelity [shared-data-dir]
+ *   bench_fidelity [--no-verify] [shared-data-dir]
+ *
+ * The tree is prepared for each surface: level 0 with tt_prepare's default
+ * verification of the base mesh, level 2 verifying the subdivided surface
+ * (as the pipeline's prepare stage does); --no-verify: the geometric rules
+ * only (the figures before verification existed).
  *
  * Per case and mesh: tube vertices (farther than 2 joint radii from every
  * joint centre) mean and p95 of |d| / r, joint vertices p95, and the number of
@@ -114,6 +119,31 @@ static void measure(tt_context *ctx, const char *name, const tt_tree *input, con
     tt_mesh_free(&m);
 }
 
+static int no_verify; /* --no-verify: tt_prepare's geometric rules only */
+
+/* Prepared for the surface of `level`: verification of the base mesh (level
+ * 0) or of the subdivided surface (the pipeline's prepare stage does the same). */
+static tt_status prepare_for(tt_context *ctx, const tt_tree *t, int level, tt_tree **p,
+                             tt_prepare_stats *ps)
+{
+    tt_prepare_options po;
+    tt_prepare_options_default(&po);
+    if (no_verify)
+        po.verify_rounds = 0;
+#ifndef TT_MESHER_ONLY
+    tt_subdivide_options so;
+    tt_subdivide_options_default(&so);
+    so.level = level;
+    if (level > 0) {
+        po.surface = tt_prepare_subdivided_surface;
+        po.surface_user = &so;
+    }
+#else
+    (void)level;
+#endif
+    return tt_prepare(ctx, t, &po, p, ps);
+}
+
 static void run_case(tt_context *ctx, const char *name, tt_tree *t)
 {
     if (!t) {
@@ -122,19 +152,30 @@ static void run_case(tt_context *ctx, const char *name, tt_tree *t)
     }
     tt_tree *p;
     tt_prepare_stats ps;
-    if (tt_prepare(ctx, t, NULL, &p, &ps)) {
+    if (prepare_for(ctx, t, 0, &p, &ps)) {
         printf("%s: prepare failed: %s\n", name, tt_context_message(ctx));
         tt_tree_destroy(t);
         return;
     }
-    printf("%-22s prepared: %zu -> %zu segments, %zu -> %zu sections; skipped %zu, merged %zu, "
-           "dropped %zu, moved %zu, bend+ %zu, uncrossed %zu, radius %zu, spikes %zu, dup %zu\n",
-           name, ps.segments_in, ps.segments_out, ps.sections_in, ps.sections_out,
-           ps.child_sections_skipped, ps.joints_merged, ps.short_leaves_removed, ps.parallel_siblings,
-           ps.bend_sections_added, ps.crossing_sections_removed, ps.radius_jumps, ps.sharp_turns,
-           ps.duplicate_points);
-    measure(ctx, name, t, p, 0);
-    measure(ctx, name, t, p, 2);
+    for (int level = 0; level <= 2; level += 2) {
+        if (level > 0) {
+            tt_tree_destroy(p);
+            p = NULL;
+            if (prepare_for(ctx, t, level, &p, &ps)) {
+                printf("%s: prepare failed: %s\n", name, tt_context_message(ctx));
+                break;
+            }
+        }
+        printf("%-22s prepared L%d: %zu -> %zu segments, %zu -> %zu sections; skipped %zu, merged "
+               "%zu, dropped %zu, moved %zu, bend+ %zu, uncrossed %zu, radius %zu, spikes %zu, dup "
+               "%zu; verify rounds %zu, widened %zu, removed %zu\n",
+               name, level, ps.segments_in, ps.segments_out, ps.sections_in, ps.sections_out,
+               ps.child_sections_skipped, ps.joints_merged, ps.short_leaves_removed,
+               ps.parallel_siblings, ps.bend_sections_added, ps.crossing_sections_removed,
+               ps.radius_jumps, ps.sharp_turns, ps.duplicate_points, ps.verify_rounds,
+               ps.joints_widened, ps.branches_removed);
+        measure(ctx, name, t, p, level);
+    }
     tt_clear_warnings(ctx);
     tt_tree_destroy(p);
     tt_tree_destroy(t);
@@ -209,6 +250,11 @@ static tt_tree *main_and_side(tt_context *ctx, double a_deg, int nside, double r
 
 int main(int argc, char **argv)
 {
+    if (argc > 1 && !strcmp(argv[1], "--no-verify")) {
+        no_verify = 1;
+        argc--;
+        argv++;
+    }
     tt_context *ctx = tt_context_create(NULL);
     tt_section st[101];
     for (int i = 0; i <= 100; i++)

@@ -3,7 +3,9 @@
  * For seeded random trees (the family of the test
  * prepare_random_trees_fewer_self_intersections: 200 slabs, up to 6
  * children, branch angles up to 150 degrees, 25 degrees of bend per slab)
- * this tiles the raw and the prepared tree, lists the intersecting face
+ * this tiles the raw and the prepared tree (default options: with
+ * verification, what is left is mostly tube/tube crossings, which break the
+ * preconditions), lists the intersecting face
  * pairs (selfint.h) and sorts each pair by the segments its faces come from
  * (mesh->face_segment).  A "joint face" uses a vertex that faces of another
  * segment use too (a hole, a child's first slab, a transition patch).

@@ -293,16 +293,15 @@ TEST(prepare_tight_bend_sections_do_not_cross)
 }
 
 /* Seeded random trees (branch angles up to 150 degrees, up to 6 children,
- * bends of up to 25 degrees per slab): preparation must remove most of the
- * self-intersections the raw trees tile into, and keep the surface one
- * 2-manifold per tree.  (Zero is reached on the hand-made joints and bends
- * above and on the SimVascular files; on these random trees some joints still
- * fold.)  Measured: raw 1426, prepared 251 face pairs over the 6 seeds
- * (per seed 65 54 9 25 56 42); tests/bench/bench_selfint_causes sorts them:
- * 38 are branches that tt_tree_random lets cross away from any joint (no
- * preparation removes those), 148 sit at two joints closer than 2 (r0 + r1)
- * that preparation keeps apart, 143 have both faces at joints.  The bound:
- * at most a fifth of the raw count, and no seed worse than 70 pairs. */
+ * bends of up to 25 degrees per slab) of 200 slabs, most of which break the
+ * preconditions (tt_tree_random lets branches cross away from any joint):
+ * preparation must remove most of the self-intersections the raw trees tile
+ * into, and keep the surface one 2-manifold per tree.  Measured: raw 1426,
+ * prepared 24 face pairs over the 6 seeds (before verification: 251), all in
+ * seed 5, all tube/tube crossings away from joints (bench_selfint_causes),
+ * which no preparation removes.  The bound: at most a twentieth of the raw
+ * count, and no seed worse than 30 pairs.  (The zero on trees that meet the
+ * preconditions: prepare_random_trees_clean_at_level0.) */
 TEST(prepare_random_trees_fewer_self_intersections)
 {
     tt_context *ctx = tt_context_create(NULL);
@@ -333,7 +332,7 @@ TEST(prepare_random_trees_fewer_self_intersections)
         CHECK(rep.manifold && rep.oriented);
         CHECK_EQ(rep.components, tt_tree_component_count(p));
         prep_total += rep.self_intersections;
-        CHECK_MSG(rep.self_intersections <= 70, "seed %u: %zu intersecting pairs after preparation",
+        CHECK_MSG(rep.self_intersections <= 30, "seed %u: %zu intersecting pairs after preparation",
                   (unsigned)seed, rep.self_intersections);
         tt_mesh_free(&m);
         tt_tree_destroy(p);
@@ -342,7 +341,7 @@ TEST(prepare_random_trees_fewer_self_intersections)
     }
     printf("self-intersecting face pairs: raw %zu, prepared %zu\n", raw_total, prep_total);
     CHECK(raw_total > 0);
-    CHECK_MSG(prep_total * 5 <= raw_total, "prepared %zu vs raw %zu", prep_total, raw_total);
+    CHECK_MSG(prep_total * 20 <= raw_total, "prepared %zu vs raw %zu", prep_total, raw_total);
     tt_context_destroy(ctx);
     return 0;
 }

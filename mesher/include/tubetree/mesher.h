@@ -298,10 +298,12 @@ double tt_ideal_distance(const tt_ideal *ideal, const double p[3], tt_ideal_info
 /* there into its start joint, then removes the smallest child subtree     */
 /* taking part (counted in branches_removed) and prepares again.            */
 /* Preconditions (checkable: tt_prepare_precondition_violations):          */
-/*  - branches that do not meet at a joint stay apart: slabs of different   */
+/*  - branches stay apart away from their common joint: slabs of different */
 /*    branches (chains of segments) are farther apart, axis to axis, than   */
 /*    clearance x (ra + rb), except where both lie within 4 joint radii of  */
-/*    one branching joint (there preparation decides: merge, skip, widen);  */
+/*    a joint they share (or of two of their joints closer than 2 (r + r'), */
+/*    which preparation merges or widens); cousins and far branches must    */
+/*    not touch (no kissing or crossing vessels, no loops);                 */
 /*  - a branch does not bend back into itself (tight bends are fine: they   */
 /*    are thinned to a mitre); not checked by the function;                 */
 /*  - at most 63 children per joint (more is refused).                      */
