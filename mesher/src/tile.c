@@ -367,17 +367,11 @@ static void classify(tiler *T, int32_t list, const double t[3], const double u[3
         /* quadrant k spans angles [k 90, (k+1) 90) from u towards w; a child
          * exactly along t (x = y = 0) goes to quadrant 0 */
         double x = v3_dot(d, u), y = v3_dot(d, w);
-        unsigned k;
-        if (y >= 0 && x > 0)
-            k = 0;
-        else if (x <= 0 && y > 0)
-            k = 1;
-        else if (y <= 0 && x < 0)
-            k = 2;
-        else if (x >= 0 && y < 0)
-            k = 3;
-        else
-            k = 0;
+        /* the four conditions exclude each other; none holds for x = y = 0
+         * (quadrant 0).  Summed, not branched on: the quadrant of a child
+         * is as good as random to a branch predictor */
+        unsigned k = 1u * ((x <= 0) & (y > 0)) + 2u * ((y <= 0) & (x < 0)) +
+                     3u * ((x >= 0) & (y < 0));
         if (k == from) { /* the caller's quadrant: to the nearer neighbour */
             /* angle within the quadrant below 45 degrees: nearer to quadrant k-1 */
             double along = (k & 1) ? fabs(y) : fabs(x), across = (k & 1) ? fabs(x) : fabs(y);
@@ -460,12 +454,15 @@ static unsigned attach(tiler *T, size_t ci, int32_t R, unsigned q, const double 
  * its quadrant, a joint whose only forward child is the straightest). */
 static void close_quadrants(tiler *T, int32_t h, unsigned from)
 {
+    /* the quadrants in order, without `from` (a table, not a branch per
+     * quadrant on a `from` that changes from call to call) */
+    static const uint8_t order[5][4] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}, {0, 1, 2, 3}};
     rec *H = &T->rec[h];
     int32_t owner = h < (int32_t)T->t->nseg ? h : T->cur;
-    for (unsigned k = 0; k < 4; k++) {
-        if (k == from)
-            continue;
-        T->st.tilejoint_visits++;
+    unsigned nq = from == FROM_NONE ? 4 : 3;
+    T->st.tilejoint_visits += nq;
+    for (unsigned j = 0; j < nq; j++) {
+        unsigned k = order[from][j];
         if (H->face[k] == NONE)
             H->face[k] = quad(T, H->a[k], H->a[(k + 1) & 3], H->b + ((k + 1) & 3), H->b + k, owner);
     }
@@ -699,11 +696,9 @@ tt_status tt_tile_bound(tt_context *ctx, const tt_tree *tree, const tt_tile_opti
         const tt_segment *g = &tree->seg[i];
         S += g->count - 1;
         roots += g->parent < 0;
-        if (g->first_child >= 0)
-            joints++;
-        else
-            leaves++;
+        joints += g->first_child >= 0;
     }
+    leaves = tree->nseg - joints;
     size_t children = tree->nseg - roots;
     size_t caps = (opt && opt->caps) ? leaves + roots : 0;
     if (S > (SIZE_MAX - caps) / 4 - roots) {
