@@ -54,14 +54,16 @@ void tt_joint_navg_(const tt_tree *t, int32_t s, const double n_in[3], double n_
     v3_copy(sum, n_avg);
 }
 
-void tt_joint_classify_(const tt_tree *t, int32_t s, const double n_in[3], tt_straightest crit,
-                        const uint64_t *subtree, tt_child_ *kids, tt_joint_ *out)
+int tt_joint_classify_(const tt_tree *t, int32_t s, const double n_in[3], tt_straightest crit,
+                       const uint64_t *subtree, tt_child_ *kids, size_t cap, tt_joint_ *out)
 {
     size_t n = 0;
     double sum[3];
     v3_copy(n_in, sum);
     v3_copy(n_in, out->n_in);
     for (int32_t c = t->seg[s].first_child; c >= 0; c = t->seg[c].next_sibling, n++) {
+        if (n == cap)
+            return 0;
         tt_child_ *k = &kids[n];
         k->seg = c;
         tt_segment_first_dir_(t->sec, &t->seg[c], n_in, k->dir0);
@@ -99,6 +101,7 @@ void tt_joint_classify_(const tt_tree *t, int32_t s, const double n_in[3], tt_st
             best_dot = d;
         }
     }
+    return 1;
 }
 
 void tt_subtree_sections_(const tt_tree *t, uint64_t *subtree)

@@ -63,11 +63,12 @@ size_t tt_child_count_(const tt_tree *t, int32_t s);
 /* n_avg = norm(n_in + sum of positive child normals n0^j = dir0^j) (§2.2.2),
  * without scratch. */
 void tt_joint_navg_(const tt_tree *t, int32_t s, const double n_in[3], double n_avg[3]);
-/* Full classification of the joint at the end of segment s into kids[]
- * (capacity >= tt_child_count_), in sibling order.  subtree: sections per
- * subtree (needed only for TT_STRAIGHTEST_SUBTREE, else may be NULL). */
-void tt_joint_classify_(const tt_tree *t, int32_t s, const double n_in[3], tt_straightest crit,
-                        const uint64_t *subtree, tt_child_ *kids, tt_joint_ *out);
+/* Full classification of the joint at the end of segment s into kids[], in
+ * sibling order.  Returns 0 (out incomplete) when s has more than cap
+ * children (tt_child_count_ says how many).  subtree: sections per subtree
+ * (needed only for TT_STRAIGHTEST_SUBTREE, else may be NULL). */
+int tt_joint_classify_(const tt_tree *t, int32_t s, const double n_in[3], tt_straightest crit,
+                       const uint64_t *subtree, tt_child_ *kids, size_t cap, tt_joint_ *out);
 /* subtree[s] = sections in segment s and all segments below it (one reverse
  * pass: a child's index is always greater than its parent's). */
 void tt_subtree_sections_(const tt_tree *t, uint64_t *subtree);

@@ -576,12 +576,15 @@ static tt_status tile_segment(tiler *T, int32_t s, const double d0[3])
         walk_inner(&W, sec, m, s);
         v3_copy(W.d, n_in);
     }
-    if (has_kids) {
-        nk = tt_child_count_(t, s);
-        if (!tt_grow_(T->ctx, (void **)&T->kids, &T->capkids, nk, sizeof *T->kids) ||
-            !tt_grow_(T->ctx, (void **)&T->next, &T->capnext, nk, sizeof *T->next))
-            return tt_error(T->ctx, TT_ERR_NOMEM, "tile.c: out of memory for %zu children", nk);
-        tt_joint_classify_(t, s, n_in, T->crit, T->subtree, T->kids, &J);
+    if (has_kids) { /* kids[] and next[] grow when a joint has more children */
+        while (!tt_joint_classify_(t, s, n_in, T->crit, T->subtree, T->kids, T->capkids, &J)) {
+            nk = tt_child_count_(t, s);
+            if (!tt_grow_(T->ctx, (void **)&T->kids, &T->capkids, nk, sizeof *T->kids) ||
+                !tt_grow_(T->ctx, (void **)&T->next, &T->capnext, nk, sizeof *T->next))
+                return tt_error(T->ctx, TT_ERR_NOMEM, "tile.c: out of memory for %zu children",
+                                nk);
+        }
+        nk = J.count;
     }
     if (m >= 3) { /* the last square: normal n_avg at a joint, dir_{m-2} at a leaf;
                    * its slab waits for the backward children, if any */
@@ -605,19 +608,27 @@ static tt_status tile_segment(tiler *T, int32_t s, const double d0[3])
         T->st.straightest++;
     T->st.backward += J.backward;
     tt_status st;
+    /* the groups as lists through T->next in sibling order, [0] backward,
+     * [1] forward but the straightest (one pass: the branches of a loop
+     * over the children are as good as random to a branch predictor); and
+     * 3. of TileTree: every child's dir_0 into its record, where its own
+     * TileTree starts */
+    int32_t list[2] = {-1, -1}, tail[2] = {-1, -1};
+    for (size_t i = 0; i < nk; i++) {
+        const tt_child_ *K = &T->kids[i];
+        v3_copy(K->dir0, T->rec[K->seg].d0);
+        T->next[i] = -1;
+        if ((long)i == J.straightest)
+            continue;
+        int f = K->forward != 0;
+        if (tail[f] < 0)
+            list[f] = (int32_t)i;
+        else
+            T->next[tail[f]] = (int32_t)i;
+        tail[f] = (int32_t)i;
+    }
     /* 2(a) backward children onto the last slab of S */
     if (J.backward) {
-        int32_t list = -1, tail = -1;
-        for (size_t i = 0; i < nk; i++) {
-            if (T->kids[i].forward)
-                continue;
-            T->next[i] = -1;
-            if (tail < 0)
-                list = (int32_t)i;
-            else
-                T->next[tail] = (int32_t)i;
-            tail = (int32_t)i;
-        }
         int32_t host = s;
         if (m >= 3) { /* the last slab has no quads yet: a temporary record */
             host = (int32_t)t->nseg;
@@ -627,7 +638,7 @@ static tt_status tile_segment(tiler *T, int32_t s, const double d0[3])
             L->b = jb;
             rec_init(L, J.n_avg, uJ, uJ);
         }
-        if ((st = tile_joint(T, list, J.backward, host, J.n_avg, uJ)))
+        if ((st = tile_joint(T, list[0], J.backward, host, J.n_avg, uJ)))
             return st;
     }
     /* 2(b) forward children onto the first slab of the straightest */
@@ -653,26 +664,12 @@ static tt_status tile_segment(tiler *T, int32_t s, const double d0[3])
         C->b = ring(T, &cs[1], n1, u1);
         twist(T, J.n_avg, uJ, n1, u1);
         rec_init(C, J.n_avg, uJ, u1);
-        int32_t list = -1, tail = -1;
-        for (size_t i = 0; i < nk; i++) {
-            if (!T->kids[i].forward || (long)i == J.straightest)
-                continue;
-            T->next[i] = -1;
-            if (tail < 0)
-                list = (int32_t)i;
-            else
-                T->next[tail] = (int32_t)i;
-            tail = (int32_t)i;
-        }
-        if ((st = tile_joint(T, list, J.forward - 1, K->seg, J.n_avg, uJ)))
+        if ((st = tile_joint(T, list[1], J.forward - 1, K->seg, J.n_avg, uJ)))
             return st;
     } else { /* all-backward joint: close J, outward along n_avg */
         T->st.all_backward_joints++;
         quad(T, jb, jb + 1, jb + 2, jb + 3, s);
     }
-    /* 3. every child now has its first slab; remember its dir_0 */
-    for (size_t i = 0; i < nk; i++)
-        v3_copy(T->kids[i].dir0, T->rec[T->kids[i].seg].d0);
     return TT_OK;
 }
 
