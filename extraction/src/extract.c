@@ -87,8 +87,11 @@ static int cmp_float(const void *x, const void *y)
  * radii long; a piece's width is the median distance-map radius of its
  * voxels, and only pieces at least as long as their width set the
  * narrowest and widest references (shorter ones lie in junctions).  The
- * reference starts at the root: the radius at the seed (the root branch
- * runs from its nearest end, whose tip says nothing), else at the root.
+ * reference starts at the seed, else at the root.  At the seed it is the
+ * vessel's radius there: the deepest skeleton voxel whose inscribed ball
+ * holds the seed (the root is the seed's nearest skeleton end, which may be
+ * a short spur into the wall: its voxels, and the branches between it and
+ * the seed's voxel, say nothing and are not read).
  * At a piece wider than factor x the narrowest and than the widest the
  * branch ends, and its descendants go.  Branches are in parent-before-
  * child order, so one pass decides and one compacts. */
@@ -117,10 +120,54 @@ static tt_status prune_widening(tt_context *ctx, const tt_grid_ *g, const float 
         tt_free(ctx, buf);
         return tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for %zu branches", nb);
     }
+    /* the seed's voxel: branch sb, index sq (sb and the branches between
+     * it and the root are marked upstream, ended[] = 2, for the pass) */
+    size_t sb = SIZE_MAX, sq = 0;
+    if (has_root) {
+        double best_in = -1.0, best_in_d2 = INFINITY, best_d2 = INFINITY;
+        size_t nb_ = SIZE_MAX, nq = 0;
+        for (size_t b = 0; b < nb; ++b) {
+            if (br->tree[b] != br->tree[0])
+                continue;
+            const size_t *v = br->vox + br->first[b];
+            for (size_t q = 0; q < br->count[b]; ++q) {
+                double d2 = 0;
+                size_t c[3] = {v[q] % g->dim[0], (v[q] / g->dim[0]) % g->dim[1],
+                               v[q] / (g->dim[0] * g->dim[1])};
+                for (int a = 0; a < 3; ++a)
+                    d2 += ((double)c[a] - root_ijk[a]) * ((double)c[a] - root_ijk[a]) *
+                          g->spacing[a] * g->spacing[a];
+                double r = (double)dist[v[q]] + 0.5 * h;
+                if (d2 <= r * r && ((double)dist[v[q]] > best_in ||
+                                    ((double)dist[v[q]] == best_in && d2 < best_in_d2))) {
+                    best_in = dist[v[q]]; /* the deepest, of equals the nearest */
+                    best_in_d2 = d2;
+                    sb = b;
+                    sq = q;
+                }
+                if (d2 < best_d2) {
+                    best_d2 = d2;
+                    nb_ = b;
+                    nq = q;
+                }
+            }
+        }
+        if (sb == SIZE_MAX) { /* the seed in no inscribed ball: the nearest voxel */
+            sb = nb_;
+            sq = nq;
+        }
+    }
+    for (size_t b = 0; b < nb; ++b)
+        ended[b] = 0;
+    for (size_t b = sb; b < nb;) {
+        ended[b] = 2;
+        b = br->parent[b] >= 0 ? (size_t)br->parent[b] : SIZE_MAX;
+    }
     size_t kept = 0, nvox = 0;
     for (size_t b = 0; b < nb; ++b) {
         int32_t p = br->parent[b];
         const size_t *v = br->vox + br->first[b], count = br->count[b];
+        int upstream = ended[b] == 2;
         ended[b] = 0;
         if (p >= 0 && (map[p] < 0 || ended[p])) {
             map[b] = -1;
@@ -128,28 +175,14 @@ static tt_status prune_widening(tt_context *ctx, const tt_grid_ *g, const float 
         }
         size_t k = p >= 0 ? 1 : 0;
         float nar, wid;
-        if (p >= 0) {
+        if (upstream) {
+            nar = wid = dist[br->vox[br->first[sb] + sq]];
+            k = b == sb ? sq : count; /* read from the seed on */
+        } else if (p >= 0) {
             nar = narrow[p];
             wid = widest[p];
         } else {
-            size_t at = 0;
-            if (has_root && (b == 0 || br->tree[b] == br->tree[0])) {
-                double best = INFINITY;
-                for (size_t q = 0; q < count; ++q) {
-                    double d2 = 0;
-                    size_t c[3] = {v[q] % g->dim[0], (v[q] / g->dim[0]) % g->dim[1],
-                                   v[q] / (g->dim[0] * g->dim[1])};
-                    for (int a = 0; a < 3; ++a)
-                        d2 += ((double)c[a] - root_ijk[a]) * ((double)c[a] - root_ijk[a]) *
-                              g->spacing[a] * g->spacing[a];
-                    if (d2 < best) {
-                        best = d2;
-                        at = q;
-                    }
-                }
-            }
-            nar = wid = dist[v[at]];
-            k = at;
+            nar = wid = dist[v[0]];
         }
         size_t end = count;
         while (k < count) {

@@ -319,7 +319,10 @@ TEST(extract_chest_cta_aorta)
     }
     /* aorta_report.json landmarks: the middle of each measured diameter
      * (RAS mm -> LPS: x and y negated here already), diameter and true-lumen
-     * diameter (mm). */
+     * diameter (mm): the report's "diameter" spans the whole aorta (true and
+     * false lumen, wall to wall), "diameter_tl" the true lumen alone (0 where
+     * the report has none).  lm_pd: the perpendicular diameters, total and
+     * true lumen. */
     static const char *const lm_name[10] = {
         "annulus", "sinuses of Valsalva", "sinotubular junction", "mid ascending",
         "distal ascending", "mid arch", "proximal descending", "mid descending",
@@ -329,6 +332,8 @@ TEST(extract_chest_cta_aorta)
                               {5.8, -178.0, 717.6, 33, 32},  {15.3, -172.9, 733.9, 33, 24},
                               {18.6, -156.5, 745.9, 33, 28}, {30.1, -103.7, 665.8, 31, 0},
                               {-2.7, -136.9, 573.7, 31, 0},  {-1.0, -136.5, 565.3, 30, 3}};
+    const double lm_pd[10][2] = {{23, 20}, {32, 32}, {32, 30}, {32, 30}, {31, 30},
+                                 {29, 22}, {29, 25}, {29, 30}, {30, 30}, {28, 28}};
     tt_extract_options eo;
     tt_extract_options_default(&eo);
     eo.has_seed = 1; /* the mid ascending aorta */
@@ -396,12 +401,17 @@ TEST(extract_chest_cta_aorta)
               100.0 * pin / plen);
     /* Diameter at each landmark: twice the radius of the aortic centerline's
      * section nearest to it.  Asserted within 20 % of the report from the
-     * sinuses to the distal ascending aorta (one lumen).  Printed elsewhere:
+     * sinuses to the distal ascending aorta (one lumen).  In the dissected
+     * arch and proximal descending aorta the tracked lumen is the enhanced
+     * true lumen (the flap parts it from the false one, and the surface is
+     * the lumen's): asserted within 20 % of the report's true-lumen
+     * diameter, its centreline within 6 mm plus half the false lumen's width
+     * of the landmark (the middle of the whole aorta).  Printed elsewhere:
      * the annulus lies below the root (the trunk starts at the seed's
-     * nearest skeleton end, in the sinuses); in the dissected arch and
-     * descending aorta the report's diameter spans true and false lumen,
-     * the tracked lumen is the enhanced one (compare with lm[][4], the
-     * report's true-lumen diameter, 0 where it has none). */
+     * nearest skeleton end, in the sinuses); the mid and lower descending
+     * aorta, where the trunk leaves the true lumen or ends.  The median ray
+     * radius is a mean radius: the mean of the report's largest and
+     * perpendicular diameters is printed too. */
     for (int l = 0; l < 10; ++l) {
         double best = INFINITY, r = 0;
         for (size_t q = 0; q < npath; ++q)
@@ -416,19 +426,91 @@ TEST(extract_chest_cta_aorta)
                 }
             }
         double err = (2.0 * r - lm[l][3]) / lm[l][3];
+        double mean = 0.5 * (lm[l][3] + lm_pd[l][0]), mean_tl = 0.5 * (lm[l][4] + lm_pd[l][1]);
+        double err_tl = lm[l][4] > 0 ? (2.0 * r - lm[l][4]) / lm[l][4] : NAN;
+        char tl[96] = "";
+        if (lm[l][4] > 0)
+            snprintf(tl, sizeof tl, ", true lumen %.0f mm (%+.0f %%; mean %.1f: %+.0f %%)", lm[l][4],
+                     100.0 * err_tl, mean_tl, 100.0 * (2.0 * r - mean_tl) / mean_tl);
         fprintf(stderr, "chest CTA: %-22s centerline %5.1f mm away, diameter %.1f mm vs report "
-                "%.0f mm (%+.0f %%), true lumen %.0f mm\n", lm_name[l], best, 2.0 * r, lm[l][3],
-                100.0 * err, lm[l][4]);
+                "%.0f mm (%+.0f %%; mean %.1f: %+.0f %%)%s\n", lm_name[l], best, 2.0 * r, lm[l][3],
+                100.0 * err, mean, 100.0 * (2.0 * r - mean) / mean, tl);
         if (l >= 1 && l <= 4) {
             CHECK_MSG(best < 6.0, "%s: the aortic centerline passes %.1f mm away", lm_name[l], best);
             CHECK_MSG(fabs(err) <= 0.20, "%s: diameter %.1f mm vs %.0f mm", lm_name[l], 2.0 * r,
                       lm[l][3]);
+        }
+        if (l == 5 || l == 6) { /* dissected: the true lumen */
+            double off = 6.0 + 0.5 * (lm[l][3] - lm[l][4]);
+            CHECK_MSG(best < off, "%s: the aortic centerline passes %.1f mm away (> %.1f)",
+                      lm_name[l], best, off);
+            CHECK_MSG(fabs(err_tl) <= 0.20, "%s: diameter %.1f mm vs the true lumen's %.0f mm",
+                      lm_name[l], 2.0 * r, lm[l][4]);
         }
     }
     tt_tree_destroy(t);
     tt_volume_free(&ct);
     for (int i = 0; i < 4; ++i)
         tt_volume_free(&mask[i]);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+/* The aorta is found from a seed anywhere in it, not only from the mid
+ * ascending aorta: seeds at the report's landmarks from the sinuses to the
+ * proximal descending aorta each give >= 300 mm of centerline inside
+ * masks/aorta (the root to the mid descending aorta is ~460 mm).  Before
+ * the widening cut took its reference at the seed's own radius, a seed whose
+ * nearest skeleton end was a short spur into the wall (radius 0 at its
+ * tip) cut the whole tree as "widening" (4, 106 and 40 mm of centerline
+ * from the distal ascending aorta, mid arch and proximal descending). */
+TEST(extract_chest_cta_aorta_from_any_seed)
+{
+    const char *ct_path = tt_test_shared("chest-cta/ct.nii.gz");
+    if (!ct_path)
+        SKIP("../shared/data/chest-cta is absent");
+    char path[4096];
+    snprintf(path, sizeof path, "%s", ct_path);
+    tt_context *ctx = tt_context_create(NULL);
+    tt_volume ct, aorta;
+    tt_volume_init(&ct);
+    tt_volume_init(&aorta);
+    CHECK_OK(ctx, tt_volume_read(ctx, path, NULL, &ct));
+    const char *mp = tt_test_shared("chest-cta/masks/aorta.nii.gz");
+    CHECK(mp != NULL);
+    CHECK_OK(ctx, tt_volume_read(ctx, mp, NULL, &aorta));
+    static const char *const name[6] = {"sinuses of Valsalva", "sinotubular junction",
+                                        "mid ascending", "distal ascending", "mid arch",
+                                        "proximal descending"};
+    const double seed[6][3] = {{7.8, -189.6, 671.3}, {4.9, -186.1, 681.0}, {4.9, -184.5, 698.6},
+                               {5.8, -178.0, 717.6}, {15.3, -172.9, 733.9}, {18.6, -156.5, 745.9}};
+    for (int s = 0; s < 6; ++s) {
+        tt_extract_options eo;
+        tt_extract_options_default(&eo);
+        eo.has_seed = 1;
+        memcpy(eo.seed, seed[s], sizeof eo.seed);
+        tt_tree *t = NULL;
+        tt_extract_stats st;
+        CHECK_OK(ctx, tt_extract(ctx, &ct, &eo, &t, &st));
+        double in = length_in(t, &aorta), all = 0;
+        const tt_segment *sg = tt_tree_segments(t);
+        const tt_section *sc = tt_tree_sections(t);
+        for (size_t g = 0; g < tt_tree_segment_count(t); ++g)
+            for (uint32_t k = 1; k < sg[g].count; ++k) {
+                const tt_section *a = sc + sg[g].first + k - 1, *b = a + 1;
+                all += sqrt((a->c[0] - b->c[0]) * (a->c[0] - b->c[0]) +
+                            (a->c[1] - b->c[1]) * (a->c[1] - b->c[1]) +
+                            (a->c[2] - b->c[2]) * (a->c[2] - b->c[2]));
+            }
+        fprintf(stderr, "chest CTA from the %-20s: %5.0f mm of centerline inside masks/aorta, "
+                "%5.0f mm in all, %zu segments (%zu cut as widening)\n", name[s], in, all,
+                tt_tree_segment_count(t), st.widening_pruned);
+        tt_tree_destroy(t);
+        CHECK_MSG(in >= 300.0, "seed at the %s: only %.0f mm of centerline inside the aorta",
+                  name[s], in);
+    }
+    tt_volume_free(&ct);
+    tt_volume_free(&aorta);
     tt_context_destroy(ctx);
     return 0;
 }
