@@ -6,6 +6,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include "dicom_series.h"
 
+#include "dicom_precheck.h"
 #include "itk_io.h"
 
 #include <ctype.h>
@@ -103,16 +104,12 @@ static int double_cmp(const void *pa, const void *pb)
     return a < b ? -1 : a > b;
 }
 
-/* Why a file could not be used, for messages. */
-static const char *unparsed_reason(const char *path)
+/* Why a file could not be used, for messages (into buf[REASON_MAX]). */
+#define REASON_MAX 320
+static const char *unparsed_reason(const char *path, char *buf)
 {
-    struct stat sb;
-    if (stat(path, &sb) != 0)
-        return "cannot be read";
-    if (sb.st_size == 0)
-        return "empty file";
-    if (sb.st_size < 132)
-        return "too short for DICOM";
+    if (tt_dicom_precheck_(path, buf, REASON_MAX) != TT_DICOM_SOUND)
+        return buf;
     return "not a DICOM file GDCM can parse (truncated header or other format)";
 }
 
@@ -288,8 +285,11 @@ static tt_status choose_group(tt_context *ctx, const char *label, const char *co
                 *chosen = file_group[i];
                 return TT_OK;
             }
+    {
+        char why[REASON_MAX];
         return tt_error(ctx, TT_ERR_PARSE, "%s: not a DICOM image (%s)", only_file,
-                        unparsed_reason(only_file));
+                        unparsed_reason(only_file, why));
+    }
     }
     if (opt->series_uid && opt->series_uid[0]) {
         for (size_t g = 0; g < ng; ++g)
@@ -329,6 +329,50 @@ static tt_status choose_group(tt_context *ctx, const char *label, const char *co
     return TT_OK;
 }
 
+/* The headers of the files that pass tt_dicom_precheck_ (GDCM aborts the
+ * process on some malformed files): the others stay unparsed, and each
+ * corrupt DICOM file is named in a warning (the one file asked for gets the
+ * error instead, from choose_group). */
+static tt_status scan_sound_files(tt_context *ctx, const char *label, const char *const *paths,
+                                  size_t n, const char *only_file, tt_itk_dicom_header *hdr)
+{
+    const char **sound = tt_calloc(ctx, n, sizeof *sound);
+    size_t *index = tt_calloc(ctx, n, sizeof *index);
+    tt_itk_dicom_header *h = tt_calloc(ctx, n, sizeof *h);
+    tt_status st = TT_OK;
+    if (!sound || !index || !h) {
+        st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", label);
+        goto done;
+    }
+    size_t ns = 0, corrupt = 0;
+    for (size_t i = 0; i < n; ++i) {
+        char why[REASON_MAX];
+        tt_dicom_verdict v = tt_dicom_precheck_(paths[i], why, sizeof why);
+        if (v == TT_DICOM_SOUND) {
+            sound[ns] = paths[i];
+            index[ns++] = i;
+        } else if (v == TT_DICOM_CORRUPT && !(only_file && strcmp(paths[i], only_file) == 0)) {
+            if (++corrupt <= 10)
+                tt_warn(ctx, "%s: skipped corrupt DICOM file %s: %s", label, base_name(paths[i]),
+                        why);
+        }
+    }
+    if (corrupt > 10)
+        tt_warn(ctx, "%s: skipped %zu more corrupt DICOM files", label, corrupt - 10);
+    char err[512] = "";
+    if (ns && tt_itk_dicom_scan(sound, ns, h, err, sizeof err) != 0) {
+        st = tt_error(ctx, TT_ERR_IO, "%s: cannot scan the DICOM headers: %s", label, err);
+        goto done;
+    }
+    for (size_t k = 0; k < ns; ++k)
+        hdr[index[k]] = h[k];
+done:
+    tt_free(ctx, sound);
+    tt_free(ctx, index);
+    tt_free(ctx, h);
+    return st;
+}
+
 tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *paths, size_t n,
                          const char *only_file, const tt_read_options *opt, tt_volume *out)
 {
@@ -359,10 +403,9 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
         st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", label);
         goto done;
     }
-    if (tt_itk_dicom_scan(paths, n, hdr, err, sizeof err) != 0) {
-        st = tt_error(ctx, TT_ERR_IO, "%s: cannot scan the DICOM headers: %s", label, err);
+    st = scan_sound_files(ctx, label, paths, n, only_file, hdr);
+    if (st)
         goto done;
-    }
     /* group the image files */
     size_t unparsed = 0, nonimage = 0, first_unparsed = n;
     for (size_t i = 0; i < n; ++i) {
@@ -398,17 +441,18 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
         groups[g].count++;
         file_group[i] = g;
     }
+    char reason[REASON_MAX];
     if (unparsed && !only_file)
         tt_warn(ctx, "%s: skipped %zu file%s that are not readable DICOM (e.g. %s: %s)", label,
                 unparsed, unparsed > 1 ? "s" : "", base_name(paths[first_unparsed]),
-                unparsed_reason(paths[first_unparsed]));
+                unparsed_reason(paths[first_unparsed], reason));
     size_t chosen = 0;
     st = choose_group(ctx, label, paths, hdr, groups, ng, file_group, n, only_file, opt, &chosen);
     if (st == TT_ERR_NOT_FOUND && ng == 0) {
         if (unparsed)
             st = tt_error(ctx, TT_ERR_PARSE, "%s: no DICOM images: %zu file%s unreadable (e.g. %s: %s)",
                           label, unparsed, unparsed > 1 ? "s" : "",
-                          base_name(paths[first_unparsed]), unparsed_reason(paths[first_unparsed]));
+                          base_name(paths[first_unparsed]), unparsed_reason(paths[first_unparsed], reason));
         else
             st = tt_error(ctx, TT_ERR_NOT_FOUND, "%s: no DICOM images (%zu DICOM files without "
                                                  "pixels)", label, nonimage);

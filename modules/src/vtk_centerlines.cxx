@@ -1,5 +1,6 @@
 // Thin VTK adapter for centerline polylines: only VTK calls (see the header).
 #include "vtk_centerlines.h"
+#include "vtp_precheck.h"
 
 #include <vtkCellArray.h>
 #include <vtkDataArray.h>
@@ -31,6 +32,10 @@ extern "C" tt_status tt_vtk_read_lines(tt_context *ctx, const char *path, const 
     if (!probe)
         return tt_error(ctx, TT_ERR_IO, "%s: cannot open for reading", path);
     std::fclose(probe);
+    // Declared sizes against the file before VTK allocates from them.
+    const uint64_t nodes = tt_context_limit(ctx, TT_LIMIT_TREE_NODES);
+    if (tt_status pre = tt_vtp_precheck_(ctx, path, nodes, nodes, "--max-nodes"))
+        return pre;
     try {
         vtkNew<vtkXMLPolyDataReader> r;
         r->SetFileName(path);

@@ -1,5 +1,6 @@
 // Thin adapter over VTK's mesh writers and readers (see vtk_io.h).
 #include "vtk_io.h"
+#include "vtp_precheck.h"
 
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
@@ -174,6 +175,10 @@ extern "C" tt_status tt_vtk_read(tt_context *ctx, const char *path, tt_vtk_forma
     std::fclose(probe);
     try {
         if (format == TT_VTK_XML) {
+            // Declared sizes against the file before VTK allocates from them.
+            const uint64_t faces = tt_context_limit(ctx, TT_LIMIT_MESH_FACES);
+            if (tt_status pre = tt_vtp_precheck_(ctx, path, faces, faces, "--max-faces"))
+                return pre;
             vtkNew<vtkXMLPolyDataReader> r;
             r->SetFileName(path);
             r->Update();

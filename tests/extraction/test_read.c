@@ -373,7 +373,8 @@ TEST(read_hostile_dicom)
     CHECK_EQ(tt_volume_read(ctx, path2(dir, "zero.dcm"), NULL, &v), TT_ERR_PARSE);
     CHECK(strstr(tt_context_message(ctx), "zero.dcm") && strstr(tt_context_message(ctx), "empty"));
 
-    /* a truncated slice: an error naming it */
+    /* a truncated slice: skipped with a warning naming it (the gap it leaves
+     * is resampled like a missing slice) */
     if (fresh_series(ctx, "trunc", 5, 0, dir, sizeof dir))
         return 1;
     {
@@ -384,8 +385,14 @@ TEST(read_hostile_dicom)
         CHECK(copy_file(path2(dir, "IM0006.dcm"), path2(tt_test_tmpdir(), "t.dcm"), n - 300) == 0);
         CHECK(rename(path2(tt_test_tmpdir(), "t.dcm"), path2(dir, "IM0006.dcm")) == 0);
     }
-    CHECK_EQ(tt_volume_read(ctx, dir, NULL, &v), TT_ERR_PARSE);
-    CHECK_MSG(strstr(tt_context_message(ctx), "IM0006.dcm") != NULL, "%s", tt_context_message(ctx));
+    tt_clear_warnings(ctx);
+    CHECK_OK(ctx, tt_volume_read(ctx, dir, NULL, &v));
+    CHECK(has_warning(ctx, "skipped corrupt DICOM file IM0006.dcm"));
+    CHECK(v.meta->resampled);
+    /* the truncated file on its own: an error naming it */
+    CHECK_EQ(tt_volume_read(ctx, path2(dir, "IM0006.dcm"), NULL, &v), TT_ERR_PARSE);
+    CHECK_MSG(strstr(tt_context_message(ctx), "IM0006.dcm") && strstr(tt_context_message(ctx), "truncated"),
+              "%s", tt_context_message(ctx));
 
     /* file names in the reverse order of the slices: ordered by position */
     if (fresh_series(ctx, "shuffled", 5, 0, dir, sizeof dir))
