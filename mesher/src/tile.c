@@ -289,20 +289,24 @@ static inline int slab_dir_or(const tt_section *a, const double prev[3], double 
  * drifts by rounding only, 1e-15 at most (the twist measure assumes u
  * perpendicular to n: its error is the square of that). */
 #define WALK_BLOCK 32
-static void walk_inner(walk *W, const tt_section *sec, uint32_t m, int32_t seg)
+static void walk_inner(walk *Wout, const tt_section *sec, uint32_t m, int32_t seg)
 {
+    /* a local copy: *Wout lives in memory (it survives calls), this one
+     * can stay in registers */
+    walk Wl = *Wout, *W = &Wl;
     double dir[WALK_BLOCK][3], nrm[WALK_BLOCK][3];
     unsigned char ok[WALK_BLOCK];
     for (uint32_t i0 = 2; i0 + 1 < m; i0 += WALK_BLOCK) {
         uint32_t nb = m - 1 - i0 < WALK_BLOCK ? m - 1 - i0 : WALK_BLOCK;
-        const double *dp = W->d;
+        double dp[3]; /* a copy, not a pointer into *W (keeps *W in registers) */
+        v3_copy(W->d, dp);
         for (uint32_t j = 0; j < nb; j++) {
             const tt_section *x = &sec[i0 + j];
             ok[j] = (unsigned char)tt_slab_dir_(&x[0], &x[1], dir[j]);
             if (!ok[j])
                 v3_copy(dp, dir[j]);
             tt_normal_between_(dp, dir[j], nrm[j]);
-            dp = dir[j];
+            v3_copy(dir[j], dp);
         }
         for (uint32_t j = 0; j < nb; j++) {
             walk_to(W, &sec[i0 + j], nrm[j], seg, 1);
@@ -311,6 +315,7 @@ static void walk_inner(walk *W, const tt_section *sec, uint32_t m, int32_t seg)
         }
         tt_frame_fix_(W->n, W->u);
     }
+    *Wout = Wl;
 }
 
 /* The last square's up vector fixed (see walk_inner), the counters back. */
