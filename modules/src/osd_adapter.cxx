@@ -2,6 +2,17 @@
 // tutorials (far_tutorial_0 "basic uniform refinement" and the limit
 // tutorial): TopologyDescriptor -> TopologyRefinerFactory::Create ->
 // RefineUniform -> PrimvarRefiner::Interpolate per level -> Limit.
+//
+// Memory is the cost at 10^6 base quads (16 M output quads at level 2): Far's
+// tables are ~150 bytes per output quad, so the order of allocations below
+// keeps our own arrays out of Far's peak where it can:
+//   - the last level is refined without full topology unless Limit needs it;
+//   - intermediate levels go through two scratch buffers (not zeroed), the
+//     last level straight into out->points (or, with limit, into a scratch
+//     buffer that Limit reads and out->points receives);
+//   - faces are copied in one block, then the refiner is deleted before the
+//     normals (limit only) are allocated; the caller adds face_segment and
+//     face normals after this returns, when Far's memory is free again.
 #include "osd_adapter.h"
 
 #include <opensubdiv/far/error.h>
@@ -12,6 +23,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <new>
 #include <vector>
 
@@ -30,6 +42,8 @@ struct Vec3 {
         p[2] += w * s.p[2];
     }
 };
+static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 layout");
+static_assert(sizeof(Far::Index) == sizeof(uint32_t), "index size");
 
 // Far reports errors through a process-wide callback; keep the last message
 // per thread so concurrent contexts do not mix them up.
@@ -37,6 +51,172 @@ thread_local char osd_message[256];
 void on_osd_error(Far::ErrorType, const char *message)
 {
     std::snprintf(osd_message, sizeof osd_message, "%s", message ? message : "?");
+}
+
+// Scratch array of Vec3 from the context's allocator, uninitialised (every
+// element is written by Interpolate/Limit before it is read), freed on scope
+// exit so an exception from Far leaks nothing.
+struct Scratch {
+    tt_context *ctx;
+    Vec3 *v = nullptr;
+    explicit Scratch(tt_context *c) : ctx(c) {}
+    Scratch(Scratch const &) = delete;
+    Scratch &operator=(Scratch const &) = delete;
+    ~Scratch() { release(); }
+    void release()
+    {
+        tt_free(ctx, v);
+        v = nullptr;
+    }
+    bool alloc(size_t n)
+    {
+        release();
+        v = n ? static_cast<Vec3 *>(tt_alloc(ctx, n * sizeof(Vec3))) : nullptr;
+        return v != nullptr || n == 0;
+    }
+};
+
+using Refiner = std::unique_ptr<Far::TopologyRefiner>;
+
+tt_status no_memory(tt_context *ctx, const tt_mesh *base, int level)
+{
+    return tt_error(ctx, TT_ERR_NOMEM, "osd_adapter: out of memory refining %zu faces to level %d",
+                    base->face_count, level);
+}
+
+// The children of parent face p are child faces [first(p), first(p) + n(p))
+// in Far's uniform refinement (QuadRefinement numbers child faces by the
+// parent's face-vertex offsets).  tt_subdivide relies on it for face_segment:
+// check it on a sample of every level rather than trust it silently.
+bool parent_major(Far::TopologyRefiner const &r, int level, unsigned base_face_size)
+{
+    for (int l = 1; l <= level; l++) {
+        Far::TopologyLevel const &child = r.GetLevel(l);
+        unsigned per = l == 1 ? base_face_size : 4u;
+        int nf = child.GetNumFaces();
+        int step = nf > 4096 ? nf / 4096 : 1;
+        for (int c = 0; c < nf; c += step)
+            if (child.GetFaceParentFace(c) != (Far::Index)((unsigned)c / per))
+                return false;
+        if (nf > 0 && child.GetFaceParentFace(nf - 1) != (Far::Index)((unsigned)(nf - 1) / per))
+            return false;
+    }
+    return true;
+}
+
+// Faces of the last level into out->faces: one block copy when Far's
+// face-vertex array is contiguous with `fs` per face (uniform Catmark levels
+// >= 1 are all quads), else face by face.
+bool copy_faces(Far::TopologyLevel const &last, unsigned fs, uint32_t *dst, size_t nf)
+{
+    if (nf == 0)
+        return true;
+    Far::ConstIndexArray f0 = last.GetFaceVertices(0), fl = last.GetFaceVertices((Far::Index)(nf - 1));
+    if ((unsigned)f0.size() == fs && (unsigned)fl.size() == fs &&
+        &fl[0] == &f0[0] + (size_t)fs * (nf - 1)) {
+        std::memcpy(dst, &f0[0], (size_t)fs * nf * sizeof(uint32_t));
+        return true;
+    }
+    for (size_t f = 0; f < nf; f++) {
+        Far::ConstIndexArray fv = last.GetFaceVertices((Far::Index)f);
+        if ((unsigned)fv.size() != fs)
+            return false;
+        for (unsigned k = 0; k < fs; k++)
+            dst[fs * f + k] = (uint32_t)fv[(int)k];
+    }
+    return true;
+}
+
+tt_status refine(tt_context *ctx, const tt_mesh *base, int level, int limit, tt_mesh *out)
+{
+    std::vector<int> counts(base->face_count, (int)base->face_size);
+    Far::TopologyDescriptor desc;
+    desc.numVertices = (int)base->point_count;
+    desc.numFaces = (int)base->face_count;
+    desc.numVertsPerFace = counts.data();
+    desc.vertIndicesPerFace = reinterpret_cast<const Far::Index *>(base->faces);
+
+    Sdc::Options sdc;
+    sdc.SetVtxBoundaryInterpolation(Sdc::Options::VTX_BOUNDARY_EDGE_ONLY);
+    using Factory = Far::TopologyRefinerFactory<Far::TopologyDescriptor>;
+    Refiner refiner(Factory::Create(desc, Factory::Options(Sdc::SCHEME_CATMARK, sdc)));
+    std::vector<int>().swap(counts);
+    if (!refiner)
+        return tt_error(ctx, TT_ERR_MESH, "osd_adapter: OpenSubdiv refused the base mesh: %s",
+                        osd_message[0] ? osd_message : "invalid topology");
+    if (level > 0) {
+        Far::TopologyRefiner::UniformOptions uo(level);
+        uo.fullTopologyInLastLevel = limit ? 1 : 0; // only Limit() needs it
+        refiner->RefineUniform(uo);
+        if (!parent_major(*refiner, level, base->face_size))
+            return tt_error(ctx, TT_ERR_INTERNAL,
+                            "osd_adapter: OpenSubdiv's child faces are not in parent order");
+    }
+    Far::TopologyLevel const &last = refiner->GetLevel(level);
+    size_t nv = (size_t)last.GetNumVertices(), nf = (size_t)last.GetNumFaces();
+    unsigned fs = level > 0 ? 4u : base->face_size;
+
+    tt_status st = tt_mesh_reserve(ctx, out, nv, 0, fs, 0, 0); // points only, for now
+    if (st)
+        return st;
+    Vec3 *points = reinterpret_cast<Vec3 *>(out->points);
+    const Vec3 *base_points = reinterpret_cast<const Vec3 *>(base->points);
+
+    // Positions.  Level l < level goes to scratch buffer (level - l) % 2, so
+    // buffer 1 (level-1, the larger) and buffer 0 (level-2) ping-pong; the
+    // last level goes to out->points, or with limit to `limit_src`.
+    Far::PrimvarRefinerReal<double> primvar(*refiner);
+    Scratch buf[2] = {Scratch(ctx), Scratch(ctx)}, limit_src(ctx);
+    if ((level >= 2 && !buf[1].alloc((size_t)refiner->GetLevel(level - 1).GetNumVertices())) ||
+        (level >= 3 && !buf[0].alloc((size_t)refiner->GetLevel(level - 2).GetNumVertices())) ||
+        (limit && !limit_src.alloc(nv)))
+        return no_memory(ctx, base, level);
+    Vec3 *last_dst = limit ? limit_src.v : points;
+    if (level == 0)
+        std::memcpy(last_dst, base_points, nv * sizeof(Vec3));
+    const Vec3 *src = base_points;
+    for (int l = 1; l <= level; l++) {
+        Vec3 *dst = l == level ? last_dst : buf[(level - l) % 2].v;
+        primvar.Interpolate(l, src, dst);
+        src = dst;
+    }
+    buf[0].release();
+    buf[1].release();
+
+    Scratch tan1(ctx), tan2(ctx);
+    if (limit) {
+        if (!tan1.alloc(nv) || !tan2.alloc(nv))
+            return no_memory(ctx, base, level);
+        osd_message[0] = '\0';
+        primvar.Limit(limit_src.v, points, tan1.v, tan2.v);
+        if (osd_message[0])
+            return tt_error(ctx, TT_ERR_INTERNAL, "osd_adapter: limit projection failed: %s",
+                            osd_message);
+        limit_src.release();
+    }
+    out->point_count = nv;
+
+    if ((st = tt_mesh_reserve(ctx, out, nv, nf, fs, 0, 0)))
+        return st;
+    if (!copy_faces(last, fs, out->faces, nf))
+        return tt_error(ctx, TT_ERR_INTERNAL, "osd_adapter: a level-%d face is not a %u-gon", level, fs);
+    out->face_count = nf;
+    refiner.reset(); // Far's tables go before the normals come
+
+    if (limit) {
+        if ((st = tt_mesh_reserve(ctx, out, nv, nf, fs, 1, 0)))
+            return st;
+        for (size_t i = 0; i < nv; i++) {
+            const double *u = tan1.v[i].p, *v = tan2.v[i].p;
+            double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
+                           u[0] * v[1] - u[1] * v[0]};
+            double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+            double s = len > 0.0 ? 1.0 / len : 0.0; // 0: caller derives it from faces
+            for (int k = 0; k < 3; k++)
+                out->normals[3 * i + k] = (float)(n[k] * s);
+        }
+    }
+    return TT_OK;
 }
 
 } // namespace
@@ -60,133 +240,23 @@ extern "C" tt_status tt_osd_refine(tt_context *ctx, const tt_mesh *base, int lev
                         "osd_adapter: level %d of %zu faces gives %.0f faces, over the limit of %llu",
                         level, base->face_count, estimate,
                         (unsigned long long)tt_context_limit(ctx, TT_LIMIT_MESH_FACES));
-    if (base->face_count > (size_t)INT32_MAX || base->point_count > (size_t)INT32_MAX)
-        return tt_error(ctx, TT_ERR_LIMIT, "osd_adapter: base mesh exceeds 32-bit indices");
+    if (base->face_count > (size_t)INT32_MAX || base->point_count > (size_t)INT32_MAX ||
+        estimate > (double)INT32_MAX)
+        return tt_error(ctx, TT_ERR_LIMIT, "osd_adapter: the refined mesh exceeds 32-bit indices");
 
     osd_message[0] = '\0';
     Far::SetErrorCallback(on_osd_error);
-    Far::TopologyRefiner *refiner = nullptr;
-    tt_status st = TT_OK;
+    tt_mesh_free(out);
+    tt_status st;
     try {
-        std::vector<int> counts(base->face_count, (int)base->face_size);
-        Far::TopologyDescriptor desc;
-        desc.numVertices = (int)base->point_count;
-        desc.numFaces = (int)base->face_count;
-        desc.numVertsPerFace = counts.data();
-        static_assert(sizeof(Far::Index) == sizeof(uint32_t), "index size");
-        desc.vertIndicesPerFace = reinterpret_cast<const Far::Index *>(base->faces);
-
-        Sdc::Options sdc;
-        sdc.SetVtxBoundaryInterpolation(Sdc::Options::VTX_BOUNDARY_EDGE_ONLY);
-        using Factory = Far::TopologyRefinerFactory<Far::TopologyDescriptor>;
-        refiner = Factory::Create(desc, Factory::Options(Sdc::SCHEME_CATMARK, sdc));
-        if (!refiner)
-            return tt_error(ctx, TT_ERR_MESH, "osd_adapter: OpenSubdiv refused the base mesh: %s",
-                            osd_message[0] ? osd_message : "invalid topology");
-        if (level > 0) {
-            Far::TopologyRefiner::UniformOptions uo(level);
-            uo.fullTopologyInLastLevel = limit ? 1 : 0; // Limit() needs it
-            refiner->RefineUniform(uo);
-        }
-        Far::TopologyLevel const &last = refiner->GetLevel(level);
-        size_t nv = (size_t)last.GetNumVertices(), nf = (size_t)last.GetNumFaces();
-
-        tt_mesh_free(out);
-        st = tt_mesh_reserve(ctx, out, nv, nf, level > 0 ? 4u : base->face_size, 1,
-                             base->face_segment != nullptr);
-        if (st) {
-            delete refiner;
-            return st;
-        }
-
-        // Positions: ping-pong through two buffers; the last level is
-        // interpolated straight into out->points (no copy, no extra buffer).
-        Far::PrimvarRefinerReal<double> primvar(*refiner);
-        static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 layout");
-        Vec3 *final_pos = reinterpret_cast<Vec3 *>(out->points);
-        std::vector<Vec3> a, b;
-        if (level == 0) {
-            std::memcpy(final_pos, base->points, nv * sizeof(Vec3));
-        } else {
-            const Vec3 *src = reinterpret_cast<const Vec3 *>(base->points);
-            for (int l = 1; l <= level; l++) {
-                Vec3 *dst = final_pos;
-                if (l < level) {
-                    b.resize((size_t)refiner->GetLevel(l).GetNumVertices());
-                    dst = b.data();
-                }
-                primvar.Interpolate(l, src, dst);
-                if (l < level) {
-                    a.swap(b);
-                    src = a.data();
-                }
-            }
-        }
-        std::vector<Vec3>().swap(a);
-        std::vector<Vec3>().swap(b);
-        if (limit) {
-            std::vector<Vec3> src(final_pos, final_pos + nv), t1(nv), t2(nv);
-            Vec3 *ps = src.data(), *p1 = t1.data(), *p2 = t2.data();
-            primvar.Limit(ps, final_pos, p1, p2);
-            if (osd_message[0]) {
-                delete refiner;
-                tt_mesh_free(out);
-                return tt_error(ctx, TT_ERR_INTERNAL, "osd_adapter: limit projection failed: %s",
-                                osd_message);
-            }
-            for (size_t i = 0; i < nv; i++) {
-                const double *u = t1[i].p, *v = t2[i].p;
-                double n[3] = {u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2],
-                               u[0] * v[1] - u[1] * v[0]};
-                double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-                double s = len > 0.0 ? 1.0 / len : 0.0; // 0: caller derives it from faces
-                for (int k = 0; k < 3; k++)
-                    out->normals[3 * i + k] = (float)(n[k] * s);
-            }
-        }
-        out->point_count = nv;
-
-        // Faces of the last level, and the face -> base-face segment map.
-        unsigned fs = out->face_size;
-        for (size_t f = 0; f < nf; f++) {
-            Far::ConstIndexArray fv = last.GetFaceVertices((Far::Index)f);
-            if ((unsigned)fv.size() != fs) {
-                delete refiner;
-                tt_mesh_free(out);
-                return tt_error(ctx, TT_ERR_INTERNAL, "osd_adapter: face %zu has %d vertices", f,
-                                fv.size());
-            }
-            for (unsigned k = 0; k < fs; k++)
-                out->faces[fs * f + k] = (uint32_t)fv[(int)k];
-        }
-        out->face_count = nf;
-        if (base->face_segment) {
-            if (level == 0)
-                std::memcpy(out->face_segment, base->face_segment, nf * sizeof(int32_t));
-            const int32_t *src = base->face_segment;
-            std::vector<int32_t> s, t;
-            for (int l = 1; l <= level; l++) {
-                int32_t *dst = out->face_segment;
-                if (l < level) {
-                    t.resize((size_t)refiner->GetLevel(l).GetNumFaces());
-                    dst = t.data();
-                }
-                primvar.InterpolateFaceUniform(l, src, dst);
-                if (l < level) {
-                    s.swap(t);
-                    src = s.data();
-                }
-            }
-        }
+        st = refine(ctx, base, level, limit, out);
     } catch (std::bad_alloc const &) {
-        st = tt_error(ctx, TT_ERR_NOMEM, "osd_adapter: out of memory refining %zu faces to level %d",
-                      base->face_count, level);
-        tt_mesh_free(out);
+        st = no_memory(ctx, base, level);
     } catch (...) {
         st = tt_error(ctx, TT_ERR_INTERNAL, "osd_adapter: OpenSubdiv threw refining %zu faces",
                       base->face_count);
-        tt_mesh_free(out);
     }
-    delete refiner;
+    if (st)
+        tt_mesh_free(out);
     return st;
 }

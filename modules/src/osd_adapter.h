@@ -16,12 +16,15 @@ extern "C" {
 /* Refine `base` (quads or triangles, consistently oriented) `level` times
  * with Catmull–Clark (boundary: VTX_BOUNDARY_EDGE_ONLY, so open ends stay
  * smooth B-spline curves in their plane).  `out` (initialised, replaced)
- * receives the level-`level` quads; out->face_segment maps every child face
- * to its base face's segment when base->face_segment is set.
- * out->normals is always allocated; it is filled only when limit != 0: then
- * the final vertices are projected onto the limit surface and the normals
- * are the unit normals from the limit tangents (tan1 × tan2; zero where the
- * tangents are degenerate).
+ * receives the points and faces of level `level` (quads for level >= 1).
+ * Face order is parent-major (checked against Far on every call): the
+ * children of base face f are the consecutive faces [f·k, (f+1)·k), k = 4^level
+ * for a quad base, 3·4^(level-1) for a triangle base; the caller derives
+ * face_segment from it (out->face_segment stays NULL).
+ * Without limit out->normals stays NULL (the caller computes face normals
+ * once Far's memory is free).  With limit != 0 the final vertices are
+ * projected onto the limit surface and out->normals holds the unit normals
+ * from the limit tangents (tan1 × tan2; zero where they are degenerate).
  * level 0 copies the base (and with limit projects it).
  * Errors: TT_ERR_USAGE (level outside 0..10), TT_ERR_MESH (OpenSubdiv
  * refuses the topology), TT_ERR_NOMEM, TT_ERR_LIMIT (face limit). */

@@ -61,29 +61,50 @@ void tt_subdivide_options_default(tt_subdivide_options *opt)
 
 /* Area-weighted face normals summed into acc (float: at most a few faces
  * meet at a vertex, so float sums lose nothing that matters for a normal,
- * and the accumulator can be the output array itself). */
+ * and the accumulator can be the output array itself).  Quads use the cross
+ * of the diagonals (2 × vector area), triangles the cross of two edges; one
+ * loop per face size so the corner loop is unrolled (it runs once per face
+ * of a 16 M-quad level-2 mesh). */
+static void add_normal(float *acc, uint32_t v, const float n[3])
+{
+    float *o = &acc[3 * (size_t)v];
+    o[0] += n[0], o[1] += n[1], o[2] += n[2];
+}
+
+static void cross_to_float(const double e[3], const double g[3], float n[3])
+{
+    n[0] = (float)(e[1] * g[2] - e[2] * g[1]);
+    n[1] = (float)(e[2] * g[0] - e[0] * g[2]);
+    n[2] = (float)(e[0] * g[1] - e[1] * g[0]);
+}
+
 static void accumulate_face_normals(const tt_mesh *m, float *acc)
 {
     const double *p = m->points;
+    const uint32_t *q = m->faces;
     memset(acc, 0, 3 * m->point_count * sizeof *acc);
-    for (size_t f = 0; f < m->face_count; f++) {
-        const uint32_t *q = &m->faces[(size_t)m->face_size * f];
-        double n[3];
-        const double *a = &p[3 * q[0]], *b = &p[3 * q[1]], *c = &p[3 * q[2]];
-        double e[3], g[3];
-        if (m->face_size == 4) { /* cross of the diagonals = 2 × vector area */
-            const double *d = &p[3 * q[3]];
-            for (int j = 0; j < 3; j++)
-                e[j] = c[j] - a[j], g[j] = d[j] - b[j];
-        } else {
-            for (int j = 0; j < 3; j++)
-                e[j] = b[j] - a[j], g[j] = c[j] - a[j];
+    if (m->face_size == 4) {
+        for (size_t f = 0; f < m->face_count; f++, q += 4) {
+            const double *a = &p[3 * (size_t)q[0]], *b = &p[3 * (size_t)q[1]];
+            const double *c = &p[3 * (size_t)q[2]], *d = &p[3 * (size_t)q[3]];
+            double e[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+            double g[3] = {d[0] - b[0], d[1] - b[1], d[2] - b[2]};
+            float n[3];
+            cross_to_float(e, g, n);
+            for (int k = 0; k < 4; k++)
+                add_normal(acc, q[k], n);
         }
-        n[0] = e[1] * g[2] - e[2] * g[1], n[1] = e[2] * g[0] - e[0] * g[2],
-        n[2] = e[0] * g[1] - e[1] * g[0];
-        for (unsigned k = 0; k < m->face_size; k++)
-            for (int j = 0; j < 3; j++)
-                acc[3 * q[k] + j] += (float)n[j];
+    } else {
+        for (size_t f = 0; f < m->face_count; f++, q += 3) {
+            const double *a = &p[3 * (size_t)q[0]], *b = &p[3 * (size_t)q[1]];
+            const double *c = &p[3 * (size_t)q[2]];
+            double e[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+            double g[3] = {c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+            float n[3];
+            cross_to_float(e, g, n);
+            for (int k = 0; k < 3; k++)
+                add_normal(acc, q[k], n);
+        }
     }
 }
 
@@ -114,7 +135,7 @@ tt_status tt_mesh_compute_normals(tt_context *ctx, tt_mesh *m)
  * and replace degenerate ones by the face-based normal. */
 static tt_status orient_limit_normals(tt_context *ctx, tt_mesh *m)
 {
-    float *acc = tt_calloc(ctx, 3 * (m->point_count ? m->point_count : 1), sizeof *acc);
+    float *acc = tt_alloc(ctx, 3 * (m->point_count ? m->point_count : 1) * sizeof *acc); /* zeroed by accumulate_face_normals */
     if (!acc)
         return tt_error(ctx, TT_ERR_NOMEM, "subdivide.c: out of memory for %zu normals",
                         m->point_count);
@@ -134,6 +155,29 @@ static tt_status orient_limit_normals(tt_context *ctx, tt_mesh *m)
         }
     }
     tt_free(ctx, acc);
+    return TT_OK;
+}
+
+/* Each output face's segment is its base face's: tt_osd_refine returns the
+ * children of base face f as the consecutive faces [f·k, (f+1)·k)
+ * (OpenSubdiv's parent-major order, checked there), k = 4^level for a quad
+ * base, 3·4^(level-1) for a triangle base. */
+static tt_status carry_face_segment(tt_context *ctx, const tt_mesh *base, int level, tt_mesh *m)
+{
+    if (!base->face_segment)
+        return TT_OK;
+    size_t k = level == 0 ? 1 : (size_t)(base->face_size == 3 ? 3 : 4) << (2 * (level - 1));
+    if (m->face_count != k * base->face_count)
+        return tt_error(ctx, TT_ERR_INTERNAL, "subdivide.c: %zu faces at level %d of %zu base faces",
+                        m->face_count, level, base->face_count);
+    tt_status st = tt_mesh_reserve(ctx, m, m->point_count, m->face_count, m->face_size,
+                                   m->normals != NULL, 1);
+    if (st)
+        return st;
+    int32_t *dst = m->face_segment;
+    for (size_t f = 0; f < base->face_count; f++)
+        for (size_t j = 0; j < k; j++)
+            *dst++ = base->face_segment[f];
     return TT_OK;
 }
 
@@ -229,7 +273,9 @@ tt_status tt_subdivide(tt_context *ctx, const tt_mesh *base, const tt_tree *tree
     tt_status st = tt_osd_refine(ctx, base, opt.level, opt.limit, out);
     if (st)
         return st;
-    st = opt.limit ? orient_limit_normals(ctx, out) : tt_mesh_compute_normals(ctx, out);
+    st = carry_face_segment(ctx, base, opt.level, out);
+    if (!st)
+        st = opt.limit ? orient_limit_normals(ctx, out) : tt_mesh_compute_normals(ctx, out);
     double t1 = now_seconds();
     s->seconds_refine = t1 - t0;
     if (!st && opt.fit == TT_FIT_IDEAL) {
