@@ -369,14 +369,15 @@ tt_status tt_prepare(tt_context *ctx, const tt_tree *in, const tt_prepare_option
         if (round >= opt.verify_rounds || tree_collapses(*out))
             break;
         /* 7: verify */
-        size_t pairs = 0, marked = 0;
-        if ((st = pp_verify(&w, *out, &pairs, &marked))) {
+        size_t pairs = 0, marked = 0, foreign = 0;
+        if ((st = pp_verify(&w, *out, &pairs, &marked, &foreign))) {
             tt_tree_destroy(*out);
             *out = NULL;
             goto done;
         }
         local.verify_rounds = (size_t)round + 1;
         local.self_intersections_left = pairs;
+        local.self_intersections_foreign = foreign;
         if (!pairs || !marked)
             break;
         local.joints_widened += marked;
@@ -413,8 +414,9 @@ tt_status tt_prepare(tt_context *ctx, const tt_tree *in, const tt_prepare_option
             {"sections removed in tight bends", local.crossing_sections_removed},
             {"slabs whose cross-sections still cross", local.crossing_unresolved},
             {"joints widened against self-intersections", local.joints_widened},
-            {"self-intersecting face pairs left (preconditions not met?)",
-             local.self_intersections_left},
+            {"self-intersecting face pairs left", local.self_intersections_left},
+            {"of them between branches that meet at no joint there (crossing or touching "
+             "vessels: not repaired)", local.self_intersections_foreign},
         };
         for (size_t k = 0; k < sizeof rep / sizeof rep[0]; k++)
             if (rep[k].n)

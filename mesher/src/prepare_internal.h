@@ -59,7 +59,9 @@ tt_status pp_uncross(pp_work *w);
 
 /* prepare_verify.c: tile (or make the caller's surface), find intersecting
  * face pairs and widen the joints they sit at.  *pairs = pairs found,
- * *marked = joints widened (0: nothing more to repair). */
-tt_status pp_verify(pp_work *w, const tt_tree *built, size_t *pairs, size_t *marked);
+ * *marked = joints widened (0: nothing more to repair), *foreign = pairs of
+ * branches that meet at no joint there (not repaired: a precondition). */
+tt_status pp_verify(pp_work *w, const tt_tree *built, size_t *pairs, size_t *marked,
+                    size_t *foreign);
 
 #endif

@@ -68,6 +68,30 @@ static int32_t face_joint(const tt_tree *t, const tt_mesh *m, size_t f)
     return j;
 }
 
+/* The faces' joints are one joint, or two closer than 2 (r + r') (which
+ * widening or merging can separate); -1 (no joint near) never is. */
+static int same_joint(const tt_tree *t, int32_t a, int32_t b)
+{
+    if (a < 0 || b < 0)
+        return 0;
+    if (a == b)
+        return 1;
+    const tt_segment *sg = tt_tree_segments(t);
+    const tt_section *q = tt_tree_sections(t);
+    const tt_section *A = &q[sg[a].first + sg[a].count - 1], *B = &q[sg[b].first + sg[b].count - 1];
+    double d[3];
+    v3_sub(A->c, B->c, d);
+    return sqrt(v3_norm2(d)) <= 2.0 * (A->r + B->r);
+}
+
+/* One segment, parent and child, or siblings: they meet at a joint. */
+static int related(const tt_tree *t, int32_t a, int32_t b)
+{
+    const tt_segment *sg = tt_tree_segments(t);
+    return a == b || sg[a].parent == b || sg[b].parent == a ||
+           (sg[a].parent >= 0 && sg[a].parent == sg[b].parent);
+}
+
 static tt_status make_surface(pp_work *w, const tt_tree *t, tt_mesh *m)
 {
     if (w->opt->surface) {
@@ -139,9 +163,10 @@ static tt_status drop_subtree(pp_work *w, int32_t c)
     return TT_OK;
 }
 
-tt_status pp_verify(pp_work *w, const tt_tree *built, size_t *pairs, size_t *marked)
+tt_status pp_verify(pp_work *w, const tt_tree *built, size_t *pairs, size_t *marked,
+                    size_t *foreign)
 {
-    *pairs = *marked = 0;
+    *pairs = *marked = *foreign = 0;
     tt_mesh m;
     tt_mesh_init(&m);
     tt_status st = make_surface(w, built, &m);
@@ -163,17 +188,24 @@ tt_status pp_verify(pp_work *w, const tt_tree *built, size_t *pairs, size_t *mar
         goto done;
     *pairs = n;
     const tt_segment *sg = tt_tree_segments(built);
-    for (size_t i = 0; i < n && i < maxp; i++)
+    for (size_t i = 0; i < n && i < maxp; i++) {
+        int32_t j[2];
+        for (int k = 0; k < 2; k++)
+            j[k] = face_joint(built, &m, pr[2 * i + k]);
+        if (!related(built, m.face_segment[pr[2 * i]], m.face_segment[pr[2 * i + 1]]) &&
+            !same_joint(built, j[0], j[1])) {
+            (*foreign)++; /* branches that meet at no joint here: a precondition */
+            continue;
+        }
         for (int k = 0; k < 2; k++) {
-            uint32_t f = pr[2 * i + k];
-            int32_t j = face_joint(built, &m, f);
-            if (j < 0 || (size_t)j >= w->nwmap)
+            if (j[k] < 0 || (size_t)j[k] >= w->nwmap)
                 continue;
-            bad[w->wmap[j]] |= 1;
-            int32_t a = m.face_segment[f];
-            if (sg[a].parent == j)
+            bad[w->wmap[j[k]]] |= 1;
+            int32_t a = m.face_segment[pr[2 * i + k]];
+            if (sg[a].parent == j[k])
                 bad[w->wmap[a]] |= 2; /* a child at that joint takes part */
         }
+    }
     for (size_t s = 0; s < w->n; s++) {
         pp_seg *g = &w->s[s];
         if (!bad[s] || !g->alive)
@@ -196,6 +228,32 @@ tt_status pp_verify(pp_work *w, const tt_tree *built, size_t *pairs, size_t *mar
             if (c >= 0)
                 (*marked)++;
         }
+    }
+    /* nothing left to widen, merge or drop at joints: branches that cross
+     * away from their joints — the smaller subtree of each crossing pair goes */
+    for (size_t i = 0; i < n && i < maxp && !*marked; i++) {
+        int32_t a = m.face_segment[pr[2 * i]], b = m.face_segment[pr[2 * i + 1]];
+        if ((size_t)a >= w->nwmap || (size_t)b >= w->nwmap)
+            continue;
+        int32_t wa = w->wmap[a], wb = w->wmap[b];
+        if (wa == wb || !w->s[wa].alive || !w->s[wb].alive)
+            continue;
+        if (related(built, a, b) ||
+            same_joint(built, face_joint(built, &m, pr[2 * i]), face_joint(built, &m, pr[2 * i + 1])))
+            continue;
+        int32_t *stack = tt_alloc(w->ctx, (w->n ? w->n : 1) * sizeof *stack);
+        if (!stack) {
+            st = tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory");
+            goto done;
+        }
+        size_t za = w->s[wa].parent >= 0 ? subtree_size(w, wa, stack) : SIZE_MAX;
+        size_t zb = w->s[wb].parent >= 0 ? subtree_size(w, wb, stack) : SIZE_MAX;
+        tt_free(w->ctx, stack);
+        if (za == SIZE_MAX && zb == SIZE_MAX)
+            continue; /* two roots */
+        if ((st = drop_subtree(w, za <= zb ? wa : wb)))
+            goto done;
+        (*marked)++;
     }
 done:
     tt_free(w->ctx, pr);

@@ -16,6 +16,10 @@ static const tt_param_def params[] = {
     {"merge-joints", TT_PARAM_BOOL, "true", 0, 0, NULL,
      "merge joints closer to each other than their radii into one n-furcation",
      "Merge joints", 0, TT_PARAM_ADVANCED},
+    {"verify-rounds", TT_PARAM_INT, "16", 0, 100, NULL,
+     "rounds of verification: make the surface, find intersecting face pairs, widen (or "
+     "merge, or as a last resort drop a branch at) the joints they sit at, prepare again "
+     "(0: the geometric rules only)", "Verification rounds", 0, TT_PARAM_ADVANCED},
     {"units", TT_PARAM_ENUM, "mm", 0, 0, "mm|cm|m",
      "units of a centerline file's coordinates and radii (converted to mm)", "Units", 0,
      TT_PARAM_NO_SLICER},
@@ -39,14 +43,16 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
     tt_opt_double_(p, "spacing-factor", &opt.spacing_factor);
     tt_opt_bool_(p, "smooth", &opt.smoothing);
     tt_opt_bool_(p, "merge-joints", &opt.merge_joints);
+    tt_opt_int_(p, "verify-rounds", &opt.verify_rounds);
     /* verify the surface the pipeline outputs: subdivided when level > 0
-     * (the subdivide stage's options), else the base mesh */
+     * (the subdivide stage's level and limit), else the base mesh.  Without
+     * the fit: it guards itself against making new intersecting pairs
+     * (fit_check), and preparation cannot repair what a later stage moves */
     tt_subdivide_options so;
     tt_subdivide_options_default(&so);
     so.level = (int)tt_params_int(p, "level");
     tt_opt_bool_(p, "limit", &so.limit);
-    if (tt_params_is_set(p, "fit"))
-        so.fit = tt_params_enum(p, "fit") == 1 ? TT_FIT_NONE : TT_FIT_IDEAL;
+    so.fit = TT_FIT_NONE;
     if (so.level > 0) {
         opt.surface = tt_prepare_subdivided_surface;
         opt.surface_user = &so;

@@ -71,6 +71,27 @@ static double p95(double *v, size_t n)
     return v[(size_t)floor(0.95 * (double)(n - 1))];
 }
 
+/* Coverage: input leaf ends inside the prepared tree's round cones (a leaf
+ * or subtree that preparation dropped leaves its end outside). */
+static void leaf_tips(tt_context *ctx, const tt_tree *input, const tt_tree *prepared, size_t *kept,
+                      size_t *all)
+{
+    *kept = *all = 0;
+    tt_ideal *id;
+    if (tt_ideal_create(ctx, prepared, &id))
+        return;
+    const tt_segment *g = tt_tree_segments(input);
+    const tt_section *q = tt_tree_sections(input);
+    for (size_t i = 0; i < tt_tree_segment_count(input); i++) {
+        if (g[i].first_child >= 0)
+            continue;
+        const tt_section *e = &q[g[i].first + g[i].count - 1];
+        (*all)++;
+        *kept += tt_ideal_distance(id, e->c, NULL) <= 0.5 * e->r;
+    }
+    tt_ideal_destroy(id);
+}
+
 static void measure(tt_context *ctx, const char *name, const tt_tree *input, const tt_tree *prepared,
                     int level)
 {
@@ -174,6 +195,9 @@ static void run_case(tt_context *ctx, const char *name, tt_tree *t)
                ps.parallel_siblings, ps.bend_sections_added, ps.crossing_sections_removed,
                ps.radius_jumps, ps.sharp_turns, ps.duplicate_points, ps.verify_rounds,
                ps.joints_widened, ps.branches_removed);
+        size_t kept, all;
+        leaf_tips(ctx, t, p, &kept, &all);
+        printf("%-22s L%d  leaf ends kept %zu of %zu\n", name, level, kept, all);
         measure(ctx, name, t, p, level);
     }
     tt_clear_warnings(ctx);

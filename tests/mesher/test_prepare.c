@@ -297,10 +297,11 @@ TEST(prepare_tight_bend_sections_do_not_cross)
  * preconditions (tt_tree_random lets branches cross away from any joint):
  * preparation must remove most of the self-intersections the raw trees tile
  * into, and keep the surface one 2-manifold per tree.  Measured: raw 1426,
- * prepared 24 face pairs over the 6 seeds (before verification: 251), all in
- * seed 5, all tube/tube crossings away from joints (bench_selfint_causes),
- * which no preparation removes.  The bound: at most a twentieth of the raw
- * count, and no seed worse than 30 pairs.  (The zero on trees that meet the
+ * prepared 0 face pairs over the 6 seeds (before verification: 251; with
+ * verification of the joints only: 24, all tube/tube crossings away from
+ * joints in seed 5, which verification now ends by removing the smaller
+ * crossing subtree).  The bound: at most a twentieth of the raw count, and
+ * no seed worse than 30 pairs.  (The zero on trees that meet the
  * preconditions: prepare_random_trees_clean_at_level0.) */
 TEST(prepare_random_trees_fewer_self_intersections)
 {

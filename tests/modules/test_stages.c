@@ -481,6 +481,7 @@ TEST(stage_defaults_match_library)
     CHECK_NEAR(tt_params_double(p, "spacing-factor"), pr.spacing_factor, 0);
     CHECK_EQ(tt_params_bool(p, "smooth"), pr.smoothing);
     CHECK_EQ(tt_params_bool(p, "merge-joints"), pr.merge_joints);
+    CHECK_EQ(tt_params_int(p, "verify-rounds"), pr.verify_rounds);
     tt_tile_options t;
     tt_tile_options_default(&t);
     CHECK_EQ(tt_params_bool(p, "caps"), t.caps);

@@ -296,7 +296,11 @@ double tt_ideal_distance(const tt_ideal *ideal, const double p[3], tt_ideal_info
 /* that joint (its clearance x 1.5, at most 3 times: the children's first   */
 /* sections move out), then merges a short segment (< 2 (r0 + r1)) ending  */
 /* there into its start joint, then removes the smallest child subtree     */
-/* taking part (counted in branches_removed) and prepares again.            */
+/* taking part (counted in branches_removed) and prepares again.  Pairs of  */
+/* branches that meet at no joint there (crossing or touching vessels: the  */
+/* first precondition broken) are repaired last, by removing the smaller   */
+/* subtree of the two (also counted; self_intersections_foreign counts the */
+/* pairs of that kind the last round found).                                */
 /* Preconditions (checkable: tt_prepare_precondition_violations):          */
 /*  - branches stay apart away from their common joint: slabs of different */
 /*    branches (chains of segments) are farther apart, axis to axis, than   */
@@ -360,6 +364,8 @@ typedef struct tt_prepare_stats {
     size_t joints_widened;              /* joint repairs made by verification              */
     size_t branches_removed;            /* subtrees verification removed (joint still folded) */
     size_t self_intersections_left;     /* face pairs the last verification found          */
+    size_t self_intersections_foreign;  /* of them between branches meeting at no joint    */
+                                        /* there (a precondition broken: not repaired)     */
 } tt_prepare_stats;
 
 /* Slab pairs of `tree` (a tt_prepare input) that break the first           */
