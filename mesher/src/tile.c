@@ -825,8 +825,7 @@ tt_status tt_tile(tt_context *ctx, const tt_tree *tree, const tt_tile_options *o
     mesh->face_count = F;
     T.st.segments = tree->nseg;
     T.st.cross_sections = tree->nsec;
-    for (size_t i = 0; i < tree->nseg; i++)
-        T.st.slabs += tree->seg[i].count - 1;
+    T.st.slabs = P / 4 - T.st.components; /* P = 4 S + 4 roots (tt_tile_bound) */
     T.st.vertices = P;
     T.st.quads = F;
     T.st.max_twist_deg = tt_chord2_deg_(T.max_chord2);
