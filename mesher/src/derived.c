@@ -20,16 +20,6 @@ void tt_segment_first_dir_(const tt_section *sec, const tt_segment *g, const dou
     v3_copy(fallback, out);
 }
 
-void tt_segment_last_dir_(const tt_section *sec, const tt_segment *g, const double fallback[3],
-                          double out[3])
-{
-    const tt_section *s = sec + g->first;
-    for (uint32_t i = g->count - 1; i > 0; i--)
-        if (tt_slab_dir_(&s[i - 1], &s[i], out))
-            return;
-    v3_copy(fallback, out);
-}
-
 size_t tt_child_count_(const tt_tree *t, int32_t s)
 {
     size_t n = 0;

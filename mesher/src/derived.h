@@ -28,11 +28,6 @@ static inline int tt_slab_dir_(const tt_section *a, const tt_section *b, double 
  * slab is degenerate, `fallback` (the incoming direction; (0,0,1) at a root). */
 void tt_segment_first_dir_(const tt_section *sec, const tt_segment *g, const double fallback[3],
                            double out[3]);
-/* The last slab direction dir_{m-2} = n_{m-1} (eq. 1-2), i.e. n_in at the
- * segment's end joint: its last non-degenerate slab direction, else fallback
- * (which must be the segment's dir_0, so that both ends agree). */
-void tt_segment_last_dir_(const tt_section *sec, const tt_segment *g, const double fallback[3],
-                          double out[3]);
 /* n_i = norm(dir_{i-1} + dir_i) (eq. 2); a 180-degree turn (sum ~ 0) falls
  * back to dir_i. */
 static inline void tt_normal_between_(const double dprev[3], const double dnext[3], double out[3])

@@ -278,7 +278,7 @@ static inline int slab_dir_or(const tt_section *a, const double prev[3], double 
 /* Sections 2 .. m-2 of a segment of m >= 3 sections: n_i = norm(dir_{i-1} +
  * dir_i) (eq. 1-2) and TileTrivially for slabs 1 .. m-3.  Afterwards W->d is
  * the direction of the segment's last non-degenerate slab (dir_0 if none):
- * the n_in of its end joint, as tt_segment_last_dir_ finds it.
+ * dir_{m-2} = n_{m-1} (eq. 1-2), the n_in of its end joint.
  * In blocks of WALK_BLOCK sections, two passes: first the directions and
  * normals (two square roots and divisions deep, independent from section to
  * section), then the up vectors and squares (one short chain through the up
