@@ -20,6 +20,7 @@
 
 typedef struct {
     double lo[3], hi[3];
+    double alo[3], ahi[3]; /* box of the primitives' axes (cone: segment a-b) */
     double rmax;   /* largest radius below this node */
     uint32_t left; /* inner: child index (right = left + 1); leaf: first item */
     uint32_t count; /* 0 for inner nodes, item count for leaves */
@@ -53,10 +54,11 @@ struct tt_ideal {
 static double sq(double x) { return x * x; }
 static double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
-/* Build over n boxes lo/hi (stride 3) with radii rad.  Median split on the
- * longest axis of the centroids; depth <= log2(n) + 2. */
+/* Build over n boxes lo/hi (stride 3) with radii rad and axis boxes alo/ahi
+ * (the primitives' centre lines; the same as lo/hi for points).  Median split
+ * on the longest axis of the centroids; depth <= log2(n) + 2. */
 static tt_status bvh_build(tt_context *ctx, bvh *h, size_t n, const double *lo, const double *hi,
-                           const double *rad)
+                           const double *alo, const double *ahi, const double *rad)
 {
     memset(h, 0, sizeof *h);
     if (n == 0)
@@ -87,8 +89,8 @@ static tt_status bvh_build(tt_context *ctx, bvh *h, size_t n, const double *lo, 
         bnode *nd = &h->node[j.node];
         double clo[3] = {INFINITY, INFINITY, INFINITY}, chi[3] = {-INFINITY, -INFINITY, -INFINITY};
         for (int k = 0; k < 3; k++) {
-            nd->lo[k] = INFINITY;
-            nd->hi[k] = -INFINITY;
+            nd->lo[k] = nd->alo[k] = INFINITY;
+            nd->hi[k] = nd->ahi[k] = -INFINITY;
         }
         nd->rmax = 0;
         for (uint32_t i = j.b; i < j.e; i++) {
@@ -97,6 +99,8 @@ static tt_status bvh_build(tt_context *ctx, bvh *h, size_t n, const double *lo, 
                 double c = 0.5 * (lo[3 * it + k] + hi[3 * it + k]);
                 if (lo[3 * it + k] < nd->lo[k]) nd->lo[k] = lo[3 * it + k];
                 if (hi[3 * it + k] > nd->hi[k]) nd->hi[k] = hi[3 * it + k];
+                if (alo[3 * it + k] < nd->alo[k]) nd->alo[k] = alo[3 * it + k];
+                if (ahi[3 * it + k] > nd->ahi[k]) nd->ahi[k] = ahi[3 * it + k];
                 if (c < clo[k]) clo[k] = c;
                 if (c > chi[k]) chi[k] = c;
             }
@@ -156,22 +160,34 @@ static void bvh_free(tt_context *ctx, bvh *h)
     tt_free(ctx, h->item);
 }
 
-static double box_dist(const bnode *nd, const double p[3])
+static double box_dist2(const double lo[3], const double hi[3], const double p[3])
 {
     double s = 0;
     for (int k = 0; k < 3; k++) {
         double d = 0;
-        if (p[k] < nd->lo[k]) d = nd->lo[k] - p[k];
-        else if (p[k] > nd->hi[k]) d = p[k] - nd->hi[k];
+        if (p[k] < lo[k]) d = lo[k] - p[k];
+        else if (p[k] > hi[k]) d = p[k] - hi[k];
         s += d * d;
     }
-    return sqrt(s);
+    return s;
 }
 
+static double box_dist(const bnode *nd, const double p[3])
+{
+    return sqrt(box_dist2(nd->lo, nd->hi, p));
+}
+
+/* A lower bound of the signed distance to every cone below nd: the distance
+ * to the box of their spheres when p is outside it, and always (distance to
+ * the box of their axes) - rmax, since a round cone lies within rmax of its
+ * axis (also inside: its depth at p is at most rmax - distance to the axis).
+ * The second bound is what prunes near the surface, where p is inside many
+ * sphere boxes. */
 static double lower_bound(const bnode *nd, const double p[3])
 {
     double d = box_dist(nd, p);
-    return d > 0 ? d : -nd->rmax;
+    double a = sqrt(box_dist2(nd->alo, nd->ahi, p)) - nd->rmax;
+    return d > 0 ? (d > a ? d : a) : (a > -nd->rmax ? a : -nd->rmax);
 }
 
 /* Exact signed distance to the round cone (a, ra)-(b, rb); optionally the
@@ -258,13 +274,15 @@ tt_status tt_ideal_create(tt_context *ctx, const tt_tree *tree, tt_ideal **out)
     const tt_section *sec = tt_tree_sections(tree);
     size_t ns = tt_tree_slab_count(tree);
     tt_status st = TT_OK;
-    double *lo = NULL, *hi = NULL, *rad = NULL;
+    double *lo = NULL, *hi = NULL, *alo = NULL, *ahi = NULL, *rad = NULL;
     id->cones = tt_calloc(ctx, ns ? ns : 1, sizeof *id->cones);
     id->joints = tt_calloc(ctx, 4 * (nseg ? nseg : 1), sizeof(double));
     lo = tt_calloc(ctx, 3 * (ns > nseg ? ns : nseg) + 3, sizeof(double));
     hi = tt_calloc(ctx, 3 * (ns > nseg ? ns : nseg) + 3, sizeof(double));
+    alo = tt_calloc(ctx, 3 * (ns > nseg ? ns : nseg) + 3, sizeof(double));
+    ahi = tt_calloc(ctx, 3 * (ns > nseg ? ns : nseg) + 3, sizeof(double));
     rad = tt_calloc(ctx, (ns > nseg ? ns : nseg) + 1, sizeof(double));
-    if (!id->cones || !id->joints || !lo || !hi || !rad) {
+    if (!id->cones || !id->joints || !lo || !hi || !alo || !ahi || !rad) {
         st = tt_error(ctx, TT_ERR_NOMEM, "ideal surface: out of memory for %zu slabs", ns);
         goto done;
     }
@@ -283,12 +301,14 @@ tt_status tt_ideal_create(tt_context *ctx, const tt_tree *tree, tt_ideal **out)
                 double h0 = A->c[k] + A->r, h1 = B->c[k] + B->r;
                 lo[3 * id->ncone + k] = l0 < l1 ? l0 : l1;
                 hi[3 * id->ncone + k] = h0 > h1 ? h0 : h1;
+                alo[3 * id->ncone + k] = fmin(A->c[k], B->c[k]);
+                ahi[3 * id->ncone + k] = fmax(A->c[k], B->c[k]);
             }
             rad[id->ncone] = A->r > B->r ? A->r : B->r;
             id->ncone++;
         }
     }
-    if ((st = bvh_build(ctx, &id->cb, id->ncone, lo, hi, rad)))
+    if ((st = bvh_build(ctx, &id->cb, id->ncone, lo, hi, alo, ahi, rad)))
         goto done;
     /* joints: end nodes of segments with >= 2 children */
     for (size_t g = 0; g < nseg; g++) {
@@ -306,10 +326,12 @@ tt_status tt_ideal_create(tt_context *ctx, const tt_tree *tree, tt_ideal **out)
         rad[id->njoint] = 0;
         id->njoint++;
     }
-    st = bvh_build(ctx, &id->jb, id->njoint, lo, hi, rad);
+    st = bvh_build(ctx, &id->jb, id->njoint, lo, hi, lo, hi, rad);
 done:
     tt_free(ctx, lo);
     tt_free(ctx, hi);
+    tt_free(ctx, alo);
+    tt_free(ctx, ahi);
     tt_free(ctx, rad);
     if (st) {
         tt_ideal_destroy(id);
@@ -413,4 +435,112 @@ double tt_round_cone_distance_(const double a[3], double ra, const double b[3], 
     c.segment = -1;
     c.slab = 0;
     return cone_dist(&c, p, NULL, NULL);
+}
+
+/* The joint fields of info for p (the joint hierarchy). */
+static void joint_info(const tt_ideal *id, const double p[3], tt_ideal_info *info)
+{
+    double jd;
+    long ji = bvh_nearest(id, &id->jb, 1, p, &jd);
+    info->joint_distance = INFINITY;
+    info->joint_radius = 0;
+    if (ji >= 0) {
+        info->joint_distance = jd;
+        info->joint_radius = id->joints[4 * ji + 3];
+    }
+}
+
+static void cone_info(const tt_ideal *id, long ci, const double p[3], tt_ideal_info *info)
+{
+    memset(info, 0, sizeof *info);
+    info->segment = -1;
+    if (ci >= 0) {
+        const cone *c = &id->cones[ci];
+        cone_dist(c, p, info->closest, &info->radius);
+        info->segment = c->segment;
+        info->slab = c->slab;
+    }
+}
+
+size_t tt_ideal_gather(const tt_ideal *id, const double p[3], double slack, uint32_t *ids,
+                       size_t max, double *distance, tt_ideal_info *info)
+{
+    /* one walk: keep every cone within slack of the best so far (a superset,
+     * since the best only falls), then drop those beyond the final best */
+    enum { KEEP = 512 };
+    uint32_t kept[KEEP];
+    double kd[KEEP];
+    size_t nk = 0, over = 0;
+    double best = INFINITY;
+    long bi = -1;
+    const bvh *h = &id->cb;
+    uint32_t stack[STACK_MAX];
+    int sp = 0;
+    if (h->nnode)
+        stack[sp++] = 0;
+    while (sp) {
+        const bnode *nd = &h->node[stack[--sp]];
+        if (lower_bound(nd, p) > best + slack)
+            continue;
+        if (nd->count) {
+            for (uint32_t i = nd->left; i < nd->left + nd->count; i++) {
+                uint32_t it = h->item[i];
+                double d = cone_dist(&id->cones[it], p, NULL, NULL);
+                if (d < best)
+                    best = d, bi = (long)it;
+                if (d <= best + slack) {
+                    if (nk < KEEP)
+                        kept[nk] = it, kd[nk] = d, nk++;
+                    else
+                        over++;
+                }
+            }
+            continue;
+        }
+        const bnode *l = &h->node[nd->left], *r = &h->node[nd->left + 1];
+        if (sp + 2 > STACK_MAX)
+            continue; /* cannot happen: depth <= log2(n) + 2 */
+        if (lower_bound(l, p) < lower_bound(r, p)) { /* nearer first */
+            stack[sp++] = nd->left + 1;
+            stack[sp++] = nd->left;
+        } else {
+            stack[sp++] = nd->left;
+            stack[sp++] = nd->left + 1;
+        }
+    }
+    size_t n = 0;
+    for (size_t k = 0; k < nk; k++)
+        if (kd[k] <= best + slack) {
+            if (n < max)
+                ids[n] = kept[k];
+            n++;
+        }
+    if (over) /* more than this walk could keep: report too many */
+        n = n + over > max ? n + over : max + 1;
+    if (distance)
+        *distance = bi >= 0 ? best : INFINITY;
+    if (info) {
+        cone_info(id, bi, p, info);
+        joint_info(id, p, info);
+    }
+    return n;
+}
+
+double tt_ideal_distance_among(const tt_ideal *id, const uint32_t *ids, size_t n, const double p[3],
+                               tt_ideal_info *info)
+{
+    double best = INFINITY;
+    long bi = -1;
+    for (size_t k = 0; k < n; k++) {
+        double d = cone_dist(&id->cones[ids[k]], p, NULL, NULL);
+        if (d < best) {
+            best = d;
+            bi = (long)ids[k];
+        }
+    }
+    if (info) {
+        cone_info(id, bi, p, info);
+        joint_info(id, p, info);
+    }
+    return best;
 }

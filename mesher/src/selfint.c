@@ -424,3 +424,181 @@ tt_status tt_mesh_self_intersections_(tt_context *ctx, const tt_mesh *m, size_t 
 {
     return tt_mesh_self_intersection_pairs_(ctx, m, count, NULL, 0);
 }
+
+/* ---- incremental: the pairs a move of the points creates ---------------
+ * A uniform grid over the faces' boxes swept from `from` to the points at
+ * creation (every later state between the two stays inside them), cell
+ * lists in one array.  A query walks the cells of each dirty face only, so
+ * re-checking a few faces after a local repair costs little. */
+struct tt_selfint_delta {
+    tt_context *ctx;
+    const double *from;
+    double *box; /* [6 * nf] swept boxes */
+    size_t nf, dim[3], *start;
+    double glo[3], hk[3];
+    uint32_t *cellf;
+};
+
+static size_t delta_cell(const tt_selfint_delta *d, int k, double x)
+{
+    return (size_t)fmin((double)(d->dim[k] - 1), fmax(0.0, floor((x - d->glo[k]) / d->hk[k])));
+}
+
+void tt_selfint_delta_destroy(tt_selfint_delta *d)
+{
+    if (!d)
+        return;
+    tt_free(d->ctx, d->box);
+    tt_free(d->ctx, d->start);
+    tt_free(d->ctx, d->cellf);
+    tt_free(d->ctx, d);
+}
+
+tt_status tt_selfint_delta_create(tt_context *ctx, const tt_mesh *m, const double *from,
+                                  tt_selfint_delta **out)
+{
+    *out = NULL;
+    if (m->face_size != 3 && m->face_size != 4)
+        return tt_error(ctx, TT_ERR_USAGE, "self-intersections: faces of %u vertices are not supported",
+                        m->face_size);
+    for (size_t i = 0; i < m->face_count * m->face_size; i++)
+        if (m->faces[i] >= m->point_count)
+            return tt_error(ctx, TT_ERR_INVALID, "self-intersections: face %zu refers to point %u of %zu",
+                            i / m->face_size, m->faces[i], m->point_count);
+    tt_selfint_delta *d = tt_calloc(ctx, 1, sizeof *d);
+    size_t nf = m->face_count;
+    if (!d || !(d->box = tt_calloc(ctx, 6 * (nf ? nf : 1), sizeof(double)))) {
+        tt_free(ctx, d);
+        return tt_error(ctx, TT_ERR_NOMEM, "self-intersections: out of memory for %zu faces", nf);
+    }
+    d->ctx = ctx;
+    d->from = from;
+    d->nf = nf;
+    double glo[3] = {INFINITY, INFINITY, INFINITY}, ghi[3] = {-INFINITY, -INFINITY, -INFINITY}, ext = 0;
+    for (size_t f = 0; f < nf; f++) {
+        double *b = d->box + 6 * f;
+        for (int k = 0; k < 3; k++)
+            b[k] = INFINITY, b[3 + k] = -INFINITY;
+        for (unsigned v = 0; v < m->face_size; v++) {
+            size_t pi = 3 * (size_t)m->faces[m->face_size * f + v];
+            for (int s = 0; s < 2; s++) {
+                const double *p = (s ? from : m->points) + pi;
+                for (int k = 0; k < 3; k++) {
+                    if (p[k] < b[k]) b[k] = p[k];
+                    if (p[k] > b[3 + k]) b[3 + k] = p[k];
+                }
+            }
+        }
+        double e = 0;
+        for (int k = 0; k < 3; k++) {
+            if (b[k] < glo[k]) glo[k] = b[k];
+            if (b[3 + k] > ghi[k]) ghi[k] = b[3 + k];
+            if (b[3 + k] - b[k] > e) e = b[3 + k] - b[k];
+        }
+        if (!isfinite(e)) {
+            tt_selfint_delta_destroy(d);
+            return tt_error(ctx, TT_ERR_INVALID, "self-intersections: face %zu has a point that is not finite", f);
+        }
+        ext += e;
+    }
+    /* cells as in tt_mesh_self_intersection_pairs_: the mean face extent,
+     * at most ~2 cells per face */
+    double h = nf ? ext / (double)nf : 1, vol = 1;
+    for (int k = 0; k < 3; k++)
+        vol *= nf ? fmax(ghi[k] - glo[k], 1e-300) : 1;
+    double hmin = cbrt(vol / (2.0 * (double)(nf ? nf : 1)));
+    if (!(h > hmin)) h = hmin;
+    if (!(h > 0)) h = 1;
+    for (int k = 0; k < 3; k++) {
+        double span = nf ? ghi[k] - glo[k] : 0;
+        double n = floor(span / h) + 1;
+        d->dim[k] = n > 4096 ? 4096 : (size_t)n;
+        d->glo[k] = nf ? glo[k] : 0;
+        d->hk[k] = fmax(span / (double)d->dim[k], 1e-300);
+    }
+    size_t ncell = d->dim[0] * d->dim[1] * d->dim[2];
+    d->start = tt_calloc(ctx, ncell + 1, sizeof *d->start);
+    if (!d->start) {
+        tt_selfint_delta_destroy(d);
+        return tt_error(ctx, TT_ERR_NOMEM, "self-intersections: out of memory for %zu grid cells", ncell);
+    }
+    for (int pass = 0; pass < 2; pass++) {
+        for (size_t f = 0; f < nf; f++) {
+            const double *b = d->box + 6 * f;
+            size_t l[3], u[3];
+            for (int k = 0; k < 3; k++)
+                l[k] = delta_cell(d, k, b[k]), u[k] = delta_cell(d, k, b[3 + k]);
+            for (size_t z = l[2]; z <= u[2]; z++)
+                for (size_t y = l[1]; y <= u[1]; y++)
+                    for (size_t x = l[0]; x <= u[0]; x++) {
+                        size_t c = (z * d->dim[1] + y) * d->dim[0] + x;
+                        if (pass == 0) d->start[c + 1]++;
+                        else d->cellf[d->start[c]++] = (uint32_t)f;
+                    }
+        }
+        if (pass == 0) {
+            for (size_t c = 0; c < ncell; c++)
+                d->start[c + 1] += d->start[c];
+            d->cellf = tt_calloc(ctx, d->start[ncell] ? d->start[ncell] : 1, sizeof *d->cellf);
+            if (!d->cellf) {
+                tt_selfint_delta_destroy(d);
+                return tt_error(ctx, TT_ERR_NOMEM, "self-intersections: out of memory for the grid");
+            }
+        } else {
+            for (size_t c = ncell; c > 0; c--)
+                d->start[c] = d->start[c - 1];
+            d->start[0] = 0;
+        }
+    }
+    *out = d;
+    return TT_OK;
+}
+
+tt_status tt_selfint_delta_new_pairs(tt_context *ctx, const tt_selfint_delta *d, const tt_mesh *m,
+                                     const uint8_t *dirty, size_t *count, uint32_t *pairs,
+                                     size_t max_pairs)
+{
+    *count = 0;
+    if (m->face_count != d->nf)
+        return tt_error(ctx, TT_ERR_USAGE, "self-intersections: the mesh has %zu faces, the index %zu",
+                        m->face_count, d->nf);
+    tt_mesh before = *m;
+    before.points = (double *)d->from;
+    for (size_t f = 0; f < d->nf; f++) {
+        if (dirty && !dirty[f])
+            continue;
+        const double *bf = d->box + 6 * f;
+        size_t l[3], u[3];
+        for (int k = 0; k < 3; k++)
+            l[k] = delta_cell(d, k, bf[k]), u[k] = delta_cell(d, k, bf[3 + k]);
+        for (size_t z = l[2]; z <= u[2]; z++)
+            for (size_t y = l[1]; y <= u[1]; y++)
+                for (size_t x = l[0]; x <= u[0]; x++) {
+                    size_t c = (z * d->dim[1] + y) * d->dim[0] + x;
+                    for (size_t i = d->start[c]; i < d->start[c + 1]; i++) {
+                        uint32_t g = d->cellf[i];
+                        if (g == f || (g < f && (!dirty || dirty[g])))
+                            continue; /* the pair is met from its smaller dirty face */
+                        const double *bg = d->box + 6 * (size_t)g;
+                        int overlap = 1;
+                        double lo[3];
+                        for (int k = 0; k < 3; k++) {
+                            if (bf[k] > bg[3 + k] || bg[k] > bf[3 + k]) overlap = 0;
+                            lo[k] = fmax(bf[k], bg[k]);
+                        }
+                        /* once: in the cell of the overlap's low corner */
+                        if (!overlap || delta_cell(d, 0, lo[0]) != x || delta_cell(d, 1, lo[1]) != y ||
+                            delta_cell(d, 2, lo[2]) != z)
+                            continue;
+                        if (faces_meet(m, f, g) && !faces_meet(&before, f, g)) {
+                            if (pairs && *count < max_pairs) {
+                                pairs[2 * *count] = (uint32_t)(f < g ? f : g);
+                                pairs[2 * *count + 1] = (uint32_t)(f < g ? g : f);
+                            }
+                            (*count)++;
+                        }
+                    }
+                }
+    }
+    return TT_OK;
+}

@@ -1,23 +1,34 @@
 /* The radius-exact fit (beyond the paper): after Catmull–Clark, move every
  * vertex along its normal onto the ideal surface (the union of round cones,
- * mesher's tt_ideal), fully on tube parts and with a smooth weight that falls
- * to zero near joints, where the subdivided surface is left to blend the
- * branches (the ideal union has a crease there that a smooth mesh should
- * not copy).
+ * mesher's tt_ideal) — on tube parts and at joints alike.
  *
- *   weight w(t) with t = distance to the nearest joint centre / its radius:
- *     joint_weight for t <= blend_start, 1 for t >= blend_end, smoothstep in
- *     between; 1 when the tree has no joint.  The step limit blends the same
- *     way from max_step_joint to max_step (tube parts need a few per cent of
- *     r; a larger limit there only lets vertices buried in a neighbouring
- *     branch jump out and through it).
- *   move: find the root t* of d(p + t·n) = 0 along the vertex normal n by
- *     a few Newton-like steps (t -= d, exact for a normal that is the
- *     surface gradient, as on tube parts), then move by w·t*, clamped to
- *     max_step × local radius.  Moving along the normal (never sideways)
- *     with a bounded, smoothly weighted step keeps the faces' order and
- *     orientation; the tests check no new self-intersections appear.
- * Vertices are independent: no vertex depends on a moved neighbour. */
+ *   move: the first crossing of the ideal surface along the vertex normal n,
+ *     towards the surface (inward when outside), within a step limit: sphere
+ *     tracing (the signed distance d is 1-Lipschitz, so a step of |d| never
+ *     passes the surface) sped up by secant extrapolation, then the bracket
+ *     refined by regula falsi.  No crossing within the limit: no move (a
+ *     vertex buried in a neighbouring branch stays where it is).
+ *     At a joint the ideal union has a concave crease; the subdivided
+ *     surface spans it with a smooth fillet whose normals fan out from the
+ *     fillet's centre of curvature, so moving along them spreads the fillet
+ *     over both sides of the crease in order (a radial projection), which
+ *     keeps the faces' order and orientation.
+ *   weight and limit: weight w(x) = joint_weight + (1 - joint_weight) x and
+ *     step limit from max_step_joint (x = 0) to max_step (x = 1) local radii,
+ *     x = smoothstep of (distance to the nearest joint centre / its radius)
+ *     between blend_start and blend_end (1 without joints).
+ *   fold control (local): a face whose corner turns over against its normal
+ *     before the fit (a fold) has the moves of its vertices halved, then the
+ *     faces around them are checked again; after FIT_HALVINGS halvings a
+ *     vertex stays where subdivision put it.
+ *   guard (opt->fit_check, local and incremental): face pairs that intersect
+ *     after the move but did not before (mesher's exact test over the boxes
+ *     swept by the move, tt_selfint_delta) have their vertices' moves halved
+ *     the same way, and only the faces around those vertices are tested
+ *     again, until no new pair is left.
+ * Cost: one nearest-cone query per vertex plus one gather of the cones that
+ * can matter within its step limit (tt_ideal_gather), so the root finding
+ * evaluates a handful of cones, not the whole index. */
 #include "fit.h"
 
 #include <math.h>
@@ -162,46 +173,500 @@ tt_status tt_measure_fidelity(tt_context *ctx, const tt_mesh *mesh, const tt_tre
     return st;
 }
 
-/* Root of f(t) = d(p + t n) on |t| <= limit, f(0) = d0: the first step is
- * t = -d0 (exact when n is the surface gradient); a sign change brackets the
- * root, which a few secant/bisection steps refine.  Without a sign change
- * within the limit: 0 (the vertex is left where it is). */
-static double root_along_normal(const tt_ideal *ideal, const double p[3], const double n[3],
-                                double d0, double limit, int iterations)
+
+/* ---- the move along the normal ---------------------------------------- */
+
+#define FIT_GATHER_MAX 256 /* cones gathered per vertex; more: full queries */
+#define FIT_HALVINGS 6     /* halvings of a move before the vertex stays put */
+#define FIT_EXTRA_ROUNDS 8 /* relaxation rounds beyond fit_relax while folds appear */
+#define FIT_PAIR_PASSES 3  /* tests for new intersecting pairs during the relaxation */
+
+/* The distance function along one vertex's normal: the gathered cones when
+ * they fit in the buffer, else the whole index. */
+typedef struct {
+    const tt_ideal *ideal;
+    const uint32_t *ids;
+    size_t nid;
+    int all;
+    const double *p, *n;
+} ray;
+
+static double ray_eval(const ray *r, double t)
 {
-    double t0 = 0.0, f0 = d0;
-    double t1 = -d0;
-    if (t1 > limit)
-        t1 = limit;
-    if (t1 < -limit)
-        t1 = -limit;
-    double q[3] = {p[0] + t1 * n[0], p[1] + t1 * n[1], p[2] + t1 * n[2]};
-    double f1 = tt_ideal_distance(ideal, q, NULL);
-    if ((f1 > 0) == (f0 > 0) && f1 != 0.0) {
-        /* not bracketed: try the far end of the allowed range */
-        double t2 = d0 > 0 ? -limit : limit;
-        if (t2 == t1)
-            return fabs(f1) < fabs(f0) ? t1 : 0.0;
-        q[0] = p[0] + t2 * n[0], q[1] = p[1] + t2 * n[1], q[2] = p[2] + t2 * n[2];
-        double f2 = tt_ideal_distance(ideal, q, NULL);
-        if ((f2 > 0) == (f0 > 0) && f2 != 0.0)
+    double q[3] = {r->p[0] + t * r->n[0], r->p[1] + t * r->n[1], r->p[2] + t * r->n[2]};
+    return r->all ? tt_ideal_distance(r->ideal, q, NULL)
+                  : tt_ideal_distance_among(r->ideal, r->ids, r->nid, q, NULL);
+}
+
+/* The first root of f(t) = d(p + t n) from t = 0 towards the surface
+ * (t < 0 when d0 > 0), |t| <= limit, to |f| <= tol; at most `evals`
+ * evaluations.  *found = 0 (and 0 returned) when the surface is not within
+ * the limit. */
+static double first_root(const ray *r, double d0, double limit, double tol, int evals, int *found)
+{
+    double dir = d0 > 0 ? -1.0 : 1.0;
+    double ta = 0.0, fa = d0, tp = 0.0, fp = d0;
+    *found = 0;
+    int k = 0;
+    for (; k < evals; k++) {
+        if (fabs(fa) <= tol) {
+            *found = 1;
+            return ta;
+        }
+        double step = fabs(fa); /* sphere tracing: never past the surface */
+        if (k > 0 && fp != fa) {
+            double sec = fabs(fa * (ta - tp) / (fp - fa)); /* linear extrapolation to 0 */
+            if (sec > step)
+                step = fmin(1.1 * sec, 4.0 * step);
+        }
+        double tb = ta + dir * step;
+        int at_limit = fabs(tb) >= limit;
+        if (at_limit)
+            tb = dir * limit;
+        double fb = ray_eval(r, tb);
+        if (fb == 0.0) {
+            *found = 1;
+            return tb;
+        }
+        if ((fb > 0) != (fa > 0)) { /* bracketed: Illinois regula falsi */
+            int side = 0;
+            for (k++; k < evals; k++) {
+                double t = (ta * fb - tb * fa) / (fb - fa);
+                double f = ray_eval(r, t);
+                if (fabs(f) <= tol || f == 0.0) {
+                    *found = 1;
+                    return t;
+                }
+                if ((f > 0) == (fa > 0)) {
+                    ta = t, fa = f;
+                    if (side == -1)
+                        fb *= 0.5;
+                    side = -1;
+                } else {
+                    tb = t, fb = f;
+                    if (side == 1)
+                        fa *= 0.5;
+                    side = 1;
+                }
+            }
+            *found = 1; /* the bracket is small; its nearer end */
+            return fabs(fa) < fabs(fb) ? ta : tb;
+        }
+        if (at_limit)
             return 0.0;
-        t0 = t1, f0 = f1, t1 = t2, f1 = f2;
+        tp = ta, fp = fa;
+        ta = tb, fa = fb;
     }
-    for (int it = 0; it < iterations + 2 && f1 != 0.0; it++) {
-        /* secant inside the bracket, bisection when it would leave it */
-        double t = t1 - f1 * (t1 - t0) / (f1 - f0);
-        double lo = t0 < t1 ? t0 : t1, hi = t0 < t1 ? t1 : t0;
-        if (!(t > lo && t < hi))
-            t = 0.5 * (t0 + t1);
-        q[0] = p[0] + t * n[0], q[1] = p[1] + t * n[1], q[2] = p[2] + t * n[2];
-        double f = tt_ideal_distance(ideal, q, NULL);
-        if ((f > 0) == (f0 > 0))
-            t0 = t, f0 = f;
+    /* out of evaluations on the near side: the progress made never passes
+     * the surface, keep it */
+    *found = fabs(fa) < fabs(d0);
+    return *found ? ta : 0.0;
+}
+
+/* ---- per-vertex moves, halved where they fold or intersect --------------- */
+
+typedef struct {
+    tt_mesh *m;
+    double *p0;        /* points before the fit */
+    double *p1;        /* points after the relaxation: the full moves */
+    uint8_t *halved;   /* halvings applied; FIT_HALVINGS = not moved */
+    size_t *vf_start;  /* vertex -> faces (CSR) */
+    uint32_t *vf;
+    double *fn;        /* face normals before the fit [3 * faces] */
+} moves;
+
+static int moving(const moves *mv, size_t v)
+{
+    const double *a = &mv->p0[3 * v], *b = &mv->p1[3 * v];
+    return mv->halved[v] < FIT_HALVINGS && (a[0] != b[0] || a[1] != b[1] || a[2] != b[2]);
+}
+
+static void place(moves *mv, size_t v)
+{
+    double *p = &mv->m->points[3 * v];
+    const double *a = &mv->p0[3 * v], *b = &mv->p1[3 * v];
+    double w = mv->halved[v] >= FIT_HALVINGS ? 0.0 : ldexp(1.0, -(int)mv->halved[v]);
+    for (int k = 0; k < 3; k++)
+        p[k] = w == 1.0 ? b[k] : a[k] + w * (b[k] - a[k]);
+}
+
+/* Halve the moves of face f's vertices; marks their faces in dirty.
+ * Returns the number of vertices changed. */
+static size_t hold_face(moves *mv, size_t f, uint8_t *dirty)
+{
+    const tt_mesh *m = mv->m;
+    size_t changed = 0;
+    for (unsigned k = 0; k < m->face_size; k++) {
+        uint32_t v = m->faces[(size_t)m->face_size * f + k];
+        if (!moving(mv, v))
+            continue;
+        mv->halved[v]++;
+        place(mv, v);
+        changed++;
+        for (size_t i = mv->vf_start[v]; i < mv->vf_start[v + 1]; i++)
+            dirty[mv->vf[i]] = 1;
+    }
+    return changed;
+}
+
+static void corner(const double *pts, const uint32_t *q, unsigned fs, unsigned k, double c[3])
+{
+    const double *a = &pts[3 * q[(k + fs - 1) % fs]], *b = &pts[3 * q[k]], *d = &pts[3 * q[(k + 1) % fs]];
+    double e[3] = {d[0] - b[0], d[1] - b[1], d[2] - b[2]}, g[3] = {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+    c[0] = e[1] * g[2] - e[2] * g[1], c[1] = e[2] * g[0] - e[0] * g[2], c[2] = e[0] * g[1] - e[1] * g[0];
+}
+
+/* Face f folded by the move: a corner that turned the same way as the face's
+ * normal before the fit turns against it now. */
+static int folded(const moves *mv, size_t f)
+{
+    const tt_mesh *m = mv->m;
+    const uint32_t *q = &m->faces[(size_t)m->face_size * f];
+    const double *N = &mv->fn[3 * f];
+    for (unsigned k = 0; k < m->face_size; k++) {
+        double a[3], b[3];
+        corner(m->points, q, m->face_size, k, a);
+        if (a[0] * N[0] + a[1] * N[1] + a[2] * N[2] > 0)
+            continue;
+        corner(mv->p0, q, m->face_size, k, b);
+        if (b[0] * N[0] + b[1] * N[1] + b[2] * N[2] > 0)
+            return 1;
+    }
+    return 0;
+}
+
+/* Folds among the faces marked in check (consumed), repaired by halving
+ * until none is left; faces around every changed vertex are marked in
+ * touched (may be NULL).  scratch: face_count bytes.  Returns repairs. */
+static size_t unfold(moves *mv, uint8_t *check, uint8_t *scratch, uint8_t *touched)
+{
+    size_t nf = mv->m->face_count, repairs = 0;
+    for (;;) {
+        size_t changed = 0;
+        memset(scratch, 0, nf);
+        for (size_t f = 0; f < nf; f++)
+            if (check[f] && folded(mv, f)) {
+                changed += hold_face(mv, f, scratch);
+                repairs++;
+            }
+        memcpy(check, scratch, nf);
+        if (touched)
+            for (size_t f = 0; f < nf; f++)
+                touched[f] |= scratch[f];
+        if (!changed)
+            break;
+    }
+    return repairs;
+}
+
+static tt_status moves_init(tt_context *ctx, moves *mv, tt_mesh *m)
+{
+    memset(mv, 0, sizeof *mv);
+    mv->m = m;
+    size_t nv = m->point_count, nf = m->face_count, fs = m->face_size;
+    mv->p0 = tt_alloc(ctx, 3 * (nv ? nv : 1) * sizeof *mv->p0);
+    mv->p1 = tt_alloc(ctx, 3 * (nv ? nv : 1) * sizeof *mv->p1);
+    mv->halved = tt_calloc(ctx, nv ? nv : 1, 1);
+    mv->vf_start = tt_calloc(ctx, nv + 1, sizeof *mv->vf_start);
+    mv->vf = tt_calloc(ctx, fs * nf + 1, sizeof *mv->vf);
+    mv->fn = tt_calloc(ctx, 3 * nf + 3, sizeof *mv->fn);
+    if (!mv->p0 || !mv->p1 || !mv->halved || !mv->vf_start || !mv->vf || !mv->fn)
+        return tt_error(ctx, TT_ERR_NOMEM, "fit.c: out of memory for %zu points", nv);
+    memcpy(mv->p0, m->points, 3 * nv * sizeof *mv->p0);
+    for (size_t i = 0; i < fs * nf; i++)
+        mv->vf_start[m->faces[i] + 1]++;
+    for (size_t v = 0; v < nv; v++)
+        mv->vf_start[v + 1] += mv->vf_start[v];
+    for (size_t f = 0; f < nf; f++)
+        for (size_t k = 0; k < fs; k++) {
+            uint32_t v = m->faces[fs * f + k];
+            mv->vf[mv->vf_start[v]++] = (uint32_t)f;
+        }
+    for (size_t v = nv; v > 0; v--)
+        mv->vf_start[v] = mv->vf_start[v - 1];
+    mv->vf_start[0] = 0;
+    for (size_t f = 0; f < nf; f++) { /* sum of the corners: 2 x vector area */
+        double *N = &mv->fn[3 * f];
+        for (unsigned k = 0; k < fs; k++) {
+            double c[3];
+            corner(mv->p0, &m->faces[fs * f], (unsigned)fs, k, c);
+            N[0] += c[0], N[1] += c[1], N[2] += c[2];
+        }
+    }
+    return TT_OK;
+}
+
+static void moves_free(tt_context *ctx, moves *mv)
+{
+    tt_free(ctx, mv->p0);
+    tt_free(ctx, mv->p1);
+    tt_free(ctx, mv->halved);
+    tt_free(ctx, mv->vf_start);
+    tt_free(ctx, mv->vf);
+    tt_free(ctx, mv->fn);
+}
+
+/* Largest squared move of face f's vertices as they are placed now. */
+static double face_move(const moves *mv, size_t f)
+{
+    const tt_mesh *m = mv->m;
+    double worst = 0.0;
+    for (unsigned k = 0; k < m->face_size; k++) {
+        size_t v = m->faces[(size_t)m->face_size * f + k];
+        const double *p = &m->points[3 * v], *o = &mv->p0[3 * v];
+        double e = (p[0] - o[0]) * (p[0] - o[0]) + (p[1] - o[1]) * (p[1] - o[1]) +
+                   (p[2] - o[2]) * (p[2] - o[2]);
+        if (e > worst)
+            worst = e;
+    }
+    return worst;
+}
+
+/* The guard: new intersecting pairs (tt_selfint_delta) held back by halving
+ * (then folds around them repaired) until none is left; only the faces
+ * around changed vertices are tested again.  *left = new pairs that remain
+ * when nothing more can be held back (does not happen: a pair whose
+ * vertices are all back where subdivision put them is not new). */
+static tt_status guard(tt_context *ctx, moves *mv, size_t *repairs, size_t *left)
+{
+    tt_mesh *m = mv->m;
+    size_t nf = m->face_count, cap = 4096, count = 0;
+    tt_selfint_delta *idx = NULL;
+    uint8_t *dirty = tt_calloc(ctx, nf + 1, 1), *check = tt_calloc(ctx, nf + 1, 1),
+            *scratch = tt_calloc(ctx, nf + 1, 1);
+    uint32_t *pairs = tt_alloc(ctx, 2 * cap * sizeof *pairs);
+    tt_status st = TT_OK;
+    if (!dirty || !check || !scratch || !pairs)
+        st = tt_error(ctx, TT_ERR_NOMEM, "fit.c: out of memory for the guard of %zu faces", nf);
+    if (!st) /* the boxes swept from p0 to p1 hold every halved state */
+        st = tt_selfint_delta_create(ctx, &(tt_mesh){.points = mv->p1, .point_count = m->point_count,
+                                                     .faces = m->faces, .face_count = nf,
+                                                     .face_size = m->face_size},
+                                     mv->p0, &idx);
+    *repairs = *left = 0;
+    /* first round: every face that moved */
+    for (size_t f = 0; !st && f < nf; f++)
+        for (unsigned k = 0; k < m->face_size; k++)
+            if (moving(mv, m->faces[(size_t)m->face_size * f + k]))
+                dirty[f] = 1;
+    while (!st) {
+        st = tt_selfint_delta_new_pairs(ctx, idx, m, dirty, &count, pairs, cap);
+        if (st || count == 0)
+            break;
+        if (count > cap)
+            count = cap; /* repair these; the others show up again */
+        memset(dirty, 0, nf);
+        size_t changed = 0;
+        for (size_t i = 0; i < count; i++) {
+            /* the face that moved more first; the other when it cannot */
+            uint32_t a = pairs[2 * i], b = pairs[2 * i + 1];
+            if (face_move(mv, b) > face_move(mv, a))
+                a = b, b = pairs[2 * i];
+            size_t c = hold_face(mv, a, dirty);
+            changed += c ? c : hold_face(mv, b, dirty);
+        }
+        *repairs += count;
+        if (!changed) {
+            *left = count;
+            break;
+        }
+        memcpy(check, dirty, nf);
+        *repairs += unfold(mv, check, scratch, dirty);
+    }
+    tt_free(ctx, dirty);
+    tt_free(ctx, check);
+    tt_free(ctx, scratch);
+    tt_free(ctx, pairs);
+    tt_selfint_delta_destroy(idx);
+    return st;
+}
+
+/* ---- the relaxation: projection rounds with tangential smoothing between -- */
+
+typedef struct {
+    size_t *start; /* vertex -> gathered cones (CSR); full[v]: use the index */
+    uint32_t *ids;
+    uint8_t *full, *active, *boundary;
+    double *limit, *weight;
+    size_t *nb_start; /* vertex -> edge neighbours (CSR) */
+    uint32_t *nb;
+} relax;
+
+static void relax_free(tt_context *ctx, relax *rx)
+{
+    tt_free(ctx, rx->start);
+    tt_free(ctx, rx->ids);
+    tt_free(ctx, rx->full);
+    tt_free(ctx, rx->active);
+    tt_free(ctx, rx->boundary);
+    tt_free(ctx, rx->limit);
+    tt_free(ctx, rx->weight);
+    tt_free(ctx, rx->nb_start);
+    tt_free(ctx, rx->nb);
+}
+
+/* Edge neighbours of every vertex (deduplicated) and boundary vertices (on
+ * an edge of one face). */
+static tt_status neighbours(tt_context *ctx, const tt_mesh *m, relax *rx)
+{
+    size_t nv = m->point_count, nf = m->face_count, fs = m->face_size;
+    rx->nb_start = tt_calloc(ctx, nv + 1, sizeof *rx->nb_start);
+    rx->nb = tt_calloc(ctx, 2 * fs * nf + 1, sizeof *rx->nb);
+    rx->boundary = tt_calloc(ctx, nv + 1, 1);
+    if (!rx->nb_start || !rx->nb || !rx->boundary)
+        return tt_error(ctx, TT_ERR_NOMEM, "fit.c: out of memory for the neighbours of %zu points", nv);
+    for (size_t f = 0; f < nf; f++)
+        for (size_t k = 0; k < fs; k++) {
+            rx->nb_start[m->faces[fs * f + k] + 1]++;
+            rx->nb_start[m->faces[fs * f + (k + 1) % fs] + 1]++;
+        }
+    for (size_t v = 0; v < nv; v++)
+        rx->nb_start[v + 1] += rx->nb_start[v];
+    for (size_t f = 0; f < nf; f++)
+        for (size_t k = 0; k < fs; k++) {
+            uint32_t a = m->faces[fs * f + k], b = m->faces[fs * f + (k + 1) % fs];
+            rx->nb[rx->nb_start[a]++] = b;
+            rx->nb[rx->nb_start[b]++] = a;
+        }
+    for (size_t v = nv; v > 0; v--)
+        rx->nb_start[v] = rx->nb_start[v - 1];
+    rx->nb_start[0] = 0;
+    /* dedupe in place: an interior edge is listed twice (once per face), a
+     * boundary edge once */
+    size_t out = 0;
+    for (size_t v = 0; v < nv; v++) {
+        size_t b = rx->nb_start[v], e = rx->nb_start[v + 1], first = out;
+        rx->nb_start[v] = first;
+        for (size_t i = b; i < e; i++) {
+            uint32_t w = rx->nb[i];
+            int seen = 0, times = 0;
+            for (size_t j = first; j < out; j++)
+                seen |= rx->nb[j] == w;
+            for (size_t j = b; j < e; j++)
+                times += rx->nb[j] == w;
+            if (times == 1)
+                rx->boundary[v] = 1;
+            if (!seen)
+                rx->nb[out++] = w;
+        }
+    }
+    rx->nb_start[nv] = out;
+    return TT_OK;
+}
+
+static double eval_at(const tt_ideal *ideal, const relax *rx, size_t v, const double q[3])
+{
+    return rx->full[v] ? tt_ideal_distance(ideal, q, NULL)
+                       : tt_ideal_distance_among(ideal, rx->ids + rx->start[v],
+                                                 rx->start[v + 1] - rx->start[v], q, NULL);
+}
+
+/* One projection round: every projecting vertex (tube parts: round 0 only)
+ * along its current normal to the first crossing, if that stays within its
+ * limit of p0.  Counts the vertices that found no surface in unreached[0]
+ * (joint regions) and unreached[1] (tube parts). */
+static void project(const tt_ideal *ideal, const relax *rx, tt_mesh *m, const double *p0,
+                    const tt_subdivide_options *opt, int round, size_t unreached[2])
+{
+    unreached[0] = unreached[1] = 0;
+    for (size_t v = 0; v < m->point_count; v++) {
+        if (rx->active[v] != 1 && !(rx->active[v] == 3 && round == 0))
+            continue;
+        double *p = &m->points[3 * v];
+        const float *nf = &m->normals[3 * v];
+        double n[3] = {nf[0], nf[1], nf[2]};
+        if (n[0] == 0.0 && n[1] == 0.0 && n[2] == 0.0)
+            continue;
+        double d = eval_at(ideal, rx, v, p), lim = rx->limit[v];
+        double tol = 1e-6 * lim;
+        if (fabs(d) <= tol)
+            continue;
+        ray R = {ideal, rx->ids + rx->start[v], rx->start[v + 1] - rx->start[v], rx->full[v], p, n};
+        int found;
+        double t = first_root(&R, d, lim, tol, opt->fit_iterations, &found);
+        double q[3] = {p[0] + t * n[0], p[1] + t * n[1], p[2] + t * n[2]};
+        const double *o = &p0[3 * v];
+        double e2 = (q[0] - o[0]) * (q[0] - o[0]) + (q[1] - o[1]) * (q[1] - o[1]) +
+                    (q[2] - o[2]) * (q[2] - o[2]);
+        if (!found || e2 > lim * lim)
+            unreached[rx->active[v] == 3]++;
         else
-            t1 = t, f1 = f;
+            memcpy(p, q, sizeof q);
     }
-    return fabs(f0) < fabs(f1) ? t0 : t1;
+}
+
+/* One round of tangential Laplacian smoothing (Jacobi, half way to the
+ * neighbours' centroid, the normal component removed) of the active
+ * interior vertices, each kept within its limit of p0; tmp: 3 x points. */
+static void smooth(const relax *rx, tt_mesh *m, const double *p0, double *tmp)
+{
+    size_t nv = m->point_count;
+    memcpy(tmp, m->points, 3 * nv * sizeof *tmp);
+    for (size_t v = 0; v < nv; v++) {
+        size_t b = rx->nb_start[v], e = rx->nb_start[v + 1];
+        if ((rx->active[v] != 1 && rx->active[v] != 2) || rx->boundary[v] || e == b)
+            continue;
+        double c[3] = {0, 0, 0};
+        for (size_t i = b; i < e; i++)
+            for (int k = 0; k < 3; k++)
+                c[k] += tmp[3 * (size_t)rx->nb[i] + k];
+        const double *p = &tmp[3 * v];
+        const float *n = &m->normals[3 * v];
+        double D[3];
+        for (int k = 0; k < 3; k++)
+            D[k] = c[k] / (double)(e - b) - p[k];
+        /* a vertex that folded in an earlier round (active 2) is smoothed in
+         * full: it spans the fold between its projected neighbours */
+        double dn = rx->active[v] == 2 ? 0.0 : D[0] * n[0] + D[1] * n[1] + D[2] * n[2];
+        double q[3], e2 = 0;
+        for (int k = 0; k < 3; k++) {
+            q[k] = p[k] + 0.5 * (D[k] - dn * n[k]);
+            e2 += (q[k] - p0[3 * v + k]) * (q[k] - p0[3 * v + k]);
+        }
+        if (e2 <= rx->limit[v] * rx->limit[v])
+            memcpy(&m->points[3 * v], q, sizeof q);
+    }
+}
+
+/* New intersecting face pairs among the faces of joint regions (a relaxing
+ * or spanning vertex) after a round: their vertices stop projecting and
+ * span.  *fresh = vertices newly spanning. */
+static tt_status span_new_pairs(tt_context *ctx, moves *mv, relax *rx, size_t *fresh)
+{
+    tt_mesh *m = mv->m;
+    size_t nf = m->face_count, cap = 4096, count = 0;
+    *fresh = 0;
+    uint8_t *dirty = tt_calloc(ctx, nf + 1, 1);
+    uint32_t *pairs = tt_alloc(ctx, 2 * cap * sizeof *pairs);
+    tt_selfint_delta *idx = NULL;
+    tt_status st = TT_OK;
+    if (!dirty || !pairs)
+        st = tt_error(ctx, TT_ERR_NOMEM, "fit.c: out of memory for the guard of %zu faces", nf);
+    size_t any = 0;
+    for (size_t f = 0; !st && f < nf; f++)
+        for (unsigned k = 0; k < m->face_size; k++) {
+            uint8_t a = rx->active[m->faces[(size_t)m->face_size * f + k]];
+            if (a == 1 || a == 2)
+                dirty[f] = 1;
+        }
+    for (size_t f = 0; f < nf; f++)
+        any += dirty[f];
+    if (!st && any)
+        st = tt_selfint_delta_create(ctx, m, mv->p0, &idx);
+    if (!st && any)
+        st = tt_selfint_delta_new_pairs(ctx, idx, m, dirty, &count, pairs, cap);
+    if (count > cap)
+        count = cap;
+    for (size_t i = 0; !st && i < 2 * count; i++)
+        for (unsigned k = 0; k < m->face_size; k++) {
+            uint32_t v = m->faces[(size_t)m->face_size * pairs[i] + k];
+            if (rx->active[v] == 1 || rx->active[v] == 3)
+                rx->active[v] = 2, (*fresh)++;
+        }
+    tt_selfint_delta_destroy(idx);
+    tt_free(ctx, dirty);
+    tt_free(ctx, pairs);
+    return st;
 }
 
 tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
@@ -213,57 +678,187 @@ tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
     tt_status st = tt_ideal_create(ctx, tree, &ideal);
     if (st)
         return st;
+    size_t nv = mesh->point_count, nf = mesh->face_count;
     bins before, after;
-    st = bins_init(ctx, &before, mesh->point_count);
-    if (st) {
-        tt_ideal_destroy(ideal);
-        return st;
+    moves mv;
+    relax rx;
+    uint8_t *check = NULL, *scratch = NULL;
+    double *tmp = NULL;
+    memset(&before, 0, sizeof before);
+    memset(&after, 0, sizeof after);
+    memset(&mv, 0, sizeof mv);
+    memset(&rx, 0, sizeof rx);
+    int ready = 0; /* mv.p0 holds the points as they came */
+    st = bins_init(ctx, &before, nv);
+    if (!st)
+        st = bins_init(ctx, &after, nv);
+    if (!st)
+        st = moves_init(ctx, &mv, mesh);
+    ready = !st;
+    if (!st)
+        st = neighbours(ctx, mesh, &rx);
+    if (!st) {
+        check = tt_alloc(ctx, nf + 1);
+        scratch = tt_alloc(ctx, nf + 1);
+        tmp = tt_alloc(ctx, 3 * (nv ? nv : 1) * sizeof *tmp);
+        rx.start = tt_calloc(ctx, nv + 1, sizeof *rx.start);
+        rx.full = tt_calloc(ctx, nv + 1, 1);
+        rx.active = tt_calloc(ctx, nv + 1, 1);
+        rx.limit = tt_calloc(ctx, nv + 1, sizeof *rx.limit);
+        rx.weight = tt_calloc(ctx, nv + 1, sizeof *rx.weight);
+        if (!check || !scratch || !tmp || !rx.start || !rx.full || !rx.active || !rx.limit || !rx.weight)
+            st = tt_error(ctx, TT_ERR_NOMEM, "fit.c: out of memory for %zu points", nv);
     }
-    st = bins_init(ctx, &after, mesh->point_count);
-    if (st) {
-        bins_free(ctx, &before);
-        tt_ideal_destroy(ideal);
-        return st;
-    }
-    double zone = TT_JOINT_ZONE;
-    size_t moved = 0;
-    double max_step = 0.0;
-    for (size_t i = 0; i < mesh->point_count; i++) {
-        double *p = &mesh->points[3 * i];
-        const float *nf = &mesh->normals[3 * i];
-        double n[3] = {nf[0], nf[1], nf[2]};
+    /* each vertex: where it is, its weight and limit, the cones that matter
+     * within twice its limit (projection from a point up to the limit away,
+     * up to the limit along the normal) */
+    const double zone = TT_JOINT_ZONE;
+    size_t cap = 0, used = 0;
+    uint32_t ids[FIT_GATHER_MAX];
+    double lim_guess = 0.0; /* the previous vertex's limit: neighbours in memory are near */
+    for (size_t i = 0; !st && i < nv; i++) {
+        const double *p = &mv.p0[3 * i];
         tt_ideal_info info;
-        double d = tt_ideal_distance(ideal, p, &info);
+        double d, slack = 4.0 * lim_guess;
+        size_t k = tt_ideal_gather(ideal, p, slack, ids, FIT_GATHER_MAX, &d, &info);
         bins_add(&before, d, &info, zone);
-        /* weight and step limit: fit_joint_weight / fit_max_step_joint at
-         * joints, 1 / fit_max_step on tube parts, smoothly in between */
         double x = tube_factor(&info, opt->fit_blend_start, opt->fit_blend_end);
+        double xl = tube_factor(&info, opt->fit_blend_end, 1.5 * opt->fit_blend_end);
         double w = opt->fit_joint_weight + (1.0 - opt->fit_joint_weight) * x;
         double r = info.radius > 0 ? info.radius : 1.0;
-        double limit = r * (opt->fit_max_step_joint + (opt->fit_max_step - opt->fit_max_step_joint) * x);
-        if (w > 0.0 && (n[0] != 0.0 || n[1] != 0.0 || n[2] != 0.0) && d != 0.0) {
-            double t = root_along_normal(ideal, p, n, d, limit, opt->fit_iterations) * w;
-            if (t != 0.0) {
-                double q[3] = {p[0] + t * n[0], p[1] + t * n[1], p[2] + t * n[2]};
-                tt_ideal_info qi;
-                double dq = tt_ideal_distance(ideal, q, &qi);
-                if (fabs(dq) < fabs(d)) { /* only moves that bring the vertex closer */
-                    memcpy(p, q, sizeof q);
-                    d = dq, info = qi;
-                    moved++;
-                    if (fabs(t) / r > max_step)
-                        max_step = fabs(t) / r;
-                }
-            }
+        double limit = r * (opt->fit_max_step_joint + (opt->fit_max_step - opt->fit_max_step_joint) * xl);
+        rx.start[i] = used;
+        rx.limit[i] = limit;
+        rx.weight[i] = w;
+        rx.active[i] = !(w > 0.0 && isfinite(d) && limit > 0) ? 0 : x < 1.0 ? 1 : 3;
+        if (!rx.active[i])
+            continue;
+        lim_guess = limit;
+        if (4.0 * limit > slack) /* the guess was short: gather again */
+            k = tt_ideal_gather(ideal, p, 4.0 * limit, ids, FIT_GATHER_MAX, NULL, NULL);
+        if (k > FIT_GATHER_MAX) {
+            rx.full[i] = 1;
+            continue;
         }
-        bins_add(&after, d, &info, zone);
+        if (used + k > cap) {
+            size_t nc = cap ? 2 * cap : 8 * (nv + 1);
+            while (nc < used + k)
+                nc *= 2;
+            uint32_t *grown = tt_realloc(ctx, rx.ids, nc * sizeof *grown);
+            if (!grown) {
+                st = tt_error(ctx, TT_ERR_NOMEM, "fit.c: out of memory for %zu cone indices", nc);
+                break;
+            }
+            rx.ids = grown, cap = nc;
+        }
+        memcpy(rx.ids + used, ids, k * sizeof *ids);
+        used += k;
     }
-    s->moved_vertices = moved;
-    s->max_step = max_step;
-    bins_finish(&before, &s->before_fit);
-    bins_finish(&after, &s->after_fit);
+    if (!st)
+        rx.start[nv] = used;
+    size_t unreached = 0, folds = 0, held = 0, left = 0;
+    /* rounds: project, then let the vertices of faces that fold stop
+     * projecting (they are smoothed in full from then on, spanning the fold
+     * between projected neighbours), smooth; at least fit_relax rounds of
+     * smoothing, more while new folds appear */
+    size_t spanned = 0, unreached_tube = 0;
+    int pair_passes = 0, last = opt->fit_relax + FIT_EXTRA_ROUNDS;
+    for (int round = 0; !st; round++) {
+        if (round > 0)
+            st = tt_mesh_compute_normals(ctx, mesh);
+        if (st)
+            break;
+        size_t u[2];
+        project(ideal, &rx, mesh, mv.p0, opt, round, u);
+        if (round == 0)
+            unreached_tube = u[1];
+        unreached = unreached_tube + u[0];
+        size_t fresh = 0;
+        for (size_t f = 0; f < nf; f++)
+            if (folded(&mv, f))
+                for (unsigned k = 0; k < mesh->face_size; k++) {
+                    uint32_t v = mesh->faces[(size_t)mesh->face_size * f + k];
+                    if (rx.active[v] == 1 || rx.active[v] == 3)
+                        rx.active[v] = 2, fresh++;
+                }
+        if (round >= opt->fit_relax && !fresh && opt->fit_check && pair_passes < FIT_PAIR_PASSES &&
+            round < last) {
+            /* faces of the joint regions that intersect anew span too */
+            size_t more = 0;
+            st = span_new_pairs(ctx, &mv, &rx, &more);
+            pair_passes++;
+            fresh += more;
+            if (more && last < round + opt->fit_relax)
+                last = round + opt->fit_relax;
+        }
+        spanned += fresh;
+        if (st || (round >= opt->fit_relax && (!fresh || round >= last)))
+            break;
+        smooth(&rx, mesh, mv.p0, tmp);
+    }
+    /* a relaxing vertex the last round could not bring onto the surface
+     * (smoothed away from where it was, and no surface within its limit),
+     * and a spanning one farther from the surface than before, go back:
+     * smoothing alone must not make a vertex worse */
+    for (size_t i = 0; !st && i < nv; i++)
+        if (rx.active[i] == 1 || rx.active[i] == 2) {
+            const double *p = &mesh->points[3 * i];
+            double d = fabs(eval_at(ideal, &rx, i, p));
+            if (rx.active[i] == 1 ? d > 1e-5 * rx.limit[i] : d > fabs(eval_at(ideal, &rx, i, &mv.p0[3 * i])))
+                memcpy(&mesh->points[3 * i], &mv.p0[3 * i], 3 * sizeof(double));
+        }
+    if (!st) { /* the full moves, weighted; folds anywhere, then the guard */
+        for (size_t i = 0; i < nv; i++)
+            for (int k = 0; k < 3; k++) {
+                double a = mv.p0[3 * i + k], b = mesh->points[3 * i + k];
+                mv.p1[3 * i + k] = rx.weight[i] == 1.0 ? b : a + rx.weight[i] * (b - a);
+                mesh->points[3 * i + k] = mv.p1[3 * i + k];
+            }
+        memset(check, 1, nf);
+        folds = unfold(&mv, check, scratch, NULL);
+        if (opt->fit_check)
+            st = guard(ctx, &mv, &held, &left);
+    }
+    size_t moved = 0;
+    double max_step = 0.0;
+    for (size_t i = 0; !st && i < nv; i++) {
+        tt_ideal_info info;
+        const double *p = &mesh->points[3 * i], *o = &mv.p0[3 * i];
+        /* the gathered cones are exact within the limit of p0 */
+        double d = rx.active[i] && !rx.full[i]
+                       ? tt_ideal_distance_among(ideal, rx.ids + rx.start[i],
+                                                 rx.start[i + 1] - rx.start[i], p, &info)
+                       : tt_ideal_distance(ideal, p, &info);
+        bins_add(&after, d, &info, zone);
+        if (p[0] != o[0] || p[1] != o[1] || p[2] != o[2]) {
+            double r = info.radius > 0 ? info.radius : 1.0;
+            double step = sqrt((p[0] - o[0]) * (p[0] - o[0]) + (p[1] - o[1]) * (p[1] - o[1]) +
+                               (p[2] - o[2]) * (p[2] - o[2])) / r;
+            moved++;
+            if (step > max_step)
+                max_step = step;
+        }
+    }
+    if (!st) {
+        s->moved_vertices = moved;
+        s->max_step = max_step;
+        s->fit_unreached = unreached;
+        s->fit_spanned = spanned;
+        s->fit_folds_held = folds;
+        s->fit_guard_held = held;
+        s->fit_new_intersections = left;
+        bins_finish(&before, &s->before_fit);
+        bins_finish(&after, &s->after_fit);
+    } else if (ready) { /* leave the mesh as it came */
+        memcpy(mesh->points, mv.p0, 3 * nv * sizeof *mesh->points);
+    }
+    tt_free(ctx, check);
+    tt_free(ctx, scratch);
+    tt_free(ctx, tmp);
+    relax_free(ctx, &rx);
+    moves_free(ctx, &mv);
     bins_free(ctx, &before);
     bins_free(ctx, &after);
     tt_ideal_destroy(ideal);
-    return TT_OK;
+    return st;
 }

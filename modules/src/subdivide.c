@@ -55,8 +55,9 @@ void tt_subdivide_options_default(tt_subdivide_options *opt)
     opt->fit_joint_weight = 1.0;
     opt->fit_check = 1;
     opt->fit_max_step = 0.1;
-    opt->fit_max_step_joint = 0.5;
-    opt->fit_iterations = 3;
+    opt->fit_max_step_joint = 1.0;
+    opt->fit_iterations = 16;
+    opt->fit_relax = 3;
 }
 
 /* Area-weighted face normals summed into acc (float: at most a few faces
@@ -181,66 +182,18 @@ static tt_status carry_face_segment(tt_context *ctx, const tt_mesh *base, int le
     return TT_OK;
 }
 
-static size_t count_self_intersections(tt_context *ctx, const tt_mesh *m, tt_status *st)
-{
-    tt_check_options co = {1};
-    tt_mesh_report r;
-    *st = tt_mesh_check(ctx, m, &co, &r);
-    return r.self_intersections;
-}
-
-/* The fit with a guard against new self-intersections: at joints the ideal
- * union has a concave crease, and moving crotch vertices outward along their
- * normals can push the two sides through each other.  With opt->fit_check
- * the result is checked (tt_mesh_check's triangle-triangle test); while it
- * has more intersecting face pairs than the unfitted mesh, the joint weight
- * is halved (1, 0.5, 0.25, then 0) and the fit redone from the unfitted
- * points.  stats record the weight used and both counts. */
+/* The fit (fit.c: along the normals onto the ideal surface, folds and, with
+ * opt->fit_check, new self-intersections held back locally), then normals
+ * of the fitted surface. */
 static tt_status fit_checked(tt_context *ctx, tt_mesh *m, const tt_tree *tree,
                              const tt_subdivide_options *opt, tt_subdivide_stats *s)
 {
-    tt_status st = TT_OK;
-    if (!opt->fit_check) {
-        st = tt_fit_ideal(ctx, m, tree, opt, s);
-        s->fit_joint_weight_used = opt->fit_joint_weight;
-        return !st && s->moved_vertices ? tt_mesh_compute_normals(ctx, m) : st;
-    }
-    size_t before = count_self_intersections(ctx, m, &st);
-    if (st)
-        return st;
-    size_t n = 3 * m->point_count;
-    double *keep = tt_alloc(ctx, n * sizeof *keep);
-    float *keepn = tt_alloc(ctx, n * sizeof *keepn);
-    if (!keep || !keepn) {
-        tt_free(ctx, keep);
-        tt_free(ctx, keepn);
-        return tt_error(ctx, TT_ERR_NOMEM, "subdivide.c: out of memory for %zu points", m->point_count);
-    }
-    memcpy(keep, m->points, n * sizeof *keep);
-    memcpy(keepn, m->normals, n * sizeof *keepn);
-    tt_subdivide_options o = *opt;
-    size_t after = before;
-    for (;;) {
-        st = tt_fit_ideal(ctx, m, tree, &o, s);
-        if (!st && s->moved_vertices)
-            st = tt_mesh_compute_normals(ctx, m);
-        if (st)
-            break;
-        after = count_self_intersections(ctx, m, &st);
-        if (st || after <= before || o.fit_joint_weight == 0.0)
-            break;
-        o.fit_joint_weight = o.fit_joint_weight > 0.2 ? 0.5 * o.fit_joint_weight : 0.0;
-        memcpy(m->points, keep, n * sizeof *keep);
-        memcpy(m->normals, keepn, n * sizeof *keepn);
-    }
-    tt_free(ctx, keep);
-    tt_free(ctx, keepn);
-    s->fit_joint_weight_used = o.fit_joint_weight;
-    s->self_intersections_before = before;
-    s->self_intersections_after = after;
-    if (!st && after > before)
-        tt_warn(ctx, "tt_subdivide: the fit left %zu intersecting face pairs, the plain "
-                "subdivision had %zu", after, before);
+    tt_status st = tt_fit_ideal(ctx, m, tree, opt, s);
+    if (!st)
+        st = tt_mesh_compute_normals(ctx, m);
+    if (!st && s->fit_new_intersections)
+        tt_warn(ctx, "tt_subdivide: the fit left %zu new intersecting face pairs",
+                s->fit_new_intersections);
     return st;
 }
 
@@ -259,10 +212,11 @@ tt_status tt_subdivide(tt_context *ctx, const tt_mesh *base, const tt_tree *tree
     if (opt.fit == TT_FIT_IDEAL &&
         !(opt.fit_blend_start >= 0 && opt.fit_blend_end > opt.fit_blend_start &&
           opt.fit_max_step > 0 && opt.fit_max_step_joint > 0 && opt.fit_iterations >= 1 &&
+          opt.fit_relax >= 0 && opt.fit_relax <= 100 &&
           opt.fit_joint_weight >= 0 && opt.fit_joint_weight <= 1))
         return tt_error(ctx, TT_ERR_USAGE,
                         "tt_subdivide: fit needs 0 <= blend_start < blend_end, max steps > 0, "
-                        "iterations >= 1, joint weight in [0, 1]");
+                        "iterations >= 1, relax in 0..100, joint weight in [0, 1]");
     tt_subdivide_stats local;
     tt_subdivide_stats *s = stats ? stats : &local;
     memset(s, 0, sizeof *s);

@@ -8,8 +8,8 @@ add_executable(bench_write bench_write.c)
 target_link_libraries(bench_write PRIVATE tt_mesher m)
 tt_strict(bench_write)
 if(NOT TT_MESHER_ONLY)
-  # osd: subdivision and mesh export
-  foreach(b bench_subdivide bench_export bench_extract)
+  # osd: subdivision and mesh export; fit: the radius-exact fit vs --fit none
+  foreach(b bench_subdivide bench_export bench_extract bench_fit)
     add_executable(${b} ${b}.c)
     target_link_libraries(${b} PRIVATE tt_modules tt_extraction tt_mesher m)
     tt_strict(${b})

@@ -275,6 +275,19 @@ void tt_ideal_destroy(tt_ideal *ideal);
 /* Signed distance (mm) from p to the ideal surface, negative inside.
  * info may be NULL.  Thread-safe for concurrent calls on one tt_ideal. */
 double tt_ideal_distance(const tt_ideal *ideal, const double p[3], tt_ideal_info *info);
+/* Many queries near one point (the fit's root finding along a normal): the
+ * indices of every round cone whose signed distance at p is within `slack`
+ * of the nearest one's.  For every point within s of p, slack = 2 s holds
+ * its nearest cone, so tt_ideal_distance_among over the gathered set is
+ * exact there.  Writes up to max indices and returns how many qualify (more
+ * than max: fall back to tt_ideal_distance); *distance and info (each may be
+ * NULL) as tt_ideal_distance(p) gives them.  Thread-safe like the above. */
+size_t tt_ideal_gather(const tt_ideal *ideal, const double p[3], double slack, uint32_t *ids,
+                       size_t max, double *distance, tt_ideal_info *info);
+/* tt_ideal_distance over the cones ids[0..n) only (INFINITY for n = 0);
+ * info as there (its joint fields from the whole tree). */
+double tt_ideal_distance_among(const tt_ideal *ideal, const uint32_t *ids, size_t n,
+                               const double p[3], tt_ideal_info *info);
 
 /* ------------------------------------------------------------------------ */
 /* Preparation (before tiling): the paper's "artifacts" (§3-§5) fixed on the */
@@ -426,6 +439,23 @@ typedef struct tt_mesh_report {
 
 tt_status tt_mesh_check(tt_context *ctx, const tt_mesh *mesh, const tt_check_options *opt,
                         tt_mesh_report *report);
+
+/* Self-intersections that moving the points creates (the fit of modules/
+ * guards itself with it), with the same exact test as tt_mesh_check.  The
+ * index holds the faces' boxes swept from `from` (the points before, kept by
+ * pointer: it must outlive the index) to mesh->points at creation; every
+ * later state with each point between its two positions is covered. */
+typedef struct tt_selfint_delta tt_selfint_delta;
+tt_status tt_selfint_delta_create(tt_context *ctx, const tt_mesh *mesh, const double *from,
+                                  tt_selfint_delta **out);
+/* Face pairs with at least one face marked in dirty[face_count] (NULL: all)
+ * that meet with the current mesh->points but did not with `from`: *count
+ * of them, the first max_pairs in pairs[2 * max_pairs] (smaller face first;
+ * pairs may be NULL).  Cost: the dirty faces' neighbourhoods only. */
+tt_status tt_selfint_delta_new_pairs(tt_context *ctx, const tt_selfint_delta *index,
+                                     const tt_mesh *mesh, const uint8_t *dirty, size_t *count,
+                                     uint32_t *pairs, size_t max_pairs);
+void tt_selfint_delta_destroy(tt_selfint_delta *index);
 
 /* ------------------------------------------------------------------------ */
 /* Files.  Readers never modify their input; writers write to a temporary    */

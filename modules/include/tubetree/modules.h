@@ -42,13 +42,18 @@ typedef struct tt_subdivide_options {
     double fit_blend_end;  /* full fit from this distance on (default 2.0); smoothstep
                               in between                                              */
     double fit_joint_weight; /* weight of the fit closer than blend_start (default 1)  */
-    int fit_check;         /* check the fitted mesh for self-intersections and halve
-                              the joint weight while it has more than the unfitted
-                              mesh (default 1; costs a triangle-triangle test)        */
-    double fit_max_step;   /* largest total move of one vertex along its normal, in
-                              local radii, on tube parts (default 0.1)                */
-    double fit_max_step_joint; /* the same closer than blend_start (default 0.5)      */
-    int fit_iterations;    /* root-finding steps along the normal (default 3)         */
+    int fit_check;         /* guard against new self-intersections: the face pairs the
+                              fit makes intersect (exact test over the moved faces'
+                              neighbourhoods) have their moves halved until none is
+                              left (default 1)                                        */
+    double fit_max_step;   /* largest move of one vertex along its normal, in local
+                              radii, on tube parts (default 0.1)                      */
+    double fit_max_step_joint; /* the same closer than blend_start (default 1)        */
+    int fit_iterations;    /* distance evaluations per vertex to find the ideal surface
+                              along its normal (default 16)                           */
+    int fit_relax;         /* rounds of tangential smoothing, each followed by another
+                              projection along the new normals (default 3; 0 = one
+                              projection along the subdivision's normals)             */
 } tt_subdivide_options;
 
 void tt_subdivide_options_default(tt_subdivide_options *opt);
@@ -77,9 +82,13 @@ typedef struct tt_subdivide_stats {
     int fitted;              /* the fit ran                                            */
     size_t moved_vertices;   /* vertices the fit moved (weight > 0)                    */
     double max_step;         /* largest total move by the fit, in local radii          */
-    double fit_joint_weight_used;      /* after the self-intersection guard            */
-    size_t self_intersections_before;  /* face pairs, unfitted (with fit_check)       */
-    size_t self_intersections_after;   /* face pairs, output (with fit_check)         */
+    size_t fit_unreached;    /* vertices with no ideal surface within their step limit
+                                along the normal (left where they were)              */
+    size_t fit_spanned;      /* vertices whose projection folded a face: smoothed
+                                between their projected neighbours instead            */
+    size_t fit_folds_held;   /* faces the fit would have folded: their moves halved    */
+    size_t fit_guard_held;   /* new intersecting face pairs the guard held back        */
+    size_t fit_new_intersections; /* new intersecting pairs left (0; with fit_check)   */
     tt_fidelity before_fit;  /* of the refined (limit) mesh; zero unless fitted        */
     tt_fidelity after_fit;   /* of the output; zero unless fitted                      */
     double seconds_refine, seconds_fit, seconds;
