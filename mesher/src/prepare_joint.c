@@ -110,6 +110,36 @@ static int clear_at(const pp_work *w, const branch *br, size_t nb, size_t bi, lo
     return 1;
 }
 
+/* First arc length from J where branch b's ball (clearance x r) is clear of
+ * the others (INFINITY: never): march in steps of a fifth of the local
+ * radius, then bisect. */
+static double clear_offset(const pp_work *w, const branch *br, size_t nb, size_t b, long skip,
+                           const tt_section *J, double rmax, double clr)
+{
+    double L = br[b].len;
+    double lim = 4.0 * rmax * (1.0 + clr) + 1e-9;
+    double prev = 0, x = 0;
+    while (x <= L) {
+        tt_section at;
+        pp_at(w->s[br[b].seg].p, w->s[br[b].seg].n, br[b].reversed, x, &at);
+        double lm = x + lim;
+        if (clear_at(w, br, nb, b, skip, x, lm, clr)) {
+            double lo = prev, hi = x;
+            for (int it = 0; it < 20 && x > 0; it++) {
+                double mid = 0.5 * (lo + hi);
+                if (clear_at(w, br, nb, b, skip, mid, lm, clr)) hi = mid;
+                else lo = mid;
+            }
+            return hi;
+        }
+        prev = x;
+        if (x == L)
+            break;
+        x = fmin(L, x + 0.2 * fmin(at.r, J->r));
+    }
+    return INFINITY;
+}
+
 tt_status pp_joint_offsets(pp_work *w)
 {
     for (size_t i = 0; i < w->n; i++)
@@ -162,31 +192,12 @@ tt_status pp_joint_offsets(pp_work *w)
             long skip = -1;
             if (b == 0) skip = sstar;
             else if ((long)b == sstar) skip = 0;
-            double L = br[b].len;
-            double lim = 4.0 * rmax * (1.0 + clr) + 1e-9;
-            double t = INFINITY, prev = 0;
-            /* march in steps of a fifth of the local radius, then bisect */
-            double x = 0;
-            while (x <= L) {
-                tt_section at;
-                pp_at(w->s[br[b].seg].p, w->s[br[b].seg].n, br[b].reversed, x, &at);
-                double lm = x + lim;
-                if (clear_at(w, br, nb, b, skip, x, lm, clr)) {
-                    double lo = prev, hi = x;
-                    for (int it = 0; it < 20 && x > 0; it++) {
-                        double mid = 0.5 * (lo + hi);
-                        if (clear_at(w, br, nb, b, skip, mid, lm, clr)) hi = mid;
-                        else lo = mid;
-                    }
-                    t = hi;
-                    break;
-                }
-                prev = x;
-                if (x == L)
-                    break;
-                x = fmin(L, x + 0.2 * fmin(at.r, J->r));
-            }
-            tb[b] = t;
+            tb[b] = clear_offset(w, br, nb, b, skip, J, rmax, clr);
+            /* a branch that never clears a widened joint keeps the plain
+             * offset: widening must not drop short leaves wholesale (if it
+             * still folds, verification removes it as the last resort) */
+            if (isinf(tb[b]) && clr > w->opt->clearance)
+                tb[b] = clear_offset(w, br, nb, b, skip, J, rmax, w->opt->clearance);
         }
         /* The hosts' first slabs (straightest: J -> N1, parent: its last
          * slab) end where the children they host stand: a hole that reaches

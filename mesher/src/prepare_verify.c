@@ -231,7 +231,8 @@ tt_status pp_verify(pp_work *w, const tt_tree *built, size_t *pairs, size_t *mar
     }
     /* nothing left to widen, merge or drop at joints: branches that cross
      * away from their joints — the smaller subtree of each crossing pair goes */
-    for (size_t i = 0; i < n && i < maxp && !*marked; i++) {
+    const size_t joint_repairs = *marked;
+    for (size_t i = 0; i < n && i < maxp && !joint_repairs; i++) {
         int32_t a = m.face_segment[pr[2 * i]], b = m.face_segment[pr[2 * i + 1]];
         if ((size_t)a >= w->nwmap || (size_t)b >= w->nwmap)
             continue;
