@@ -178,7 +178,7 @@ tt_status tt_measure_fidelity(tt_context *ctx, const tt_mesh *mesh, const tt_tre
 
 #define FIT_GATHER_MAX 256 /* cones gathered per vertex; more: full queries */
 #define FIT_HALVINGS 6     /* halvings of a move before the vertex stays put */
-#define FIT_EXTRA_ROUNDS 8 /* relaxation rounds beyond fit_relax while folds appear */
+#define FIT_EXTRA_ROUNDS 4 /* relaxation rounds beyond fit_relax while folds appear */
 #define FIT_PAIR_PASSES 3  /* tests for new intersecting pairs during the relaxation */
 
 /* The distance function along one vertex's normal: the gathered cones when
@@ -577,15 +577,19 @@ static void project(const tt_ideal *ideal, const relax *rx, tt_mesh *m, const do
         double n[3] = {nf[0], nf[1], nf[2]};
         if (n[0] == 0.0 && n[1] == 0.0 && n[2] == 0.0)
             continue;
+        const double *o = &p0[3 * v];
         double d = eval_at(ideal, rx, v, p), lim = rx->limit[v];
         double tol = 1e-6 * lim;
         if (fabs(d) <= tol)
             continue;
+        /* every query point stays within lim of p0, where the gathered
+         * cones are exact */
+        double e = sqrt((p[0] - o[0]) * (p[0] - o[0]) + (p[1] - o[1]) * (p[1] - o[1]) +
+                        (p[2] - o[2]) * (p[2] - o[2]));
         ray R = {ideal, rx->ids + rx->start[v], rx->start[v + 1] - rx->start[v], rx->full[v], p, n};
-        int found;
-        double t = first_root(&R, d, lim, tol, opt->fit_iterations, &found);
+        int found = 0;
+        double t = e < lim ? first_root(&R, d, lim - e, tol, opt->fit_iterations, &found) : 0.0;
         double q[3] = {p[0] + t * n[0], p[1] + t * n[1], p[2] + t * n[2]};
-        const double *o = &p0[3 * v];
         double e2 = (q[0] - o[0]) * (q[0] - o[0]) + (q[1] - o[1]) * (q[1] - o[1]) +
                     (q[2] - o[2]) * (q[2] - o[2]);
         if (!found || e2 > lim * lim)
@@ -626,6 +630,60 @@ static void smooth(const relax *rx, tt_mesh *m, const double *p0, double *tmp)
         if (e2 <= rx->limit[v] * rx->limit[v])
             memcpy(&m->points[3 * v], q, sizeof q);
     }
+}
+
+/* Faces with a relaxing or spanning vertex into jf; returns their count. */
+static size_t joint_faces(const moves *mv, const relax *rx, uint32_t *jf)
+{
+    const tt_mesh *m = mv->m;
+    size_t n = 0;
+    for (size_t f = 0; f < m->face_count; f++)
+        for (unsigned k = 0; k < m->face_size; k++) {
+            uint8_t a = rx->active[m->faces[(size_t)m->face_size * f + k]];
+            if (a == 1 || a == 2) {
+                jf[n++] = (uint32_t)f;
+                break;
+            }
+        }
+    return n;
+}
+
+/* Area-weighted unit normals of the relaxing and spanning vertices, from
+ * the joint faces jf (every face around such a vertex is one of them). */
+static void local_normals(moves *mv, const relax *rx, const uint32_t *jf, size_t njf)
+{
+    tt_mesh *m = mv->m;
+    unsigned fs = m->face_size;
+    for (size_t j = 0; j < njf; j++)
+        for (unsigned k = 0; k < fs; k++) {
+            uint32_t v = m->faces[(size_t)fs * jf[j] + k];
+            if (rx->active[v] == 1 || rx->active[v] == 2)
+                m->normals[3 * (size_t)v] = m->normals[3 * (size_t)v + 1] = m->normals[3 * (size_t)v + 2] = 0;
+        }
+    for (size_t j = 0; j < njf; j++) {
+        const uint32_t *q = &m->faces[(size_t)fs * jf[j]];
+        double n[3] = {0, 0, 0};
+        for (unsigned k = 0; k < fs; k++) {
+            double c[3];
+            corner(m->points, q, fs, k, c);
+            n[0] += c[0], n[1] += c[1], n[2] += c[2];
+        }
+        for (unsigned k = 0; k < fs; k++)
+            if (rx->active[q[k]] == 1 || rx->active[q[k]] == 2)
+                for (int i = 0; i < 3; i++)
+                    m->normals[3 * (size_t)q[k] + i] += (float)n[i];
+    }
+    for (size_t j = 0; j < njf; j++)
+        for (unsigned k = 0; k < fs; k++) {
+            uint32_t v = m->faces[(size_t)fs * jf[j] + k];
+            if (rx->active[v] != 1 && rx->active[v] != 2)
+                continue;
+            float *n = &m->normals[3 * (size_t)v];
+            double len = sqrt((double)n[0] * n[0] + (double)n[1] * n[1] + (double)n[2] * n[2]);
+            if (len > 0 && fabs(len - 1.0) > 1e-6)
+                for (int i = 0; i < 3; i++)
+                    n[i] = (float)(n[i] / len);
+        }
 }
 
 /* New intersecting face pairs among the faces of joint regions (a relaxing
@@ -709,9 +767,9 @@ tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
         if (!check || !scratch || !tmp || !rx.start || !rx.full || !rx.active || !rx.limit || !rx.weight)
             st = tt_error(ctx, TT_ERR_NOMEM, "fit.c: out of memory for %zu points", nv);
     }
-    /* each vertex: where it is, its weight and limit, the cones that matter
-     * within twice its limit (projection from a point up to the limit away,
-     * up to the limit along the normal) */
+    /* each vertex: where it is, its weight and limit, and the cones that
+     * can be nearest within its limit of p0 (slack 2 x limit), where all its
+     * queries stay */
     const double zone = TT_JOINT_ZONE;
     size_t cap = 0, used = 0;
     uint32_t ids[FIT_GATHER_MAX];
@@ -719,7 +777,7 @@ tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
     for (size_t i = 0; !st && i < nv; i++) {
         const double *p = &mv.p0[3 * i];
         tt_ideal_info info;
-        double d, slack = 4.0 * lim_guess;
+        double d, slack = 2.0 * lim_guess;
         size_t k = tt_ideal_gather(ideal, p, slack, ids, FIT_GATHER_MAX, &d, &info);
         bins_add(&before, d, &info, zone);
         double x = tube_factor(&info, opt->fit_blend_start, opt->fit_blend_end);
@@ -734,8 +792,8 @@ tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
         if (!rx.active[i])
             continue;
         lim_guess = limit;
-        if (4.0 * limit > slack) /* the guess was short: gather again */
-            k = tt_ideal_gather(ideal, p, 4.0 * limit, ids, FIT_GATHER_MAX, NULL, NULL);
+        if (2.0 * limit > slack) /* the guess was short: gather again */
+            k = tt_ideal_gather(ideal, p, 2.0 * limit, ids, FIT_GATHER_MAX, NULL, NULL);
         if (k > FIT_GATHER_MAX) {
             rx.full[i] = 1;
             continue;
@@ -761,26 +819,32 @@ tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
      * projecting (they are smoothed in full from then on, spanning the fold
      * between projected neighbours), smooth; at least fit_relax rounds of
      * smoothing, more while new folds appear */
+    /* the faces of the joint regions: all that moves after round 0 (faces
+     * that fold in round 0 join them through their spanning vertices) */
+    size_t njf = 0;
+    uint32_t *jf = st ? NULL : tt_alloc(ctx, (nf + 1) * sizeof *jf);
+    if (!st && !jf)
+        st = tt_error(ctx, TT_ERR_NOMEM, "fit.c: out of memory for %zu faces", nf);
     size_t spanned = 0, unreached_tube = 0;
     int pair_passes = 0, last = opt->fit_relax + FIT_EXTRA_ROUNDS;
     for (int round = 0; !st; round++) {
-        if (round > 0)
-            st = tt_mesh_compute_normals(ctx, mesh);
-        if (st)
-            break;
+        if (round > 0) /* normals of the joint regions (the rest no longer move) */
+            local_normals(&mv, &rx, jf, njf);
         size_t u[2];
         project(ideal, &rx, mesh, mv.p0, opt, round, u);
         if (round == 0)
             unreached_tube = u[1];
         unreached = unreached_tube + u[0];
         size_t fresh = 0;
-        for (size_t f = 0; f < nf; f++)
+        for (size_t j = 0; j < (round == 0 ? nf : njf); j++) {
+            size_t f = round == 0 ? j : jf[j];
             if (folded(&mv, f))
                 for (unsigned k = 0; k < mesh->face_size; k++) {
                     uint32_t v = mesh->faces[(size_t)mesh->face_size * f + k];
                     if (rx.active[v] == 1 || rx.active[v] == 3)
                         rx.active[v] = 2, fresh++;
                 }
+        }
         if (round >= opt->fit_relax && !fresh && opt->fit_check && pair_passes < FIT_PAIR_PASSES &&
             round < last) {
             /* faces of the joint regions that intersect anew span too */
@@ -794,6 +858,8 @@ tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
         spanned += fresh;
         if (st || (round >= opt->fit_relax && (!fresh || round >= last)))
             break;
+        if (round == 0 || fresh)
+            njf = joint_faces(&mv, &rx, jf);
         smooth(&rx, mesh, mv.p0, tmp);
     }
     /* a relaxing vertex the last round could not bring onto the surface
@@ -855,6 +921,7 @@ tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
     tt_free(ctx, check);
     tt_free(ctx, scratch);
     tt_free(ctx, tmp);
+    tt_free(ctx, jf);
     relax_free(ctx, &rx);
     moves_free(ctx, &mv);
     bins_free(ctx, &before);
