@@ -330,9 +330,11 @@ double tt_ideal_distance_among(const tt_ideal *ideal, const uint32_t *ids, size_
 /* trees meeting the preconditions (60 slabs, up to 6 children, branch      */
 /* angles up to 150 deg, 25 deg of bend per slab, radius jumps) tile with 0 */
 /* intersecting face pairs at level 0, and a smaller set at level 2 (tests/ */
-/* modules); without verification a fifth of them self-intersect.  The     */
-/* cost: joints widened (wider joint bulges) and a few percent of short     */
-/* leaves dropped; each round is one tiling and one self-intersection test. */
+/* modules); without verification 75 of the 200 self-intersect.  The cost: */
+/* joints widened (wider joint bulges), 4 % of their leaf ends lost (1252 of */
+/* 1385 kept, 1309 unverified), and per round one preparation, one surface  */
+/* and one self-intersection test (demo 1.7 s at level 2; a 10^4-slab       */
+/* random tree full of crossings: 16 rounds, 28 s, and pairs still left).   */
 /* ------------------------------------------------------------------------ */
 typedef struct tt_prepare_options {
     double spacing_factor;   /* cross-section spacing = factor x local diameter (default 1) */
