@@ -15,7 +15,6 @@
  * axis least aligned with n. */
 void tt_perpendicular_(const double n[3], double u[3]);
 
-
 /* The angle (degrees) of a squared chord between unit vectors. */
 double tt_chord2_deg_(double chord2);
 

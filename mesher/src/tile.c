@@ -156,8 +156,8 @@ static inline void square_at(double *p, const tt_section *x, double s, const dou
  * squares a and b into f[0..15], fs[0..3]. */
 static inline void slab_quads(uint32_t *f, int32_t *fs, uint32_t a, uint32_t b, int32_t seg)
 {
-    /* quad k = (a + k, a + k1, b + k1, b + k), k1 = (k + 1) mod 4: as one
-     * loop of 16 (compilers turn it into a few vector additions) */
+    /* quad k = (a + k, a + k1, b + k1, b + k), k1 = (k + 1) mod 4, in groups
+     * of four a + off, b + off (compilers can make vector additions of it) */
     static const uint32_t off[16] = {0, 1, 1, 0, 1, 2, 2, 1, 2, 3, 3, 2, 3, 0, 0, 3};
     for (int j = 0; j < 16; j += 4) {
         f[j] = a + off[j], f[j + 1] = a + off[j + 1];
