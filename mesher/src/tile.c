@@ -141,14 +141,14 @@ typedef struct tiler {
 static inline void square_at(double *p, const tt_section *x, double s, const double n[3],
                              const double u[3])
 {
-    double w[3], c[3] = {x->c[0], x->c[1], x->c[2]}, sr = s * x->r;
-    v3_cross(n, u, w);
+    double c[3] = {x->c[0], x->c[1], x->c[2]}, sr = s * x->r;
+    double cu[3] = {sr * u[0], sr * u[1], sr * u[2]}, cw[3];
+    v3_cross(n, cu, cw); /* s r w = n x (s r u) */
     for (int j = 0; j < 3; j++) {
-        double cu = sr * u[j], cw = sr * w[j];
-        p[j] = c[j] + cu;
-        p[3 + j] = c[j] + cw;
-        p[6 + j] = c[j] - cu;
-        p[9 + j] = c[j] - cw;
+        p[j] = c[j] + cu[j];
+        p[3 + j] = c[j] + cw[j];
+        p[6 + j] = c[j] - cu[j];
+        p[9 + j] = c[j] - cw[j];
     }
 }
 
