@@ -438,9 +438,7 @@ static unsigned attach(tiler *T, size_t ci, int32_t R, unsigned q, const double 
         tt_rotate_min_(mt, K->dir0, u, uc);
         mod = (5u - q) & 3;
     }
-    v3_axpy(-v3_dot(uc, K->dir0), K->dir0, uc);
-    if (!v3_normalize_if(uc, 1e-24))
-        tt_perpendicular_(K->dir0, uc);
+    tt_frame_fix_(K->dir0, uc);
     const tt_segment *g = &T->t->seg[K->seg];
     const tt_section *s = T->t->sec + g->first;
     double u1[3];
@@ -661,9 +659,7 @@ static tt_status tile_segment(tiler *T, int32_t s, const double d0[3])
          * twisted this slab by up to 30 degrees on random trees (2.6 with
          * this; within segments the double reflection stays). */
         tt_rotate_min_(J.n_avg, n1, uJ, u1);
-        v3_axpy(-v3_dot(u1, n1), n1, u1);
-        if (!v3_normalize_if(u1, 1e-24))
-            tt_perpendicular_(n1, u1);
+        tt_frame_fix_(n1, u1);
         for (uint32_t k = 0; k < 4; k++)
             C->a[k] = jb + k;
         C->b = ring(T, &cs[1], n1, u1);
