@@ -441,7 +441,8 @@ struct tt_selfint_delta {
 
 static size_t delta_cell(const tt_selfint_delta *d, int k, double x)
 {
-    return (size_t)fmin((double)(d->dim[k] - 1), fmax(0.0, floor((x - d->glo[k]) / d->hk[k])));
+    double c = (x - d->glo[k]) / d->hk[k], top = (double)(d->dim[k] - 1);
+    return c <= 0 ? 0 : c >= top ? (size_t)top : (size_t)c; /* floor for c > 0 */
 }
 
 void tt_selfint_delta_destroy(tt_selfint_delta *d)
@@ -580,15 +581,13 @@ tt_status tt_selfint_delta_new_pairs(tt_context *ctx, const tt_selfint_delta *d,
                         if (g == f || (g < f && (!dirty || dirty[g])))
                             continue; /* the pair is met from its smaller dirty face */
                         const double *bg = d->box + 6 * (size_t)g;
-                        int overlap = 1;
-                        double lo[3];
-                        for (int k = 0; k < 3; k++) {
-                            if (bf[k] > bg[3 + k] || bg[k] > bf[3 + k]) overlap = 0;
-                            lo[k] = fmax(bf[k], bg[k]);
-                        }
+                        if (bf[0] > bg[3] || bg[0] > bf[3] || bf[1] > bg[4] || bg[1] > bf[4] ||
+                            bf[2] > bg[5] || bg[2] > bf[5])
+                            continue;
                         /* once: in the cell of the overlap's low corner */
-                        if (!overlap || delta_cell(d, 0, lo[0]) != x || delta_cell(d, 1, lo[1]) != y ||
-                            delta_cell(d, 2, lo[2]) != z)
+                        if (delta_cell(d, 0, bf[0] > bg[0] ? bf[0] : bg[0]) != x ||
+                            delta_cell(d, 1, bf[1] > bg[1] ? bf[1] : bg[1]) != y ||
+                            delta_cell(d, 2, bf[2] > bg[2] ? bf[2] : bg[2]) != z)
                             continue;
                         if (faces_meet(m, f, g) && !faces_meet(&before, f, g)) {
                             if (pairs && *count < max_pairs) {
