@@ -50,7 +50,9 @@
  *  - Children nearly parallel to each other land in the same quadrant and
  *    are chained as above; the mesh stays a 2-manifold, the surface near the
  *    joint may narrow (as the paper says for several children per quadrant).
- *    A child exactly along the slab axis (no azimuth) is put in quadrant 0.
+ *    A child along the slab axis (no azimuth: |x|, |y| < 1e-12 for the unit
+ *    dir_0 against u and w) is put in quadrant 0; rounding noise in its
+ *    azimuth (1e-17, as random trees produce) does not decide.
  *  - Forward or backward rule per attachment: chosen by the sign of
  *    dot(dir0(C), t) against the frame of the slab it attaches to.  At the
  *    first level this is the paper's per-group rule; in nested calls it avoids
@@ -370,13 +372,16 @@ static void classify(tiler *T, int32_t list, const double t[3], const double u[3
         nx = T->next[i];
         const double *d = T->kids[i].dir0;
         /* quadrant k spans angles [k 90, (k+1) 90) from u towards w; a child
-         * exactly along t (x = y = 0) goes to quadrant 0 */
+         * along t (no azimuth beyond rounding) goes to quadrant 0 */
         double x = v3_dot(d, u), y = v3_dot(d, w);
+        int along_t = fabs(x) < 1e-12 && fabs(y) < 1e-12;
         /* the four conditions exclude each other; none holds for x = y = 0
          * (quadrant 0).  Summed, not branched on: the quadrant of a child
          * is as good as random to a branch predictor */
         unsigned k = 1u * ((x <= 0) & (y > 0)) + 2u * ((y <= 0) & (x < 0)) +
                      3u * ((x >= 0) & (y < 0));
+        if (along_t)
+            k = 0;
         if (k == from) { /* the caller's quadrant: to the nearer neighbour */
             /* angle within the quadrant below 45 degrees: nearer to quadrant k-1 */
             double along = (k & 1) ? fabs(y) : fabs(x), across = (k & 1) ? fabs(x) : fabs(y);
