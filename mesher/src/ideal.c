@@ -399,44 +399,6 @@ static long bvh_nearest(const tt_ideal *id, const bvh *h, int joints, const doub
     return bi;
 }
 
-double tt_ideal_distance(const tt_ideal *id, const double p[3], tt_ideal_info *info)
-{
-    double best;
-    long ci = bvh_nearest(id, &id->cb, 0, p, &best);
-    if (info) {
-        memset(info, 0, sizeof *info);
-        info->segment = -1;
-        info->joint_distance = INFINITY;
-        info->joint_radius = 0;
-        if (ci >= 0) {
-            const cone *c = &id->cones[ci];
-            cone_dist(c, p, info->closest, &info->radius);
-            info->segment = c->segment;
-            info->slab = c->slab;
-        }
-        double jd;
-        long ji = bvh_nearest(id, &id->jb, 1, p, &jd);
-        if (ji >= 0) {
-            info->joint_distance = jd;
-            info->joint_radius = id->joints[4 * ji + 3];
-        }
-    }
-    return ci >= 0 ? best : INFINITY;
-}
-
-double tt_round_cone_distance_(const double a[3], double ra, const double b[3], double rb,
-                               const double p[3])
-{
-    cone c;
-    memcpy(c.a, a, sizeof c.a);
-    memcpy(c.b, b, sizeof c.b);
-    c.ra = ra;
-    c.rb = rb;
-    c.segment = -1;
-    c.slab = 0;
-    return cone_dist(&c, p, NULL, NULL);
-}
-
 /* The joint fields of info for p (the joint hierarchy). */
 static void joint_info(const tt_ideal *id, const double p[3], tt_ideal_info *info)
 {
@@ -460,6 +422,30 @@ static void cone_info(const tt_ideal *id, long ci, const double p[3], tt_ideal_i
         info->segment = c->segment;
         info->slab = c->slab;
     }
+}
+
+double tt_ideal_distance(const tt_ideal *id, const double p[3], tt_ideal_info *info)
+{
+    double best;
+    long ci = bvh_nearest(id, &id->cb, 0, p, &best);
+    if (info) {
+        cone_info(id, ci, p, info);
+        joint_info(id, p, info);
+    }
+    return ci >= 0 ? best : INFINITY;
+}
+
+double tt_round_cone_distance_(const double a[3], double ra, const double b[3], double rb,
+                               const double p[3])
+{
+    cone c;
+    memcpy(c.a, a, sizeof c.a);
+    memcpy(c.b, b, sizeof c.b);
+    c.ra = ra;
+    c.rb = rb;
+    c.segment = -1;
+    c.slab = 0;
+    return cone_dist(&c, p, NULL, NULL);
 }
 
 size_t tt_ideal_gather(const tt_ideal *id, const double p[3], double slack, uint32_t *ids,
