@@ -334,7 +334,8 @@ static tt_status choose_group(tt_context *ctx, const char *label, const char *co
  * corrupt DICOM file is named in a warning (the one file asked for gets the
  * error instead, from choose_group). */
 static tt_status scan_sound_files(tt_context *ctx, const char *label, const char *const *paths,
-                                  size_t n, const char *only_file, tt_itk_dicom_header *hdr)
+                                  size_t n, const char *only_file, tt_itk_dicom_header *hdr,
+                                  unsigned char *named)
 {
     const char **sound = tt_calloc(ctx, n, sizeof *sound);
     size_t *index = tt_calloc(ctx, n, sizeof *index);
@@ -352,6 +353,7 @@ static tt_status scan_sound_files(tt_context *ctx, const char *label, const char
             sound[ns] = paths[i];
             index[ns++] = i;
         } else if (v == TT_DICOM_CORRUPT && !(only_file && strcmp(paths[i], only_file) == 0)) {
+            named[i] = 1;
             if (++corrupt <= 10)
                 tt_warn(ctx, "%s: skipped corrupt DICOM file %s: %s", label, base_name(paths[i]),
                         why);
@@ -388,6 +390,7 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
     tt_volume vol;
     tt_volume_init(&vol);
     tt_volume_meta *meta = NULL;
+    unsigned char *named = NULL; /* corrupt files already named in a warning */
     size_t ng = 0;
 
     if (n == 0)
@@ -403,15 +406,23 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
         st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", label);
         goto done;
     }
-    st = scan_sound_files(ctx, label, paths, n, only_file, hdr);
+    named = tt_calloc(ctx, n, 1);
+    if (!named) {
+        st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", label);
+        goto done;
+    }
+    st = scan_sound_files(ctx, label, paths, n, only_file, hdr, named);
     if (st)
         goto done;
     /* group the image files */
-    size_t unparsed = 0, nonimage = 0, first_unparsed = n;
+    /* unparsed: all files GDCM cannot use; unnamed: those not named yet */
+    size_t unparsed = 0, nonimage = 0, first_unparsed = n, unnamed = 0, first_unnamed = n;
     for (size_t i = 0; i < n; ++i) {
         if (!hdr[i].parsed) {
             if (unparsed++ == 0)
                 first_unparsed = i;
+            if (!named[i] && unnamed++ == 0)
+                first_unnamed = i;
             continue;
         }
         if (!is_image(&hdr[i])) {
@@ -442,10 +453,10 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
         file_group[i] = g;
     }
     char reason[REASON_MAX];
-    if (unparsed && !only_file)
+    if (unnamed && !only_file)
         tt_warn(ctx, "%s: skipped %zu file%s that are not readable DICOM (e.g. %s: %s)", label,
-                unparsed, unparsed > 1 ? "s" : "", base_name(paths[first_unparsed]),
-                unparsed_reason(paths[first_unparsed], reason));
+                unnamed, unnamed > 1 ? "s" : "", base_name(paths[first_unnamed]),
+                unparsed_reason(paths[first_unnamed], reason));
     size_t chosen = 0;
     st = choose_group(ctx, label, paths, hdr, groups, ng, file_group, n, only_file, opt, &chosen);
     if (st == TT_ERR_NOT_FOUND && ng == 0) {
@@ -793,5 +804,6 @@ done:
     tt_free(ctx, table);
     tt_free(ctx, file_group);
     tt_free(ctx, hdr);
+    tt_free(ctx, named);
     return st;
 }
