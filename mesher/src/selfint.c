@@ -568,6 +568,8 @@ tt_status tt_selfint_delta_new_pairs(tt_context *ctx, const tt_selfint_delta *d,
     for (size_t f = 0; f < d->nf; f++) {
         if (dirty && !dirty[f])
             continue;
+        uint32_t tf[2][3]; /* f's triangles now, once for all its candidates */
+        int ntf = face_tris(m, f, tf);
         const double *bf = d->box + 6 * f;
         size_t l[3], u[3];
         for (int k = 0; k < 3; k++)
@@ -589,7 +591,12 @@ tt_status tt_selfint_delta_new_pairs(tt_context *ctx, const tt_selfint_delta *d,
                             delta_cell(d, 1, bf[1] > bg[1] ? bf[1] : bg[1]) != y ||
                             delta_cell(d, 2, bf[2] > bg[2] ? bf[2] : bg[2]) != z)
                             continue;
-                        if (faces_meet(m, f, g) && !faces_meet(&before, f, g)) {
+                        uint32_t tg[2][3];
+                        int ntg = face_tris(m, g, tg), meet = 0;
+                        for (int a = 0; a < ntf && !meet; a++)
+                            for (int b = 0; b < ntg && !meet; b++)
+                                meet = tri_tri(m->points, tf[a], tg[b]);
+                        if (meet && !faces_meet(&before, f, g)) {
                             if (pairs && *count < max_pairs) {
                                 pairs[2 * *count] = (uint32_t)(f < g ? f : g);
                                 pairs[2 * *count + 1] = (uint32_t)(f < g ? g : f);

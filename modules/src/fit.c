@@ -773,7 +773,10 @@ tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
     const double zone = TT_JOINT_ZONE;
     size_t cap = 0, used = 0;
     uint32_t ids[FIT_GATHER_MAX];
-    double lim_guess = 0.0; /* the previous vertex's limit: neighbours in memory are near */
+    /* the first walk guesses a tube vertex's slack from the previous
+     * vertex's radius (neighbours in memory are near); joint regions, with
+     * their larger limit, walk again */
+    double lim_guess = 0.0;
     for (size_t i = 0; !st && i < nv; i++) {
         const double *p = &mv.p0[3 * i];
         tt_ideal_info info;
@@ -791,7 +794,7 @@ tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
         rx.active[i] = !(w > 0.0 && isfinite(d) && limit > 0) ? 0 : x < 1.0 ? 1 : 3;
         if (!rx.active[i])
             continue;
-        lim_guess = limit;
+        lim_guess = opt->fit_max_step * r;
         if (2.0 * limit > slack) /* the guess was short: gather again */
             k = tt_ideal_gather(ideal, p, 2.0 * limit, ids, FIT_GATHER_MAX, NULL, NULL);
         if (k > FIT_GATHER_MAX) {
