@@ -466,7 +466,7 @@ TEST(subdivide_fit_random_trees)
 }
 
 /* A symmetric bifurcation with the default fit (guard on): tube parts
- * exact, the joint closer than plain subdivision (about 29 % -> 24 % p95 of
+ * exact, the joint closer than plain subdivision (about 29 % -> 21 % p95 of
  * the radius), no new intersecting face pair, an oriented manifold.  Issue
  * 4's joint target (5 %) and issue 3's (15 %) are not reached here: without
  * the guard the fit reaches 12 %, but 19 face pairs at the crotch then
