@@ -174,6 +174,25 @@ tt_status tt_measure_fidelity(tt_context *ctx, const tt_mesh *mesh, const tt_tre
 }
 
 
+/* p within 1.5 radii of an open end of the tree (a root's first section, a
+ * leaf's last) whose slab is p's nearest cone: a cap there (tt_tile's caps)
+ * lies up to a radius inside the ideal surface's half sphere. */
+static int near_end(const tt_tree *tree, const tt_ideal_info *info, const double p[3])
+{
+    if (info->segment < 0 || (size_t)info->segment >= tt_tree_segment_count(tree))
+        return 0;
+    const tt_segment *g = &tt_tree_segments(tree)[info->segment];
+    const tt_section *e = NULL;
+    if (info->slab == 0 && g->parent < 0)
+        e = &tt_tree_sections(tree)[g->first];
+    else if (info->slab + 2 == g->count && g->first_child < 0)
+        e = &tt_tree_sections(tree)[g->first + g->count - 1];
+    if (!e)
+        return 0;
+    double dx = p[0] - e->c[0], dy = p[1] - e->c[1], dz = p[2] - e->c[2];
+    return dx * dx + dy * dy + dz * dz < 2.25 * e->r * e->r;
+}
+
 /* ---- the move along the normal ---------------------------------------- */
 
 #define FIT_GATHER_MAX 256 /* cones gathered per vertex; more: full queries */
@@ -785,6 +804,8 @@ tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
         bins_add(&before, d, &info, zone);
         double x = tube_factor(&info, opt->fit_blend_start, opt->fit_blend_end);
         double xl = tube_factor(&info, opt->fit_blend_end, 1.5 * opt->fit_blend_end);
+        if (near_end(tree, &info, p)) /* a cap onto the end's half sphere: like a joint */
+            x = xl = 0.0;
         double w = opt->fit_joint_weight + (1.0 - opt->fit_joint_weight) * x;
         double r = info.radius > 0 ? info.radius : 1.0;
         double limit = r * (opt->fit_max_step_joint + (opt->fit_max_step - opt->fit_max_step_joint) * xl);
