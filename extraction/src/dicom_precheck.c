@@ -104,6 +104,63 @@ static void vr_text(const unsigned char *p, char out[8])
         snprintf(out, 8, "%02X%02X", p[0], p[1]);
 }
 
+/* Elements GDCM's image reader decodes through gdcm::Attribute<>, which
+ * asserts that the VR in the file is the dictionary's (or UN): their VRs
+ * here ("US|SS": either).  Found by fuzz_dicom: (0028,1053) with another VR
+ * aborted in ImageHelper::GetRescaleInterceptSlopeValue. */
+static const struct {
+    unsigned group, element;
+    const char *vr;
+} image_vrs[] = {
+    {0x0008, 0x0008, "CS"}, {0x0008, 0x0016, "UI"}, {0x0008, 0x0060, "CS"},
+    {0x0018, 0x0050, "DS"}, {0x0018, 0x0088, "DS"}, {0x0018, 0x1120, "DS"},
+    {0x0018, 0x1164, "DS"}, {0x0018, 0x6011, "SQ"}, {0x0020, 0x0013, "IS"},
+    {0x0020, 0x0032, "DS"}, {0x0020, 0x0037, "DS"}, {0x0020, 0x1041, "DS"},
+    {0x0028, 0x0002, "US"}, {0x0028, 0x0004, "CS"}, {0x0028, 0x0006, "US"},
+    {0x0028, 0x0008, "IS"}, {0x0028, 0x0009, "AT"}, {0x0028, 0x0010, "US"},
+    {0x0028, 0x0011, "US"}, {0x0028, 0x0030, "DS"}, {0x0028, 0x0034, "IS"},
+    {0x0028, 0x0100, "US"}, {0x0028, 0x0101, "US"}, {0x0028, 0x0102, "US"},
+    {0x0028, 0x0103, "US"}, {0x0028, 0x0106, "US|SS"}, {0x0028, 0x0107, "US|SS"},
+    {0x0028, 0x0120, "US|SS"}, {0x0028, 0x1050, "DS"}, {0x0028, 0x1051, "DS"},
+    {0x0028, 0x1052, "DS"}, {0x0028, 0x1053, "DS"}, {0x0028, 0x1054, "LO"},
+    {0x0028, 0x1101, "US|SS"}, {0x0028, 0x1102, "US|SS"}, {0x0028, 0x1103, "US|SS"},
+    {0x0028, 0x1201, "OW"}, {0x0028, 0x1202, "OW"}, {0x0028, 0x1203, "OW"},
+    {0x0028, 0x2110, "CS"}, {0x0028, 0x2112, "DS"}, {0x0028, 0x3002, "US|SS"},
+    {0x0028, 0x3006, "US|OW"}, {0x7FE0, 0x0010, "OB|OW"},
+};
+
+/* 0 when element (g,e) may not carry VR vr[2]; *expected names the VR(s). */
+static int image_vr_ok(unsigned g, unsigned e, const unsigned char *vr, const char **expected)
+{
+    if (vr[0] == 'U' && vr[1] == 'N')
+        return 1;
+    for (size_t i = 0; i < sizeof image_vrs / sizeof image_vrs[0]; ++i)
+        if (image_vrs[i].group == g && image_vrs[i].element == e) {
+            *expected = image_vrs[i].vr;
+            for (const char *v = image_vrs[i].vr; *v; v += v[2] ? 3 : 2)
+                if (vr[0] == (unsigned char)v[0] && vr[1] == (unsigned char)v[1])
+                    return 1;
+            return 0;
+        }
+    return 1;
+}
+
+/* Bytes of one value of a fixed-size binary VR, 0 for the others. */
+static unsigned binary_size(const unsigned char *vr)
+{
+    static const char two[] = "USSS", four[] = "ULSLFLATOLOF", eight[] = "FDSVUVODOV";
+    for (size_t k = 0; two[k]; k += 2)
+        if (vr[0] == (unsigned char)two[k] && vr[1] == (unsigned char)two[k + 1])
+            return 2;
+    for (size_t k = 0; four[k]; k += 2)
+        if (vr[0] == (unsigned char)four[k] && vr[1] == (unsigned char)four[k + 1])
+            return 4;
+    for (size_t k = 0; eight[k]; k += 2)
+        if (vr[0] == (unsigned char)eight[k] && vr[1] == (unsigned char)eight[k + 1])
+            return 8;
+    return 0;
+}
+
 enum { DATASET, SEQUENCE, FRAGMENTS };
 
 typedef struct level {
@@ -286,6 +343,7 @@ static tt_dicom_verdict walk_dataset(source *s, uint64_t pos, int implicit, int 
                        (unsigned long long)pos);
         uint64_t len, hdr = 8;
         int is_sq = 0, is_un = 0, is_ob_ow = 0;
+        unsigned vsize = 0;
         char vr[8] = "--";
         if (L->implicit) {
             len = u32(h + 4, big);
@@ -296,6 +354,12 @@ static tt_dicom_verdict walk_dataset(source *s, uint64_t pos, int implicit, int 
                 return say(why, whylen, TT_DICOM_CORRUPT,
                            "element (%04X,%04X) at byte %llu has no valid VR ('%s')", g, e,
                            (unsigned long long)pos, vr);
+            const char *expected = "";
+            if (!image_vr_ok(g, e, h + 4, &expected))
+                return say(why, whylen, TT_DICOM_CORRUPT,
+                           "element (%04X,%04X) at byte %llu has VR %s, not %s", g, e,
+                           (unsigned long long)pos, vr, expected);
+            vsize = binary_size(h + 4);
             is_sq = h[4] == 'S' && h[5] == 'Q';
             is_un = h[4] == 'U' && h[5] == 'N';
             is_ob_ow = h[4] == 'O' && (h[5] == 'B' || h[5] == 'W');
@@ -342,6 +406,10 @@ static tt_dicom_verdict walk_dataset(source *s, uint64_t pos, int implicit, int 
                        "are left in its %s", g, e, vr, (unsigned long long)start,
                        (unsigned long long)len, (unsigned long long)(L->end - pos),
                        L->end == s->size ? "file (truncated?)" : "sequence item");
+        if (vsize > 1 && len % vsize != 0)
+            return say(why, whylen, TT_DICOM_CORRUPT,
+                       "element (%04X,%04X) VR %s at byte %llu has %llu bytes, not a multiple of %u",
+                       g, e, vr, (unsigned long long)start, (unsigned long long)len, vsize);
         if (is_sq && pixel_data)
             return say(why, whylen, TT_DICOM_CORRUPT, "pixel data (7FE0,0010) has VR SQ");
         int nested = is_sq;

@@ -203,7 +203,7 @@ TEST(read_known_gdcm_crashers)
 {
     static const char *const inputs[] = {"gdcm_assert_readcompat.bin", "gdcm_assert_readcompat_2.bin",
                                          "gdcm_assert_meta_element_truncated.bin",
-                                         "gdcm_huge_alloc.bin"};
+                                         "gdcm_huge_alloc.bin", "gdcm_assert_attribute_vr.bin"};
     tt_context *ctx = tt_context_create(NULL);
     tt_volume v;
     tt_volume_init(&v);
@@ -239,6 +239,12 @@ TEST(read_known_gdcm_crashers)
     CHECK_EQ(tt_volume_read(ctx, path2(dir, "IM0001.dcm"), &o, &v), TT_ERR_PARSE);
     CHECK_MSG(strstr(tt_context_message(ctx), "IM0001.dcm: not a DICOM image (element (0018,0060) "
                                               "VR DS at byte 696 declares 12292 bytes"),
+              "%s", tt_context_message(ctx));
+    /* the last one: Rescale Slope with VR AS (gdcm::Attribute asserted) */
+    snprintf(dir, sizeof dir, "%.3900s/4", tt_test_tmpdir());
+    CHECK_EQ(tt_volume_read(ctx, path2(dir, "IM0002.dcm"), &o, &v), TT_ERR_PARSE);
+    CHECK_MSG(strstr(tt_context_message(ctx), "IM0002.dcm: not a DICOM image (element (0028,1053) "
+                                              "at byte 1100 has VR AS, not DS)"),
               "%s", tt_context_message(ctx));
     tt_volume_free(&v);
     tt_context_destroy(ctx);
