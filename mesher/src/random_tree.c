@@ -245,11 +245,14 @@ static tt_status grow_tree(gen *G)
                 v3_axpy(-v3_dot(azi, e.dir), e.dir, azi);
                 if (!v3_normalize_if(azi, 1e-12))
                     random_perp(&G->r, e.dir, azi);
+                /* mirrored at +-1, never clamped: two clamped siblings along
+                 * the parent's axis would be the same tube (a degenerate
+                 * input, not a tree of the kind promised here) */
                 ct = prev_cos + 0.05 * (unif(&G->r) - 0.5);
                 if (ct > 1)
-                    ct = 1;
+                    ct = 2 - ct;
                 if (ct < -1)
-                    ct = -1;
+                    ct = -2 - ct;
             } else {
                 random_perp(&G->r, e.dir, azi);
             }

@@ -627,6 +627,51 @@ TEST(tile_random_trees_are_manifold)
     return 0;
 }
 
+/* Siblings the generator puts into one quadrant are nearly parallel, never
+ * the same tube: two children along the parent's axis used to be clamped to
+ * the same direction, and a one-slab pair of them tiled into a zero-area quad
+ * (seed 1113, 1231 slabs, depth-first, straightest by diameter). */
+TEST(random_tree_siblings_distinct)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    size_t pairs = 0;
+    for (uint64_t seed = 1; seed <= 1500; seed++) {
+        tt_random_tree_options o;
+        tt_random_tree_options_default(&o);
+        o.seed = seed;
+        o.target_slabs = 1231;
+        o.same_quadrant_probability = 0.15 + (seed % 4) * 0.2;
+        o.depth_first = (int)(seed % 2);
+        if (seed == 1500)
+            o.seed = 1113, o.same_quadrant_probability = 0.15, o.depth_first = 1;
+        tt_tree *t;
+        CHECK_OK(ctx, tt_tree_random(ctx, &o, &t));
+        const tt_segment *s = tt_tree_segments(t);
+        const tt_section *x = tt_tree_sections(t);
+        for (size_t p = 0; p < tt_tree_segment_count(t); p++)
+            for (int32_t a = s[p].first_child; a >= 0; a = s[a].next_sibling)
+                for (int32_t b = s[a].next_sibling; b >= 0; b = s[b].next_sibling) {
+                    const double *ca = x[s[a].first + 1].c, *cb = x[s[b].first + 1].c;
+                    double d = fabs(ca[0] - cb[0]) + fabs(ca[1] - cb[1]) + fabs(ca[2] - cb[2]);
+                    CHECK_MSG(d > 1e-9, "seed %llu: siblings %d and %d start alike",
+                              (unsigned long long)seed, (int)a, (int)b);
+                    pairs++;
+                }
+        if (seed == 1500) {
+            tt_mesh m;
+            tt_mesh_init(&m);
+            tt_tile_stats st;
+            int bad = verify(ctx, t, TT_STRAIGHTEST_DIAMETER, &m, &st);
+            tt_mesh_free(&m);
+            CHECK_MSG(!bad, "seed 1113 tiled by diameter");
+        }
+        tt_tree_destroy(t);
+    }
+    CHECK(pairs > 100000);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
 TEST(random_tree_deterministic)
 {
     tt_context *ctx = tt_context_create(NULL);
