@@ -67,6 +67,15 @@ TEST(vmtk_read_refuses_declared_sizes_beyond_the_file)
                                               "DataArray does not declare NumberOfComponents"),
               "%s", tt_context_message(ctx));
 
+    /* fuzz_vtp_read: one array's offset moved into another's data: VTK read
+     * garbage as its compression header and allocated 13 GB */
+    CHECK_EQ(read_tree(ctx, tt_test_src("tests/fuzz/regressions/vtp_read/"
+                                        "vtk_reader_huge_alloc_bad_offset.vtp")),
+             TT_ERR_PARSE);
+    CHECK_MSG(strstr(tt_context_message(ctx), "vtk_reader_huge_alloc_bad_offset.vtp: appended "
+                                              "DataArray 5 (offset 144) declares"),
+              "%s", tt_context_message(ctx));
+
     /* ascii: 40 million points cannot be in 1.5 kB (under the node limit) */
     CHECK(rewrite(a, tmp("a.vtp"), "NumberOfPoints=\"7\"", "NumberOfPoints=\"40000000\"") == 0);
     CHECK_EQ(read_tree(ctx, tmp("a.vtp")), TT_ERR_PARSE);
