@@ -115,7 +115,7 @@ static tt_status tag(tt_context *ctx, const char *path, scan *s, const char *t, 
         char enc[32];
         int has = attribute(t, "encoding", enc, sizeof enc);
         s->raw = has && strcmp(enc, "raw") == 0;
-        s->base64 = has && strcmp(enc, "base64") == 0;
+        s->base64 = !s->raw; /* VTK decodes any other encoding as base64 */
         *stop = 1;
         return TT_OK;
     }
@@ -264,7 +264,8 @@ static tt_status check_appended(tt_context *ctx, const char *path, const scan *s
         uint64_t start = sat_add(at, ENCODED((3 + blocks) * hs));
         uint64_t unpacked = sat_add(sat_mul(blocks ? blocks - 1 : 0, block), last ? last : block);
         if (start > size || ENCODED(packed) > size - start ||
-            unpacked > sat_add(sat_mul(packed, s->ratio), 65536) || last > block)
+            unpacked > sat_add(sat_mul(packed, s->ratio), 65536) || last > block ||
+            (blocks && block == 0) /* VTK divides by it */)
             return tt_error(ctx, TT_ERR_PARSE,
                             "%s: appended DataArray %zu (offset %llu) declares %llu bytes in %llu "
                             "compressed blocks of %llu bytes, which the file cannot hold (corrupt "

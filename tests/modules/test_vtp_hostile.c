@@ -76,6 +76,15 @@ TEST(vmtk_read_refuses_declared_sizes_beyond_the_file)
                                               "DataArray 5 (offset 144) declares"),
               "%s", tt_context_message(ctx));
 
+    /* fuzz_vtp_read: a compression header of 0 blocks of 0 bytes (VTK
+     * divided by the block size: SIGFPE), under an encoding VTK reads as base64 */
+    CHECK_EQ(read_tree(ctx, tt_test_src("tests/fuzz/regressions/vtp_read/"
+                                        "vtk_reader_fpe_zero_block_size.vtp")),
+             TT_ERR_PARSE);
+    CHECK_MSG(strstr(tt_context_message(ctx), "vtk_reader_fpe_zero_block_size.vtp: appended "
+                                              "DataArray 4 (offset 376) declares 128 bytes in 0"),
+              "%s", tt_context_message(ctx));
+
     /* ascii: 40 million points cannot be in 1.5 kB (under the node limit) */
     CHECK(rewrite(a, tmp("a.vtp"), "NumberOfPoints=\"7\"", "NumberOfPoints=\"40000000\"") == 0);
     CHECK_EQ(read_tree(ctx, tmp("a.vtp")), TT_ERR_PARSE);
