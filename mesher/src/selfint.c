@@ -17,7 +17,9 @@
 #include "selfint.h"
 
 #include <float.h>
+#include <stddef.h>
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #define EPS3 (8.0 * DBL_EPSILON)
@@ -78,8 +80,30 @@ static void add_det3(expansion *x, const double *p, const double *q, const doubl
     add_prod3(x, p[1], q[0], r[2], -sign);
 }
 
+/* a - b, exactly representable? (Two-Diff: the rounding error is 0) */
+static int diff_exact(double a, double b, double *r)
+{
+    double x = a - b, bv = a - x, av = x + bv;
+    *r = x;
+    return (a - av) + (bv - b) == 0;
+}
+
 static int orient3_exact(const double *a, const double *b, const double *c, const double *d)
 {
+    /* nearby points: their differences are usually exact doubles, and then
+     * the 3x3 determinant of the differences (6 triple products, 24 terms)
+     * is the answer, a much shorter expansion than the 4x4 one below */
+    double u[3], v[3], w[3];
+    int exact = 1;
+    for (int k = 0; k < 3; k++)
+        exact &= diff_exact(a[k], d[k], &u[k]) & diff_exact(b[k], d[k], &v[k]) &
+                 diff_exact(c[k], d[k], &w[k]);
+    if (exact) {
+        expansion y;
+        y.n = 0;
+        add_det3(&y, u, v, w, 1);
+        return exp_sign(&y);
+    }
     /* det[a-d; b-d; c-d] = det4[[a 1][b 1][c 1][d 1]] = -M_a + M_b - M_c + M_d */
     expansion x;
     x.n = 0;
@@ -212,7 +236,19 @@ static int tri_tri(const double *pts, const uint32_t *ta, const uint32_t *tb)
     if (shared == 1)
         return seg_tri(P(ta, ia + 1), P(ta, ia + 2), P(tb, 0), P(tb, 1), P(tb, 2)) ||
                seg_tri(P(tb, ib + 1), P(tb, ib + 2), P(ta, 0), P(ta, 1), P(ta, 2));
-    /* no shared vertex: plane rejection, then the six edge tests */
+    /* no shared vertex: box rejection, plane rejection, then the six edge tests */
+    for (int k = 0; k < 3; k++) {
+        double alo = P(ta, 0)[k], ahi = alo, blo = P(tb, 0)[k], bhi = blo;
+        for (int i = 1; i < 3; i++) {
+            double x = P(ta, i)[k], y = P(tb, i)[k];
+            alo = x < alo ? x : alo;
+            ahi = x > ahi ? x : ahi;
+            blo = y < blo ? y : blo;
+            bhi = y > bhi ? y : bhi;
+        }
+        if (alo > bhi || blo > ahi)
+            return 0;
+    }
     int o0 = orient3(P(ta, 0), P(ta, 1), P(ta, 2), P(tb, 0));
     int o1 = orient3(P(ta, 0), P(ta, 1), P(ta, 2), P(tb, 1));
     int o2 = orient3(P(ta, 0), P(ta, 1), P(ta, 2), P(tb, 2));
@@ -286,6 +322,53 @@ static int faces_meet(const tt_mesh *m, size_t f, size_t g)
     return 0;
 }
 
+/* ---- the whole mesh: a sparse uniform grid --------------------------------
+ * Cells of about the median face extent (a mean or a volume bound lets a
+ * few big faces or a sparse tree make the cells far too large), only the
+ * occupied ones kept: a hash from a cell's packed coordinates to its index,
+ * then CSR lists (count, prefix sum, fill).  A pair is tested once, in the
+ * cell of its boxes' overlap's low corner (integer cell coordinates), and
+ * the pairs come out sorted, whatever the grid. */
+#define GRID_BITS 21 /* cell coordinates per axis, packed into one 64-bit key */
+#define GRID_MAX (((size_t)1 << GRID_BITS) - 1)
+
+/* The k-th smallest of a[0..n) (a is reordered), iteratively. */
+static double kth_smallest(double *a, size_t n, size_t k)
+{
+    ptrdiff_t lo = 0, hi = (ptrdiff_t)n - 1, kk = (ptrdiff_t)k;
+    while (lo < hi) {
+        double pv = a[lo + (hi - lo) / 2];
+        ptrdiff_t i = lo, j = hi;
+        while (i <= j) {
+            while (a[i] < pv) i++;
+            while (a[j] > pv) j--;
+            if (i <= j) {
+                double t = a[i];
+                a[i++] = a[j];
+                a[j--] = t;
+            }
+        }
+        if (kk <= j)
+            hi = j;
+        else if (kk >= i)
+            lo = i;
+        else
+            break;
+    }
+    return a[k];
+}
+
+static uint64_t cell_hash(uint64_t key, int bits)
+{
+    return (key * UINT64_C(0x9E3779B97F4A7C15)) >> (64 - bits);
+}
+
+static int cmp_pair(const void *a, const void *b)
+{
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return x < y ? -1 : x > y;
+}
+
 tt_status tt_mesh_self_intersection_pairs_(tt_context *ctx, const tt_mesh *m, size_t *count,
                                            uint32_t *pairs, size_t max_pairs)
 {
@@ -301,12 +384,15 @@ tt_status tt_mesh_self_intersection_pairs_(tt_context *ctx, const tt_mesh *m, si
             return tt_error(ctx, TT_ERR_INVALID, "self-intersections: face %zu refers to point %u of %zu",
                             i / m->face_size, m->faces[i], m->point_count);
     tt_status st = TT_OK;
-    double *box = tt_calloc(ctx, 6 * nf, sizeof(double));
-    size_t *start = NULL;
-    uint32_t *cellf = NULL;
-    if (!box)
-        return tt_error(ctx, TT_ERR_NOMEM, "self-intersections: out of memory for %zu faces", nf);
-    double glo[3] = {INFINITY, INFINITY, INFINITY}, ghi[3] = {-INFINITY, -INFINITY, -INFINITY}, ext = 0;
+    double *box = tt_calloc(ctx, 6 * nf, sizeof(double)), *ext = tt_calloc(ctx, nf, sizeof(double));
+    uint32_t *cl = NULL, *slot = NULL, *ent = NULL, *cellf = NULL;
+    uint64_t *ckey = NULL, *found = NULL;
+    size_t *start = NULL, nfound = 0, capfound = 0;
+    if (!box || !ext) {
+        st = tt_error(ctx, TT_ERR_NOMEM, "self-intersections: out of memory for %zu faces", nf);
+        goto done;
+    }
+    double glo[3] = {INFINITY, INFINITY, INFINITY}, ghi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (size_t f = 0; f < nf; f++) {
         double *b = box + 6 * f;
         for (int k = 0; k < 3; k++) {
@@ -327,96 +413,151 @@ tt_status tt_mesh_self_intersection_pairs_(tt_context *ctx, const tt_mesh *m, si
             if (b[3 + k] - b[k] > e) e = b[3 + k] - b[k];
         }
         if (!isfinite(e)) {
-            tt_free(ctx, box);
-            return tt_error(ctx, TT_ERR_INVALID, "self-intersections: face %zu has a point that is not finite", f);
+            st = tt_error(ctx, TT_ERR_INVALID, "self-intersections: face %zu has a point that is not finite", f);
+            goto done;
         }
-        ext += e;
+        ext[f] = e;
     }
-    /* cell size: the mean face extent, but no more than ~2 cells per face */
-    double h = ext / (double)nf, vol = 1;
+    /* cell size: 2 median face extents; larger when the coordinates would
+     * not fit the key or the faces would fill more than ~12 cells each */
+    double h = 2.0 * kth_smallest(ext, nf, nf / 2), span = 0;
     for (int k = 0; k < 3; k++)
-        vol *= fmax(ghi[k] - glo[k], 1e-300);
-    double hmin = cbrt(vol / (2.0 * (double)nf));
-    if (!(h > hmin)) h = hmin;
-    if (!(h > 0)) h = 1;
-    size_t dim[3];
-    for (int k = 0; k < 3; k++) {
-        double d = floor((ghi[k] - glo[k]) / h) + 1;
-        dim[k] = d > 4096 ? 4096 : (size_t)d;
+        span = fmax(span, ghi[k] - glo[k]);
+    if (!(h > span / (double)(GRID_MAX - 1)))
+        h = span / (double)(GRID_MAX - 1);
+    if (!(h > 0))
+        h = 1;
+    size_t dim[3], total;
+    for (;;) {
+        for (int k = 0; k < 3; k++) {
+            double d = floor((ghi[k] - glo[k]) / h) + 1;
+            dim[k] = d > (double)GRID_MAX ? GRID_MAX : (size_t)d;
+        }
+        double sum = 0;
+        for (size_t f = 0; f < nf; f++) {
+            const double *b = box + 6 * f;
+            double c = 1;
+            for (int k = 0; k < 3; k++)
+                c *= floor((b[3 + k] - glo[k]) / h) - floor((b[k] - glo[k]) / h) + 1;
+            sum += c;
+        }
+        if (sum <= 12.0 * (double)nf + 1024) {
+            total = (size_t)sum;
+            break;
+        }
+        h *= 1.5;
     }
-    double hk[3];
-    for (int k = 0; k < 3; k++)
-        hk[k] = fmax((ghi[k] - glo[k]) / (double)dim[k], 1e-300);
-    size_t ncell = dim[0] * dim[1] * dim[2];
-#define CELL(k, x) ((size_t)fmin((double)(dim[k] - 1), fmax(0.0, floor(((x) - glo[k]) / hk[k]))))
+#define CELL(k, x) ((uint32_t)fmin((double)(dim[k] - 1), fmax(0.0, floor(((x) - glo[k]) / h))))
+    cl = tt_calloc(ctx, 6 * nf, sizeof *cl);
+    ent = tt_calloc(ctx, total + 1, sizeof *ent);
+    int bits = 4;
+    while (((size_t)1 << bits) <= total + total / 4 + 1)
+        bits++;
+    size_t cap = (size_t)1 << bits;
+    slot = tt_alloc(ctx, cap * sizeof *slot);
+    ckey = tt_alloc(ctx, (total + 1) * sizeof *ckey);
+    if (!cl || !ent || !slot || !ckey) {
+        st = tt_error(ctx, TT_ERR_NOMEM, "self-intersections: out of memory for a grid of %zu entries", total);
+        goto done;
+    }
+    memset(slot, 0xff, cap * sizeof *slot);
+    size_t ncell = 0, ne = 0;
+    for (size_t f = 0; f < nf; f++) {
+        uint32_t *c = cl + 6 * f;
+        for (int k = 0; k < 3; k++) {
+            c[k] = CELL(k, box[6 * f + k]);
+            c[3 + k] = CELL(k, box[6 * f + 3 + k]);
+        }
+        for (uint64_t z = c[2]; z <= c[5]; z++)
+            for (uint64_t y = c[1]; y <= c[4]; y++)
+                for (uint64_t x = c[0]; x <= c[3]; x++) {
+                    uint64_t key = x | y << GRID_BITS | z << (2 * GRID_BITS);
+                    size_t s = (size_t)cell_hash(key, bits);
+                    while (slot[s] != UINT32_MAX && ckey[slot[s]] != key)
+                        s = (s + 1) & (cap - 1);
+                    if (slot[s] == UINT32_MAX) {
+                        ckey[ncell] = key;
+                        slot[s] = (uint32_t)ncell++;
+                    }
+                    ent[ne++] = slot[s];
+                }
+    }
+    tt_free(ctx, slot);
+    slot = NULL;
     start = tt_calloc(ctx, ncell + 1, sizeof *start);
-    if (!start) {
+    cellf = tt_alloc(ctx, (ne ? ne : 1) * sizeof *cellf);
+    if (!start || !cellf) {
         st = tt_error(ctx, TT_ERR_NOMEM, "self-intersections: out of memory for %zu grid cells", ncell);
         goto done;
     }
-    for (int pass = 0; pass < 2; pass++) {
-        for (size_t f = 0; f < nf; f++) {
-            const double *b = box + 6 * f;
-            size_t l[3], u[3];
-            for (int k = 0; k < 3; k++) {
-                l[k] = CELL(k, b[k]);
-                u[k] = CELL(k, b[3 + k]);
-            }
-            for (size_t z = l[2]; z <= u[2]; z++)
-                for (size_t y = l[1]; y <= u[1]; y++)
-                    for (size_t x = l[0]; x <= u[0]; x++) {
-                        size_t c = (z * dim[1] + y) * dim[0] + x;
-                        if (pass == 0) start[c + 1]++;
-                        else cellf[start[c]++] = (uint32_t)f;
+    for (size_t i = 0; i < ne; i++)
+        start[ent[i] + 1]++;
+    for (size_t c = 0; c < ncell; c++)
+        start[c + 1] += start[c];
+    for (size_t f = 0, i = 0; f < nf; f++) {
+        const uint32_t *c = cl + 6 * f;
+        size_t n = (size_t)(c[3] - c[0] + 1) * (c[4] - c[1] + 1) * (c[5] - c[2] + 1);
+        for (size_t r = 0; r < n; r++, i++)
+            cellf[start[ent[i]]++] = (uint32_t)f;
+    }
+    for (size_t c = ncell; c > 0; c--)
+        start[c] = start[c - 1];
+    start[0] = 0;
+    for (size_t c = 0; c < ncell; c++) {
+        uint32_t cx = (uint32_t)(ckey[c] & GRID_MAX), cy = (uint32_t)(ckey[c] >> GRID_BITS & GRID_MAX),
+                 cz = (uint32_t)(ckey[c] >> (2 * GRID_BITS));
+        for (size_t i = start[c]; i < start[c + 1]; i++) {
+            uint32_t f = cellf[i];
+            const double *bf = box + 6 * (size_t)f;
+            const uint32_t *lf = cl + 6 * (size_t)f;
+            for (size_t j = i + 1; j < start[c + 1]; j++) {
+                uint32_t g = cellf[j];
+                const double *bg = box + 6 * (size_t)g;
+                if (bf[0] > bg[3] || bg[0] > bf[3] || bf[1] > bg[4] || bg[1] > bf[4] || bf[2] > bg[5] ||
+                    bg[2] > bf[5])
+                    continue;
+                /* once: in the cell of the overlap's low corner */
+                const uint32_t *lg = cl + 6 * (size_t)g;
+                if ((lf[0] > lg[0] ? lf[0] : lg[0]) != cx || (lf[1] > lg[1] ? lf[1] : lg[1]) != cy ||
+                    (lf[2] > lg[2] ? lf[2] : lg[2]) != cz)
+                    continue;
+                if (!faces_meet(m, f, g))
+                    continue;
+                if (pairs) {
+                    if (nfound == capfound) {
+                        size_t nc = capfound ? 2 * capfound : 64;
+                        uint64_t *t = tt_realloc(ctx, found, nc * sizeof *found);
+                        if (!t) {
+                            st = tt_error(ctx, TT_ERR_NOMEM, "self-intersections: out of memory for %zu pairs", nc);
+                            goto done;
+                        }
+                        found = t;
+                        capfound = nc;
                     }
-        }
-        if (pass == 0) {
-            for (size_t c = 0; c < ncell; c++)
-                start[c + 1] += start[c];
-            cellf = tt_calloc(ctx, start[ncell] ? start[ncell] : 1, sizeof *cellf);
-            if (!cellf) {
-                st = tt_error(ctx, TT_ERR_NOMEM, "self-intersections: out of memory for the grid");
-                goto done;
+                    found[nfound++] = (uint64_t)f << 32 | g; /* f < g: cells list faces in order */
+                }
+                (*count)++;
             }
-        } else {
-            for (size_t c = ncell; c > 0; c--)
-                start[c] = start[c - 1];
-            start[0] = 0;
         }
     }
-    for (size_t z = 0; z < dim[2]; z++)
-        for (size_t y = 0; y < dim[1]; y++)
-            for (size_t x = 0; x < dim[0]; x++) {
-                size_t c = (z * dim[1] + y) * dim[0] + x;
-                for (size_t i = start[c]; i < start[c + 1]; i++)
-                    for (size_t j = i + 1; j < start[c + 1]; j++) {
-                        uint32_t f = cellf[i], g = cellf[j];
-                        const double *bf = box + 6 * (size_t)f, *bg = box + 6 * (size_t)g;
-                        int overlap = 1;
-                        double lo[3];
-                        for (int k = 0; k < 3; k++) {
-                            if (bf[k] > bg[3 + k] || bg[k] > bf[3 + k]) overlap = 0;
-                            lo[k] = fmax(bf[k], bg[k]);
-                        }
-                        if (!overlap)
-                            continue;
-                        /* test each pair once: in the cell of its overlap's low corner */
-                        if (CELL(0, lo[0]) != x || CELL(1, lo[1]) != y || CELL(2, lo[2]) != z)
-                            continue;
-                        if (faces_meet(m, f, g)) {
-                            if (pairs && *count < max_pairs) {
-                                pairs[2 * *count] = f < g ? f : g;
-                                pairs[2 * *count + 1] = f < g ? g : f;
-                            }
-                            (*count)++;
-                        }
-                    }
-            }
 #undef CELL
+    if (pairs && nfound) {
+        qsort(found, nfound, sizeof *found, cmp_pair);
+        for (size_t i = 0; i < nfound && i < max_pairs; i++) {
+            pairs[2 * i] = (uint32_t)(found[i] >> 32);
+            pairs[2 * i + 1] = (uint32_t)found[i];
+        }
+    }
 done:
     tt_free(ctx, box);
+    tt_free(ctx, ext);
+    tt_free(ctx, cl);
+    tt_free(ctx, ent);
+    tt_free(ctx, slot);
+    tt_free(ctx, ckey);
     tt_free(ctx, start);
     tt_free(ctx, cellf);
+    tt_free(ctx, found);
     return st;
 }
 

@@ -181,6 +181,8 @@ tt_status tt_import_mesh(tt_context *ctx, const char *path, tt_mesh *out, char *
         break;
     case FMT_STL:
         st = tt_vtk_read(ctx, path, TT_VTK_STL, out, found);
+        if (!st)
+            st = tt_stl_weld(ctx, out);
         break;
     case FMT_OBJ:
     case FMT_PLY:

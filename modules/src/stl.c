@@ -67,3 +67,75 @@ tt_status tt_stl_write(tt_context *ctx, const tt_mesh *mesh, const char *path, c
     }
     return tt_output_commit(&o);
 }
+
+/* The points of identical coordinates (==, so -0 is 0) merged into the first
+ * of them, numbered in order of first appearance, and the triangles that
+ * then repeat a point dropped: what vtkSTLReader's merging gives, by a hash
+ * of the coordinates instead of its fixed 50^3-bucket locator (which scans
+ * thousands of points per bucket on a sparse vessel tree: ~50 s for 1.8 M
+ * triangles). */
+static uint64_t coord_bits(double x)
+{
+    uint64_t u;
+    x += 0.0; /* -0 -> +0 */
+    memcpy(&u, &x, sizeof u);
+    return u;
+}
+
+tt_status tt_stl_weld(tt_context *ctx, tt_mesh *m)
+{
+    size_t np = m->point_count;
+    if (m->face_size != 3 || np == 0)
+        return TT_OK;
+    int bits = 4;
+    while (((size_t)1 << bits) < 2 * np)
+        bits++;
+    size_t cap = (size_t)1 << bits;
+    uint32_t *slot = tt_alloc(ctx, cap * sizeof *slot), *map = tt_alloc(ctx, np * sizeof *map);
+    if (!slot || !map) {
+        tt_free(ctx, slot);
+        tt_free(ctx, map);
+        return tt_error(ctx, TT_ERR_NOMEM, "stl: out of memory merging %zu points", np);
+    }
+    memset(slot, 0xff, cap * sizeof *slot);
+    size_t n = 0;
+    for (size_t i = 0; i < np; i++) {
+        const double *p = m->points + 3 * i;
+        uint64_t h = coord_bits(p[0]) * UINT64_C(0x9E3779B97F4A7C15);
+        h = (h ^ coord_bits(p[1])) * UINT64_C(0xC2B2AE3D27D4EB4F);
+        h = (h ^ coord_bits(p[2])) * UINT64_C(0x165667B19E3779F9);
+        size_t s = (size_t)(h >> (64 - bits));
+        for (;; s = (s + 1) & (cap - 1)) {
+            if (slot[s] == UINT32_MAX) {
+                memmove(m->points + 3 * n, p, 3 * sizeof *p);
+                if (m->normals)
+                    memmove(m->normals + 3 * n, m->normals + 3 * i, 3 * sizeof *m->normals);
+                slot[s] = (uint32_t)n;
+                map[i] = (uint32_t)n++;
+                break;
+            }
+            const double *q = m->points + 3 * (size_t)slot[s];
+            if (q[0] == p[0] && q[1] == p[1] && q[2] == p[2]) {
+                map[i] = slot[s];
+                break;
+            }
+        }
+    }
+    size_t nf = 0;
+    for (size_t f = 0; f < m->face_count; f++) {
+        uint32_t a = map[m->faces[3 * f]], b = map[m->faces[3 * f + 1]], c = map[m->faces[3 * f + 2]];
+        if (a == b || a == c || b == c)
+            continue;
+        m->faces[3 * nf] = a;
+        m->faces[3 * nf + 1] = b;
+        m->faces[3 * nf + 2] = c;
+        if (m->face_segment)
+            m->face_segment[nf] = m->face_segment[f];
+        nf++;
+    }
+    m->point_count = n;
+    m->face_count = nf;
+    tt_free(ctx, slot);
+    tt_free(ctx, map);
+    return TT_OK;
+}

@@ -12,4 +12,10 @@
  * attribute byte count 0.  Written through a temporary file. */
 tt_status tt_stl_write(tt_context *ctx, const tt_mesh *mesh, const char *path, const char *header);
 
+/* Welds a triangle soup as read (vtk_io.h reads STL without VTK's merging):
+ * points of equal coordinates become one, numbered in order of first
+ * appearance, and triangles left with a repeated point are dropped —
+ * the result of vtkSTLReader's MergingOn, in linear time. */
+tt_status tt_stl_weld(tt_context *ctx, tt_mesh *mesh);
+
 #endif

@@ -198,7 +198,7 @@ extern "C" tt_status tt_vtk_read(tt_context *ctx, const char *path, tt_vtk_forma
         } else {
             vtkNew<vtkSTLReader> r;
             r->SetFileName(path);
-            r->MergingOn();
+            r->MergingOff(); // welded by tt_stl_weld (stl.h): VTK's locator is slow
             r->Update();
             if (r->GetErrorCode() != 0)
                 return tt_error(ctx, TT_ERR_PARSE, "vtk_io: %s: not a readable STL file", path);
