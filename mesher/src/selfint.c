@@ -385,7 +385,8 @@ tt_status tt_mesh_self_intersection_pairs_(tt_context *ctx, const tt_mesh *m, si
                             i / m->face_size, m->faces[i], m->point_count);
     tt_status st = TT_OK;
     double *box = tt_calloc(ctx, 6 * nf, sizeof(double)), *ext = tt_calloc(ctx, nf, sizeof(double));
-    uint32_t *cl = NULL, *slot = NULL, *ent = NULL, *cellf = NULL;
+    uint32_t *cl = NULL, *slot = NULL, *ent = NULL, *cellf = NULL, *tri = NULL;
+    uint8_t *ntri = NULL;
     uint64_t *ckey = NULL, *found = NULL;
     size_t *start = NULL, nfound = 0, capfound = 0;
     if (!box || !ext) {
@@ -449,6 +450,8 @@ tt_status tt_mesh_self_intersection_pairs_(tt_context *ctx, const tt_mesh *m, si
     }
 #define CELL(k, x) ((uint32_t)fmin((double)(dim[k] - 1), fmax(0.0, floor(((x) - glo[k]) / h))))
     cl = tt_calloc(ctx, 6 * nf, sizeof *cl);
+    tri = tt_alloc(ctx, 6 * nf * sizeof *tri); /* each face's triangles, once */
+    ntri = tt_alloc(ctx, nf);
     ent = tt_calloc(ctx, total + 1, sizeof *ent);
     int bits = 4;
     while (((size_t)1 << bits) <= total + total / 4 + 1)
@@ -456,11 +459,13 @@ tt_status tt_mesh_self_intersection_pairs_(tt_context *ctx, const tt_mesh *m, si
     size_t cap = (size_t)1 << bits;
     slot = tt_alloc(ctx, cap * sizeof *slot);
     ckey = tt_alloc(ctx, (total + 1) * sizeof *ckey);
-    if (!cl || !ent || !slot || !ckey) {
+    if (!cl || !ent || !slot || !ckey || !tri || !ntri) {
         st = tt_error(ctx, TT_ERR_NOMEM, "self-intersections: out of memory for a grid of %zu entries", total);
         goto done;
     }
     memset(slot, 0xff, cap * sizeof *slot);
+    for (size_t f = 0; f < nf; f++)
+        ntri[f] = (uint8_t)face_tris(m, f, (uint32_t(*)[3])(tri + 6 * f));
     size_t ncell = 0, ne = 0;
     for (size_t f = 0; f < nf; f++) {
         uint32_t *c = cl + 6 * f;
@@ -521,7 +526,11 @@ tt_status tt_mesh_self_intersection_pairs_(tt_context *ctx, const tt_mesh *m, si
                 if ((lf[0] > lg[0] ? lf[0] : lg[0]) != cx || (lf[1] > lg[1] ? lf[1] : lg[1]) != cy ||
                     (lf[2] > lg[2] ? lf[2] : lg[2]) != cz)
                     continue;
-                if (!faces_meet(m, f, g))
+                int meet = 0;
+                for (int a = 0; a < ntri[f] && !meet; a++)
+                    for (int b = 0; b < ntri[g] && !meet; b++)
+                        meet = tri_tri(m->points, tri + 6 * (size_t)f + 3 * a, tri + 6 * (size_t)g + 3 * b);
+                if (!meet)
                     continue;
                 if (pairs) {
                     if (nfound == capfound) {
@@ -558,6 +567,8 @@ done:
     tt_free(ctx, start);
     tt_free(ctx, cellf);
     tt_free(ctx, found);
+    tt_free(ctx, tri);
+    tt_free(ctx, ntri);
     return st;
 }
 
