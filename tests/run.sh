@@ -20,7 +20,11 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
   ctest --preset sanitize -j"$jobs"
 
 echo "== fuzz targets, ${TT_FUZZ_SECONDS:-30} s each (clang, libFuzzer), then their replay" >&2
-# Report-only here (TT_FUZZ_STRICT=0): new findings are printed and kept in
-# build-fuzz/findings; the deterministic replay below is what gates.
-TT_FUZZ_STRICT=0 TT_FUZZ_BUILD="$PWD/build-fuzz" bash tests/fuzz/run.sh "${TT_FUZZ_SECONDS:-30}"
+# Strict (TT_FUZZ_STRICT=1): a new finding fails the run and is copied into
+# tests/fuzz/regressions/ to become a replayed input.  The third-party
+# findings that made this report-only (GDCM's assertions and allocations,
+# VTK's XML reader) are refused before those readers run now, and every
+# target ran clean for 5-10 min after the fixes.  TT_FUZZ_STRICT=0 reports only.
+TT_FUZZ_STRICT="${TT_FUZZ_STRICT:-1}" TT_FUZZ_BUILD="$PWD/build-fuzz" \
+  bash tests/fuzz/run.sh "${TT_FUZZ_SECONDS:-30}"
 ctest --test-dir build-fuzz -R '^fuzz_replay_' -j"$jobs" --output-on-failure

@@ -6,7 +6,7 @@
 # directory (the committed seeds stay small); any crash, leak or timeout is
 # copied into tests/fuzz/regressions/<target>/ (replayed by ctest) and the
 # script exits 1.
-# TT_FUZZ_STRICT=0 (what tests/run.sh, i.e. CI, uses): findings are printed and
+# TT_FUZZ_STRICT=0 (report only; tests/run.sh, i.e. CI, is strict unless told): findings are printed and
 # kept under $TT_FUZZ_FINDINGS (default <build>/findings) instead of the source
 # tree, and the exit status is 0: a fuzzer that happens to find something new in
 # 30 s must not make CI fail at random; the committed corpora and regressions
