@@ -268,15 +268,6 @@ HOT_INLINE uint32_t walk_to(walk *W, const tt_section *x, const double n[3], int
     return prev;
 }
 
-/* dir_a of slab a -> a+1 (eq. 1) into d; a degenerate slab takes prev. */
-static inline int slab_dir_or(const tt_section *a, const double prev[3], double d[3])
-{
-    int ok = tt_slab_dir_(&a[0], &a[1], d);
-    if (!ok)
-        v3_copy(prev, d);
-    return ok;
-}
-
 /* Sections 2 .. m-2 of a segment of m >= 3 sections: n_i = norm(dir_{i-1} +
  * dir_i) (eq. 1-2) and TileTrivially for slabs 1 .. m-3.  Afterwards W->d is
  * the direction of the segment's last non-degenerate slab (dir_0 if none):
