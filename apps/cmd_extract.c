@@ -28,8 +28,8 @@ int cmd_extract(int argc, char **argv)
                  vol->meta && vol->meta->series_uid[0] ? vol->meta->series_uid : "(none)");
         st = cli_write_tree(c.ctx, tt_job_raw_tree(job), out, header);
     }
+    cli_print_warnings(&c, job); /* also when it failed: they may say why */
     if (!st && !c.quiet) {
-        cli_print_warnings(&c, job);
         fprintf(stderr, "tubetree extract: wrote %s: %zu segments\n", out,
                 tt_tree_segment_count(tt_job_raw_tree(job)));
     }

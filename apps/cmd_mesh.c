@@ -66,6 +66,7 @@ int cmd_mesh(int argc, char **argv)
     const char *stats = tt_params_string(c.params, "stats");
     if (!st && stats)
         st = write_stats(c.ctx, tt_job_tile_stats(job), stats);
+    cli_print_warnings(&c, job); /* repairs and removed branches; also when it failed */
     if (!st && !c.quiet) {
         const tt_mesh *m = tt_job_final_mesh(job);
         fprintf(stderr, "tubetree mesh: wrote %s: %zu vertices, %zu %s\n", out, m->point_count,

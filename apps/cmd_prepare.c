@@ -25,8 +25,8 @@ int cmd_prepare(int argc, char **argv)
                  TT_VERSION_STRING, c.pos[0]);
         st = cli_write_tree(c.ctx, tt_job_tree(job), out, header);
     }
+    cli_print_warnings(&c, job); /* also when it failed: they may say why */
     if (!st && !c.quiet) {
-        cli_print_warnings(&c, job);
         fprintf(stderr, "tubetree prepare: wrote %s: %zu segments, %zu cross-sections\n", out,
                 tt_tree_segment_count(tt_job_tree(job)), tt_tree_section_count(tt_job_tree(job)));
     }

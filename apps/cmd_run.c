@@ -31,10 +31,9 @@ int cmd_run(int argc, char **argv)
         tt_job_set_progress(job, cli_progress, &c);
         st = tt_run(c.ctx, c.params, c.pos[0], out, tt_params_bool(c.params, "force"), job);
     }
-    if (!st) {
-        cli_print_warnings(&c, job);
+    cli_print_warnings(&c, job); /* also when it failed: they may say why */
+    if (!st)
         cli_summary(stdout, job, out, cli_now() - t0);
-    }
     rc = cli_fail(&c, st);
     tt_job_destroy(job);
     cli_end(&c);
