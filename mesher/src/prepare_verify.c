@@ -170,22 +170,30 @@ tt_status pp_verify(pp_work *w, const tt_tree *built, size_t *pairs, size_t *mar
     tt_mesh m;
     tt_mesh_init(&m);
     tt_status st = make_surface(w, built, &m);
-    size_t n = 0, maxp = 0;
+    /* one check lists the pairs into a buffer of a usual round's size; only
+     * a round with more pairs than that runs the check a second time */
+    size_t n = 0, maxp = 4096;
     uint32_t *pr = NULL;
     char *bad = NULL;
+    if (!st && !(pr = tt_alloc(w->ctx, 2 * maxp * sizeof *pr)))
+        st = tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory");
     if (!st)
-        st = tt_mesh_self_intersections_(w->ctx, &m, &n);
+        st = tt_mesh_self_intersection_pairs_(w->ctx, &m, &n, pr, maxp);
+    if (!st && n > maxp) {
+        tt_free(w->ctx, pr);
+        maxp = n;
+        if (!(pr = tt_alloc(w->ctx, 2 * maxp * sizeof *pr)))
+            st = tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory for %zu face pairs", n);
+        else
+            st = tt_mesh_self_intersection_pairs_(w->ctx, &m, &n, pr, maxp);
+    }
     if (st || !n)
         goto done;
-    maxp = n;
-    pr = tt_alloc(w->ctx, 2 * maxp * sizeof *pr);
     bad = tt_calloc(w->ctx, w->n ? w->n : 1, 1);
-    if (!pr || !bad) {
+    if (!bad) {
         st = tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory for %zu face pairs", n);
         goto done;
     }
-    if ((st = tt_mesh_self_intersection_pairs_(w->ctx, &m, &n, pr, maxp)))
-        goto done;
     *pairs = n;
     const tt_segment *sg = tt_tree_segments(built);
     for (size_t i = 0; i < n && i < maxp; i++) {
