@@ -91,6 +91,32 @@ const char *tt_test_tmpdir(void)
     return tmpdir;
 }
 
+const char *tt_test_tmp(const char *name)
+{
+    static char buf[8][4096];
+    static int k;
+    k = (k + 1) % 8;
+    if ((size_t)snprintf(buf[k], sizeof buf[k], "%s/%s", tt_test_tmpdir(), name) >= sizeof buf[k])
+        abort();
+    return buf[k];
+}
+
+int tt_test_tubetree(const char *args)
+{
+    return tt_test_run("%s %s >%s 2>%s", tt_test_bin("tubetree"), args, tt_test_tmp("stdout.txt"),
+                       tt_test_tmp("stderr.txt"));
+}
+
+int tt_test_stderr_has(const char *what)
+{
+    char *e = tt_test_read_file(tt_test_tmp("stderr.txt"), NULL);
+    int ok = e && strstr(e, what);
+    if (!ok)
+        fprintf(stderr, "stderr lacks '%s': %s\n", what, e ? e : "(none)");
+    free(e);
+    return ok;
+}
+
 static int rm_entry(const char *path, const struct stat *sb, int flag, struct FTW *ftw)
 {
     (void)sb, (void)flag, (void)ftw;

@@ -77,6 +77,14 @@ const char *tt_test_shared(const char *rel);
 /* A fresh empty directory for this test, removed by the runner afterwards
  * unless TT_TEST_KEEP=1.  Static buffer. */
 const char *tt_test_tmpdir(void);
+/* tt_test_tmpdir()/<name>, in one of 8 rotating static buffers (so a few
+ * can be used in one call); aborts if the path does not fit. */
+const char *tt_test_tmp(const char *name);
+/* Run the built tubetree with `args`; stdout and stderr go to stdout.txt and
+ * stderr.txt in the test's directory.  Returns the exit status. */
+int tt_test_tubetree(const char *args);
+/* 1 if the last tt_test_tubetree's stderr contains `what`, else prints it and returns 0. */
+int tt_test_stderr_has(const char *what);
 /* Path of a built program (bin dir), e.g. tt_test_bin("tubetree"). Static buffer. */
 const char *tt_test_bin(const char *name);
 /* Source tree path of <rel>. Static buffer. */

@@ -21,16 +21,6 @@ static const char *const y_tree =
     "6 1 -4 0 18 1.2 3\n"
     "7 1 -8 0 24 1.2 6\n";
 
-static const char *tmp_path(const char *name)
-{
-    static char buf[8][4096];
-    static int k;
-    k = (k + 1) % 8;
-    if ((size_t)snprintf(buf[k], sizeof buf[k], "%s/%s", tt_test_tmpdir(), name) >= sizeof buf[k])
-        abort();
-    return buf[k];
-}
-
 static int write_text(const char *path, const char *text)
 {
     FILE *f = fopen(path, "w");
@@ -38,23 +28,6 @@ static int write_text(const char *path, const char *text)
         return 0;
     fputs(text, f);
     return fclose(f) == 0;
-}
-
-/* Run tubetree with arguments; stdout and stderr go to files in tmpdir. */
-static int tubetree(const char *args)
-{
-    return tt_test_run("%s %s >%s 2>%s", tt_test_bin("tubetree"), args, tmp_path("stdout.txt"),
-                       tmp_path("stderr.txt"));
-}
-
-static int stderr_has(const char *what)
-{
-    char *e = tt_test_read_file(tmp_path("stderr.txt"), NULL);
-    int ok = e && strstr(e, what);
-    if (!ok)
-        fprintf(stderr, "stderr lacks '%s': %s\n", what, e ? e : "(none)");
-    free(e);
-    return ok;
 }
 
 static cJSON *read_json(const char *path)
@@ -81,12 +54,12 @@ static size_t entries_with(const char *part)
 
 TEST(cli_mesh_base_and_check)
 {
-    CHECK(write_text(tmp_path("y.swc"), y_tree));
+    CHECK(write_text(tt_test_tmp("y.swc"), y_tree));
     char args[8192];
-    snprintf(args, sizeof args, "mesh %s -o %s --level 0 --no-prepare --stats %s", tmp_path("y.swc"),
-             tmp_path("y.obj"), tmp_path("stats.json"));
-    CHECK_EQ(tubetree(args), 0);
-    cJSON *s = read_json(tmp_path("stats.json"));
+    snprintf(args, sizeof args, "mesh %s -o %s --level 0 --no-prepare --stats %s", tt_test_tmp("y.swc"),
+             tt_test_tmp("y.obj"), tt_test_tmp("stats.json"));
+    CHECK_EQ(tt_test_tubetree(args), 0);
+    cJSON *s = read_json(tt_test_tmp("stats.json"));
     CHECK(s);
     static const char *const keys[] = {"segments", "joints", "branches", "backward", "leaves",
                                        "cross_sections", "slabs", "vertices", "quads",
@@ -103,9 +76,9 @@ TEST(cli_mesh_base_and_check)
     CHECK_EQ(cJSON_GetObjectItem(s, "quads")->valuedouble, 4 * slabs - branches);
     cJSON_Delete(s);
 
-    snprintf(args, sizeof args, "check %s", tmp_path("y.obj"));
-    CHECK_EQ(tubetree(args), 0);
-    cJSON *c = read_json(tmp_path("stdout.txt"));
+    snprintf(args, sizeof args, "check %s", tt_test_tmp("y.obj"));
+    CHECK_EQ(tt_test_tubetree(args), 0);
+    cJSON *c = read_json(tt_test_tmp("stdout.txt"));
     CHECK(c);
     CHECK(cJSON_IsTrue(cJSON_GetObjectItem(c, "manifold")));
     CHECK(cJSON_IsTrue(cJSON_GetObjectItem(c, "oriented")));
@@ -115,11 +88,11 @@ TEST(cli_mesh_base_and_check)
     cJSON_Delete(c);
 
     /* a mesh that is not an oriented 2-manifold: exit 1; with the JSON */
-    CHECK(write_text(tmp_path("flip.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n"
+    CHECK(write_text(tt_test_tmp("flip.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n"
                                            "f 1 2 3\nf 2 3 4\n"));
-    snprintf(args, sizeof args, "check %s --self-intersections", tmp_path("flip.obj"));
-    CHECK_EQ(tubetree(args), 1);
-    c = read_json(tmp_path("stdout.txt"));
+    snprintf(args, sizeof args, "check %s --self-intersections", tt_test_tmp("flip.obj"));
+    CHECK_EQ(tt_test_tubetree(args), 1);
+    c = read_json(tt_test_tmp("stdout.txt"));
     CHECK(c && cJSON_IsFalse(cJSON_GetObjectItem(c, "oriented")));
     CHECK(cJSON_IsNumber(cJSON_GetObjectItem(c, "self_intersections")));
     cJSON_Delete(c);
@@ -128,21 +101,21 @@ TEST(cli_mesh_base_and_check)
 
 TEST(cli_mesh_levels_and_caps)
 {
-    CHECK(write_text(tmp_path("y.swc"), y_tree));
+    CHECK(write_text(tt_test_tmp("y.swc"), y_tree));
     char args[8192];
     snprintf(args, sizeof args, "mesh %s -o %s --level 0 --no-prepare --caps --stats %s -q",
-             tmp_path("y.swc"), tmp_path("base.ply"), tmp_path("s0.json"));
-    CHECK_EQ(tubetree(args), 0);
+             tt_test_tmp("y.swc"), tt_test_tmp("base.ply"), tt_test_tmp("s0.json"));
+    CHECK_EQ(tt_test_tubetree(args), 0);
     snprintf(args, sizeof args, "mesh %s -o %s --level 1 --no-prepare --caps -q --fit none",
-             tmp_path("y.swc"), tmp_path("l1.ply"));
-    CHECK_EQ(tubetree(args), 0);
-    cJSON *s = read_json(tmp_path("s0.json"));
+             tt_test_tmp("y.swc"), tt_test_tmp("l1.ply"));
+    CHECK_EQ(tt_test_tubetree(args), 0);
+    cJSON *s = read_json(tt_test_tmp("s0.json"));
     CHECK(s);
     double quads = cJSON_GetObjectItem(s, "quads")->valuedouble;
     cJSON_Delete(s);
-    snprintf(args, sizeof args, "check %s", tmp_path("l1.ply"));
-    CHECK_EQ(tubetree(args), 0);
-    cJSON *c = read_json(tmp_path("stdout.txt"));
+    snprintf(args, sizeof args, "check %s", tt_test_tmp("l1.ply"));
+    CHECK_EQ(tt_test_tubetree(args), 0);
+    cJSON *c = read_json(tt_test_tmp("stdout.txt"));
     CHECK(c && cJSON_IsTrue(cJSON_GetObjectItem(c, "closed")));
     CHECK_EQ(cJSON_GetObjectItem(c, "euler")->valuedouble, 2);
     CHECK_EQ(cJSON_GetObjectItem(c, "faces")->valuedouble, 4 * quads); /* 4^1 x Q */
@@ -152,30 +125,30 @@ TEST(cli_mesh_levels_and_caps)
 
 TEST(cli_bad_options_name_the_option)
 {
-    CHECK(write_text(tmp_path("y.swc"), y_tree));
+    CHECK(write_text(tt_test_tmp("y.swc"), y_tree));
     char args[8192];
-    snprintf(args, sizeof args, "mesh %s -o %s --level 99", tmp_path("y.swc"), tmp_path("o.obj"));
-    CHECK_EQ(tubetree(args), 1);
-    CHECK(stderr_has("--level") && stderr_has("range"));
-    snprintf(args, sizeof args, "mesh %s -o %s --straightest longest", tmp_path("y.swc"),
-             tmp_path("o.obj"));
-    CHECK_EQ(tubetree(args), 1);
-    CHECK(stderr_has("--straightest") && stderr_has("direction|diameter|subtree"));
-    snprintf(args, sizeof args, "mesh %s -o %s --bogus", tmp_path("y.swc"), tmp_path("o.obj"));
-    CHECK_EQ(tubetree(args), 1);
-    CHECK(stderr_has("--bogus"));
-    snprintf(args, sizeof args, "mesh %s", tmp_path("y.swc"));
-    CHECK_EQ(tubetree(args), 1);
-    CHECK(stderr_has("--output"));
-    snprintf(args, sizeof args, "mesh -o %s", tmp_path("o.obj"));
-    CHECK_EQ(tubetree(args), 1);
-    CHECK_EQ(tubetree("frobnicate"), 1);
-    CHECK(stderr_has("frobnicate"));
-    CHECK_EQ(tubetree("run --seed 1,2 x -o y"), 1);
-    CHECK(stderr_has("--seed"));
-    CHECK(!tt_test_file_exists(tmp_path("o.obj")));
-    CHECK_EQ(tubetree("mesh --help"), 0);
-    char *help = tt_test_read_file(tmp_path("stdout.txt"), NULL);
+    snprintf(args, sizeof args, "mesh %s -o %s --level 99", tt_test_tmp("y.swc"), tt_test_tmp("o.obj"));
+    CHECK_EQ(tt_test_tubetree(args), 1);
+    CHECK(tt_test_stderr_has("--level") && tt_test_stderr_has("range"));
+    snprintf(args, sizeof args, "mesh %s -o %s --straightest longest", tt_test_tmp("y.swc"),
+             tt_test_tmp("o.obj"));
+    CHECK_EQ(tt_test_tubetree(args), 1);
+    CHECK(tt_test_stderr_has("--straightest") && tt_test_stderr_has("direction|diameter|subtree"));
+    snprintf(args, sizeof args, "mesh %s -o %s --bogus", tt_test_tmp("y.swc"), tt_test_tmp("o.obj"));
+    CHECK_EQ(tt_test_tubetree(args), 1);
+    CHECK(tt_test_stderr_has("--bogus"));
+    snprintf(args, sizeof args, "mesh %s", tt_test_tmp("y.swc"));
+    CHECK_EQ(tt_test_tubetree(args), 1);
+    CHECK(tt_test_stderr_has("--output"));
+    snprintf(args, sizeof args, "mesh -o %s", tt_test_tmp("o.obj"));
+    CHECK_EQ(tt_test_tubetree(args), 1);
+    CHECK_EQ(tt_test_tubetree("frobnicate"), 1);
+    CHECK(tt_test_stderr_has("frobnicate"));
+    CHECK_EQ(tt_test_tubetree("run --seed 1,2 x -o y"), 1);
+    CHECK(tt_test_stderr_has("--seed"));
+    CHECK(!tt_test_file_exists(tt_test_tmp("o.obj")));
+    CHECK_EQ(tt_test_tubetree("mesh --help"), 0);
+    char *help = tt_test_read_file(tt_test_tmp("stdout.txt"), NULL);
     CHECK(help && strstr(help, "--level") && strstr(help, "--no-prepare") &&
           strstr(help, "--straightest") && strstr(help, "--stats"));
     free(help);
@@ -185,60 +158,60 @@ TEST(cli_bad_options_name_the_option)
 TEST(cli_bad_input_names_the_file_leaves_nothing)
 {
     char args[8192];
-    snprintf(args, sizeof args, "mesh %s -o %s", tmp_path("missing.swc"), tmp_path("o.obj"));
-    CHECK_EQ(tubetree(args), 2); /* TT_ERR_IO */
-    CHECK(stderr_has("missing.swc"));
-    CHECK(write_text(tmp_path("broken.swc"), "1 1 0 0 0 1 -1\n2 1 0 0 zz 1 1\n"));
-    snprintf(args, sizeof args, "mesh %s -o %s --level 0", tmp_path("broken.swc"),
-             tmp_path("o.obj"));
-    CHECK_EQ(tubetree(args), 3); /* TT_ERR_PARSE */
-    CHECK(stderr_has("broken.swc") && stderr_has("2")); /* the line */
-    CHECK(write_text(tmp_path("cycle.swc"), "1 1 0 0 0 1 2\n2 1 0 0 5 1 1\n"));
-    snprintf(args, sizeof args, "mesh %s -o %s", tmp_path("cycle.swc"), tmp_path("o.obj"));
-    CHECK_EQ(tubetree(args), 5); /* TT_ERR_TOPOLOGY */
-    CHECK(stderr_has("cycle.swc"));
+    snprintf(args, sizeof args, "mesh %s -o %s", tt_test_tmp("missing.swc"), tt_test_tmp("o.obj"));
+    CHECK_EQ(tt_test_tubetree(args), 2); /* TT_ERR_IO */
+    CHECK(tt_test_stderr_has("missing.swc"));
+    CHECK(write_text(tt_test_tmp("broken.swc"), "1 1 0 0 0 1 -1\n2 1 0 0 zz 1 1\n"));
+    snprintf(args, sizeof args, "mesh %s -o %s --level 0", tt_test_tmp("broken.swc"),
+             tt_test_tmp("o.obj"));
+    CHECK_EQ(tt_test_tubetree(args), 3); /* TT_ERR_PARSE */
+    CHECK(tt_test_stderr_has("broken.swc") && tt_test_stderr_has("2")); /* the line */
+    CHECK(write_text(tt_test_tmp("cycle.swc"), "1 1 0 0 0 1 2\n2 1 0 0 5 1 1\n"));
+    snprintf(args, sizeof args, "mesh %s -o %s", tt_test_tmp("cycle.swc"), tt_test_tmp("o.obj"));
+    CHECK_EQ(tt_test_tubetree(args), 5); /* TT_ERR_TOPOLOGY */
+    CHECK(tt_test_stderr_has("cycle.swc"));
     /* an output directory that does not exist: the mesh cannot be written */
-    CHECK(write_text(tmp_path("y.swc"), y_tree));
-    snprintf(args, sizeof args, "mesh %s -o %s --level 0 --no-prepare", tmp_path("y.swc"),
-             tmp_path("nodir/o.obj"));
-    CHECK_EQ(tubetree(args), 2);
-    CHECK(stderr_has("nodir/o.obj"));
-    CHECK(!tt_test_file_exists(tmp_path("o.obj")));
+    CHECK(write_text(tt_test_tmp("y.swc"), y_tree));
+    snprintf(args, sizeof args, "mesh %s -o %s --level 0 --no-prepare", tt_test_tmp("y.swc"),
+             tt_test_tmp("nodir/o.obj"));
+    CHECK_EQ(tt_test_tubetree(args), 2);
+    CHECK(tt_test_stderr_has("nodir/o.obj"));
+    CHECK(!tt_test_file_exists(tt_test_tmp("o.obj")));
     CHECK_EQ(entries_with(".tmp-"), 0);
-    snprintf(args, sizeof args, "check %s", tmp_path("missing.ply"));
-    CHECK_EQ(tubetree(args), 2);
-    CHECK(stderr_has("missing.ply"));
+    snprintf(args, sizeof args, "check %s", tt_test_tmp("missing.ply"));
+    CHECK_EQ(tt_test_tubetree(args), 2);
+    CHECK(tt_test_stderr_has("missing.ply"));
     return 0;
 }
 
 TEST(cli_run_outdir_safety)
 {
-    CHECK(write_text(tmp_path("y.swc"), y_tree));
-    CHECK(mkdir(tmp_path("taken"), 0777) == 0);
-    CHECK(write_text(tmp_path("taken/mine.txt"), "mine"));
+    CHECK(write_text(tt_test_tmp("y.swc"), y_tree));
+    CHECK(mkdir(tt_test_tmp("taken"), 0777) == 0);
+    CHECK(write_text(tt_test_tmp("taken/mine.txt"), "mine"));
     char args[8192];
-    snprintf(args, sizeof args, "run %s -o %s", tmp_path("y.swc"), tmp_path("taken"));
-    CHECK_EQ(tubetree(args), 11); /* TT_ERR_EXISTS */
-    CHECK(stderr_has("taken") && stderr_has("--force"));
-    snprintf(args, sizeof args, "run %s -o %s --force", tmp_path("y.swc"), tmp_path("taken"));
-    CHECK_EQ(tubetree(args), 11); /* not an earlier tubetree output: never replaced */
-    CHECK(tt_test_file_exists(tmp_path("taken/mine.txt")));
+    snprintf(args, sizeof args, "run %s -o %s", tt_test_tmp("y.swc"), tt_test_tmp("taken"));
+    CHECK_EQ(tt_test_tubetree(args), 11); /* TT_ERR_EXISTS */
+    CHECK(tt_test_stderr_has("taken") && tt_test_stderr_has("--force"));
+    snprintf(args, sizeof args, "run %s -o %s --force", tt_test_tmp("y.swc"), tt_test_tmp("taken"));
+    CHECK_EQ(tt_test_tubetree(args), 11); /* not an earlier tubetree output: never replaced */
+    CHECK(tt_test_file_exists(tt_test_tmp("taken/mine.txt")));
     /* a failing run leaves no directory */
-    CHECK(write_text(tmp_path("broken.swc"), "1 1 0 0 0 -1 -1\n2 1 0 0 5 1 1\n"));
-    snprintf(args, sizeof args, "run %s -o %s", tmp_path("broken.swc"), tmp_path("out"));
-    CHECK_EQ(tubetree(args), 4); /* TT_ERR_INVALID: radius <= 0 */
-    CHECK(!tt_test_file_exists(tmp_path("out")));
+    CHECK(write_text(tt_test_tmp("broken.swc"), "1 1 0 0 0 -1 -1\n2 1 0 0 5 1 1\n"));
+    snprintf(args, sizeof args, "run %s -o %s", tt_test_tmp("broken.swc"), tt_test_tmp("out"));
+    CHECK_EQ(tt_test_tubetree(args), 4); /* TT_ERR_INVALID: radius <= 0 */
+    CHECK(!tt_test_file_exists(tt_test_tmp("out")));
     CHECK_EQ(entries_with(".tmp-"), 0);
     return 0;
 }
 
 TEST(cli_run_centerlines_end_to_end)
 {
-    CHECK(write_text(tmp_path("y.swc"), y_tree));
+    CHECK(write_text(tt_test_tmp("y.swc"), y_tree));
     char args[8192];
-    snprintf(args, sizeof args, "run %s -o %s --level 1 --quiet", tmp_path("y.swc"),
-             tmp_path("out"));
-    int rc = tubetree(args);
+    snprintf(args, sizeof args, "run %s -o %s --level 1 --quiet", tt_test_tmp("y.swc"),
+             tt_test_tmp("out"));
+    int rc = tt_test_tubetree(args);
     if (rc == 8)
         SKIP("a stage is not in this build yet");
     CHECK_EQ(rc, 0);
@@ -247,9 +220,9 @@ TEST(cli_run_centerlines_end_to_end)
     for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
         char p[4096];
         snprintf(p, sizeof p, "out/%s", files[i]);
-        CHECK_MSG(tt_test_file_exists(tmp_path(p)), "missing %s", files[i]);
+        CHECK_MSG(tt_test_file_exists(tt_test_tmp(p)), "missing %s", files[i]);
     }
-    cJSON *r = read_json(tmp_path("out/report.json"));
+    cJSON *r = read_json(tt_test_tmp("out/report.json"));
     CHECK(r);
     CHECK(cJSON_IsString(cJSON_GetObjectItem(cJSON_GetObjectItem(r, "tubetree"), "version")));
     CHECK(cJSON_IsObject(cJSON_GetObjectItem(r, "input")));
@@ -269,15 +242,15 @@ TEST(cli_run_centerlines_end_to_end)
     CHECK(cJSON_IsNumber(cJSON_GetObjectItem(checks, "self_intersections")));
     CHECK(cJSON_GetObjectItem(cJSON_GetObjectItem(r, "mesh"), "base"));
     cJSON_Delete(r);
-    char *out = tt_test_read_file(tmp_path("stdout.txt"), NULL);
+    char *out = tt_test_read_file(tt_test_tmp("stdout.txt"), NULL);
     CHECK(out && strstr(out, "surface.vtp") && strstr(out, "quads"));
     free(out);
     /* again: refused, then replaced with --force */
-    CHECK_EQ(tubetree(args), 11);
-    snprintf(args, sizeof args, "run %s -o %s --level 0 --quiet --force", tmp_path("y.swc"),
-             tmp_path("out"));
-    CHECK_EQ(tubetree(args), 0);
-    r = read_json(tmp_path("out/report.json"));
+    CHECK_EQ(tt_test_tubetree(args), 11);
+    snprintf(args, sizeof args, "run %s -o %s --level 0 --quiet --force", tt_test_tmp("y.swc"),
+             tt_test_tmp("out"));
+    CHECK_EQ(tt_test_tubetree(args), 0);
+    r = read_json(tt_test_tmp("out/report.json"));
     CHECK(r && cJSON_GetObjectItem(cJSON_GetObjectItem(r, "parameters"), "level")->valuedouble == 0);
     cJSON_Delete(r);
     CHECK_EQ(entries_with(".tmp-") + entries_with(".old-"), 0);
@@ -286,8 +259,8 @@ TEST(cli_run_centerlines_end_to_end)
 
 TEST(cli_xml_for_slicer)
 {
-    CHECK_EQ(tubetree("--xml"), 0);
-    char *x = tt_test_read_file(tmp_path("stdout.txt"), NULL);
+    CHECK_EQ(tt_test_tubetree("--xml"), 0);
+    char *x = tt_test_read_file(tt_test_tmp("stdout.txt"), NULL);
     CHECK(x && !strncmp(x, "<?xml", 5));
     CHECK(strstr(x, "<executable>") && strstr(x, "</executable>"));
     CHECK(strstr(x, "coordinateSystem=\"lps\"") && strstr(x, "<longflag>seed</longflag>"));
@@ -296,7 +269,7 @@ TEST(cli_xml_for_slicer)
     free(x);
     if (tt_test_run("command -v xmllint >/dev/null 2>&1") == 0) {
         char cmd[8192];
-        snprintf(cmd, sizeof cmd, "xmllint --noout %s", tmp_path("stdout.txt"));
+        snprintf(cmd, sizeof cmd, "xmllint --noout %s", tt_test_tmp("stdout.txt"));
         CHECK_EQ(tt_test_run("%s", cmd), 0);
     }
     return 0;
@@ -308,37 +281,37 @@ TEST(cli_phantom_extract_run_and_slicer)
     snprintf(args, sizeof args,
              "phantom -o %s --size 96,96,80 --spacing 0.8,0.8,0.8 --root-radius 4 --min-radius 0.8 "
              "--max-segments 20 -q",
-             tmp_path("ph"));
-    CHECK_EQ(tubetree(args), 0);
-    CHECK(tt_test_file_exists(tmp_path("ph/truth.swc")));
-    CHECK(tt_test_file_exists(tmp_path("ph/dicom")));
-    CHECK_EQ(tubetree(args), 11); /* exists */
-    snprintf(args, sizeof args, "phantom -o %s --size 4,96,80", tmp_path("ph2"));
-    CHECK_EQ(tubetree(args), 1);
-    CHECK(stderr_has("--size"));
-    CHECK(!tt_test_file_exists(tmp_path("ph2")));
+             tt_test_tmp("ph"));
+    CHECK_EQ(tt_test_tubetree(args), 0);
+    CHECK(tt_test_file_exists(tt_test_tmp("ph/truth.swc")));
+    CHECK(tt_test_file_exists(tt_test_tmp("ph/dicom")));
+    CHECK_EQ(tt_test_tubetree(args), 11); /* exists */
+    snprintf(args, sizeof args, "phantom -o %s --size 4,96,80", tt_test_tmp("ph2"));
+    CHECK_EQ(tt_test_tubetree(args), 1);
+    CHECK(tt_test_stderr_has("--size"));
+    CHECK(!tt_test_file_exists(tt_test_tmp("ph2")));
 
     /* the pipeline stopped after extract: a tree in LPS naming its series */
-    snprintf(args, sizeof args, "extract %s -o %s -q", tmp_path("ph/dicom"), tmp_path("tree.swc"));
-    CHECK_EQ(tubetree(args), 0);
-    char *swc = tt_test_read_file(tmp_path("tree.swc"), NULL);
+    snprintf(args, sizeof args, "extract %s -o %s -q", tt_test_tmp("ph/dicom"), tt_test_tmp("tree.swc"));
+    CHECK_EQ(tt_test_tubetree(args), 0);
+    char *swc = tt_test_read_file(tt_test_tmp("tree.swc"), NULL);
     CHECK(swc && strstr(swc, "space LPS") && strstr(swc, "source series 2.25."));
     free(swc);
-    snprintf(args, sizeof args, "extract %s -o %s -q", tmp_path("ph/truth.swc"), tmp_path("t2.swc"));
-    CHECK(tubetree(args) != 0); /* not a volume */
-    CHECK(stderr_has("truth.swc"));
-    CHECK(!tt_test_file_exists(tmp_path("t2.swc")));
+    snprintf(args, sizeof args, "extract %s -o %s -q", tt_test_tmp("ph/truth.swc"), tt_test_tmp("t2.swc"));
+    CHECK(tt_test_tubetree(args) != 0); /* not a volume */
+    CHECK(tt_test_stderr_has("truth.swc"));
+    CHECK(!tt_test_file_exists(tt_test_tmp("t2.swc")));
 
     /* as 3D Slicer calls it: flags from --xml, the volume last, progress tags */
     snprintf(args, sizeof args, "--surface %s --centerlines %s --report %s --level 1 %s",
-             tmp_path("s.vtp"), tmp_path("c.vtp"), tmp_path("r.json"), tmp_path("ph/dicom"));
-    CHECK_EQ(tubetree(args), 0);
-    char *out = tt_test_read_file(tmp_path("stdout.txt"), NULL);
+             tt_test_tmp("s.vtp"), tt_test_tmp("c.vtp"), tt_test_tmp("r.json"), tt_test_tmp("ph/dicom"));
+    CHECK_EQ(tt_test_tubetree(args), 0);
+    char *out = tt_test_read_file(tt_test_tmp("stdout.txt"), NULL);
     CHECK(out && strstr(out, "<filter-start>") && strstr(out, "<filter-progress>1.0000") &&
           strstr(out, "<filter-end>"));
     free(out);
-    CHECK(tt_test_file_exists(tmp_path("s.vtp")) && tt_test_file_exists(tmp_path("c.vtp")));
-    cJSON *r = read_json(tmp_path("r.json"));
+    CHECK(tt_test_file_exists(tt_test_tmp("s.vtp")) && tt_test_file_exists(tt_test_tmp("c.vtp")));
+    cJSON *r = read_json(tt_test_tmp("r.json"));
     CHECK(r);
     cJSON *in = cJSON_GetObjectItem(r, "input");
     CHECK(!strcmp(cJSON_GetObjectItem(in, "kind")->valuestring, "dicom"));
@@ -346,7 +319,7 @@ TEST(cli_phantom_extract_run_and_slicer)
     CHECK_EQ(cJSON_GetArraySize(cJSON_GetObjectItem(in, "size")), 3);
     CHECK_EQ(cJSON_GetArraySize(cJSON_GetObjectItem(r, "stages")), 6);
     cJSON_Delete(r);
-    snprintf(args, sizeof args, "check %s", tmp_path("s.vtp"));
-    CHECK_EQ(tubetree(args), 0);
+    snprintf(args, sizeof args, "check %s", tt_test_tmp("s.vtp"));
+    CHECK_EQ(tt_test_tubetree(args), 0);
     return 0;
 }

@@ -9,31 +9,6 @@
 #include <string.h>
 #include <sys/stat.h>
 
-static const char *tmp(const char *name)
-{
-    static char buf[8][4096];
-    static int k;
-    k = (k + 1) % 8;
-    snprintf(buf[k], sizeof buf[k], "%.3900s/%.150s", tt_test_tmpdir(), name);
-    return buf[k];
-}
-
-static int tubetree(const char *args)
-{
-    return tt_test_run("%s %s >%s 2>%s", tt_test_bin("tubetree"), args, tmp("stdout.txt"),
-                       tmp("stderr.txt"));
-}
-
-static int stderr_has(const char *what)
-{
-    char *e = tt_test_read_file(tmp("stderr.txt"), NULL);
-    int ok = e && strstr(e, what);
-    if (!ok)
-        fprintf(stderr, "stderr lacks '%s': %s\n", what, e ? e : "(none)");
-    free(e);
-    return ok;
-}
-
 /* The first file of a fuzz_dicom input (files separated by "\n--TTF--"). */
 static int first_file(const char *input, const char *out)
 {
@@ -72,53 +47,53 @@ TEST(cli_hostile_third_party_inputs)
     char args[8192];
     /* a DICOM slice whose KVP length runs 12 kB past the end of the file:
      * GDCM 3.0.21 aborted in FileMetaInformation::ReadCompat */
-    CHECK(mkdir(tmp("dcm"), 0755) == 0);
-    CHECK(first_file("tests/fuzz/regressions/dicom/gdcm_assert_readcompat.bin", tmp("dcm/IM0001.dcm")));
-    snprintf(args, sizeof args, "extract %s -o %s", tmp("dcm/IM0001.dcm"), tmp("t.swc"));
-    CHECK_EQ(tubetree(args), 3);
-    CHECK(stderr_has("IM0001.dcm: not a DICOM image (element (0018,0060) VR DS at byte 696 "
+    CHECK(mkdir(tt_test_tmp("dcm"), 0755) == 0);
+    CHECK(first_file("tests/fuzz/regressions/dicom/gdcm_assert_readcompat.bin", tt_test_tmp("dcm/IM0001.dcm")));
+    snprintf(args, sizeof args, "extract %s -o %s", tt_test_tmp("dcm/IM0001.dcm"), tt_test_tmp("t.swc"));
+    CHECK_EQ(tt_test_tubetree(args), 3);
+    CHECK(tt_test_stderr_has("IM0001.dcm: not a DICOM image (element (0018,0060) VR DS at byte 696 "
                      "declares 12292 bytes"));
-    CHECK(!tt_test_file_exists(tmp("t.swc")));
+    CHECK(!tt_test_file_exists(tt_test_tmp("t.swc")));
     /* the same as the only file of a study folder given to run */
-    snprintf(args, sizeof args, "run %s -o %s", tmp("dcm"), tmp("out"));
-    CHECK(tubetree(args) != 0);
-    CHECK(stderr_has("IM0001.dcm"));
-    CHECK(!tt_test_file_exists(tmp("out")));
+    snprintf(args, sizeof args, "run %s -o %s", tt_test_tmp("dcm"), tt_test_tmp("out"));
+    CHECK(tt_test_tubetree(args) != 0);
+    CHECK(tt_test_stderr_has("IM0001.dcm"));
+    CHECK(!tt_test_file_exists(tt_test_tmp("out")));
 
     /* VTK XML: Points without NumberOfComponents (VTK leaked), a mutated
      * point count (VTK allocated 4.3 GB) */
     const char *leak = "tests/fuzz/regressions/vtp_read/vtk_reader_leak_bad_points.vtp";
-    snprintf(args, sizeof args, "prepare %s -o %s", tt_test_src(leak), tmp("p.swc"));
-    CHECK_EQ(tubetree(args), 3);
-    CHECK(stderr_has("vtk_reader_leak_bad_points.vtp: the Points DataArray does not declare"));
-    CHECK(!tt_test_file_exists(tmp("p.swc")));
-    CHECK(rewrite(tt_test_src("tests/fuzz/corpus/vtp_read/y_bifurcation.vtp"), tmp("big.vtp"),
+    snprintf(args, sizeof args, "prepare %s -o %s", tt_test_src(leak), tt_test_tmp("p.swc"));
+    CHECK_EQ(tt_test_tubetree(args), 3);
+    CHECK(tt_test_stderr_has("vtk_reader_leak_bad_points.vtp: the Points DataArray does not declare"));
+    CHECK(!tt_test_file_exists(tt_test_tmp("p.swc")));
+    CHECK(rewrite(tt_test_src("tests/fuzz/corpus/vtp_read/y_bifurcation.vtp"), tt_test_tmp("big.vtp"),
                   "NumberOfPoints=\"12\"", "NumberOfPoints=\"178956970\""));
-    snprintf(args, sizeof args, "mesh %s -o %s", tmp("big.vtp"), tmp("m.ply"));
-    CHECK_EQ(tubetree(args), 7);
-    CHECK(stderr_has("big.vtp: declares 178956970 points, more than the limit") &&
-          stderr_has("--max-nodes"));
-    CHECK(!tt_test_file_exists(tmp("m.ply")));
-    snprintf(args, sizeof args, "mesh %s -o %s --max-nodes 200000000", tmp("big.vtp"),
-             tmp("m.ply"));
-    CHECK_EQ(tubetree(args), 3);
-    CHECK(stderr_has("big.vtp: declares 178956970 points") && stderr_has("the file has"));
-    CHECK(!tt_test_file_exists(tmp("m.ply")));
+    snprintf(args, sizeof args, "mesh %s -o %s", tt_test_tmp("big.vtp"), tt_test_tmp("m.ply"));
+    CHECK_EQ(tt_test_tubetree(args), 7);
+    CHECK(tt_test_stderr_has("big.vtp: declares 178956970 points, more than the limit") &&
+          tt_test_stderr_has("--max-nodes"));
+    CHECK(!tt_test_file_exists(tt_test_tmp("m.ply")));
+    snprintf(args, sizeof args, "mesh %s -o %s --max-nodes 200000000", tt_test_tmp("big.vtp"),
+             tt_test_tmp("m.ply"));
+    CHECK_EQ(tt_test_tubetree(args), 3);
+    CHECK(tt_test_stderr_has("big.vtp: declares 178956970 points") && tt_test_stderr_has("the file has"));
+    CHECK(!tt_test_file_exists(tt_test_tmp("m.ply")));
 
     /* a mesh .vtp read by check, its polygon count mutated */
-    CHECK(rewrite(tt_test_src("tests/fuzz/corpus/vtp_read/y_ascii.vtp"), tmp("y.vtp"), "", ""));
-    snprintf(args, sizeof args, "mesh %s -o %s -q", tmp("y.vtp"), tmp("s.vtp"));
-    CHECK_EQ(tubetree(args), 0);
-    char *s = tt_test_read_file(tmp("s.vtp"), NULL);
+    CHECK(rewrite(tt_test_src("tests/fuzz/corpus/vtp_read/y_ascii.vtp"), tt_test_tmp("y.vtp"), "", ""));
+    snprintf(args, sizeof args, "mesh %s -o %s -q", tt_test_tmp("y.vtp"), tt_test_tmp("s.vtp"));
+    CHECK_EQ(tt_test_tubetree(args), 0);
+    char *s = tt_test_read_file(tt_test_tmp("s.vtp"), NULL);
     CHECK(s != NULL);
     char *at = strstr(s, "NumberOfPolys=\"");
     CHECK(at != NULL);
     char from[64];
     snprintf(from, sizeof from, "%.*s", (int)(strchr(at + 15, '"') - at + 1), at);
     free(s);
-    CHECK(rewrite(tmp("s.vtp"), tmp("bad.vtp"), from, "NumberOfPolys=\"300000000\""));
-    snprintf(args, sizeof args, "check %s", tmp("bad.vtp"));
-    CHECK_EQ(tubetree(args), 3);
-    CHECK(stderr_has("bad.vtp: declares"));
+    CHECK(rewrite(tt_test_tmp("s.vtp"), tt_test_tmp("bad.vtp"), from, "NumberOfPolys=\"300000000\""));
+    snprintf(args, sizeof args, "check %s", tt_test_tmp("bad.vtp"));
+    CHECK_EQ(tt_test_tubetree(args), 3);
+    CHECK(tt_test_stderr_has("bad.vtp: declares"));
     return 0;
 }

@@ -48,15 +48,6 @@ static int same_faces(const tt_mesh *a, const tt_mesh *b)
            memcmp(a->faces, b->faces, (size_t)a->face_size * a->face_count * 4) == 0;
 }
 
-static const char *tmpfile_path(const char *name)
-{
-    static char buf[4][512];
-    static int k;
-    k = (k + 1) % 4;
-    snprintf(buf[k], sizeof buf[k], "%s/%s", tt_test_tmpdir(), name);
-    return buf[k];
-}
-
 /* No "<name>.tmp-*" left beside the output. */
 static int temp_left(void)
 {
@@ -73,7 +64,7 @@ TEST(export_vtp_vtk_round_trip)
     const char *names[] = {"s.vtp", "s.vtk"};
     for (int i = 0; i < 2; i++) {
         for (int ascii = 0; ascii <= 1; ascii++) {
-            const char *path = tmpfile_path(names[i]);
+            const char *path = tt_test_tmp(names[i]);
             tt_export_options opt;
             tt_export_options_default(&opt);
             opt.ascii = ascii;
@@ -93,7 +84,7 @@ TEST(export_vtp_vtk_round_trip)
         tt_export_options opt;
         tt_export_options_default(&opt);
         opt.triangles = 1;
-        const char *path = tmpfile_path(names[i]);
+        const char *path = tt_test_tmp(names[i]);
         CHECK_OK(ctx, tt_export_mesh(ctx, &m, path, &opt));
         CHECK_OK(ctx, tt_import_mesh(ctx, path, &r, NULL));
         CHECK_EQ(r.face_size, 3);
@@ -101,14 +92,14 @@ TEST(export_vtp_vtk_round_trip)
     }
     /* the legacy header line names the space, as 3D Slicer writes it */
     size_t size;
-    char *text = tt_test_read_file(tmpfile_path("s.vtk"), &size);
+    char *text = tt_test_read_file(tt_test_tmp("s.vtk"), &size);
     CHECK(text != NULL);
     char *nl = strchr(text, '\n');
     CHECK(nl && strncmp(nl + 1, "tubetree", 8) == 0);
     char *nl2 = strchr(nl + 1, '\n');
     CHECK(nl2 && find_bytes(nl + 1, (size_t)(nl2 - nl), "SPACE=LPS", 9) != NULL);
     free(text);
-    text = tt_test_read_file(tmpfile_path("s.vtp"), &size);
+    text = tt_test_read_file(tt_test_tmp("s.vtp"), &size);
     CHECK(text && strstr(text, "Name=\"SPACE\"") != NULL);
     free(text);
     CHECK(!temp_left());
@@ -137,7 +128,7 @@ TEST(export_stl_round_trip)
     tt_mesh_init(&r);
     CHECK(!make_mesh(ctx, &m));
     CHECK_OK(ctx, tt_mesh_triangulate(ctx, &m, &tri));
-    const char *path = tmpfile_path("s.stl");
+    const char *path = tt_test_tmp("s.stl");
     CHECK_OK(ctx, tt_export_mesh(ctx, &m, path, NULL));
     size_t size;
     unsigned char *bytes = (unsigned char *)tt_test_read_file(path, &size);
@@ -179,7 +170,7 @@ TEST(export_ras_negates_xy)
         tt_export_options opt;
         tt_export_options_default(&opt);
         opt.space = "RAS";
-        const char *path = tmpfile_path(names[i]);
+        const char *path = tt_test_tmp(names[i]);
         CHECK_OK(ctx, tt_export_mesh(ctx, &m, path, &opt));
         char space[8];
         CHECK_OK(ctx, tt_import_mesh(ctx, path, &r, space));
@@ -204,7 +195,7 @@ TEST(export_ras_negates_xy)
     tt_export_options opt;
     tt_export_options_default(&opt);
     opt.space = "XYZ";
-    CHECK_EQ(tt_export_mesh(ctx, &m, tmpfile_path("bad.vtp"), &opt), TT_ERR_USAGE);
+    CHECK_EQ(tt_export_mesh(ctx, &m, tt_test_tmp("bad.vtp"), &opt), TT_ERR_USAGE);
     CHECK(strstr(tt_context_message(ctx), "XYZ") != NULL);
     tt_mesh_free(&r);
     tt_mesh_free(&m);
@@ -221,7 +212,7 @@ TEST(export_glb_round_trip)
     tt_mesh_init(&r);
     CHECK(!make_mesh(ctx, &m));
     CHECK_OK(ctx, tt_mesh_triangulate(ctx, &m, &tri));
-    const char *path = tmpfile_path("s.glb");
+    const char *path = tt_test_tmp("s.glb");
     CHECK_OK(ctx, tt_export_mesh(ctx, &m, path, NULL));
     size_t size;
     unsigned char *b = (unsigned char *)tt_test_read_file(path, &size);
@@ -268,7 +259,7 @@ TEST(export_glb_assimp_loads)
     tt_mesh m;
     tt_mesh_init(&m);
     CHECK(!make_mesh(ctx, &m));
-    const char *path = tmpfile_path("a.glb"), *log = tmpfile_path("assimp.txt");
+    const char *path = tt_test_tmp("a.glb"), *log = tt_test_tmp("assimp.txt");
     CHECK_OK(ctx, tt_export_mesh(ctx, &m, path, NULL));
     CHECK_EQ(tt_test_run("assimp info '%s' > '%s' 2>&1", path, log), 0);
     size_t size;
@@ -293,7 +284,7 @@ TEST(export_rejects_and_leaves_nothing)
     tt_mesh m;
     tt_mesh_init(&m);
     CHECK(!make_mesh(ctx, &m));
-    CHECK_EQ(tt_export_mesh(ctx, &m, tmpfile_path("x.docx"), NULL), TT_ERR_USAGE);
+    CHECK_EQ(tt_export_mesh(ctx, &m, tt_test_tmp("x.docx"), NULL), TT_ERR_USAGE);
     CHECK(strstr(tt_context_message(ctx), "x.docx") != NULL);
     const char *exts[] = {"vtp", "vtk", "stl", "glb"};
     for (int i = 0; i < 4; i++) {
@@ -322,7 +313,7 @@ TEST(export_obj_ply_space)
             tt_export_options opt;
             tt_export_options_default(&opt);
             opt.space = ras ? "RAS" : "LPS";
-            const char *path = tmpfile_path(names[i]);
+            const char *path = tt_test_tmp(names[i]);
             CHECK_OK(ctx, tt_export_mesh(ctx, &m, path, &opt));
             char space[8];
             CHECK_OK(ctx, tt_import_mesh(ctx, path, &r, space));
@@ -339,8 +330,8 @@ TEST(export_obj_ply_space)
     tt_export_options opt;
     tt_export_options_default(&opt);
     opt.triangles = 1;
-    CHECK_OK(ctx, tt_export_mesh(ctx, &m, tmpfile_path("t.ply"), &opt));
-    CHECK_OK(ctx, tt_import_mesh(ctx, tmpfile_path("t.ply"), &r, NULL));
+    CHECK_OK(ctx, tt_export_mesh(ctx, &m, tt_test_tmp("t.ply"), &opt));
+    CHECK_OK(ctx, tt_import_mesh(ctx, tt_test_tmp("t.ply"), &r, NULL));
     CHECK_EQ(r.face_size, 3);
     CHECK_EQ(r.face_count, 2 * m.face_count);
     tt_mesh_free(&r);

@@ -50,16 +50,6 @@ static void make_source(fake_source *s)
     m->instance_count = 3;
 }
 
-/* Path in the test's directory (a few rotating buffers). */
-static const char *tmp_file(const char *name)
-{
-    static char buf[4][4096];
-    static int next;
-    char *b = buf[next++ % 4];
-    snprintf(b, sizeof buf[0], "%s/%s", tt_test_tmpdir(), name);
-    return b;
-}
-
 /* dciodvfy's verdict: 0 = no "Error" line and no "Warning" line except those
  * containing `allowed` (NULL: none allowed), 1 = otherwise (lines printed),
  * 77 = dciodvfy absent. */
@@ -92,7 +82,7 @@ TEST(surface_seg_roundtrip_and_dciodvfy)
     tt_mesh_init(&back);
     fake_source src;
     make_source(&src);
-    const char *path = tmp_file("surface-seg.dcm");
+    const char *path = tt_test_tmp("surface-seg.dcm");
     CHECK_OK(ctx, tt_write_surface_segmentation(ctx, &tube, &src.meta, NULL, path));
     CHECK_EQ(tt_warning_count(ctx), 0);
 
@@ -146,7 +136,7 @@ TEST(surface_seg_without_source)
     CHECK_OK(ctx, tt_mesh_triangulate(ctx, &tube, &tri));
     tt_free(ctx, tri.normals); /* no normals: the empty Type 2 sequence must be there */
     tri.normals = NULL;
-    const char *path = tmp_file("nosource.dcm");
+    const char *path = tt_test_tmp("nosource.dcm");
     CHECK_OK(ctx, tt_write_surface_segmentation(ctx, &tri, NULL, NULL, path));
     CHECK_EQ(tt_warning_count(ctx), 1);
     CHECK(strstr(tt_warning(ctx, 0), "new Study") != NULL);
@@ -181,15 +171,15 @@ TEST(surface_seg_reproducible_uids)
     tt_seg_options_default(&opt);
     opt.reproducible_uids = 1;
     tt_seg_info i1, i2, i3, i4;
-    CHECK_OK(ctx, tt_write_surface_segmentation(ctx, &a, &src.meta, &opt, tmp_file("a1.dcm")));
-    CHECK_OK(ctx, tt_write_surface_segmentation(ctx, &a, &src.meta, &opt, tmp_file("a2.dcm")));
-    CHECK_OK(ctx, tt_write_surface_segmentation(ctx, &b, &src.meta, &opt, tmp_file("b.dcm")));
+    CHECK_OK(ctx, tt_write_surface_segmentation(ctx, &a, &src.meta, &opt, tt_test_tmp("a1.dcm")));
+    CHECK_OK(ctx, tt_write_surface_segmentation(ctx, &a, &src.meta, &opt, tt_test_tmp("a2.dcm")));
+    CHECK_OK(ctx, tt_write_surface_segmentation(ctx, &b, &src.meta, &opt, tt_test_tmp("b.dcm")));
     opt.reproducible_uids = 0;
-    CHECK_OK(ctx, tt_write_surface_segmentation(ctx, &a, &src.meta, &opt, tmp_file("r.dcm")));
-    CHECK_OK(ctx, tt_read_surface_segmentation(ctx, tmp_file("a1.dcm"), &back, &i1));
-    CHECK_OK(ctx, tt_read_surface_segmentation(ctx, tmp_file("a2.dcm"), &back, &i2));
-    CHECK_OK(ctx, tt_read_surface_segmentation(ctx, tmp_file("b.dcm"), &back, &i3));
-    CHECK_OK(ctx, tt_read_surface_segmentation(ctx, tmp_file("r.dcm"), &back, &i4));
+    CHECK_OK(ctx, tt_write_surface_segmentation(ctx, &a, &src.meta, &opt, tt_test_tmp("r.dcm")));
+    CHECK_OK(ctx, tt_read_surface_segmentation(ctx, tt_test_tmp("a1.dcm"), &back, &i1));
+    CHECK_OK(ctx, tt_read_surface_segmentation(ctx, tt_test_tmp("a2.dcm"), &back, &i2));
+    CHECK_OK(ctx, tt_read_surface_segmentation(ctx, tt_test_tmp("b.dcm"), &back, &i3));
+    CHECK_OK(ctx, tt_read_surface_segmentation(ctx, tt_test_tmp("r.dcm"), &back, &i4));
     CHECK(strcmp(i1.series_uid, i2.series_uid) == 0);
     CHECK(strcmp(i1.sop_instance_uid, i2.sop_instance_uid) == 0);
     CHECK(strcmp(i1.series_uid, i3.series_uid) != 0);
@@ -209,13 +199,13 @@ TEST(surface_seg_errors_leave_no_file)
     tt_mesh tube, back;
     CHECK(ctx && make_tube(ctx, &tube, 8, 3, 0.0) == 0);
     tt_mesh_init(&back);
-    const char *path = tmp_file("bad.dcm");
+    const char *path = tt_test_tmp("bad.dcm");
     tube.faces[6] = (uint32_t)tube.point_count;
     CHECK(tt_write_surface_segmentation(ctx, &tube, NULL, NULL, path) == TT_ERR_INVALID);
     CHECK(strstr(tt_context_message(ctx), "bad.dcm") != NULL);
     CHECK(!tt_test_file_exists(path));
     tube.faces[6] = 0;
-    const char *nodir = tmp_file("missing/dir/x.dcm");
+    const char *nodir = tt_test_tmp("missing/dir/x.dcm");
     CHECK(tt_write_surface_segmentation(ctx, &tube, NULL, NULL, nodir) == TT_ERR_IO);
     CHECK(!tt_test_file_exists(nodir));
     /* a file that is not a Surface Segmentation is refused by the reader */
@@ -252,7 +242,7 @@ TEST(surface_seg_on_real_ct_series)
     for (size_t i = 0; i < tube.point_count; i++)
         for (int k = 0; k < 3; k++)
             tube.points[3 * i + k] += c[k] - (k == 0 ? -12.25 : k == 1 ? 40.5 : 109.125);
-    const char *path = tmp_file("chest-seg.dcm");
+    const char *path = tt_test_tmp("chest-seg.dcm");
     CHECK_OK(ctx, tt_write_surface_segmentation(ctx, &tube, vol.meta, NULL, path));
     int v = dciodvfy_ok(path, NULL);
     CHECK_MSG(v == 0 || v == 77, "dciodvfy reports errors or warnings for %s", path);

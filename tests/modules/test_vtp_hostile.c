@@ -12,15 +12,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *tmp(const char *name)
-{
-    static char buf[4][4096];
-    static int k;
-    k = (k + 1) % 4;
-    snprintf(buf[k], sizeof buf[k], "%.3900s/%.150s", tt_test_tmpdir(), name);
-    return buf[k];
-}
-
 /* src with the first `from` replaced by `to`, written to dst. */
 static int rewrite(const char *src, const char *dst, const char *from, const char *to)
 {
@@ -86,30 +77,30 @@ TEST(vmtk_read_refuses_declared_sizes_beyond_the_file)
               "%s", tt_context_message(ctx));
 
     /* ascii: 40 million points cannot be in 1.5 kB (under the node limit) */
-    CHECK(rewrite(a, tmp("a.vtp"), "NumberOfPoints=\"7\"", "NumberOfPoints=\"40000000\"") == 0);
-    CHECK_EQ(read_tree(ctx, tmp("a.vtp")), TT_ERR_PARSE);
+    CHECK(rewrite(a, tt_test_tmp("a.vtp"), "NumberOfPoints=\"7\"", "NumberOfPoints=\"40000000\"") == 0);
+    CHECK_EQ(read_tree(ctx, tt_test_tmp("a.vtp")), TT_ERR_PARSE);
     CHECK_MSG(strstr(tt_context_message(ctx), "a.vtp: declares 40000000 points") &&
                   strstr(tt_context_message(ctx), "the file has"),
               "%s", tt_context_message(ctx));
     /* a mutated cell count */
-    CHECK(rewrite(a, tmp("c.vtp"), "NumberOfLines=\"2\"", "NumberOfLines=\"2000000\"") == 0);
-    CHECK_EQ(read_tree(ctx, tmp("c.vtp")), TT_ERR_PARSE);
+    CHECK(rewrite(a, tt_test_tmp("c.vtp"), "NumberOfLines=\"2\"", "NumberOfLines=\"2000000\"") == 0);
+    CHECK_EQ(read_tree(ctx, tt_test_tmp("c.vtp")), TT_ERR_PARSE);
     CHECK_MSG(strstr(tt_context_message(ctx), "c.vtp: declares"), "%s", tt_context_message(ctx));
     /* not a count */
-    CHECK(rewrite(a, tmp("n.vtp"), "NumberOfPoints=\"7\"", "NumberOfPoints=\"-7\"") == 0);
-    CHECK_EQ(read_tree(ctx, tmp("n.vtp")), TT_ERR_PARSE);
+    CHECK(rewrite(a, tt_test_tmp("n.vtp"), "NumberOfPoints=\"7\"", "NumberOfPoints=\"-7\"") == 0);
+    CHECK_EQ(read_tree(ctx, tt_test_tmp("n.vtp")), TT_ERR_PARSE);
     CHECK(strstr(tt_context_message(ctx), "n.vtp: Piece attribute NumberOfPoints is not a count"));
 
     /* zlib-compressed: 12 million Float64 points (288 MB) from 2.7 kB is
      * beyond zlib's largest ratio (~1032:1) */
-    CHECK(rewrite(z, tmp("z.vtp"), "NumberOfPoints=\"12\"", "NumberOfPoints=\"12000000\"") == 0);
-    CHECK_EQ(read_tree(ctx, tmp("z.vtp")), TT_ERR_PARSE);
+    CHECK(rewrite(z, tt_test_tmp("z.vtp"), "NumberOfPoints=\"12\"", "NumberOfPoints=\"12000000\"") == 0);
+    CHECK_EQ(read_tree(ctx, tt_test_tmp("z.vtp")), TT_ERR_PARSE);
     CHECK_MSG(strstr(tt_context_message(ctx), "z.vtp: declares 12000000 points") &&
                   strstr(tt_context_message(ctx), "before compression"),
               "%s", tt_context_message(ctx));
     /* counts above the node limit end on the limit (exit 7 in the CLI) */
-    CHECK(rewrite(z, tmp("l.vtp"), "NumberOfPoints=\"12\"", "NumberOfPoints=\"1200000000\"") == 0);
-    CHECK_EQ(read_tree(ctx, tmp("l.vtp")), TT_ERR_LIMIT);
+    CHECK(rewrite(z, tt_test_tmp("l.vtp"), "NumberOfPoints=\"12\"", "NumberOfPoints=\"1200000000\"") == 0);
+    CHECK_EQ(read_tree(ctx, tt_test_tmp("l.vtp")), TT_ERR_LIMIT);
     CHECK(strstr(tt_context_message(ctx), "l.vtp: declares 1200000000 points, more than the limit"));
     tt_context_set_limit(ctx, TT_LIMIT_TREE_NODES, 5);
     CHECK_EQ(read_tree(ctx, a), TT_ERR_LIMIT);
