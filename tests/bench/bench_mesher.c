@@ -116,10 +116,17 @@ int main(int argc, char **argv)
             cnt.peak = base;
             struct rusage r0, r1;
             getrusage(RUSAGE_SELF, &r0);
+            /* small trees: a measured run tiles the tree `reps` times, so that
+             * clock()'s and getrusage()'s microsecond ticks stay below 1 % */
+            int reps = r == 0 || S >= 1e5 ? 1 : (int)(1e5 / S);
+            double wall = 0;
             clock_t c0 = clock();
-            if (tt_tile(ctx, t, NULL, &m, &st)) {
-                fprintf(stderr, "bench_mesher: %s\n", tt_context_message(ctx));
-                return 1;
+            for (int k = 0; k < reps; k++) {
+                if (tt_tile(ctx, t, NULL, &m, &st)) {
+                    fprintf(stderr, "bench_mesher: %s\n", tt_context_message(ctx));
+                    return 1;
+                }
+                wall += st.seconds;
             }
             clock_t c1 = clock();
             getrusage(RUSAGE_SELF, &r1);
@@ -128,12 +135,13 @@ int main(int argc, char **argv)
                 cold = st.seconds * 1e9 / S;
                 continue;
             }
-            ns[r - 1] = st.seconds * 1e9 / S;
-            cpu[r - 1] = (double)(c1 - c0) / CLOCKS_PER_SEC * 1e9 / S;
+            double per = 1.0 / ((double)S * reps);
+            ns[r - 1] = wall * 1e9 * per;
+            cpu[r - 1] = (double)(c1 - c0) / CLOCKS_PER_SEC * 1e9 * per;
             usr[r - 1] = ((double)(r1.ru_utime.tv_sec - r0.ru_utime.tv_sec) * 1e9 +
-                          (double)(r1.ru_utime.tv_usec - r0.ru_utime.tv_usec) * 1e3) / S;
+                          (double)(r1.ru_utime.tv_usec - r0.ru_utime.tv_usec) * 1e3) * per;
             sys[r - 1] = ((double)(r1.ru_stime.tv_sec - r0.ru_stime.tv_sec) * 1e9 +
-                          (double)(r1.ru_stime.tv_usec - r0.ru_stime.tv_usec) * 1e3) / S;
+                          (double)(r1.ru_stime.tv_usec - r0.ru_stime.tv_usec) * 1e3) * per;
         }
         qsort(ns, (size_t)runs, sizeof ns[0], cmp_d);
         qsort(cpu, (size_t)runs, sizeof cpu[0], cmp_d);
