@@ -369,6 +369,61 @@ static int cmp_pair(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
+/* Faces of 3 or 4 vertices whose indices name existing points. */
+static tt_status check_faces(tt_context *ctx, const tt_mesh *m)
+{
+    if (m->face_size != 3 && m->face_size != 4)
+        return tt_error(ctx, TT_ERR_USAGE, "self-intersections: faces of %u vertices are not supported",
+                        m->face_size);
+    for (size_t i = 0; i < m->face_count * m->face_size; i++)
+        if (m->faces[i] >= m->point_count)
+            return tt_error(ctx, TT_ERR_INVALID, "self-intersections: face %zu refers to point %u of %zu",
+                            i / m->face_size, m->faces[i], m->point_count);
+    return TT_OK;
+}
+
+/* Each face's bounding box box[6 f .. 6 f + 5] (min xyz, max xyz) over
+ * m->points and, when `from` is not NULL, over from[] too (the box swept
+ * between the two states); its largest side into ext[f] (ext may be NULL)
+ * and summed into *ext_sum (may be NULL); the boxes' union into glo/ghi.
+ * TT_ERR_INVALID naming the face when one of its points is not finite. */
+static tt_status face_boxes(tt_context *ctx, const tt_mesh *m, const double *from, double *box,
+                            double *ext, double *ext_sum, double glo[3], double ghi[3])
+{
+    for (int k = 0; k < 3; k++)
+        glo[k] = INFINITY, ghi[k] = -INFINITY;
+    double sum = 0;
+    for (size_t f = 0; f < m->face_count; f++) {
+        double *b = box + 6 * f;
+        for (int k = 0; k < 3; k++)
+            b[k] = INFINITY, b[3 + k] = -INFINITY;
+        for (unsigned v = 0; v < m->face_size; v++) {
+            size_t pi = 3 * (size_t)m->faces[m->face_size * f + v];
+            for (int s = 0; s < (from ? 2 : 1); s++) {
+                const double *p = (s ? from : m->points) + pi;
+                for (int k = 0; k < 3; k++) {
+                    if (p[k] < b[k]) b[k] = p[k];
+                    if (p[k] > b[3 + k]) b[3 + k] = p[k];
+                }
+            }
+        }
+        double e = 0;
+        for (int k = 0; k < 3; k++) {
+            if (b[k] < glo[k]) glo[k] = b[k];
+            if (b[3 + k] > ghi[k]) ghi[k] = b[3 + k];
+            if (b[3 + k] - b[k] > e) e = b[3 + k] - b[k];
+        }
+        if (!isfinite(e))
+            return tt_error(ctx, TT_ERR_INVALID, "self-intersections: face %zu has a point that is not finite", f);
+        if (ext)
+            ext[f] = e;
+        sum += e;
+    }
+    if (ext_sum)
+        *ext_sum = sum;
+    return TT_OK;
+}
+
 tt_status tt_mesh_self_intersection_pairs_(tt_context *ctx, const tt_mesh *m, size_t *count,
                                            uint32_t *pairs, size_t max_pairs)
 {
@@ -376,14 +431,9 @@ tt_status tt_mesh_self_intersection_pairs_(tt_context *ctx, const tt_mesh *m, si
     size_t nf = m->face_count;
     if (nf < 2)
         return TT_OK;
-    if (m->face_size != 3 && m->face_size != 4)
-        return tt_error(ctx, TT_ERR_USAGE, "self-intersections: faces of %u vertices are not supported",
-                        m->face_size);
-    for (size_t i = 0; i < nf * m->face_size; i++)
-        if (m->faces[i] >= m->point_count)
-            return tt_error(ctx, TT_ERR_INVALID, "self-intersections: face %zu refers to point %u of %zu",
-                            i / m->face_size, m->faces[i], m->point_count);
-    tt_status st = TT_OK;
+    tt_status st = check_faces(ctx, m);
+    if (st)
+        return st;
     double *box = tt_calloc(ctx, 6 * nf, sizeof(double)), *ext = tt_calloc(ctx, nf, sizeof(double));
     uint32_t *cl = NULL, *slot = NULL, *ent = NULL, *cellf = NULL, *tri = NULL;
     uint8_t *ntri = NULL;
@@ -393,32 +443,9 @@ tt_status tt_mesh_self_intersection_pairs_(tt_context *ctx, const tt_mesh *m, si
         st = tt_error(ctx, TT_ERR_NOMEM, "self-intersections: out of memory for %zu faces", nf);
         goto done;
     }
-    double glo[3] = {INFINITY, INFINITY, INFINITY}, ghi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (size_t f = 0; f < nf; f++) {
-        double *b = box + 6 * f;
-        for (int k = 0; k < 3; k++) {
-            b[k] = INFINITY;
-            b[3 + k] = -INFINITY;
-        }
-        for (unsigned v = 0; v < m->face_size; v++) {
-            const double *p = m->points + 3 * (size_t)m->faces[m->face_size * f + v];
-            for (int k = 0; k < 3; k++) {
-                if (p[k] < b[k]) b[k] = p[k];
-                if (p[k] > b[3 + k]) b[3 + k] = p[k];
-            }
-        }
-        double e = 0;
-        for (int k = 0; k < 3; k++) {
-            if (b[k] < glo[k]) glo[k] = b[k];
-            if (b[3 + k] > ghi[k]) ghi[k] = b[3 + k];
-            if (b[3 + k] - b[k] > e) e = b[3 + k] - b[k];
-        }
-        if (!isfinite(e)) {
-            st = tt_error(ctx, TT_ERR_INVALID, "self-intersections: face %zu has a point that is not finite", f);
-            goto done;
-        }
-        ext[f] = e;
-    }
+    double glo[3], ghi[3];
+    if ((st = face_boxes(ctx, m, NULL, box, ext, NULL, glo, ghi)))
+        goto done;
     /* cell size: 2 median face extents; larger when the coordinates would
      * not fit the key or the faces would fill more than ~12 cells each */
     double h = 2.0 * kth_smallest(ext, nf, nf / 2), span = 0;
@@ -611,13 +638,9 @@ tt_status tt_selfint_delta_create(tt_context *ctx, const tt_mesh *m, const doubl
                                   tt_selfint_delta **out)
 {
     *out = NULL;
-    if (m->face_size != 3 && m->face_size != 4)
-        return tt_error(ctx, TT_ERR_USAGE, "self-intersections: faces of %u vertices are not supported",
-                        m->face_size);
-    for (size_t i = 0; i < m->face_count * m->face_size; i++)
-        if (m->faces[i] >= m->point_count)
-            return tt_error(ctx, TT_ERR_INVALID, "self-intersections: face %zu refers to point %u of %zu",
-                            i / m->face_size, m->faces[i], m->point_count);
+    tt_status st = check_faces(ctx, m);
+    if (st)
+        return st;
     tt_selfint_delta *d = tt_calloc(ctx, 1, sizeof *d);
     size_t nf = m->face_count;
     if (!d || !(d->box = tt_calloc(ctx, 6 * (nf ? nf : 1), sizeof(double)))) {
@@ -627,35 +650,13 @@ tt_status tt_selfint_delta_create(tt_context *ctx, const tt_mesh *m, const doubl
     d->ctx = ctx;
     d->from = from;
     d->nf = nf;
-    double glo[3] = {INFINITY, INFINITY, INFINITY}, ghi[3] = {-INFINITY, -INFINITY, -INFINITY}, ext = 0;
-    for (size_t f = 0; f < nf; f++) {
-        double *b = d->box + 6 * f;
-        for (int k = 0; k < 3; k++)
-            b[k] = INFINITY, b[3 + k] = -INFINITY;
-        for (unsigned v = 0; v < m->face_size; v++) {
-            size_t pi = 3 * (size_t)m->faces[m->face_size * f + v];
-            for (int s = 0; s < 2; s++) {
-                const double *p = (s ? from : m->points) + pi;
-                for (int k = 0; k < 3; k++) {
-                    if (p[k] < b[k]) b[k] = p[k];
-                    if (p[k] > b[3 + k]) b[3 + k] = p[k];
-                }
-            }
-        }
-        double e = 0;
-        for (int k = 0; k < 3; k++) {
-            if (b[k] < glo[k]) glo[k] = b[k];
-            if (b[3 + k] > ghi[k]) ghi[k] = b[3 + k];
-            if (b[3 + k] - b[k] > e) e = b[3 + k] - b[k];
-        }
-        if (!isfinite(e)) {
-            tt_selfint_delta_destroy(d);
-            return tt_error(ctx, TT_ERR_INVALID, "self-intersections: face %zu has a point that is not finite", f);
-        }
-        ext += e;
+    double glo[3], ghi[3], ext = 0;
+    if ((st = face_boxes(ctx, m, from, d->box, NULL, &ext, glo, ghi))) {
+        tt_selfint_delta_destroy(d);
+        return st;
     }
-    /* cells as in tt_mesh_self_intersection_pairs_: the mean face extent,
-     * at most ~2 cells per face */
+    /* a dense grid of cells of the mean face extent, at most ~2 cells per
+     * face (the moved faces are few; the whole-mesh check uses a sparse grid) */
     double h = nf ? ext / (double)nf : 1, vol = 1;
     for (int k = 0; k < 3; k++)
         vol *= nf ? fmax(ghi[k] - glo[k], 1e-300) : 1;
