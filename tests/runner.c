@@ -101,6 +101,20 @@ const char *tt_test_tmp(const char *name)
     return buf[k];
 }
 
+int tt_test_write_file(const char *path, const void *data, size_t n)
+{
+    FILE *f = fopen(path, "wb");
+    if (!f)
+        return 0;
+    int ok = fwrite(data, 1, n, f) == n;
+    return fclose(f) == 0 && ok;
+}
+
+int tt_test_write_text(const char *path, const char *text)
+{
+    return tt_test_write_file(path, text, strlen(text));
+}
+
 int tt_test_tubetree(const char *args)
 {
     return tt_test_run("%s %s >%s 2>%s", tt_test_bin("tubetree"), args, tt_test_tmp("stdout.txt"),

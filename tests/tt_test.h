@@ -98,5 +98,8 @@ int tt_test_run(const char *fmt, ...)
 /* Read a whole file into a NUL-terminated malloc'ed buffer (NULL on error). */
 char *tt_test_read_file(const char *path, size_t *size);
 int tt_test_file_exists(const char *path);
+/* Write n bytes (or a NUL-terminated text) to path: 1 on success, 0 on error. */
+int tt_test_write_file(const char *path, const void *data, size_t n);
+int tt_test_write_text(const char *path, const char *text);
 
 #endif

@@ -21,15 +21,6 @@ static const char *const y_tree =
     "6 1 -4 0 18 1.2 3\n"
     "7 1 -8 0 24 1.2 6\n";
 
-static int write_text(const char *path, const char *text)
-{
-    FILE *f = fopen(path, "w");
-    if (!f)
-        return 0;
-    fputs(text, f);
-    return fclose(f) == 0;
-}
-
 static cJSON *read_json(const char *path)
 {
     char *t = tt_test_read_file(path, NULL);
@@ -54,7 +45,7 @@ static size_t entries_with(const char *part)
 
 TEST(cli_mesh_base_and_check)
 {
-    CHECK(write_text(tt_test_tmp("y.swc"), y_tree));
+    CHECK(tt_test_write_text(tt_test_tmp("y.swc"), y_tree));
     char args[8192];
     snprintf(args, sizeof args, "mesh %s -o %s --level 0 --no-prepare --stats %s", tt_test_tmp("y.swc"),
              tt_test_tmp("y.obj"), tt_test_tmp("stats.json"));
@@ -88,7 +79,7 @@ TEST(cli_mesh_base_and_check)
     cJSON_Delete(c);
 
     /* a mesh that is not an oriented 2-manifold: exit 1; with the JSON */
-    CHECK(write_text(tt_test_tmp("flip.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n"
+    CHECK(tt_test_write_text(tt_test_tmp("flip.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\n"
                                            "f 1 2 3\nf 2 3 4\n"));
     snprintf(args, sizeof args, "check %s --self-intersections", tt_test_tmp("flip.obj"));
     CHECK_EQ(tt_test_tubetree(args), 1);
@@ -101,7 +92,7 @@ TEST(cli_mesh_base_and_check)
 
 TEST(cli_mesh_levels_and_caps)
 {
-    CHECK(write_text(tt_test_tmp("y.swc"), y_tree));
+    CHECK(tt_test_write_text(tt_test_tmp("y.swc"), y_tree));
     char args[8192];
     snprintf(args, sizeof args, "mesh %s -o %s --level 0 --no-prepare --caps --stats %s -q",
              tt_test_tmp("y.swc"), tt_test_tmp("base.ply"), tt_test_tmp("s0.json"));
@@ -125,7 +116,7 @@ TEST(cli_mesh_levels_and_caps)
 
 TEST(cli_bad_options_name_the_option)
 {
-    CHECK(write_text(tt_test_tmp("y.swc"), y_tree));
+    CHECK(tt_test_write_text(tt_test_tmp("y.swc"), y_tree));
     char args[8192];
     snprintf(args, sizeof args, "mesh %s -o %s --level 99", tt_test_tmp("y.swc"), tt_test_tmp("o.obj"));
     CHECK_EQ(tt_test_tubetree(args), 1);
@@ -161,17 +152,17 @@ TEST(cli_bad_input_names_the_file_leaves_nothing)
     snprintf(args, sizeof args, "mesh %s -o %s", tt_test_tmp("missing.swc"), tt_test_tmp("o.obj"));
     CHECK_EQ(tt_test_tubetree(args), 2); /* TT_ERR_IO */
     CHECK(tt_test_stderr_has("missing.swc"));
-    CHECK(write_text(tt_test_tmp("broken.swc"), "1 1 0 0 0 1 -1\n2 1 0 0 zz 1 1\n"));
+    CHECK(tt_test_write_text(tt_test_tmp("broken.swc"), "1 1 0 0 0 1 -1\n2 1 0 0 zz 1 1\n"));
     snprintf(args, sizeof args, "mesh %s -o %s --level 0", tt_test_tmp("broken.swc"),
              tt_test_tmp("o.obj"));
     CHECK_EQ(tt_test_tubetree(args), 3); /* TT_ERR_PARSE */
     CHECK(tt_test_stderr_has("broken.swc") && tt_test_stderr_has("2")); /* the line */
-    CHECK(write_text(tt_test_tmp("cycle.swc"), "1 1 0 0 0 1 2\n2 1 0 0 5 1 1\n"));
+    CHECK(tt_test_write_text(tt_test_tmp("cycle.swc"), "1 1 0 0 0 1 2\n2 1 0 0 5 1 1\n"));
     snprintf(args, sizeof args, "mesh %s -o %s", tt_test_tmp("cycle.swc"), tt_test_tmp("o.obj"));
     CHECK_EQ(tt_test_tubetree(args), 5); /* TT_ERR_TOPOLOGY */
     CHECK(tt_test_stderr_has("cycle.swc"));
     /* an output directory that does not exist: the mesh cannot be written */
-    CHECK(write_text(tt_test_tmp("y.swc"), y_tree));
+    CHECK(tt_test_write_text(tt_test_tmp("y.swc"), y_tree));
     snprintf(args, sizeof args, "mesh %s -o %s --level 0 --no-prepare", tt_test_tmp("y.swc"),
              tt_test_tmp("nodir/o.obj"));
     CHECK_EQ(tt_test_tubetree(args), 2);
@@ -186,9 +177,9 @@ TEST(cli_bad_input_names_the_file_leaves_nothing)
 
 TEST(cli_run_outdir_safety)
 {
-    CHECK(write_text(tt_test_tmp("y.swc"), y_tree));
+    CHECK(tt_test_write_text(tt_test_tmp("y.swc"), y_tree));
     CHECK(mkdir(tt_test_tmp("taken"), 0777) == 0);
-    CHECK(write_text(tt_test_tmp("taken/mine.txt"), "mine"));
+    CHECK(tt_test_write_text(tt_test_tmp("taken/mine.txt"), "mine"));
     char args[8192];
     snprintf(args, sizeof args, "run %s -o %s", tt_test_tmp("y.swc"), tt_test_tmp("taken"));
     CHECK_EQ(tt_test_tubetree(args), 11); /* TT_ERR_EXISTS */
@@ -197,7 +188,7 @@ TEST(cli_run_outdir_safety)
     CHECK_EQ(tt_test_tubetree(args), 11); /* not an earlier tubetree output: never replaced */
     CHECK(tt_test_file_exists(tt_test_tmp("taken/mine.txt")));
     /* a failing run leaves no directory */
-    CHECK(write_text(tt_test_tmp("broken.swc"), "1 1 0 0 0 -1 -1\n2 1 0 0 5 1 1\n"));
+    CHECK(tt_test_write_text(tt_test_tmp("broken.swc"), "1 1 0 0 0 -1 -1\n2 1 0 0 5 1 1\n"));
     snprintf(args, sizeof args, "run %s -o %s", tt_test_tmp("broken.swc"), tt_test_tmp("out"));
     CHECK_EQ(tt_test_tubetree(args), 4); /* TT_ERR_INVALID: radius <= 0 */
     CHECK(!tt_test_file_exists(tt_test_tmp("out")));
@@ -207,7 +198,7 @@ TEST(cli_run_outdir_safety)
 
 TEST(cli_run_centerlines_end_to_end)
 {
-    CHECK(write_text(tt_test_tmp("y.swc"), y_tree));
+    CHECK(tt_test_write_text(tt_test_tmp("y.swc"), y_tree));
     char args[8192];
     snprintf(args, sizeof args, "run %s -o %s --level 1 --quiet", tt_test_tmp("y.swc"),
              tt_test_tmp("out"));

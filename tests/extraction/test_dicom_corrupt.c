@@ -22,15 +22,6 @@ static const char *path2(const char *a, const char *b)
     return buf[i];
 }
 
-static int write_bytes(const char *path, const unsigned char *p, size_t n)
-{
-    FILE *f = fopen(path, "wb");
-    if (!f)
-        return -1;
-    int ok = fwrite(p, 1, n, f) == n;
-    return fclose(f) == 0 && ok ? 0 : -1;
-}
-
 static int has_warning(const tt_context *ctx, const char *a, const char *b)
 {
     for (size_t i = 0; i < tt_warning_count(ctx); ++i)
@@ -106,7 +97,7 @@ TEST(read_corrupt_dicom_skipped_or_refused)
     memcpy(bad, good, n);
     bad[at + 6] = 0x04;
     bad[at + 7] = 0x30;
-    CHECK(write_bytes(path2(dir, "IM0002.dcm"), bad, n) == 0);
+    CHECK(tt_test_write_file(path2(dir, "IM0002.dcm"), bad, n));
     tt_clear_warnings(ctx);
     tt_read_options o;
     tt_read_options_default(&o);
@@ -129,7 +120,7 @@ TEST(read_corrupt_dicom_skipped_or_refused)
             memset(bad + p + 8, 0xFF, 4);
             break;
         }
-    CHECK(write_bytes(path2(dir, "IM0002.dcm"), bad, n) == 0);
+    CHECK(tt_test_write_file(path2(dir, "IM0002.dcm"), bad, n));
     CHECK_EQ(tt_volume_read(ctx, path2(dir, "IM0002.dcm"), &o, &v), TT_ERR_PARSE);
     CHECK_MSG(strstr(tt_context_message(ctx), "IM0002.dcm") &&
                   strstr(tt_context_message(ctx), "(7FE0,0010)"),
@@ -153,7 +144,7 @@ TEST(read_corrupt_dicom_skipped_or_refused)
             bad[k % header] = k < 2 * header ? 0xFF : 0x00;
         if (len == n && memcmp(bad, good, n) == 0)
             continue;
-        CHECK(write_bytes(path2(one, "IM0002.dcm"), bad, len) == 0);
+        CHECK(tt_test_write_file(path2(one, "IM0002.dcm"), bad, len));
         st = tt_volume_read(ctx, path2(one, "IM0002.dcm"), &o, &v);
         cases++;
         if (st != TT_OK) {
@@ -190,7 +181,7 @@ static int split_into(const char *input, const char *dir, int *files)
             q = end;
         char name[32];
         snprintf(name, sizeof name, "IM%04d.dcm", ++*files);
-        CHECK(write_bytes(path2(dir, name), (const unsigned char *)p, (size_t)(q - p)) == 0);
+        CHECK(tt_test_write_file(path2(dir, name), p, (size_t)(q - p)));
         if (q == end)
             break;
         p = q + 8;

@@ -309,15 +309,6 @@ static size_t count_entries_with(const char *dir, const char *part)
     return n;
 }
 
-static int write_text(const char *path, const char *text)
-{
-    FILE *f = fopen(path, "w");
-    if (!f)
-        return 0;
-    fputs(text, f);
-    return fclose(f) == 0;
-}
-
 TEST(run_failure_leaves_no_outdir_and_refuses_existing)
 {
     const char *tmp = tt_test_tmpdir();
@@ -326,7 +317,7 @@ TEST(run_failure_leaves_no_outdir_and_refuses_existing)
     snprintf(out, sizeof out, "%s/out", tmp);
     snprintf(existing, sizeof existing, "%s/existing", tmp);
     snprintf(keep, sizeof keep, "%s/existing/mine.txt", tmp);
-    CHECK(write_text(bad, "1 1 0 0 0 1 -1\n2 1 0 0 x 1 1\n"));
+    CHECK(tt_test_write_text(bad, "1 1 0 0 0 1 -1\n2 1 0 0 x 1 1\n"));
     tt_context *ctx = tt_context_create(NULL);
     tt_params *p;
     CHECK_OK(ctx, tt_params_create(ctx, &p));
@@ -340,7 +331,7 @@ TEST(run_failure_leaves_no_outdir_and_refuses_existing)
 
     /* an existing directory is not touched without force, nor with force
      * when it is not an earlier tubetree output */
-    CHECK(mkdir(existing, 0777) == 0 && write_text(keep, "mine"));
+    CHECK(mkdir(existing, 0777) == 0 && tt_test_write_text(keep, "mine"));
     CHECK_OK(ctx, tt_job_create(ctx, &job));
     CHECK_EQ(tt_run(ctx, p, bad, existing, 0, job), TT_ERR_EXISTS);
     CHECK(message_has(ctx, "existing") && message_has(ctx, "--force"));

@@ -209,10 +209,7 @@ TEST(surface_seg_errors_leave_no_file)
     CHECK(tt_write_surface_segmentation(ctx, &tube, NULL, NULL, nodir) == TT_ERR_IO);
     CHECK(!tt_test_file_exists(nodir));
     /* a file that is not a Surface Segmentation is refused by the reader */
-    FILE *f = fopen(path, "wb");
-    CHECK(f);
-    fputs("not dicom", f);
-    fclose(f);
+    CHECK(tt_test_write_text(path, "not dicom"));
     CHECK(tt_read_surface_segmentation(ctx, path, &back, NULL) == TT_ERR_PARSE);
     CHECK(strstr(tt_context_message(ctx), "bad.dcm") != NULL);
     tt_mesh_free(&back);
