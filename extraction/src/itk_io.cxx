@@ -261,6 +261,17 @@ extern "C" int tt_itk_dicom_read_pixels(const char *path, unsigned cols, unsigne
                                      std::to_string(pf.GetSamplesPerPixel()) + ") are not CT");
             return -1;
         }
+        // GDCM's raw decoder masks unused high bits only for 16-bit pixels and
+        // asserts on any other width with BitsStored != BitsAllocated
+        // (ImageCodec::DoOverlayCleanup): refuse those before decoding.
+        unsigned alloc = pf.GetBitsAllocated(), bits = pf.GetBitsStored();
+        if ((alloc != 8 && alloc != 16 && alloc != 32) || bits == 0 || bits > alloc ||
+            (alloc > 8 && alloc != 16 && bits != alloc)) {
+            message(err, errlen, "unsupported pixel format: Bits Allocated " +
+                                     std::to_string(alloc) + ", Bits Stored " +
+                                     std::to_string(bits));
+            return -1;
+        }
         const gdcm::DataElement &px = im.GetDataElement();
         if (px.IsEmpty()) {
             message(err, errlen, "no pixel data");
