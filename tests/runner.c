@@ -91,6 +91,15 @@ const char *tt_test_tmpdir(void)
     return tmpdir;
 }
 
+const char tt_test_y_swc[] = "# test tree\n"
+                             "1 1 0 0 0 2.0 -1\n"
+                             "2 1 0 0 6 2.0 1\n"
+                             "3 1 0 0 12 2.0 2\n"
+                             "4 1 4 0 18 1.4 3\n"
+                             "5 1 8 0 24 1.4 4\n"
+                             "6 1 -4 0 18 1.2 3\n"
+                             "7 1 -8 0 24 1.2 6\n";
+
 const char *tt_test_tmp(const char *name)
 {
     static char buf[8][4096];

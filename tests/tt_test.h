@@ -101,5 +101,8 @@ int tt_test_file_exists(const char *path);
 /* Write n bytes (or a NUL-terminated text) to path: 1 on success, 0 on error. */
 int tt_test_write_file(const char *path, const void *data, size_t n);
 int tt_test_write_text(const char *path, const char *text);
+/* A Y-shaped SWC tree (a root segment forking into two branches of radii
+ * 1.4 and 1.2 mm), for the command-line tests. */
+extern const char tt_test_y_swc[];
 
 #endif

@@ -10,17 +10,6 @@
 #include <string.h>
 #include <sys/stat.h>
 
-/* A Y-shaped tree: a root segment that forks into two branches. */
-static const char *const y_tree =
-    "# test tree\n"
-    "1 1 0 0 0 2.0 -1\n"
-    "2 1 0 0 6 2.0 1\n"
-    "3 1 0 0 12 2.0 2\n"
-    "4 1 4 0 18 1.4 3\n"
-    "5 1 8 0 24 1.4 4\n"
-    "6 1 -4 0 18 1.2 3\n"
-    "7 1 -8 0 24 1.2 6\n";
-
 static cJSON *read_json(const char *path)
 {
     char *t = tt_test_read_file(path, NULL);
@@ -45,7 +34,7 @@ static size_t entries_with(const char *part)
 
 TEST(cli_mesh_base_and_check)
 {
-    CHECK(tt_test_write_text(tt_test_tmp("y.swc"), y_tree));
+    CHECK(tt_test_write_text(tt_test_tmp("y.swc"), tt_test_y_swc));
     char args[8192];
     snprintf(args, sizeof args, "mesh %s -o %s --level 0 --no-prepare --stats %s", tt_test_tmp("y.swc"),
              tt_test_tmp("y.obj"), tt_test_tmp("stats.json"));
@@ -92,7 +81,7 @@ TEST(cli_mesh_base_and_check)
 
 TEST(cli_mesh_levels_and_caps)
 {
-    CHECK(tt_test_write_text(tt_test_tmp("y.swc"), y_tree));
+    CHECK(tt_test_write_text(tt_test_tmp("y.swc"), tt_test_y_swc));
     char args[8192];
     snprintf(args, sizeof args, "mesh %s -o %s --level 0 --no-prepare --caps --stats %s -q",
              tt_test_tmp("y.swc"), tt_test_tmp("base.ply"), tt_test_tmp("s0.json"));
@@ -116,7 +105,7 @@ TEST(cli_mesh_levels_and_caps)
 
 TEST(cli_bad_options_name_the_option)
 {
-    CHECK(tt_test_write_text(tt_test_tmp("y.swc"), y_tree));
+    CHECK(tt_test_write_text(tt_test_tmp("y.swc"), tt_test_y_swc));
     char args[8192];
     snprintf(args, sizeof args, "mesh %s -o %s --level 99", tt_test_tmp("y.swc"), tt_test_tmp("o.obj"));
     CHECK_EQ(tt_test_tubetree(args), 1);
@@ -162,7 +151,7 @@ TEST(cli_bad_input_names_the_file_leaves_nothing)
     CHECK_EQ(tt_test_tubetree(args), 5); /* TT_ERR_TOPOLOGY */
     CHECK(tt_test_stderr_has("cycle.swc"));
     /* an output directory that does not exist: the mesh cannot be written */
-    CHECK(tt_test_write_text(tt_test_tmp("y.swc"), y_tree));
+    CHECK(tt_test_write_text(tt_test_tmp("y.swc"), tt_test_y_swc));
     snprintf(args, sizeof args, "mesh %s -o %s --level 0 --no-prepare", tt_test_tmp("y.swc"),
              tt_test_tmp("nodir/o.obj"));
     CHECK_EQ(tt_test_tubetree(args), 2);
@@ -177,7 +166,7 @@ TEST(cli_bad_input_names_the_file_leaves_nothing)
 
 TEST(cli_run_outdir_safety)
 {
-    CHECK(tt_test_write_text(tt_test_tmp("y.swc"), y_tree));
+    CHECK(tt_test_write_text(tt_test_tmp("y.swc"), tt_test_y_swc));
     CHECK(mkdir(tt_test_tmp("taken"), 0777) == 0);
     CHECK(tt_test_write_text(tt_test_tmp("taken/mine.txt"), "mine"));
     char args[8192];
@@ -198,7 +187,7 @@ TEST(cli_run_outdir_safety)
 
 TEST(cli_run_centerlines_end_to_end)
 {
-    CHECK(tt_test_write_text(tt_test_tmp("y.swc"), y_tree));
+    CHECK(tt_test_write_text(tt_test_tmp("y.swc"), tt_test_y_swc));
     char args[8192];
     snprintf(args, sizeof args, "run %s -o %s --level 1 --quiet", tt_test_tmp("y.swc"),
              tt_test_tmp("out"));

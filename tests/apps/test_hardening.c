@@ -8,10 +8,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *const y_tree =
-    "1 1 0 0 0 2.0 -1\n2 1 0 0 6 2.0 1\n3 1 0 0 12 2.0 2\n4 1 4 0 18 1.4 3\n"
-    "5 1 8 0 24 1.4 4\n6 1 -4 0 18 1.2 3\n7 1 -8 0 24 1.2 6\n";
-
 static int small_phantom(const char *dir)
 {
     char args[4608];
@@ -25,7 +21,7 @@ static int small_phantom(const char *dir)
 TEST(cli_limits_end_with_limit_error)
 {
     char args[8192];
-    CHECK(tt_test_write_text(tt_test_tmp("y.swc"), y_tree));
+    CHECK(tt_test_write_text(tt_test_tmp("y.swc"), tt_test_y_swc));
     /* tree nodes */
     snprintf(args, sizeof args, "mesh %s -o %s --max-nodes 4 -q", tt_test_tmp("y.swc"), tt_test_tmp("y.ply"));
     CHECK_EQ(tt_test_tubetree(args), 7);
