@@ -1,0 +1,184 @@
+/* bench_fit_joints: the radius-exact fit at joints, on the synthetic joint
+ * cases of bench_fidelity (Y, T, 45° side, trifurcation, main + 2), as the
+ * pipeline makes them: tt_prepare with verification of the subdivided
+ * surface, tt_tile with tt_ring_scale_for_limit(), tt_subdivide at level 2
+ * with --fit none and with the default fit.
+ *
+ *   bench_fit_joints [prepared|input]   (default: both targets)
+ *
+ * Target: the tree the fit is given — "prepared" (the tree the base mesh was
+ * tiled from) or "input" (the tree before preparation, the dense geometry).
+ * Per case, measured against the same target's ideal surface: joint
+ * vertices (within TT_JOINT_ZONE joint radii of a joint centre) p95 and max
+ * of |d| / r, the share under 5 %, the count at or over 25 %, tube p95, the
+ * fit's time, self-intersecting face pairs of both surfaces (whole-mesh exact
+ * test) and orientation.  Figures only; the target (issue 4): joint p95 <= 5 %. */
+#define _POSIX_C_SOURCE 200809L
+#include "tubetree/modules.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define PI 3.14159265358979323846
+
+/* parent along +z from 0 to 30; nk children at angle a around it */
+static tt_tree *star(tt_context *ctx, double a_deg, int nk, double rp, double rc)
+{
+    tt_tree *t;
+    if (tt_tree_create(ctx, &t))
+        return NULL;
+    tt_section s[80];
+    for (int i = 0; i <= 60; i++)
+        s[i] = (tt_section){{0, 0, 0.5 * i}, rp};
+    int32_t root;
+    if (tt_tree_add_segment(ctx, t, -1, 61, s, &root))
+        goto fail;
+    double a = a_deg * PI / 180;
+    for (int k = 0; k < nk; k++) {
+        double phi = 2 * PI * k / nk, d[3] = {sin(a) * cos(phi), sin(a) * sin(phi), cos(a)};
+        for (int i = 1; i <= 60; i++)
+            s[i - 1] = (tt_section){{d[0] * 0.5 * i, d[1] * 0.5 * i, 30 + d[2] * 0.5 * i}, rc};
+        if (tt_tree_add_segment(ctx, t, root, 60, s, NULL))
+            goto fail;
+    }
+    return t;
+fail:
+    tt_tree_destroy(t);
+    return NULL;
+}
+
+/* the straight continuation (radius rp) plus nside branches at angle a */
+static tt_tree *main_and_side(tt_context *ctx, double a_deg, int nside, double rp, double rc)
+{
+    tt_tree *t = star(ctx, 0, 1, rp, rp);
+    if (!t)
+        return NULL;
+    tt_section s[80];
+    double a = a_deg * PI / 180;
+    for (int k = 0; k < nside; k++) {
+        double phi = 2 * PI * k / nside, d[3] = {sin(a) * cos(phi), sin(a) * sin(phi), cos(a)};
+        for (int i = 1; i <= 60; i++)
+            s[i - 1] = (tt_section){{d[0] * 0.5 * i, d[1] * 0.5 * i, 30 + d[2] * 0.5 * i}, rc};
+        if (tt_tree_add_segment(ctx, t, 0, 60, s, NULL)) {
+            tt_tree_destroy(t);
+            return NULL;
+        }
+    }
+    return t;
+}
+
+/* |d| / r of the joint vertices against `target`: share under 5 %, count
+ * at or over 25 %. */
+static tt_status joint_bins(tt_context *ctx, const tt_mesh *m, const tt_tree *target, double *under5,
+                            size_t *over25)
+{
+    tt_ideal *id = NULL;
+    tt_status st = tt_ideal_create(ctx, target, &id);
+    size_t nj = 0, u = 0, o = 0;
+    for (size_t i = 0; !st && i < m->point_count; i++) {
+        tt_ideal_info info;
+        double d = tt_ideal_distance(id, &m->points[3 * i], &info);
+        if (!(info.joint_distance < TT_JOINT_ZONE * info.joint_radius))
+            continue;
+        double e = fabs(d) / (info.radius > 0 ? info.radius : 1.0);
+        nj++;
+        u += e < 0.05;
+        o += e >= 0.25;
+    }
+    tt_ideal_destroy(id);
+    *under5 = nj ? (double)u / (double)nj : 1.0;
+    *over25 = o;
+    return st;
+}
+
+static void run(tt_context *ctx, const char *name, tt_tree *input, int use_input)
+{
+    if (!input) {
+        printf("%s: %s\n", name, tt_context_message(ctx));
+        return;
+    }
+    tt_subdivide_options so;
+    tt_subdivide_options_default(&so);
+    tt_prepare_options po;
+    tt_prepare_options_default(&po);
+    po.surface = tt_prepare_subdivided_surface;
+    po.surface_user = &so;
+    tt_tree *p = NULL;
+    tt_tile_options to;
+    tt_tile_options_default(&to);
+    to.ring_scale = tt_ring_scale_for_limit();
+    tt_mesh base, plain, fitted;
+    tt_mesh_init(&base);
+    tt_mesh_init(&plain);
+    tt_mesh_init(&fitted);
+    tt_subdivide_stats ss;
+    tt_fidelity fp, ff;
+    tt_mesh_report rp, rf;
+    tt_check_options co = {1};
+    double u_plain = 0, u_fit = 0;
+    size_t o_plain = 0, o_fit = 0;
+    tt_status s = tt_prepare(ctx, input, &po, &p, NULL);
+    const tt_tree *target = use_input ? input : p;
+    if (!s)
+        s = tt_tile(ctx, p, &to, &base, NULL);
+    so.fit = TT_FIT_NONE;
+    if (!s)
+        s = tt_subdivide(ctx, &base, target, &so, &plain, NULL);
+    so.fit = TT_FIT_IDEAL;
+    if (!s)
+        s = tt_subdivide(ctx, &base, target, &so, &fitted, &ss);
+    if (!s)
+        s = tt_measure_fidelity(ctx, &plain, target, TT_JOINT_ZONE, &fp);
+    if (!s)
+        s = tt_measure_fidelity(ctx, &fitted, target, TT_JOINT_ZONE, &ff);
+    if (!s)
+        s = joint_bins(ctx, &plain, target, &u_plain, &o_plain);
+    if (!s)
+        s = joint_bins(ctx, &fitted, target, &u_fit, &o_fit);
+    if (!s)
+        s = tt_mesh_check(ctx, &plain, &co, &rp);
+    if (!s)
+        s = tt_mesh_check(ctx, &fitted, &co, &rf);
+    if (s) {
+        printf("%s: %s\n", name, tt_context_message(ctx));
+    } else {
+        printf("%-20s %-8s none : joint p95 %6.2f %% max %5.1f %% <5%% %5.1f %% >=25%% %3zu  "
+               "tube p95 %5.2f %%  selfint %zu\n",
+               name, use_input ? "input" : "prepared", 100 * fp.joint_p95, 100 * fp.joint_max,
+               100 * u_plain, o_plain, 100 * fp.tube_p95, rp.self_intersections);
+        printf("%-20s %-8s ideal: joint p95 %6.2f %% max %5.1f %% <5%% %5.1f %% >=25%% %3zu  "
+               "tube p95 %5.2f %%  selfint %zu  oriented %d  fit %.3f s  (%zu joint v, "
+               "spanned %zu folds %zu guard %zu)\n",
+               name, use_input ? "input" : "prepared", 100 * ff.joint_p95, 100 * ff.joint_max,
+               100 * u_fit, o_fit, 100 * ff.tube_p95, rf.self_intersections, rf.oriented,
+               ss.seconds_fit, ff.joint_vertices, ss.fit_spanned, ss.fit_folds_held,
+               ss.fit_guard_held);
+    }
+    tt_clear_warnings(ctx);
+    tt_mesh_free(&base);
+    tt_mesh_free(&plain);
+    tt_mesh_free(&fitted);
+    tt_tree_destroy(p);
+    tt_tree_destroy(input);
+}
+
+int main(int argc, char **argv)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    int from = 0, to = 1;
+    if (argc > 1 && !strcmp(argv[1], "prepared"))
+        to = 0;
+    else if (argc > 1 && !strcmp(argv[1], "input"))
+        from = 1;
+    for (int u = from; u <= to; u++) {
+        run(ctx, "Y 2x30", star(ctx, 30, 2, 2, 1.5), u);
+        run(ctx, "T 90", main_and_side(ctx, 90, 1, 2, 1.2), u);
+        run(ctx, "45 side", main_and_side(ctx, 45, 1, 2, 1), u);
+        run(ctx, "trifurcation 3x45", star(ctx, 45, 3, 2, 1.2), u);
+        run(ctx, "main+2 60", main_and_side(ctx, 60, 2, 2, 1), u);
+    }
+    tt_context_destroy(ctx);
+    return 0;
+}
