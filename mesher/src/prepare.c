@@ -199,16 +199,23 @@ static tt_status merge_and_drop(pp_work *w, int *changed)
     return st;
 }
 
-static tt_status build(pp_work *w, tt_tree **out)
+/* The tree of the alive working segments, parents first (breadth-first from
+ * each root).  dense = 0: the resampled sections q, radius-slope limit
+ * applied, w->wmap set (the prepared tree).  dense = 1: the cleaned dense
+ * polylines p as they are (the fit target, tt_prepare_with_target); w->wmap
+ * is left as the prepared tree's. */
+static tt_status build(pp_work *w, int dense, tt_tree **out)
 {
     tt_tree *t;
     tt_status st = tt_tree_create(w->ctx, &t);
     if (st)
         return st;
     int32_t *map = tt_calloc(w->ctx, w->n ? w->n : 1, sizeof *map);
-    tt_free(w->ctx, w->wmap);
-    w->nwmap = 0;
-    w->wmap = tt_calloc(w->ctx, w->n ? w->n : 1, sizeof *w->wmap);
+    if (!dense) {
+        tt_free(w->ctx, w->wmap);
+        w->nwmap = 0;
+        w->wmap = tt_calloc(w->ctx, w->n ? w->n : 1, sizeof *w->wmap);
+    }
     int32_t *queue = tt_calloc(w->ctx, w->n ? w->n : 1, sizeof *queue);
     if (!map || !queue || !w->wmap) {
         st = tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory");
@@ -224,19 +231,31 @@ static tt_status build(pp_work *w, tt_tree **out)
             int32_t s = queue[head++];
             pp_seg *g = &w->s[s];
             int32_t idx;
-            if (g->parent >= 0)
-                g->q[0] = w->s[g->parent].q[w->s[g->parent].nq - 1];
-            w->st->radius_jumps +=
-                pp_clamp_radius(g->q, g->nq, w->opt->max_radius_slope, g->parent >= 0);
+            tt_section *q = dense ? g->p : g->q;
+            size_t nq = dense ? g->n : g->nq;
+            if (!dense) {
+                if (g->parent >= 0)
+                    g->q[0] = w->s[g->parent].q[w->s[g->parent].nq - 1];
+                w->st->radius_jumps +=
+                    pp_clamp_radius(g->q, g->nq, w->opt->max_radius_slope, g->parent >= 0);
+            }
+            if (dense && nq < 2) {
+                st = tt_error(w->ctx, TT_ERR_INTERNAL, "prepare: segment %d has %zu sections",
+                              (int)s, nq);
+                break;
+            }
+            /* a child's joint copy is the parent's end, as tt_tree_add_segment prepends it */
             if (g->parent < 0)
-                st = tt_tree_add_segment(w->ctx, t, -1, g->nq, g->q, &idx);
+                st = tt_tree_add_segment(w->ctx, t, -1, nq, q, &idx);
             else
-                st = tt_tree_add_segment(w->ctx, t, map[g->parent], g->nq - 1, g->q + 1, &idx);
+                st = tt_tree_add_segment(w->ctx, t, map[g->parent], nq - 1, q + 1, &idx);
             if (st)
                 break;
             map[s] = idx;
-            w->wmap[idx] = s;
-            w->nwmap = (size_t)idx + 1 > w->nwmap ? (size_t)idx + 1 : w->nwmap;
+            if (!dense) {
+                w->wmap[idx] = s;
+                w->nwmap = (size_t)idx + 1 > w->nwmap ? (size_t)idx + 1 : w->nwmap;
+            }
             t->seg[idx].source_id = g->source_id;
             for (int32_t c = w->first_child[s]; c >= 0; c = w->next_sib[c])
                 queue[tail++] = c;
@@ -281,7 +300,16 @@ static int tree_collapses(const tt_tree *t)
 tt_status tt_prepare(tt_context *ctx, const tt_tree *in, const tt_prepare_options *opt_in,
                      tt_tree **out, tt_prepare_stats *stats)
 {
+    return tt_prepare_with_target(ctx, in, opt_in, out, NULL, stats);
+}
+
+tt_status tt_prepare_with_target(tt_context *ctx, const tt_tree *in,
+                                 const tt_prepare_options *opt_in, tt_tree **out,
+                                 tt_tree **fit_target, tt_prepare_stats *stats)
+{
     *out = NULL;
+    if (fit_target)
+        *fit_target = NULL;
     tt_prepare_options opt;
     if (opt_in)
         opt = *opt_in;
@@ -364,7 +392,7 @@ tt_status tt_prepare(tt_context *ctx, const tt_tree *in, const tt_prepare_option
         if ((st = pp_uncross(&w)))
             goto done;
         /* 6: radius slope on the result and the tree (in build, parents first) */
-        if ((st = build(&w, out)))
+        if ((st = build(&w, 0, out)))
             goto done;
         if (round >= opt.verify_rounds || tree_collapses(*out))
             break;
@@ -399,6 +427,13 @@ tt_status tt_prepare(tt_context *ctx, const tt_tree *in, const tt_prepare_option
             *out = NULL;
             goto done;
         }
+    }
+    /* the fit target: the same alive segments, dense (the working polylines
+     * are the cleaned input, restricted to what the last round kept) */
+    if (fit_target && (st = build(&w, 1, fit_target))) {
+        tt_tree_destroy(*out);
+        *out = NULL;
+        goto done;
     }
     local.segments_out = tt_tree_segment_count(*out);
     local.sections_out = tt_tree_section_count(*out);

@@ -17,6 +17,7 @@ struct tt_job {
     char *input, *output, *outdir;
     tt_volume volume;
     tt_tree *raw_tree, *tree;
+    tt_tree *fit_tree; /* the fit target of tree, or NULL */
     tt_mesh base, surface;
     tt_tile_stats tile_stats;
     int has_tile_stats;
@@ -88,6 +89,7 @@ void tt_job_destroy(tt_job *job)
     tt_volume_free(&job->volume);
     tt_tree_destroy(job->raw_tree);
     tt_tree_destroy(job->tree);
+    tt_tree_destroy(job->fit_tree);
     tt_mesh_free(&job->base);
     tt_mesh_free(&job->surface);
     for (size_t i = 0; i < job->nfacts; i++) {
@@ -147,12 +149,26 @@ const tt_tree *tt_job_raw_tree(const tt_job *job) { return job->raw_tree; }
 
 void tt_job_set_tree(tt_job *job, tt_tree *tree)
 {
-    if (tree != job->tree)
+    if (tree != job->tree) {
         tt_tree_destroy(job->tree);
+        tt_job_set_fit_tree(job, NULL); /* it belonged to the old tree */
+    }
     job->tree = tree;
 }
 
 const tt_tree *tt_job_tree(const tt_job *job) { return job->tree ? job->tree : job->raw_tree; }
+
+void tt_job_set_fit_tree(tt_job *job, tt_tree *tree)
+{
+    if (tree != job->fit_tree)
+        tt_tree_destroy(job->fit_tree);
+    job->fit_tree = tree;
+}
+
+const tt_tree *tt_job_fit_tree(const tt_job *job)
+{
+    return job->fit_tree ? job->fit_tree : tt_job_tree(job);
+}
 
 tt_mesh *tt_job_base_mesh(tt_job *job) { return &job->base; }
 tt_mesh *tt_job_surface(tt_job *job) { return &job->surface; }

@@ -36,6 +36,7 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
 {
     if (!tt_params_bool(p, "prepare")) {
         tt_job_set_tree(job, NULL); /* tt_job_tree() falls back to the raw tree */
+        tt_job_set_fit_tree(job, NULL); /* and the fit to the sections as given */
         return TT_OK;
     }
     tt_prepare_options opt;
@@ -59,11 +60,16 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
     }
     tt_prepare_stats s;
     memset(&s, 0, sizeof s);
-    tt_tree *out = NULL;
-    tt_status st = tt_prepare(ctx, tt_job_raw_tree(job), &opt, &out, &s);
+    /* prepare for topology, fit for geometry: the fit target is the cleaned
+     * input restricted to what preparation kept (the prepared tree's own
+     * round cones bulge at every joint) */
+    tt_tree *out = NULL, *fit = NULL;
+    tt_status st = tt_prepare_with_target(ctx, tt_job_raw_tree(job), &opt, &out, &fit, &s);
     if (st)
         return st;
     tt_job_set_tree(job, out);
+    tt_job_set_fit_tree(job, fit);
+    tt_job_fact(job, "fit_target_sections", (double)tt_tree_section_count(fit));
     tt_job_fact(job, "segments_in", (double)s.segments_in);
     tt_job_fact(job, "segments_out", (double)s.segments_out);
     tt_job_fact(job, "sections_in", (double)s.sections_in);

@@ -29,7 +29,9 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
         opt.fit = tt_params_enum(p, "fit") == 1 ? TT_FIT_NONE : TT_FIT_IDEAL;
     tt_subdivide_stats s;
     memset(&s, 0, sizeof s);
-    tt_status st = tt_subdivide(ctx, tt_job_base_mesh(job), tt_job_tree(job), &opt, surface, &s);
+    /* the fit (and its figures) against the fit target: the user's geometry */
+    tt_status st =
+        tt_subdivide(ctx, tt_job_base_mesh(job), tt_job_fit_tree(job), &opt, surface, &s);
     if (st)
         return st;
     tt_job_fact(job, "level", s.level);

@@ -1,19 +1,22 @@
 /* bench_fidelity: how close the surface is to the ideal surface (the union
  * of round cones of the INPUT tree), per case, relative to the local radius.
  *
- *   bench_fidelity [--no-verify] [shared-data-dir]
+ *   bench_fidelity [--no-verify] [--fit-prepared] [shared-data-dir]
  *
  * The tree is prepared for each surface: level 0 with tt_prepare's default
  * verification of the base mesh, level 2 verifying the subdivided surface
  * (as the pipeline's prepare stage does); --no-verify: the geometric rules
- * only (the figures before verification existed).
+ * only (the figures before verification existed).  Level 2 is fitted to the
+ * fit target of tt_prepare_with_target (the cleaned input restricted to what
+ * preparation kept), as the pipeline's subdivide stage does; --fit-prepared:
+ * to the prepared tree's own round cones (the figures before the target).
  *
  * Per case and mesh: tube vertices (farther than 2 joint radii from every
  * joint centre) mean and p95 of |d| / r, joint vertices p95, and the number of
  * self-intersecting face pairs.  Meshes: level 0 (tt_tile of the prepared
  * tree, ring_scale 1) and, when the subdivision module is built, level 2
  * (tile with tt_ring_scale_for_limit(), tt_subdivide with the default fit to
- * the prepared tree's ideal surface).  The mesh-producing step is make_mesh().
+ * the fit target's ideal surface).  The mesh-producing step is make_mesh().
  * Targets (issue 3, after subdivision): tube mean <= 2 %, p95 <= 5 %, joint
  * p95 <= 15 %. */
 #include "tubetree/mesher.h"
@@ -30,8 +33,10 @@
 
 #define PI 3.14159265358979323846
 
-/* The one place a mesh is made from a prepared tree. */
-static tt_status make_mesh(tt_context *ctx, const tt_tree *prepared, int level, tt_mesh *out)
+/* The one place a mesh is made from a prepared tree (fit: the tree the
+ * level > 0 surface is fitted to). */
+static tt_status make_mesh(tt_context *ctx, const tt_tree *prepared, const tt_tree *fit, int level,
+                           tt_mesh *out)
 {
     tt_tile_options to;
     tt_tile_options_default(&to);
@@ -45,12 +50,13 @@ static tt_status make_mesh(tt_context *ctx, const tt_tree *prepared, int level, 
             tt_subdivide_options so;
             tt_subdivide_options_default(&so);
             so.level = level;
-            st = tt_subdivide(ctx, &base, prepared, &so, out, NULL);
+            st = tt_subdivide(ctx, &base, fit, &so, out, NULL);
         }
         tt_mesh_free(&base);
         return st;
     }
 #else
+    (void)fit;
     if (level > 0)
         return TT_ERR_UNSUPPORTED;
 #endif
@@ -93,12 +99,12 @@ static void leaf_tips(tt_context *ctx, const tt_tree *input, const tt_tree *prep
 }
 
 static void measure(tt_context *ctx, const char *name, const tt_tree *input, const tt_tree *prepared,
-                    int level)
+                    const tt_tree *fit, int level)
 {
     tt_mesh m;
     tt_mesh_init(&m);
     clock_t c0 = clock();
-    tt_status st = make_mesh(ctx, prepared, level, &m);
+    tt_status st = make_mesh(ctx, prepared, fit, level, &m);
     if (st) {
         printf("%-22s L%d  (no mesh: %s)\n", name, level,
                st == TT_ERR_UNSUPPORTED ? "subdivision not built" : tt_context_message(ctx));
@@ -140,12 +146,13 @@ static void measure(tt_context *ctx, const char *name, const tt_tree *input, con
     tt_mesh_free(&m);
 }
 
-static int no_verify; /* --no-verify: tt_prepare's geometric rules only */
+static int no_verify;    /* --no-verify: tt_prepare's geometric rules only */
+static int fit_prepared; /* --fit-prepared: fit to the prepared tree, not the fit target */
 
 /* Prepared for the surface of `level`: verification of the base mesh (level
  * 0) or of the subdivided surface (the pipeline's prepare stage does the same). */
 static tt_status prepare_for(tt_context *ctx, const tt_tree *t, int level, tt_tree **p,
-                             tt_prepare_stats *ps)
+                             tt_tree **fit, tt_prepare_stats *ps)
 {
     tt_prepare_options po;
     tt_prepare_options_default(&po);
@@ -162,7 +169,16 @@ static tt_status prepare_for(tt_context *ctx, const tt_tree *t, int level, tt_tr
 #else
     (void)level;
 #endif
-    return tt_prepare(ctx, t, &po, p, ps);
+    tt_status st = tt_prepare_with_target(ctx, t, &po, p, fit, ps);
+    if (!st && fit_prepared) {
+        tt_tree_destroy(*fit);
+        st = tt_tree_clone(ctx, *p, fit);
+        if (st) {
+            tt_tree_destroy(*p);
+            *p = NULL;
+        }
+    }
+    return st;
 }
 
 static void run_case(tt_context *ctx, const char *name, tt_tree *t)
@@ -171,9 +187,9 @@ static void run_case(tt_context *ctx, const char *name, tt_tree *t)
         printf("%s: could not build: %s\n", name, tt_context_message(ctx));
         return;
     }
-    tt_tree *p;
+    tt_tree *p, *fit;
     tt_prepare_stats ps;
-    if (prepare_for(ctx, t, 0, &p, &ps)) {
+    if (prepare_for(ctx, t, 0, &p, &fit, &ps)) {
         printf("%s: prepare failed: %s\n", name, tt_context_message(ctx));
         tt_tree_destroy(t);
         return;
@@ -181,8 +197,9 @@ static void run_case(tt_context *ctx, const char *name, tt_tree *t)
     for (int level = 0; level <= 2; level += 2) {
         if (level > 0) {
             tt_tree_destroy(p);
-            p = NULL;
-            if (prepare_for(ctx, t, level, &p, &ps)) {
+            tt_tree_destroy(fit);
+            p = fit = NULL;
+            if (prepare_for(ctx, t, level, &p, &fit, &ps)) {
                 printf("%s: prepare failed: %s\n", name, tt_context_message(ctx));
                 break;
             }
@@ -198,10 +215,11 @@ static void run_case(tt_context *ctx, const char *name, tt_tree *t)
         size_t kept, all;
         leaf_tips(ctx, t, p, &kept, &all);
         printf("%-22s L%d  leaf ends kept %zu of %zu\n", name, level, kept, all);
-        measure(ctx, name, t, p, level);
+        measure(ctx, name, t, p, fit, level);
     }
     tt_clear_warnings(ctx);
     tt_tree_destroy(p);
+    tt_tree_destroy(fit);
     tt_tree_destroy(t);
 }
 
@@ -274,8 +292,11 @@ static tt_tree *main_and_side(tt_context *ctx, double a_deg, int nside, double r
 
 int main(int argc, char **argv)
 {
-    if (argc > 1 && !strcmp(argv[1], "--no-verify")) {
-        no_verify = 1;
+    while (argc > 1 && (!strcmp(argv[1], "--no-verify") || !strcmp(argv[1], "--fit-prepared"))) {
+        if (!strcmp(argv[1], "--no-verify"))
+            no_verify = 1;
+        else
+            fit_prepared = 1;
         argc--;
         argv++;
     }
@@ -352,7 +373,7 @@ int main(int argc, char **argv)
             for (int level = 0; level <= 2; level += 2) {
                 tt_mesh m;
                 tt_mesh_init(&m);
-                if (!make_mesh(ctx, t, level, &m)) {
+                if (!make_mesh(ctx, t, t, level, &m)) {
                     size_t n = 0;
                     clock_t c1 = clock();
                     tt_mesh_self_intersections_(ctx, &m, &n);

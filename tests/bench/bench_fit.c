@@ -1,12 +1,16 @@
 /* bench_fit: the radius-exact fit (tt_subdivide with TT_FIT_IDEAL) against
  * plain Catmull–Clark (--fit none) on prepared trees, as `tubetree mesh`
- * does it: time of tt_subdivide both ways, fidelity to the prepared tree's
- * ideal surface (tube mean / p95, joint p95, relative to the local radius),
- * the fit's own counts, and self-intersecting face pairs of both surfaces
- * (whole-mesh exact test, so the fit's guard is checked independently).
+ * does it (tt_prepare_with_target verifying the plain level-2 surface, the
+ * fit to the fit target): time of tt_subdivide both ways, fidelity to the
+ * INPUT tree's ideal surface (tube mean / p95, joint p95, relative to the
+ * local radius; the fitted surface also against its target), the fit's own
+ * counts, and self-intersecting face pairs of both surfaces (whole-mesh
+ * exact test, so the fit's guard is checked independently).
  *
  *   bench_fit [random SLABS SEED | TREE.{swc,vtp,tre} [SCALE]] ...
  *   (default: random 1000 1, random 10000 7)
+ *   FIT_TARGET=prepared: fit to the prepared tree's own round cones (the
+ *   figures before the fit target existed)
  * Figures only; the targets (issue 4, level 2): tube p95 <= 1 %, joint p95
  * <= 5 %, fit time within ~2x of --fit none, no new self-intersections. */
 #define _POSIX_C_SOURCE 200809L
@@ -26,11 +30,22 @@ static double now(void)
 
 static void run(tt_context *ctx, const char *name, tt_tree *input)
 {
-    tt_tree *t = NULL;
-    if (tt_prepare(ctx, input, NULL, &t, NULL)) {
+    tt_tree *t = NULL, *target = NULL;
+    tt_subdivide_options vo;
+    tt_subdivide_options_default(&vo);
+    vo.fit = TT_FIT_NONE; /* the prepare stage verifies the plain level-2 surface */
+    tt_prepare_options po;
+    tt_prepare_options_default(&po);
+    po.surface = tt_prepare_subdivided_surface;
+    po.surface_user = &vo;
+    double tp = now();
+    if (tt_prepare_with_target(ctx, input, &po, &t, &target, NULL)) {
         printf("%s: prepare failed: %s\n", name, tt_context_message(ctx));
         return;
     }
+    tp = now() - tp;
+    const char *ft = getenv("FIT_TARGET");
+    const tt_tree *fit = ft && !strcmp(ft, "prepared") ? t : target;
     tt_tile_options to;
     tt_tile_options_default(&to);
     to.ring_scale = tt_ring_scale_for_limit();
@@ -55,15 +70,17 @@ static void run(tt_context *ctx, const char *name, tt_tree *input)
     if (getenv("FIT_CHECK"))
         so.fit_check = atoi(getenv("FIT_CHECK"));
     if (!s)
-        s = tt_subdivide(ctx, &base, t, &so, &fitted, &st);
+        s = tt_subdivide(ctx, &base, fit, &so, &fitted, &st);
     t2 = now();
-    tt_fidelity fp, ff;
+    tt_fidelity fp, ff, fo;
     tt_mesh_report rp, rf;
     tt_check_options co = {1};
     if (!s)
-        s = tt_measure_fidelity(ctx, &plain, t, TT_JOINT_ZONE, &fp);
+        s = tt_measure_fidelity(ctx, &plain, input, TT_JOINT_ZONE, &fp);
     if (!s)
-        s = tt_measure_fidelity(ctx, &fitted, t, TT_JOINT_ZONE, &ff);
+        s = tt_measure_fidelity(ctx, &fitted, input, TT_JOINT_ZONE, &ff);
+    if (!s)
+        s = tt_measure_fidelity(ctx, &fitted, fit, TT_JOINT_ZONE, &fo);
     if (!s)
         s = tt_mesh_check(ctx, &plain, &co, &rp);
     if (!s)
@@ -71,8 +88,10 @@ static void run(tt_context *ctx, const char *name, tt_tree *input)
     if (s) {
         printf("%s: %s\n", name, tt_context_message(ctx));
     } else {
-        printf("%-24s %zu slabs, %zu quads at level 2\n", name, tt_tree_slab_count(t),
-               fitted.face_count);
+        printf("%-24s %zu slabs, %zu quads at level 2 (prepared in %.2f s; fit to the %s, "
+               "%zu sections; figures vs the input)\n", name, tt_tree_slab_count(t),
+               fitted.face_count, tp, fit == t ? "prepared tree" : "fit target",
+               tt_tree_section_count(fit));
         printf("  none : %6.2f s  tube mean %5.2f %% p95 %6.2f %%  joint p95 %6.2f %%  selfint %zu\n",
                t1 - t0, 100 * fp.tube_mean_signed, 100 * fp.tube_p95, 100 * fp.joint_p95,
                rp.self_intersections);
@@ -85,12 +104,15 @@ static void run(tt_context *ctx, const char *name, tt_tree *input)
                "new pairs held %zu, left %zu\n",
                st.moved_vertices, fitted.point_count, st.max_step, st.fit_unreached,
                st.fit_folds_held, st.fit_guard_held, st.fit_new_intersections);
+        printf("         vs its target: tube p95 %6.2f %%  joint p95 %6.2f %%\n",
+               100 * fo.tube_p95, 100 * fo.joint_p95);
     }
     tt_clear_warnings(ctx);
     tt_mesh_free(&base);
     tt_mesh_free(&plain);
     tt_mesh_free(&fitted);
     tt_tree_destroy(t);
+    tt_tree_destroy(target);
 }
 
 static void random_case(tt_context *ctx, size_t slabs, unsigned long long seed)

@@ -105,7 +105,12 @@ tt_status tt_subdivide(tt_context *ctx, const tt_mesh *base, const tt_tree *tree
 
 /* For tt_prepare_options.surface (user = const tt_subdivide_options *): tile
  * the prepared tree (at tt_ring_scale_for_limit() when level > 0) and
- * subdivide it, so preparation verifies the surface the pipeline outputs. */
+ * subdivide it, so preparation verifies the surface the pipeline outputs.
+ * The prepare stage passes fit = TT_FIT_NONE: the fit (to the fit target,
+ * which verification cannot see) makes no new intersecting pair — its guard
+ * holds moves back until every pair left was one of the plain surface — so
+ * a clean plain surface gives a clean fitted one.  With TT_FIT_IDEAL it
+ * would fit to the prepared tree. */
 tt_status tt_prepare_subdivided_surface(tt_context *ctx, const tt_tree *prepared, void *user,
                                         tt_mesh *surface);
 
@@ -308,6 +313,14 @@ const tt_tree *tt_job_raw_tree(const tt_job *job);
 void tt_job_set_tree(tt_job *job, tt_tree *tree);       /* prepared (input of tile) */
 /* The prepared tree, or the raw tree when preparation has not run. */
 const tt_tree *tt_job_tree(const tt_job *job);
+/* The fit target of the prepared tree (tt_prepare_with_target: the cleaned
+ * input, restricted to what preparation kept), the tree subdivide fits the
+ * surface to; set by prepare after tt_job_set_tree, which drops it (a new
+ * prepared tree has its own target). */
+void tt_job_set_fit_tree(tt_job *job, tt_tree *tree);
+/* The fit target, or tt_job_tree() when none was set (--no-prepare: the
+ * cross-sections as given are the geometry). */
+const tt_tree *tt_job_fit_tree(const tt_job *job);
 /* Meshes live inside the job: a stage fills the struct the job returns. */
 tt_mesh *tt_job_base_mesh(tt_job *job);    /* from tile */
 tt_mesh *tt_job_surface(tt_job *job);      /* from subdivide */
