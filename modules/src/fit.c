@@ -2,25 +2,36 @@
  * vertex along its normal onto the ideal surface (the union of round cones,
  * mesher's tt_ideal) — on tube parts and at joints alike.
  *
- *   move: the first crossing of the ideal surface along the vertex normal n,
- *     towards the surface (inward when outside), within a step limit: sphere
- *     tracing (the signed distance d is 1-Lipschitz, so a step of |d| never
- *     passes the surface) sped up by secant extrapolation, then the bracket
- *     refined by regula falsi.  No crossing within the limit: no move (a
- *     vertex buried in a neighbouring branch stays where it is).
- *     At a joint the ideal union has a concave crease; the subdivided
- *     surface spans it with a smooth fillet whose normals fan out from the
- *     fillet's centre of curvature, so moving along them spreads the fillet
- *     over both sides of the crease in order (a radial projection), which
- *     keeps the faces' order and orientation.
+ *   move (tube parts): the first crossing of the ideal surface along the
+ *     vertex normal n, towards the surface (inward when outside), within a
+ *     step limit: sphere tracing (the signed distance d is 1-Lipschitz, so a
+ *     step of |d| never passes the surface) sped up by secant extrapolation,
+ *     then the bracket refined by regula falsi.  No crossing within the
+ *     limit: no move (a vertex buried in a neighbouring branch stays where
+ *     it is).
+ *   move (joint regions and caps): the closest point of the ideal surface,
+ *     within the step limit of where subdivision put the vertex.  At a joint
+ *     the ideal union has a concave crease that the subdivided surface spans
+ *     with a fillet, and the tiler's crotch can lie deep inside a child (a
+ *     T's crotch about 0.8 r below the crease): a normal there points into
+ *     the notch and misses the near wall, the closest point does not.  The
+ *     relaxation rounds (tangential smoothing, then projecting again) spread
+ *     the vertices that bunch on the crease.
  *   weight and limit: weight w(x) = joint_weight + (1 - joint_weight) x and
  *     step limit from max_step_joint (x = 0) to max_step (x = 1) local radii,
  *     x = smoothstep of (distance to the nearest joint centre / its radius)
  *     between blend_start and blend_end (1 without joints).
- *   fold control (local): a face whose corner turns over against its normal
- *     before the fit (a fold) has the moves of its vertices halved, then the
- *     faces around them are checked again; after FIT_HALVINGS halvings a
- *     vertex stays where subdivision put it.
+ *   fold control (local): a face folds when, as the points are now, one of
+ *     its corners turns against its own normal, or its normal turns more
+ *     than FIT_FOLD_TURN from a face sharing a vertex with it or from its
+ *     own normal before the fit — and it did not before the fit.  (Not "a
+ *     corner turned against the normal before the fit": at a crotch the
+ *     fillet's faces turn by 90 degrees and more onto the walls, which is
+ *     the fit working, not a fold.)  During the relaxation a folding face's
+ *     vertices stop projecting tangentially and are smoothed in full
+ *     (spanning); at the end a face that still folds has the moves of its
+ *     vertices halved, then the faces around them are checked again; after
+ *     FIT_HALVINGS halvings a vertex stays where subdivision put it.
  *   guard (opt->fit_check, local and incremental): face pairs that intersect
  *     after the move but did not before (mesher's exact test over the boxes
  *     swept by the move, tt_selfint_delta) have their vertices' moves halved
@@ -199,6 +210,7 @@ static int near_end(const tt_tree *tree, const tt_ideal_info *info, const double
 #define FIT_HALVINGS 6     /* halvings of a move before the vertex stays put */
 #define FIT_EXTRA_ROUNDS 4 /* relaxation rounds beyond fit_relax while folds appear */
 #define FIT_PAIR_PASSES 3  /* tests for new intersecting pairs during the relaxation */
+#define FIT_FOLD_TURN -0.5 /* cosine: a face's normal turned more than 120 degrees */
 
 /* The distance function along one vertex's normal: the gathered cones when
  * they fit in the buffer, else the whole index. */
@@ -291,8 +303,34 @@ typedef struct {
     uint8_t *halved;   /* halvings applied; FIT_HALVINGS = not moved */
     size_t *vf_start;  /* vertex -> faces (CSR) */
     uint32_t *vf;
-    double *fn;        /* face normals before the fit [3 * faces] */
+    double *fn;        /* face normals before the fit [3 * faces] (2 x vector area) */
+    double *fc;        /* face normals now, kept current by refresh() [3 * faces] */
+    uint8_t *fold0;    /* faces folded before the fit (by folded_at) */
 } moves;
+
+static void face_normal(const double *pts, const uint32_t *q, unsigned fs, double n[3]);
+
+/* mv->fc of the faces around vertex v (after v moved). */
+static void refresh_around(moves *mv, size_t v)
+{
+    const tt_mesh *m = mv->m;
+    for (size_t i = mv->vf_start[v]; i < mv->vf_start[v + 1]; i++) {
+        size_t f = mv->vf[i];
+        face_normal(m->points, &m->faces[(size_t)m->face_size * f], m->face_size, &mv->fc[3 * f]);
+    }
+}
+
+/* mv->fc of the faces list[0..n) (list NULL: all faces). */
+static void refresh(moves *mv, const uint32_t *list, size_t n)
+{
+    const tt_mesh *m = mv->m;
+    if (!list)
+        n = m->face_count;
+    for (size_t j = 0; j < n; j++) {
+        size_t f = list ? list[j] : j;
+        face_normal(m->points, &m->faces[(size_t)m->face_size * f], m->face_size, &mv->fc[3 * f]);
+    }
+}
 
 static int moving(const moves *mv, size_t v)
 {
@@ -321,6 +359,7 @@ static size_t hold_face(moves *mv, size_t f, uint8_t *dirty)
             continue;
         mv->halved[v]++;
         place(mv, v);
+        refresh_around(mv, v);
         changed++;
         for (size_t i = mv->vf_start[v]; i < mv->vf_start[v + 1]; i++)
             dirty[mv->vf[i]] = 1;
@@ -335,23 +374,55 @@ static void corner(const double *pts, const uint32_t *q, unsigned fs, unsigned k
     c[0] = e[1] * g[2] - e[2] * g[1], c[1] = e[2] * g[0] - e[0] * g[2], c[2] = e[0] * g[1] - e[1] * g[0];
 }
 
-/* Face f folded by the move: a corner that turned the same way as the face's
- * normal before the fit turns against it now. */
-static int folded(const moves *mv, size_t f)
+/* 2 x the vector area of face q (the sum of its corners). */
+static void face_normal(const double *pts, const uint32_t *q, unsigned fs, double n[3])
+{
+    n[0] = n[1] = n[2] = 0;
+    for (unsigned k = 0; k < fs; k++) {
+        double c[3];
+        corner(pts, q, fs, k, c);
+        n[0] += c[0], n[1] += c[1], n[2] += c[2];
+    }
+}
+
+static int turned(const double a[3], const double b[3])
+{
+    double ab = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    return ab < FIT_FOLD_TURN * sqrt((a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) *
+                                     (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]));
+}
+
+/* Face f folded with the points pts (mv->p0, or the mesh's points with
+ * mv->fc current): a corner turned against the face's normal, or the normal
+ * turned by more than FIT_FOLD_TURN from a face sharing a vertex (or, after
+ * moving, from its own before the fit). */
+static int folded_at(const moves *mv, const double *pts, size_t f)
 {
     const tt_mesh *m = mv->m;
-    const uint32_t *q = &m->faces[(size_t)m->face_size * f];
-    const double *N = &mv->fn[3 * f];
-    for (unsigned k = 0; k < m->face_size; k++) {
-        double a[3], b[3];
-        corner(m->points, q, m->face_size, k, a);
-        if (a[0] * N[0] + a[1] * N[1] + a[2] * N[2] > 0)
-            continue;
-        corner(mv->p0, q, m->face_size, k, b);
-        if (b[0] * N[0] + b[1] * N[1] + b[2] * N[2] > 0)
+    unsigned fs = m->face_size;
+    const uint32_t *q = &m->faces[(size_t)fs * f];
+    const double *nrm = pts == mv->p0 ? mv->fn : mv->fc, *N = &nrm[3 * f];
+    for (unsigned k = 0; k < fs; k++) {
+        double a[3];
+        corner(pts, q, fs, k, a);
+        if (a[0] * N[0] + a[1] * N[1] + a[2] * N[2] <= 0)
             return 1;
     }
+    if (pts != mv->p0 && turned(N, &mv->fn[3 * f]))
+        return 1;
+    for (unsigned k = 0; k < fs; k++)
+        for (size_t i = mv->vf_start[q[k]]; i < mv->vf_start[q[k] + 1]; i++) {
+            size_t g = mv->vf[i];
+            if (g != f && turned(N, &nrm[3 * g]))
+                return 1;
+        }
     return 0;
+}
+
+/* Face f folded by the move: folded now, and not before the fit. */
+static int folded(const moves *mv, size_t f)
+{
+    return !mv->fold0[f] && folded_at(mv, mv->m->points, f);
 }
 
 /* Folds among the faces marked in check (consumed), repaired by halving
@@ -389,7 +460,10 @@ static tt_status moves_init(tt_context *ctx, moves *mv, tt_mesh *m)
     mv->vf_start = tt_calloc(ctx, nv + 1, sizeof *mv->vf_start);
     mv->vf = tt_calloc(ctx, fs * nf + 1, sizeof *mv->vf);
     mv->fn = tt_calloc(ctx, 3 * nf + 3, sizeof *mv->fn);
-    if (!mv->p0 || !mv->p1 || !mv->halved || !mv->vf_start || !mv->vf || !mv->fn)
+    mv->fc = tt_calloc(ctx, 3 * nf + 3, sizeof *mv->fc);
+    mv->fold0 = tt_calloc(ctx, nf + 1, 1);
+    if (!mv->p0 || !mv->p1 || !mv->halved || !mv->vf_start || !mv->vf || !mv->fn || !mv->fc ||
+        !mv->fold0)
         return tt_error(ctx, TT_ERR_NOMEM, "fit.c: out of memory for %zu points", nv);
     memcpy(mv->p0, m->points, 3 * nv * sizeof *mv->p0);
     for (size_t i = 0; i < fs * nf; i++)
@@ -412,6 +486,8 @@ static tt_status moves_init(tt_context *ctx, moves *mv, tt_mesh *m)
             N[0] += c[0], N[1] += c[1], N[2] += c[2];
         }
     }
+    for (size_t f = 0; f < nf; f++)
+        mv->fold0[f] = (uint8_t)folded_at(mv, mv->p0, f);
     return TT_OK;
 }
 
@@ -423,6 +499,8 @@ static void moves_free(tt_context *ctx, moves *mv)
     tt_free(ctx, mv->vf_start);
     tt_free(ctx, mv->vf);
     tt_free(ctx, mv->fn);
+    tt_free(ctx, mv->fc);
+    tt_free(ctx, mv->fold0);
 }
 
 /* Largest squared move of face f's vertices as they are placed now. */
@@ -580,8 +658,9 @@ static double eval_at(const tt_ideal *ideal, const relax *rx, size_t v, const do
                                                  rx->start[v + 1] - rx->start[v], q, NULL);
 }
 
-/* One projection round: every projecting vertex (tube parts: round 0 only)
- * along its current normal to the first crossing, if that stays within its
+/* One projection round: every projecting vertex — tube parts (round 0
+ * only) along their current normal to the first crossing, joint regions
+ * (relaxing and spanning) to the closest point — if that stays within its
  * limit of p0.  Counts the vertices that found no surface in unreached[0]
  * (joint regions) and unreached[1] (tube parts). */
 static void project(const tt_ideal *ideal, const relax *rx, tt_mesh *m, const double *p0,
@@ -589,30 +668,44 @@ static void project(const tt_ideal *ideal, const relax *rx, tt_mesh *m, const do
 {
     unreached[0] = unreached[1] = 0;
     for (size_t v = 0; v < m->point_count; v++) {
-        if (rx->active[v] != 1 && !(rx->active[v] == 3 && round == 0))
+        uint8_t a = rx->active[v];
+        if (a != 1 && a != 2 && !(a == 3 && round == 0))
             continue;
         double *p = &m->points[3 * v];
-        const float *nf = &m->normals[3 * v];
-        double n[3] = {nf[0], nf[1], nf[2]};
-        if (n[0] == 0.0 && n[1] == 0.0 && n[2] == 0.0)
-            continue;
         const double *o = &p0[3 * v];
-        double d = eval_at(ideal, rx, v, p), lim = rx->limit[v];
-        double tol = 1e-6 * lim;
-        if (fabs(d) <= tol)
-            continue;
-        /* every query point stays within lim of p0, where the gathered
-         * cones are exact */
-        double e = sqrt((p[0] - o[0]) * (p[0] - o[0]) + (p[1] - o[1]) * (p[1] - o[1]) +
-                        (p[2] - o[2]) * (p[2] - o[2]));
-        ray R = {ideal, rx->ids + rx->start[v], rx->start[v + 1] - rx->start[v], rx->full[v], p, n};
+        double lim = rx->limit[v], tol = 1e-6 * lim, q[3];
         int found = 0;
-        double t = e < lim ? first_root(&R, d, lim - e, tol, opt->fit_iterations, &found) : 0.0;
-        double q[3] = {p[0] + t * n[0], p[1] + t * n[1], p[2] + t * n[2]};
+        if (a == 3) {
+            const float *nf = &m->normals[3 * v];
+            double n[3] = {nf[0], nf[1], nf[2]};
+            if (n[0] == 0.0 && n[1] == 0.0 && n[2] == 0.0)
+                continue;
+            double d = eval_at(ideal, rx, v, p);
+            if (fabs(d) <= tol)
+                continue;
+            /* every query point stays within lim of p0, where the gathered
+             * cones are exact */
+            double e = sqrt((p[0] - o[0]) * (p[0] - o[0]) + (p[1] - o[1]) * (p[1] - o[1]) +
+                            (p[2] - o[2]) * (p[2] - o[2]));
+            ray R = {ideal, rx->ids + rx->start[v], rx->start[v + 1] - rx->start[v], rx->full[v], p, n};
+            double t = e < lim ? first_root(&R, d, lim - e, tol, opt->fit_iterations, &found) : 0.0;
+            for (int k = 0; k < 3; k++)
+                q[k] = p[k] + t * n[k];
+        } else {
+            /* p is within lim of p0, so its nearest cone is gathered */
+            tt_ideal_info info;
+            double d = rx->full[v] ? tt_ideal_distance(ideal, p, &info)
+                                   : tt_ideal_distance_among(ideal, rx->ids + rx->start[v],
+                                                             rx->start[v + 1] - rx->start[v], p, &info);
+            if (fabs(d) <= tol)
+                continue;
+            found = isfinite(d);
+            memcpy(q, info.closest, sizeof q);
+        }
         double e2 = (q[0] - o[0]) * (q[0] - o[0]) + (q[1] - o[1]) * (q[1] - o[1]) +
                     (q[2] - o[2]) * (q[2] - o[2]);
         if (!found || e2 > lim * lim)
-            unreached[rx->active[v] == 3]++;
+            unreached[a == 3]++;
         else
             memcpy(p, q, sizeof q);
     }
@@ -839,10 +932,11 @@ tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
     if (!st)
         rx.start[nv] = used;
     size_t unreached = 0, folds = 0, held = 0, left = 0;
-    /* rounds: project, then let the vertices of faces that fold stop
-     * projecting (they are smoothed in full from then on, spanning the fold
-     * between projected neighbours), smooth; at least fit_relax rounds of
-     * smoothing, more while new folds appear */
+    /* rounds: project, then let the vertices of faces that fold span (they
+     * are smoothed in full from then on, not only tangentially, which
+     * untangles the fold between their neighbours, and projected again),
+     * smooth; at least fit_relax rounds of smoothing, more while new folds
+     * appear */
     /* the faces of the joint regions: all that moves after round 0 (faces
      * that fold in round 0 join them through their spanning vertices) */
     size_t njf = 0;
@@ -856,6 +950,8 @@ tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
             local_normals(&mv, &rx, jf, njf);
         size_t u[2];
         project(ideal, &rx, mesh, mv.p0, opt, round, u);
+        /* what moved: every face in round 0, the joint faces after */
+        refresh(&mv, round == 0 ? NULL : jf, njf);
         if (round == 0)
             unreached_tube = u[1];
         unreached = unreached_tube + u[0];
@@ -904,6 +1000,7 @@ tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
                 mv.p1[3 * i + k] = rx.weight[i] == 1.0 ? b : a + rx.weight[i] * (b - a);
                 mesh->points[3 * i + k] = mv.p1[3 * i + k];
             }
+        refresh(&mv, NULL, 0);
         memset(check, 1, nf);
         folds = unfold(&mv, check, scratch, NULL);
         if (opt->fit_check)

@@ -1,14 +1,15 @@
 /* bench_fit_joints: the radius-exact fit at joints, on the synthetic joint
  * cases of bench_fidelity (Y, T, 45° side, trifurcation, main + 2), as the
- * pipeline makes them: tt_prepare with verification of the subdivided
- * surface, tt_tile with tt_ring_scale_for_limit(), tt_subdivide at level 2
- * with --fit none and with the default fit.
+ * pipeline makes them: tt_prepare_with_target with verification of the
+ * plain subdivided surface, tt_tile with tt_ring_scale_for_limit(), tt_subdivide
+ * at level 2 with --fit none and with the default fit.
  *
- *   bench_fit_joints [prepared|input]   (default: both targets)
+ *   bench_fit_joints [target|prepared|input]   (default: all three)
  *
- * Target: the tree the fit is given — "prepared" (the tree the base mesh was
- * tiled from) or "input" (the tree before preparation, the dense geometry).
- * Per case, measured against the same target's ideal surface: joint
+ * The tree the fit is given: "target" (tt_prepare_with_target's fit target,
+ * the cleaned dense input the pipeline fits to), "prepared" (the tree the
+ * base mesh was tiled from) or "input" (the tree as given).
+ * Per case, measured against the same tree's ideal surface: joint
  * vertices (within TT_JOINT_ZONE joint radii of a joint centre) p95 and max
  * of |d| / r, the share under 5 %, the count at or over 25 %, tube p95, the
  * fit's time, self-intersecting face pairs of both surfaces (whole-mesh exact
@@ -93,7 +94,9 @@ static tt_status joint_bins(tt_context *ctx, const tt_mesh *m, const tt_tree *ta
     return st;
 }
 
-static void run(tt_context *ctx, const char *name, tt_tree *input, int use_input)
+static const char *const targets[] = {"target", "prepared", "input"};
+
+static void run(tt_context *ctx, const char *name, tt_tree *input, int which)
 {
     if (!input) {
         printf("%s: %s\n", name, tt_context_message(ctx));
@@ -103,9 +106,10 @@ static void run(tt_context *ctx, const char *name, tt_tree *input, int use_input
     tt_subdivide_options_default(&so);
     tt_prepare_options po;
     tt_prepare_options_default(&po);
+    so.fit = TT_FIT_NONE; /* the prepare stage verifies the plain surface */
     po.surface = tt_prepare_subdivided_surface;
     po.surface_user = &so;
-    tt_tree *p = NULL;
+    tt_tree *p = NULL, *fit_target = NULL;
     tt_tile_options to;
     tt_tile_options_default(&to);
     to.ring_scale = tt_ring_scale_for_limit();
@@ -119,11 +123,10 @@ static void run(tt_context *ctx, const char *name, tt_tree *input, int use_input
     tt_check_options co = {1};
     double u_plain = 0, u_fit = 0;
     size_t o_plain = 0, o_fit = 0;
-    tt_status s = tt_prepare(ctx, input, &po, &p, NULL);
-    const tt_tree *target = use_input ? input : p;
+    tt_status s = tt_prepare_with_target(ctx, input, &po, &p, &fit_target, NULL);
+    const tt_tree *target = which == 0 ? fit_target : which == 1 ? p : input;
     if (!s)
         s = tt_tile(ctx, p, &to, &base, NULL);
-    so.fit = TT_FIT_NONE;
     if (!s)
         s = tt_subdivide(ctx, &base, target, &so, &plain, NULL);
     so.fit = TT_FIT_IDEAL;
@@ -146,12 +149,12 @@ static void run(tt_context *ctx, const char *name, tt_tree *input, int use_input
     } else {
         printf("%-20s %-8s none : joint p95 %6.2f %% max %5.1f %% <5%% %5.1f %% >=25%% %3zu  "
                "tube p95 %5.2f %%  selfint %zu\n",
-               name, use_input ? "input" : "prepared", 100 * fp.joint_p95, 100 * fp.joint_max,
+               name, targets[which], 100 * fp.joint_p95, 100 * fp.joint_max,
                100 * u_plain, o_plain, 100 * fp.tube_p95, rp.self_intersections);
         printf("%-20s %-8s ideal: joint p95 %6.2f %% max %5.1f %% <5%% %5.1f %% >=25%% %3zu  "
                "tube p95 %5.2f %%  selfint %zu  oriented %d  fit %.3f s  (%zu joint v, "
                "spanned %zu folds %zu guard %zu)\n",
-               name, use_input ? "input" : "prepared", 100 * ff.joint_p95, 100 * ff.joint_max,
+               name, targets[which], 100 * ff.joint_p95, 100 * ff.joint_max,
                100 * u_fit, o_fit, 100 * ff.tube_p95, rf.self_intersections, rf.oriented,
                ss.seconds_fit, ff.joint_vertices, ss.fit_spanned, ss.fit_folds_held,
                ss.fit_guard_held);
@@ -161,17 +164,17 @@ static void run(tt_context *ctx, const char *name, tt_tree *input, int use_input
     tt_mesh_free(&plain);
     tt_mesh_free(&fitted);
     tt_tree_destroy(p);
+    tt_tree_destroy(fit_target);
     tt_tree_destroy(input);
 }
 
 int main(int argc, char **argv)
 {
     tt_context *ctx = tt_context_create(NULL);
-    int from = 0, to = 1;
-    if (argc > 1 && !strcmp(argv[1], "prepared"))
-        to = 0;
-    else if (argc > 1 && !strcmp(argv[1], "input"))
-        from = 1;
+    int from = 0, to = 2;
+    for (int k = 0; k < 3; k++)
+        if (argc > 1 && !strcmp(argv[1], targets[k]))
+            from = to = k;
     for (int u = from; u <= to; u++) {
         run(ctx, "Y 2x30", star(ctx, 30, 2, 2, 1.5), u);
         run(ctx, "T 90", main_and_side(ctx, 90, 1, 2, 1.2), u);

@@ -466,11 +466,11 @@ TEST(subdivide_fit_random_trees)
 }
 
 /* A symmetric bifurcation with the default fit (guard on): tube parts
- * exact, the joint closer than plain subdivision (about 29 % -> 21 % p95 of
- * the radius), no new intersecting face pair, an oriented manifold.  Issue
- * 4's joint target (5 %) and issue 3's (15 %) are not reached here: without
- * the guard the fit reaches 12 %, but 19 face pairs at the crotch then
- * intersect; holding them back costs the rest (see the figures printed). */
+ * exact, the joint within issue 4's target (joint p95 <= 5 % of the radius;
+ * plain subdivision leaves about 29 %), no new intersecting face pair, an
+ * oriented manifold.  (When the fit moved joint vertices along their
+ * normals and held back faces that turned against their normal before the
+ * fit, it stopped at 21 %.) */
 TEST(subdivide_fit_bifurcation)
 {
     tt_context *ctx = tt_context_create(NULL);
@@ -508,7 +508,7 @@ TEST(subdivide_fit_bifurcation)
     CHECK(st.after_fit.joint_vertices > 100);
     CHECK(st.after_fit.tube_p95 <= 0.01);
     CHECK(st.before_fit.joint_p95 > 0.15); /* what plain subdivision leaves */
-    CHECK(st.after_fit.joint_p95 < 0.9 * st.before_fit.joint_p95);
+    CHECK(st.after_fit.joint_p95 <= 0.05);
     tt_mesh_report r;
     CHECK_OK(ctx, tt_mesh_check(ctx, &out, NULL, &r));
     CHECK(r.oriented);
@@ -529,6 +529,112 @@ TEST(subdivide_fit_bifurcation)
     tt_mesh_free(&out);
     tt_mesh_free(&base);
     tt_tree_destroy(t);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+/* bench_fit_joints' trees: a parent along +z (r 2, 0..30 mm) with `nk`
+ * children at `deg` degrees around it (radius rc), or, `straight`, the
+ * straight continuation (r 2) plus nk side branches; all sampled every
+ * 0.5 mm over 30 mm. */
+static tt_tree *joint_tree(tt_context *ctx, double deg, int nk, int straight, double rc)
+{
+    tt_tree *t;
+    if (tt_tree_create(ctx, &t))
+        return NULL;
+    tt_section s[61];
+    for (int i = 0; i <= 60; i++)
+        s[i] = (tt_section){{0, 0, 0.5 * i}, 2};
+    int32_t root;
+    int bad = tt_tree_add_segment(ctx, t, -1, 61, s, &root) != TT_OK;
+    for (int k = -(straight != 0); k < nk && !bad; k++) {
+        double a = k < 0 ? 0.0 : deg * 3.14159265358979323846 / 180, phi = 2 * 3.14159265358979323846 * k / nk;
+        double d[3] = {sin(a) * cos(phi), sin(a) * sin(phi), cos(a)};
+        for (int i = 1; i <= 60; i++)
+            s[i - 1] = (tt_section){{d[0] * 0.5 * i, d[1] * 0.5 * i, 30 + d[2] * 0.5 * i}, k < 0 ? 2 : rc};
+        bad = tt_tree_add_segment(ctx, t, root, 60, s, NULL) != TT_OK;
+    }
+    if (bad) {
+        tt_tree_destroy(t);
+        return NULL;
+    }
+    return t;
+}
+
+/* Issue 4's joint target at the crotch: at level 2 with the default fit,
+ * prepared and tiled as the pipeline does it, >= 95 % of the joint vertices
+ * lie within 5 % of the local radius of the ideal surface of the tree the
+ * fit is given (joint p95 <= 5 %), tube p95 <= 1 %, an oriented manifold
+ * and no new intersecting face pair — for a T (the tiler's crotch lies
+ * 0.8 r deep in the side branch), a Y, a 45-degree side branch, a
+ * trifurcation and a main vessel with two side branches.  Before the fit
+ * projected joint regions onto the closest point and judged folds by the
+ * faces around them (not by the normal before the fit), the T's joint p95
+ * was 42 % and the others' 16-22 %. */
+TEST(subdivide_fit_joints_p95)
+{
+    static const struct {
+        const char *name;
+        double deg;
+        int nk, straight;
+        double rc;
+    } cases[] = {{"T 90", 90, 1, 1, 1.2},
+                 {"Y 2x30", 30, 2, 0, 1.5},
+                 {"45 side", 45, 1, 1, 1.0},
+                 {"trifurcation 3x45", 45, 3, 0, 1.2},
+                 {"main+2 60", 60, 2, 1, 1.0}};
+    tt_context *ctx = tt_context_create(NULL);
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        tt_tree *in = joint_tree(ctx, cases[c].deg, cases[c].nk, cases[c].straight, cases[c].rc), *t = NULL;
+        CHECK(in);
+        tt_subdivide_options opt;
+        tt_subdivide_options_default(&opt);
+        tt_prepare_options po;
+        tt_prepare_options_default(&po);
+        opt.fit = TT_FIT_NONE; /* the prepare stage verifies the plain surface */
+        po.surface = tt_prepare_subdivided_surface;
+        po.surface_user = &opt;
+        CHECK_OK(ctx, tt_prepare(ctx, in, &po, &t, NULL));
+        opt.fit = TT_FIT_IDEAL;
+        tt_tile_options to;
+        tt_tile_options_default(&to);
+        to.ring_scale = tt_ring_scale_for_limit();
+        tt_mesh base, plain, out;
+        tt_mesh_init(&base);
+        tt_mesh_init(&plain);
+        tt_mesh_init(&out);
+        CHECK_OK(ctx, tt_tile(ctx, t, &to, &base, NULL));
+        tt_subdivide_stats st;
+        CHECK_OK(ctx, tt_subdivide(ctx, &base, t, &opt, &out, &st));
+        opt.fit = TT_FIT_NONE;
+        CHECK_OK(ctx, tt_subdivide(ctx, &base, t, &opt, &plain, NULL));
+        size_t np = 0, nfit = 0;
+        uint64_t *kp = pair_keys(ctx, &plain, &np), *kf = pair_keys(ctx, &out, &nfit);
+        CHECK(kp && kf);
+        size_t fresh = new_pairs(kp, np, kf, nfit);
+        tt_mesh_report r;
+        CHECK_OK(ctx, tt_mesh_check(ctx, &out, NULL, &r));
+        printf("%-18s plain joint p95 %5.2f %% | fitted joint p95 %5.2f %% max %5.1f %% (%zu joint "
+               "vertices), tube p95 %.3f %%, new pairs %zu, folds held %zu, guard held %zu\n",
+               cases[c].name, 100 * st.before_fit.joint_p95, 100 * st.after_fit.joint_p95,
+               100 * st.after_fit.joint_max, st.after_fit.joint_vertices, 100 * st.after_fit.tube_p95,
+               fresh, st.fit_folds_held, st.fit_guard_held);
+        CHECK(st.after_fit.joint_vertices > 80);
+        CHECK_MSG(st.after_fit.joint_p95 <= 0.05, "%s: joint p95 %.2f %% > 5 %%", cases[c].name,
+                  100 * st.after_fit.joint_p95);
+        CHECK(st.after_fit.tube_p95 <= 0.01);
+        CHECK_EQ(fresh, 0);
+        CHECK(r.oriented);
+        CHECK_EQ(r.nonmanifold_edges, 0);
+        CHECK_EQ(r.nonmanifold_vertices, 0);
+        free(kp);
+        free(kf);
+        tt_mesh_free(&base);
+        tt_mesh_free(&plain);
+        tt_mesh_free(&out);
+        tt_tree_destroy(t);
+        tt_tree_destroy(in);
+    }
     tt_context_destroy(ctx);
     return 0;
 }
