@@ -51,9 +51,9 @@ typedef struct tt_subdivide_options {
     double fit_max_step_joint; /* the same closer than blend_start (default 1)        */
     int fit_iterations;    /* distance evaluations per vertex to find the ideal surface
                               along its normal (default 16)                           */
-    int fit_relax;         /* rounds of tangential smoothing, each followed by another
-                              projection along the new normals (default 3; 0 = one
-                              projection along the subdivision's normals)             */
+    int fit_relax;         /* rounds of tangential smoothing of the joint regions, each
+                              followed by another projection onto the closest point
+                              (default 8; 0 = one projection)                         */
 } tt_subdivide_options;
 
 void tt_subdivide_options_default(tt_subdivide_options *opt);
