@@ -400,9 +400,12 @@ tt_status tt_prepare(tt_context *ctx, const tt_tree *in, const tt_prepare_option
 /* topology, fit for geometry"): *fit_target (a new tree, caller destroys;  */
 /* fit_target may be NULL) is the input after the per-point cleaning        */
 /* (duplicates, zero-length slabs, 180-degree spikes, light smoothing, the  */
-/* radius-slope limit) but before down-sampling, skipped joint sections and */
-/* widened or merged joints, restricted to what *out kept: subtrees and     */
-/* leaves preparation removed are not in it, a merged joint is one          */
+/* radius-slope limit; its radii then averaged over one local radius either */
+/* way: a tracker's point-to-point radius noise is not fitted, narrowings   */
+/* longer than a diameter keep their depth) but before down-sampling,      */
+/* skipped joint sections and widened or merged joints, restricted to what  */
+/* *out kept: subtrees and leaves preparation removed are not in it, a      */
+/* merged joint is one                                                      */
 /* n-furcation whose children start with the merged segment's polyline, a  */
 /* child re-attached where it leaves a sibling starts there.  Its union of  */
 /* round cones is the user's geometry; *out's differs at every joint (a     */
