@@ -21,6 +21,7 @@ void tt_extract_options_default(tt_extract_options *o)
     o->close_mm = 0.0;
     o->threads = 2;
     o->widening_factor = 1.6;
+    o->outer_wall = 1;
 }
 
 static double hmin_of(const double s[3]) { return fmin(s[0], fmin(s[1], s[2])); }
@@ -244,7 +245,7 @@ static tt_status prune_widening(tt_context *ctx, const tt_grid_ *g, const float 
 static tt_status centerlines(tt_context *ctx, const tt_grid_ *g0, const uint8_t *lumen0,
                              const float *f0, float level, const tt_extract_options *o,
                              int has_root, const double root_ijk0[3], double widening,
-                             tt_tree *tree, tt_extract_stats *stats)
+                             tt_outer_wall_ *outer, tt_tree *tree, tt_extract_stats *stats)
 {
     tt_status st = TT_OK;
     size_t lo[3], dim[3];
@@ -302,7 +303,7 @@ static tt_status centerlines(tt_context *ctx, const tt_grid_ *g0, const uint8_t 
     stats->trees = br.trees;
     stats->seconds_graph += tt_now_() - t;
     t = tt_now_();
-    st = tt_branches_to_tree_(ctx, &g, &br, dist, f, level, tree);
+    st = tt_branches_to_tree_(ctx, &g, &br, dist, f, level, outer, tree);
     stats->seconds_centerline += tt_now_() - t;
     if (st == TT_OK && tt_tree_segment_count(tree) == 0)
         st = tt_error(ctx, TT_ERR_NOT_FOUND, "extract.c: the lumen (%zu voxels) has no centerline "
@@ -375,7 +376,7 @@ tt_status tt_mask_centerlines(tt_context *ctx, const tt_volume *grid, const uint
     tt_tree *tree = NULL;
     st = tt_tree_create(ctx, &tree);
     if (st == TT_OK)
-        st = centerlines(ctx, &g, m, f, 0.5f, &o, o.has_seed, root, 0.0, tree, &stats);
+        st = centerlines(ctx, &g, m, f, 0.5f, &o, o.has_seed, root, 0.0, NULL, tree, &stats);
     tt_free(ctx, f);
     tt_free(ctx, m);
     if (st != TT_OK) {
@@ -913,8 +914,23 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
         double root[3] = {0, 0, 0};
         if (o.has_seed)
             tt_grid_from_lps_(&g, o.seed, root);
+        /* the outer wall on the whole volume's voxels: a layer around the
+         * lumen may reach beyond the lumen's box */
+        tt_outer_wall_ ow;
+        memset(&ow, 0, sizeof ow);
+        ow.g = &gv;
+        ow.hu = vol->data;
+        ow.lumen_hu = low;
+        ow.fat_hu = -30.0f; /* between soft tissue (40-60) and fat (-100) */
+        ow.bone_hu = high;
+        ow.soft_hu = 80.0f;
+        ow.soft_mm = 2.0 * fmax(g.spacing[0], fmax(g.spacing[1], g.spacing[2]));
+        ow.layer_max_rel = 0.9;
+        ow.thick_min_vox = 2.0;
+        ow.thick_min_rel = 0.2;
         st = centerlines(ctx, &g, lumen, f, low, &o, o.has_seed, root, o.widening_factor,
-                         tree, &stats);
+                         o.outer_wall ? &ow : NULL, tree, &stats);
+        stats.outer_wall_sections = ow.sections;
     }
 done:
     tt_free(ctx, f);

@@ -75,11 +75,35 @@ tt_status tt_skeleton_branches_(tt_context *ctx, const tt_grid_ *g, const uint8_
                                 tt_branches_ *out);
 void tt_branches_free_(tt_context *ctx, tt_branches_ *b);
 
+/* outer_wall.c: the outer wall around a lumen inside a layer of poorly
+ * enhanced blood or thrombus, found on the volume's HU. */
+typedef struct tt_outer_wall_ {
+    const tt_grid_ *g;      /* the whole volume's grid                        */
+    const float *hu;        /* its voxels (HU)                                */
+    float lumen_hu;         /* the lumen's boundary level                     */
+    float fat_hu;           /* fat, lung, air: below this, outside the vessel */
+    float bone_hu;          /* bone and calcium above this stop a ray         */
+    float soft_hu;          /* soft tissue (oesophagus, heart, muscle) below  */
+    double soft_mm;         /* this for this long (mm) ends the vessel         */
+    double layer_max_rel;   /* the layer's peak above soft_hu is below this x
+                               the lumen's                                    */
+    double thick_min_vox;   /* the layer must exceed this many voxels ...     */
+    double thick_min_rel;   /* ... and this x the lumen radius                */
+    size_t sections;        /* out: sections given the outer radius (added)   */
+} tt_outer_wall_;
+/* One branch's centres p[n] (mm in box: ijk * spacing) and lumen radii r[n]
+ * from index k0 on (k0 = 1: p[0] is the joint, its parent's).  Where the
+ * outer contour is there, the radius becomes its radius and the centre its
+ * centre (in place). */
+tt_status tt_outer_wall_branch_(tt_context *ctx, tt_outer_wall_ *w, const tt_grid_ *box,
+                                double (*p)[3], double *r, size_t n, size_t k0);
+
 /* radii.c: sub-voxel centres and radii along the branches on the field f
- * whose boundary is f = level (f > level inside), appended to `tree` (LPS). */
+ * whose boundary is f = level (f > level inside), appended to `tree` (LPS).
+ * outer (may be NULL): the outer wall where there is one (outer_wall.c). */
 tt_status tt_branches_to_tree_(tt_context *ctx, const tt_grid_ *g, const tt_branches_ *b,
                                const float *dist, const float *f, float level,
-                               tt_tree *tree);
+                               tt_outer_wall_ *outer, tt_tree *tree);
 
 /* smooth.c: Gaussian of sigma_mm in place. */
 tt_status tt_smooth_(tt_context *ctx, const tt_grid_ *g, float *f, double sigma_mm);

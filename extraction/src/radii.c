@@ -174,7 +174,8 @@ static void smooth(double (*p)[3], size_t n, int rounds)
 }
 
 tt_status tt_branches_to_tree_(tt_context *ctx, const tt_grid_ *g, const tt_branches_ *b,
-                               const float *dist, const float *f, float level, tt_tree *tree)
+                               const float *dist, const float *f, float level,
+                               tt_outer_wall_ *outer, tt_tree *tree)
 {
     if (b->nbranch == 0)
         return TT_OK;
@@ -249,6 +250,11 @@ tt_status tt_branches_to_tree_(tt_context *ctx, const tt_grid_ *g, const tt_bran
                     break;
                 --n;
             }
+        }
+        if (outer) {
+            st = tt_outer_wall_branch_(ctx, outer, g, p, r, n, joint ? 1 : 0);
+            if (st != TT_OK)
+                goto done;
         }
         for (size_t k = 0; k < n; ++k) {
             double ijk[3] = {p[k][0] / g->spacing[0], p[k][1] / g->spacing[1],

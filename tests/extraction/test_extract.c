@@ -352,34 +352,33 @@ TEST(extract_chest_cta_aorta)
     fprintf(stderr, "chest CTA: %.0f mm inside the aorta mask, %zu segments (%zu cut as "
             "widening), %.2f s\n", length_in(t, &mask[0]), tt_tree_segment_count(t),
             st.widening_pruned, st.seconds_total);
-    /* The aortic centerline: the main trunk from the root (at the seed):
-     * at each junction into the child whose subtree holds the most lumen
-     * (sum of r^2 ds), down to a leaf.  Segments come parent before child,
-     * so one backward pass sums the subtrees. */
+    /* The aortic centerline: the tree's path from the root (at the seed) to
+     * its section nearest to the report's last landmark (the celiac level):
+     * as far along the aorta as the tree goes.  (The widest-subtree walk,
+     * used before, wanders up and down the braid of skeleton branches that
+     * the dissected descending aorta's two channels make.) */
     size_t nseg = tt_tree_segment_count(t);
-    double *vol = calloc(nseg, sizeof *vol);
-    CHECK(vol != NULL);
-    for (size_t s = nseg; s-- > 0;) {
-        for (uint32_t k = 1; k < sg[s].count; ++k) {
-            const tt_section *x = sc + sg[s].first + k - 1, *y = x + 1;
-            vol[s] += 0.5 * (x->r * x->r + y->r * y->r) *
-                      sqrt((x->c[0] - y->c[0]) * (x->c[0] - y->c[0]) +
-                           (x->c[1] - y->c[1]) * (x->c[1] - y->c[1]) +
-                           (x->c[2] - y->c[2]) * (x->c[2] - y->c[2]));
+    size_t far_seg = 0;
+    double far_d = INFINITY;
+    for (size_t g = 0; g < nseg; ++g)
+        for (uint32_t k = 0; k < sg[g].count; ++k) {
+            const tt_section *x = sc + sg[g].first + k;
+            double d = sqrt((x->c[0] - lm[9][0]) * (x->c[0] - lm[9][0]) +
+                            (x->c[1] - lm[9][1]) * (x->c[1] - lm[9][1]) +
+                            (x->c[2] - lm[9][2]) * (x->c[2] - lm[9][2]));
+            if (d < far_d) {
+                far_d = d;
+                far_seg = g;
+            }
         }
-        if (sg[s].parent >= 0)
-            vol[sg[s].parent] += vol[s];
-    }
     size_t path_seg[4096], npath = 0;
-    for (int32_t s = 0; s >= 0 && npath < 4096;) {
-        path_seg[npath++] = (size_t)s;
-        int32_t best = -1;
-        for (int32_t c = sg[s].first_child; c >= 0; c = sg[c].next_sibling)
-            if (best < 0 || vol[c] > vol[best])
-                best = c;
-        s = best;
+    for (int32_t g = (int32_t)far_seg; g >= 0 && npath < 4096; g = sg[g].parent)
+        path_seg[npath++] = (size_t)g;
+    for (size_t q = 0; q < npath / 2; ++q) { /* root first */
+        size_t tmp = path_seg[q];
+        path_seg[q] = path_seg[npath - 1 - q];
+        path_seg[npath - 1 - q] = tmp;
     }
-    free(vol);
     double plen = 0, pin = 0;
     for (size_t q = 0; q < npath; ++q)
         for (uint32_t k = 1; k < sg[path_seg[q]].count; ++k) {
@@ -400,18 +399,16 @@ TEST(extract_chest_cta_aorta)
     CHECK_MSG(pin >= 0.95 * plen, "only %.1f %% of the aortic centerline inside the aorta mask",
               100.0 * pin / plen);
     /* Diameter at each landmark: twice the radius of the aortic centerline's
-     * section nearest to it.  Asserted within 20 % of the report from the
-     * sinuses to the distal ascending aorta (one lumen).  In the dissected
-     * arch and proximal descending aorta the tracked lumen is the enhanced
-     * true lumen (the flap parts it from the false one, and the surface is
-     * the lumen's): asserted within 20 % of the report's true-lumen
-     * diameter, its centreline within 6 mm plus half the false lumen's width
-     * of the landmark (the middle of the whole aorta).  Printed elsewhere:
-     * the annulus lies below the root (the trunk starts at the seed's
-     * nearest skeleton end, in the sinuses); the mid and lower descending
-     * aorta, where the trunk leaves the true lumen or ends.  The median ray
-     * radius is a mean radius: the mean of the report's largest and
-     * perpendicular diameters is printed too. */
+     * section nearest to it, against the report's total diameter (wall to
+     * wall: true and false lumen in the dissected arch and descending
+     * aorta, where the radius is the outer wall's, outer_wall.c).  Asserted
+     * within 20 % from the sinuses to the mid descending aorta, with the
+     * centreline within 6 mm of the landmark (the middle of the whole
+     * aorta: the section's centre is the outer contour's).  Printed: the
+     * annulus lies below the root (the trunk starts at the seed's nearest
+     * skeleton end, in the sinuses); T12 and celiac, which the trunk does
+     * not reach.  The median ray radius is a mean radius: the mean of the
+     * report's largest and perpendicular diameters is printed too. */
     for (int l = 0; l < 10; ++l) {
         double best = INFINITY, r = 0;
         for (size_t q = 0; q < npath; ++q)
@@ -435,17 +432,10 @@ TEST(extract_chest_cta_aorta)
         fprintf(stderr, "chest CTA: %-22s centerline %5.1f mm away, diameter %.1f mm vs report "
                 "%.0f mm (%+.0f %%; mean %.1f: %+.0f %%)%s\n", lm_name[l], best, 2.0 * r, lm[l][3],
                 100.0 * err, mean, 100.0 * (2.0 * r - mean) / mean, tl);
-        if (l >= 1 && l <= 4) {
+        if (l >= 1 && l <= 7) {
             CHECK_MSG(best < 6.0, "%s: the aortic centerline passes %.1f mm away", lm_name[l], best);
             CHECK_MSG(fabs(err) <= 0.20, "%s: diameter %.1f mm vs %.0f mm", lm_name[l], 2.0 * r,
                       lm[l][3]);
-        }
-        if (l == 5 || l == 6) { /* dissected: the true lumen */
-            double off = 6.0 + 0.5 * (lm[l][3] - lm[l][4]);
-            CHECK_MSG(best < off, "%s: the aortic centerline passes %.1f mm away (> %.1f)",
-                      lm_name[l], best, off);
-            CHECK_MSG(fabs(err_tl) <= 0.20, "%s: diameter %.1f mm vs the true lumen's %.0f mm",
-                      lm_name[l], 2.0 * r, lm[l][4]);
         }
     }
     tt_tree_destroy(t);

@@ -219,6 +219,15 @@ typedef struct tt_extract_options {
                                  neck (valve, contact) into a chamber or a
                                  neighbour: the branch ends there and its
                                  subtree goes (default 1.6; 0 = off)         */
+    int outer_wall;           /* 1 (default): where the lumen lies inside a
+                                 thick layer of poorly enhanced blood above
+                                 soft tissue's HU (a dissection's false
+                                 lumen) bounded by soft tissue, fat, lung or
+                                 bone, the radius and centre are the outer
+                                 wall's (the clinical, wall-to-wall
+                                 diameter); 0: the lumen's.  Thrombus at soft
+                                 tissue's HU is not told from its
+                                 neighbours: the lumen's radius stays      */
 } tt_extract_options;
 
 void tt_extract_options_default(tt_extract_options *opt);
@@ -234,6 +243,7 @@ typedef struct tt_extract_stats {
     int leak_stopped;         /* the lower growth level leaked and was dropped */
     size_t widening_pruned;   /* branches removed by widening_factor          */
     size_t wide_removed;      /* lumen voxels of blobs wider than radius_max  */
+    size_t outer_wall_sections; /* sections given the outer wall's radius    */
     double seed_used[3];      /* LPS mm                                        */
     double low_hu, high_hu;   /* the lumen window used                         */
 } tt_extract_stats;
