@@ -27,7 +27,10 @@
  *     own normal before the fit — and it did not before the fit.  (Not "a
  *     corner turned against the normal before the fit": at a crotch the
  *     fillet's faces turn by 90 degrees and more onto the walls, which is
- *     the fit working, not a fold.)  During the relaxation a folding face's
+ *     the fit working, not a fold; and faces on the two walls of a sharp
+ *     crease rightly turn 120 degrees and more from each other — a Y's
+ *     children at 30 degrees meet at 120 — so a fold is a face turned back
+ *     onto its neighbours, nearer 180.)  During the relaxation a folding face's
  *     vertices stop projecting tangentially and are smoothed in full
  *     (spanning); at the end a face that still folds has the moves of its
  *     vertices halved, then the faces around them are checked again; after
@@ -210,7 +213,8 @@ static int near_end(const tt_tree *tree, const tt_ideal_info *info, const double
 #define FIT_HALVINGS 6     /* halvings of a move before the vertex stays put */
 #define FIT_EXTRA_ROUNDS 4 /* relaxation rounds beyond fit_relax while folds appear */
 #define FIT_PAIR_PASSES 3  /* tests for new intersecting pairs during the relaxation */
-#define FIT_FOLD_TURN -0.5 /* cosine: a face's normal turned more than 120 degrees */
+#define FIT_FOLD_TURN -0.85 /* cosine: a face's normal turned more than 148 degrees */
+#define FIT_SPAN_PULL 0.75  /* a spanning vertex's step towards its neighbours' centroid */
 
 /* The distance function along one vertex's normal: the gathered cones when
  * they fit in the buffer, else the whole index. */
@@ -712,8 +716,9 @@ static void project(const tt_ideal *ideal, const relax *rx, tt_mesh *m, const do
 }
 
 /* One round of tangential Laplacian smoothing (Jacobi, half way to the
- * neighbours' centroid, the normal component removed) of the active
- * interior vertices, each kept within its limit of p0; tmp: 3 x points. */
+ * neighbours' centroid, the normal component removed; spanning vertices
+ * FIT_SPAN_PULL of the way, in full) of the active interior vertices, each
+ * kept within its limit of p0; tmp: 3 x points. */
 static void smooth(const relax *rx, tt_mesh *m, const double *p0, double *tmp)
 {
     size_t nv = m->point_count;
@@ -736,7 +741,7 @@ static void smooth(const relax *rx, tt_mesh *m, const double *p0, double *tmp)
         double dn = rx->active[v] == 2 ? 0.0 : D[0] * n[0] + D[1] * n[1] + D[2] * n[2];
         double q[3], e2 = 0;
         for (int k = 0; k < 3; k++) {
-            q[k] = p[k] + 0.5 * (D[k] - dn * n[k]);
+            q[k] = p[k] + (rx->active[v] == 2 ? FIT_SPAN_PULL : 0.5) * (D[k] - dn * n[k]);
             e2 += (q[k] - p0[3 * v + k]) * (q[k] - p0[3 * v + k]);
         }
         if (e2 <= rx->limit[v] * rx->limit[v])
