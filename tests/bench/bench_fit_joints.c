@@ -5,6 +5,10 @@
  * at level 2 with --fit none and with the default fit.
  *
  *   bench_fit_joints [target|prepared|input]   (default: all three)
+ *   bench_fit_joints sweep    66 joints: Y 20-67 deg (children 0.4-0.9 of the
+ *       parent's radius), side branches 23-90 deg (0.4-0.8), trifurcations
+ *       and main + 2 at parent radius 2 and 2.5; per target the number with
+ *       joint p95 <= 5 %, and a line for each that is not
  *
  * The tree the fit is given: "target" (tt_prepare_with_target's fit target,
  * the cleaned dense input the pipeline fits to), "prepared" (the tree the
@@ -96,11 +100,15 @@ static tt_status joint_bins(tt_context *ctx, const tt_mesh *m, const tt_tree *ta
 
 static const char *const targets[] = {"target", "prepared", "input"};
 
-static void run(tt_context *ctx, const char *name, tt_tree *input, int which)
+/* The fitted surface's joint p95 against the tree the fit is given
+ * (negative on failure); the two lines of figures when verbose, else one
+ * line when it misses the target. */
+static double run(tt_context *ctx, const char *name, tt_tree *input, int which, int verbose)
 {
+    double result = -1.0;
     if (!input) {
         printf("%s: %s\n", name, tt_context_message(ctx));
-        return;
+        return result;
     }
     tt_subdivide_options so;
     tt_subdivide_options_default(&so);
@@ -146,7 +154,15 @@ static void run(tt_context *ctx, const char *name, tt_tree *input, int which)
         s = tt_mesh_check(ctx, &fitted, &co, &rf);
     if (s) {
         printf("%s: %s\n", name, tt_context_message(ctx));
+    } else if (!verbose) {
+        result = ff.joint_p95;
+        if (result > 0.05)
+            printf("  %-20s %-8s joint p95 %6.2f %% (plain %6.2f %%) <5%% %5.1f %%  folds held %zu, "
+                   "guard held %zu\n",
+                   name, targets[which], 100 * ff.joint_p95, 100 * fp.joint_p95, 100 * u_fit,
+                   ss.fit_folds_held, ss.fit_guard_held);
     } else {
+        result = ff.joint_p95;
         printf("%-20s %-8s none : joint p95 %6.2f %% max %5.1f %% <5%% %5.1f %% >=25%% %3zu  "
                "tube p95 %5.2f %%  selfint %zu\n",
                name, targets[which], 100 * fp.joint_p95, 100 * fp.joint_max,
@@ -166,21 +182,62 @@ static void run(tt_context *ctx, const char *name, tt_tree *input, int which)
     tt_tree_destroy(p);
     tt_tree_destroy(fit_target);
     tt_tree_destroy(input);
+    return result;
+}
+
+/* One family of the sweep: parent radius pr, angles shifted by da degrees,
+ * child radii scaled by rs; *pass and *total count the cases. */
+static void sweep_family(tt_context *ctx, int which, double pr, double da, double rs, int *pass,
+                         int *total)
+{
+    char nm[64];
+    const double ya[] = {20, 30, 45, 60}, yr[] = {1.0, 1.5, 1.8};
+    const double sa[] = {30, 45, 60, 75, 90}, sr[] = {0.8, 1.2, 1.6}, ta[] = {30, 45, 60};
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 3; j++) {
+            snprintf(nm, sizeof nm, "Y %g r%g/%g", ya[i] + da, rs * yr[j], pr);
+            double e = run(ctx, nm, star(ctx, ya[i] + da, 2, pr, rs * yr[j]), which, 0);
+            *pass += e >= 0 && e <= 0.05, (*total)++;
+        }
+    for (int i = 0; i < 5; i++)
+        for (int j = 0; j < 3; j++) {
+            snprintf(nm, sizeof nm, "side %g r%g/%g", sa[i] - da, rs * sr[j], pr);
+            double e = run(ctx, nm, main_and_side(ctx, sa[i] - da, 1, pr, rs * sr[j]), which, 0);
+            *pass += e >= 0 && e <= 0.05, (*total)++;
+        }
+    for (int i = 0; i < 3; i++) {
+        snprintf(nm, sizeof nm, "tri %g r%g/%g", ta[i] + da, rs * 1.2, pr);
+        double e = run(ctx, nm, star(ctx, ta[i] + da, 3, pr, rs * 1.2), which, 0);
+        *pass += e >= 0 && e <= 0.05, (*total)++;
+        snprintf(nm, sizeof nm, "main+2 %g r%g/%g", ta[i] + 15 + da, rs, pr);
+        e = run(ctx, nm, main_and_side(ctx, ta[i] + 15 + da, 2, pr, rs), which, 0);
+        *pass += e >= 0 && e <= 0.05, (*total)++;
+    }
 }
 
 int main(int argc, char **argv)
 {
     tt_context *ctx = tt_context_create(NULL);
+    if (argc > 1 && !strcmp(argv[1], "sweep")) {
+        for (int u = 0; u < 2; u++) {
+            int pass = 0, total = 0;
+            sweep_family(ctx, u, 2.0, 0.0, 1.0, &pass, &total);
+            sweep_family(ctx, u, 2.5, 7.0, 1.1, &pass, &total);
+            printf("%-8s sweep: %d of %d joints with joint p95 <= 5 %%\n", targets[u], pass, total);
+        }
+        tt_context_destroy(ctx);
+        return 0;
+    }
     int from = 0, to = 2;
     for (int k = 0; k < 3; k++)
         if (argc > 1 && !strcmp(argv[1], targets[k]))
             from = to = k;
     for (int u = from; u <= to; u++) {
-        run(ctx, "Y 2x30", star(ctx, 30, 2, 2, 1.5), u);
-        run(ctx, "T 90", main_and_side(ctx, 90, 1, 2, 1.2), u);
-        run(ctx, "45 side", main_and_side(ctx, 45, 1, 2, 1), u);
-        run(ctx, "trifurcation 3x45", star(ctx, 45, 3, 2, 1.2), u);
-        run(ctx, "main+2 60", main_and_side(ctx, 60, 2, 2, 1), u);
+        run(ctx, "Y 2x30", star(ctx, 30, 2, 2, 1.5), u, 1);
+        run(ctx, "T 90", main_and_side(ctx, 90, 1, 2, 1.2), u, 1);
+        run(ctx, "45 side", main_and_side(ctx, 45, 1, 2, 1), u, 1);
+        run(ctx, "trifurcation 3x45", star(ctx, 45, 3, 2, 1.2), u, 1);
+        run(ctx, "main+2 60", main_and_side(ctx, 60, 2, 2, 1), u, 1);
     }
     tt_context_destroy(ctx);
     return 0;
