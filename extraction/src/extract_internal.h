@@ -94,9 +94,14 @@ typedef struct tt_outer_wall_ {
 /* One branch's centres p[n] (mm in box: ijk * spacing) and lumen radii r[n]
  * from index k0 on (k0 = 1: p[0] is the joint, its parent's).  Where the
  * outer contour is there, the radius becomes its radius and the centre its
- * centre (in place). */
+ * centre (in place).  head: what the parent's last sections said (its
+ * tail; NULL for a root), tail: what this branch's last sections said,
+ * the last first (for its children). */
+#define TT_OUTER_WINDOW_ 2
 tt_status tt_outer_wall_branch_(tt_context *ctx, tt_outer_wall_ *w, const tt_grid_ *box,
-                                double (*p)[3], double *r, size_t n, size_t k0);
+                                double (*p)[3], double *r, size_t n, size_t k0,
+                                const uint8_t head[TT_OUTER_WINDOW_],
+                                uint8_t tail[TT_OUTER_WINDOW_]);
 
 /* radii.c: sub-voxel centres and radii along the branches on the field f
  * whose boundary is f = level (f > level inside), appended to `tree` (LPS).

@@ -4,7 +4,8 @@
  *
  * The clinical diameter of such a vessel is wall to wall; the lumen's radius
  * misses the layer.  (Thrombus at soft tissue's HU ends a ray at the lumen,
- * like the oesophagus beside it would: it is not measured.)  Per section, in the plane normal to the centreline, 32
+ * like the oesophagus beside it would: it is not measured.)
+ * Per section, in the plane normal to the centreline, 32
  * rays leave the centre on the volume's HU (mean of 3 samples half a voxel
  * apart), cross the lumen's boundary (lumen_hu) and end at the vessel's
  * outer edge.  The ray stops at the first of
@@ -31,9 +32,11 @@
  * of the lumen's edge are thinner).  The section then takes the contour's
  * radius and centre, so that the tube fills the vessel and does not poke
  * out of it on the lumen's side.
- * Along a branch the decision is a majority of 5 consecutive sections (a
- * window cut short by the branch's end counts the missing ones as no: the
- * first sections of a child are in the junction, which is not round);
+ * Along a branch the decision is a majority of 5 consecutive sections; at
+ * a child's start the window reaches back into its parent's last sections,
+ * elsewhere a window cut short by the branch's end counts the missing ones
+ * as no (a thin child's first sections lie in its junction, which is not
+ * round), except at a root, which starts at the seed inside a vessel;
  * radius and centre shift take their medians there, and next to such a
  * stretch the radius eases back to the lumen's (slope <= 1/2).  A lumen in
  * soft tissue or fat with no layer (the phantoms: tissue at 60 HU) keeps
@@ -44,7 +47,7 @@
 #include <string.h>
 
 #define NRAYS 32
-#define WINDOW 2 /* sections each side for the majority */
+#define WINDOW TT_OUTER_WINDOW_
 
 static void cross(const double a[3], const double b[3], double c[3])
 {
@@ -330,14 +333,18 @@ static double dist3(const double a[3], const double b[3])
 }
 
 tt_status tt_outer_wall_branch_(tt_context *ctx, tt_outer_wall_ *w, const tt_grid_ *box,
-                                double (*p)[3], double *r, size_t n, size_t k0)
+                                double (*p)[3], double *r, size_t n, size_t k0,
+                                const uint8_t head[TT_OUTER_WINDOW_],
+                                uint8_t tail[TT_OUTER_WINDOW_])
 {
+    memset(tail, 0, TT_OUTER_WINDOW_);
     if (n < 2 || k0 >= n)
         return TT_OK;
     const double hmin = fmin(w->g->spacing[0], fmin(w->g->spacing[1], w->g->spacing[2]));
     double *R = tt_alloc(ctx, n * sizeof *R), (*c)[3] = tt_alloc(ctx, n * sizeof *c),
            (*shift)[3] = tt_alloc(ctx, n * sizeof *shift),
-           *buf = tt_alloc(ctx, (2 * WINDOW + 1) * sizeof *buf), *newr = tt_alloc(ctx, n * sizeof *newr);
+           *buf = tt_alloc(ctx, (2 * WINDOW + 1) * sizeof *buf),
+           *newr = tt_alloc(ctx, n * sizeof *newr);
     uint8_t *ok = tt_alloc(ctx, n), *take = tt_alloc(ctx, n);
     tt_status st = TT_OK;
     if (!R || !c || !shift || !buf || !newr || !ok || !take) {
@@ -359,6 +366,9 @@ tt_status tt_outer_wall_branch_(tt_context *ctx, tt_outer_wall_ *w, const tt_gri
                 shift[k][q] = cn[q] - c[k][q];
         any += ok[k];
     }
+    for (size_t j = 0; j < WINDOW; ++j) /* the last sections' say, for the children */
+        tail[j] = n - 1 >= k0 + j ? ok[n - 1 - j] : head && j - (n - 1 - k0) - 1 < WINDOW
+                                                        ? head[j - (n - 1 - k0) - 1] : 0;
     if (!any)
         goto done;
     /* majority of the window; radius and shift their medians there */
@@ -367,7 +377,11 @@ tt_status tt_outer_wall_branch_(tt_context *ctx, tt_outer_wall_ *w, const tt_gri
         size_t m = 0;
         for (size_t q = a; q <= b; ++q)
             m += ok[q];
-        take[k] = 2 * m > 2 * WINDOW + 1; /* a window cut short by an end: the rest say no */
+        for (size_t q = a - k0; head && q < WINDOW && q + k0 + WINDOW > k; ++q)
+            m += head[q]; /* before the start: the parent's last sections */
+        /* cut short by the start of a child: the rest say no (a root starts
+         * at the seed, inside a vessel: its own sections decide) */
+        take[k] = 2 * m > (k0 == 0 && k < WINDOW ? b - a + 1 : 2 * WINDOW + 1);
         newr[k] = r[k];
         if (!take[k])
             continue;

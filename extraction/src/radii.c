@@ -190,8 +190,9 @@ tt_status tt_branches_to_tree_(tt_context *ctx, const tt_grid_ *g, const tt_bran
     int32_t *seg_of = tt_alloc(ctx, b->nbranch * sizeof *seg_of);
     double (*last)[4] = tt_alloc(ctx, b->nbranch * sizeof *last); /* centre (box mm), r */
     uint8_t *has_child = tt_calloc(ctx, b->nbranch, 1);
+    uint8_t *tails = outer ? tt_calloc(ctx, b->nbranch, TT_OUTER_WINDOW_) : NULL;
     tt_status st = TT_OK;
-    if (!p || !r || !sec || !seg_of || !last || !has_child) {
+    if (!p || !r || !sec || !seg_of || !last || !has_child || (outer && !tails)) {
         st = tt_error(ctx, TT_ERR_NOMEM, "radii.c: out of memory (%zu branches)", b->nbranch);
         goto done;
     }
@@ -252,7 +253,9 @@ tt_status tt_branches_to_tree_(tt_context *ctx, const tt_grid_ *g, const tt_bran
             }
         }
         if (outer) {
-            st = tt_outer_wall_branch_(ctx, outer, g, p, r, n, joint ? 1 : 0);
+            st = tt_outer_wall_branch_(ctx, outer, g, p, r, n, joint ? 1 : 0,
+                                       joint ? tails + TT_OUTER_WINDOW_ * (size_t)par : NULL,
+                                       tails + TT_OUTER_WINDOW_ * i);
             if (st != TT_OK)
                 goto done;
         }
@@ -285,5 +288,6 @@ done:
     tt_free(ctx, seg_of);
     tt_free(ctx, last);
     tt_free(ctx, has_child);
+    tt_free(ctx, tails);
     return st;
 }

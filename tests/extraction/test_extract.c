@@ -296,6 +296,80 @@ static double length_in(const tt_tree *t, const tt_volume *m)
     return len;
 }
 
+/* aorta_report.json landmarks: the middle of each measured diameter
+ * (RAS mm -> LPS: x and y negated here already), diameter and true-lumen
+ * diameter (mm): the report's "diameter" spans the whole aorta (true and
+ * false lumen, wall to wall), "diameter_tl" the true lumen alone (0 where
+ * the report has none).  lm_pd: the perpendicular diameters, total and
+ * true lumen. */
+static const char *const lm_name[10] = {
+    "annulus", "sinuses of Valsalva", "sinotubular junction", "mid ascending",
+    "distal ascending", "mid arch", "proximal descending", "mid descending",
+    "descending (T12)", "abdominal (celiac)"};
+static const double lm[10][5] = {{13.8, -182.8, 661.1, 27, 27}, {7.8, -189.6, 671.3, 35, 35},
+                          {4.9, -186.1, 681.0, 34, 32},  {4.9, -184.5, 698.6, 35, 33},
+                          {5.8, -178.0, 717.6, 33, 32},  {15.3, -172.9, 733.9, 33, 24},
+                          {18.6, -156.5, 745.9, 33, 28}, {30.1, -103.7, 665.8, 31, 0},
+                          {-2.7, -136.9, 573.7, 31, 0},  {-1.0, -136.5, 565.3, 30, 3}};
+static const double lm_pd[10][2] = {{23, 20}, {32, 32}, {32, 30}, {32, 30}, {31, 30},
+                             {29, 22}, {29, 25}, {29, 30}, {30, 30}, {28, 28}};
+
+/* The aortic centerline: the tree's path from the root (at the seed) to its
+ * section nearest to the report's last landmark (the celiac level): as far
+ * along the aorta as the tree goes.  (The widest-subtree walk, used before,
+ * wanders up and down the braid of skeleton branches that the dissected
+ * descending aorta's two channels make.)  Segment indices root first. */
+static size_t aortic_path(const tt_tree *t, size_t *path_seg, size_t cap)
+{
+    const tt_segment *sg = tt_tree_segments(t);
+    const tt_section *sc = tt_tree_sections(t);
+    size_t far_seg = 0, npath = 0;
+    double far_d = INFINITY;
+    for (size_t g = 0; g < tt_tree_segment_count(t); ++g)
+        for (uint32_t k = 0; k < sg[g].count; ++k) {
+            const tt_section *x = sc + sg[g].first + k;
+            double d = sqrt((x->c[0] - lm[9][0]) * (x->c[0] - lm[9][0]) +
+                            (x->c[1] - lm[9][1]) * (x->c[1] - lm[9][1]) +
+                            (x->c[2] - lm[9][2]) * (x->c[2] - lm[9][2]));
+            if (d < far_d) {
+                far_d = d;
+                far_seg = g;
+            }
+        }
+    for (int32_t g = (int32_t)far_seg; g >= 0 && npath < cap; g = sg[g].parent)
+        path_seg[npath++] = (size_t)g;
+    for (size_t q = 0; q < npath / 2; ++q) {
+        size_t tmp = path_seg[q];
+        path_seg[q] = path_seg[npath - 1 - q];
+        path_seg[npath - 1 - q] = tmp;
+    }
+    return npath;
+}
+
+/* Per landmark: how far the path's nearest section is (mm) and its
+ * diameter (twice its radius). */
+static void landmark_diameters(const tt_tree *t, const size_t *path_seg, size_t npath,
+                               double dist[10], double diam[10])
+{
+    const tt_segment *sg = tt_tree_segments(t);
+    const tt_section *sc = tt_tree_sections(t);
+    for (int l = 0; l < 10; ++l) {
+        dist[l] = INFINITY;
+        diam[l] = 0;
+        for (size_t q = 0; q < npath; ++q)
+            for (uint32_t k = 0; k < sg[path_seg[q]].count; ++k) {
+                const tt_section *x = sc + sg[path_seg[q]].first + k;
+                double d = sqrt((x->c[0] - lm[l][0]) * (x->c[0] - lm[l][0]) +
+                                (x->c[1] - lm[l][1]) * (x->c[1] - lm[l][1]) +
+                                (x->c[2] - lm[l][2]) * (x->c[2] - lm[l][2]));
+                if (d < dist[l]) {
+                    dist[l] = d;
+                    diam[l] = 2.0 * x->r;
+                }
+            }
+    }
+}
+
 TEST(extract_chest_cta_aorta)
 {
     const char *ct_path = tt_test_shared("chest-cta/ct.nii.gz");
@@ -317,23 +391,6 @@ TEST(extract_chest_cta_aorta)
         tt_volume_init(&mask[i]);
         CHECK_OK(ctx, tt_volume_read(ctx, mp, NULL, &mask[i]));
     }
-    /* aorta_report.json landmarks: the middle of each measured diameter
-     * (RAS mm -> LPS: x and y negated here already), diameter and true-lumen
-     * diameter (mm): the report's "diameter" spans the whole aorta (true and
-     * false lumen, wall to wall), "diameter_tl" the true lumen alone (0 where
-     * the report has none).  lm_pd: the perpendicular diameters, total and
-     * true lumen. */
-    static const char *const lm_name[10] = {
-        "annulus", "sinuses of Valsalva", "sinotubular junction", "mid ascending",
-        "distal ascending", "mid arch", "proximal descending", "mid descending",
-        "descending (T12)", "abdominal (celiac)"};
-    const double lm[10][5] = {{13.8, -182.8, 661.1, 27, 27}, {7.8, -189.6, 671.3, 35, 35},
-                              {4.9, -186.1, 681.0, 34, 32},  {4.9, -184.5, 698.6, 35, 33},
-                              {5.8, -178.0, 717.6, 33, 32},  {15.3, -172.9, 733.9, 33, 24},
-                              {18.6, -156.5, 745.9, 33, 28}, {30.1, -103.7, 665.8, 31, 0},
-                              {-2.7, -136.9, 573.7, 31, 0},  {-1.0, -136.5, 565.3, 30, 3}};
-    const double lm_pd[10][2] = {{23, 20}, {32, 32}, {32, 30}, {32, 30}, {31, 30},
-                                 {29, 22}, {29, 25}, {29, 30}, {30, 30}, {28, 28}};
     tt_extract_options eo;
     tt_extract_options_default(&eo);
     eo.has_seed = 1; /* the mid ascending aorta */
@@ -352,33 +409,7 @@ TEST(extract_chest_cta_aorta)
     fprintf(stderr, "chest CTA: %.0f mm inside the aorta mask, %zu segments (%zu cut as "
             "widening), %.2f s\n", length_in(t, &mask[0]), tt_tree_segment_count(t),
             st.widening_pruned, st.seconds_total);
-    /* The aortic centerline: the tree's path from the root (at the seed) to
-     * its section nearest to the report's last landmark (the celiac level):
-     * as far along the aorta as the tree goes.  (The widest-subtree walk,
-     * used before, wanders up and down the braid of skeleton branches that
-     * the dissected descending aorta's two channels make.) */
-    size_t nseg = tt_tree_segment_count(t);
-    size_t far_seg = 0;
-    double far_d = INFINITY;
-    for (size_t g = 0; g < nseg; ++g)
-        for (uint32_t k = 0; k < sg[g].count; ++k) {
-            const tt_section *x = sc + sg[g].first + k;
-            double d = sqrt((x->c[0] - lm[9][0]) * (x->c[0] - lm[9][0]) +
-                            (x->c[1] - lm[9][1]) * (x->c[1] - lm[9][1]) +
-                            (x->c[2] - lm[9][2]) * (x->c[2] - lm[9][2]));
-            if (d < far_d) {
-                far_d = d;
-                far_seg = g;
-            }
-        }
-    size_t path_seg[4096], npath = 0;
-    for (int32_t g = (int32_t)far_seg; g >= 0 && npath < 4096; g = sg[g].parent)
-        path_seg[npath++] = (size_t)g;
-    for (size_t q = 0; q < npath / 2; ++q) { /* root first */
-        size_t tmp = path_seg[q];
-        path_seg[q] = path_seg[npath - 1 - q];
-        path_seg[npath - 1 - q] = tmp;
-    }
+    size_t path_seg[4096], npath = aortic_path(t, path_seg, 4096);
     double plen = 0, pin = 0;
     for (size_t q = 0; q < npath; ++q)
         for (uint32_t k = 1; k < sg[path_seg[q]].count; ++k) {
@@ -409,19 +440,10 @@ TEST(extract_chest_cta_aorta)
      * skeleton end, in the sinuses); T12 and celiac, which the trunk does
      * not reach.  The median ray radius is a mean radius: the mean of the
      * report's largest and perpendicular diameters is printed too. */
+    double lm_dist[10], lm_diam[10];
+    landmark_diameters(t, path_seg, npath, lm_dist, lm_diam);
     for (int l = 0; l < 10; ++l) {
-        double best = INFINITY, r = 0;
-        for (size_t q = 0; q < npath; ++q)
-            for (uint32_t k = 0; k < sg[path_seg[q]].count; ++k) {
-                const tt_section *x = sc + sg[path_seg[q]].first + k;
-                double d = sqrt((x->c[0] - lm[l][0]) * (x->c[0] - lm[l][0]) +
-                                (x->c[1] - lm[l][1]) * (x->c[1] - lm[l][1]) +
-                                (x->c[2] - lm[l][2]) * (x->c[2] - lm[l][2]));
-                if (d < best) {
-                    best = d;
-                    r = x->r;
-                }
-            }
+        double best = lm_dist[l], r = 0.5 * lm_diam[l];
         double err = (2.0 * r - lm[l][3]) / lm[l][3];
         double mean = 0.5 * (lm[l][3] + lm_pd[l][0]), mean_tl = 0.5 * (lm[l][4] + lm_pd[l][1]);
         double err_tl = lm[l][4] > 0 ? (2.0 * r - lm[l][4]) / lm[l][4] : NAN;
@@ -493,8 +515,22 @@ TEST(extract_chest_cta_aorta_from_any_seed)
                             (a->c[2] - b->c[2]) * (a->c[2] - b->c[2]));
             }
         fprintf(stderr, "chest CTA from the %-20s: %5.0f mm of centerline inside masks/aorta, "
-                "%5.0f mm in all, %zu segments (%zu cut as widening)\n", name[s], in, all,
-                tt_tree_segment_count(t), st.widening_pruned);
+                "%5.0f mm in all, %zu segments (%zu cut as widening), %zu outer-wall sections\n",
+                name[s], in, all, tt_tree_segment_count(t), st.widening_pruned,
+                st.outer_wall_sections);
+        /* printed: the diameters at the landmarks on this seed's aortic
+         * centerline (within 6 mm of it) against the report's total
+         * diameter.  Not asserted: from seeds other than the test's, the
+         * skeleton of the dissected segments is a braid of short branches,
+         * and the outer wall is taken on fewer of them (README) */
+        size_t path_seg[4096], npath = aortic_path(t, path_seg, 4096);
+        double dist[10], diam[10];
+        landmark_diameters(t, path_seg, npath, dist, diam);
+        for (int l = 1; l <= 9; ++l)
+            if (dist[l] < 6.0)
+                fprintf(stderr, "  %-22s %4.1f mm away, diameter %.1f mm vs %.0f mm (%+.0f %%)\n",
+                        lm_name[l], dist[l], diam[l], lm[l][3],
+                        100.0 * (diam[l] - lm[l][3]) / lm[l][3]);
         tt_tree_destroy(t);
         CHECK_MSG(in >= 300.0, "seed at the %s: only %.0f mm of centerline inside the aorta",
                   name[s], in);

@@ -18,7 +18,8 @@ static void layered_tube(tt_volume *v, double rl, double shift, double ro, float
     for (size_t k = 0; k < v->dim[2]; ++k)
         for (size_t j = 0; j < v->dim[1]; ++j)
             for (size_t i = 0; i < v->dim[0]; ++i) {
-                double y = (double)j - 0.5 * (double)(v->dim[1] - 1), z = (double)k - 0.5 * (double)(v->dim[2] - 1);
+                double y = (double)j - 0.5 * (double)(v->dim[1] - 1),
+                       z = (double)k - 0.5 * (double)(v->dim[2] - 1);
                 double dl = rl - hypot(y - shift, z), dout = ro - hypot(y, z);
                 double wl = fmin(1.0, fmax(0.0, dl + 0.5)), wo = fmin(1.0, fmax(0.0, dout + 0.5));
                 double hu = outside + wo * (layer_hu - outside);
@@ -87,7 +88,8 @@ TEST(extract_outer_wall_of_a_layered_tube)
     CHECK_MSG(fabs(r - 12.0) <= 1.2, "outer radius %.2f mm, not 12", r);
     CHECK_MSG(fabs(cy) <= 1.0, "centre %+.2f mm off the outer contour's", cy);
     r = extract_radius(ctx, &v, 0, &cy);
-    fprintf(stderr, "the same without the outer wall: radius %.2f mm (lumen 6), centre %+.2f (4)\n", r, cy);
+    fprintf(stderr, "the same without the outer wall: radius %.2f mm (lumen 6), centre %+.2f (4)\n",
+            r, cy);
     CHECK_MSG(fabs(r - 6.0) <= 0.6, "lumen radius %.2f mm, not 6", r);
     /* the same layer bounded by soft tissue (60 HU) */
     layered_tube(&v, 6.0, 4.0, 12.0, 150.0f, 60.0f);
