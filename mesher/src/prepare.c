@@ -199,53 +199,6 @@ static tt_status merge_and_drop(pp_work *w, int *changed)
     return st;
 }
 
-/* Half-width of the fit target's radius averaging, in local radii. */
-#define TARGET_RADIUS_WINDOW 1.0
-
-/* The fit target's radii: each the mean of the radii along its polyline
- * within TARGET_RADIUS_WINDOW local radii of arc length either way (one
- * local diameter in all, the prepared tree's default spacing; the window
- * shrinks symmetrically near the ends, so on evenly spaced points a
- * linear taper and the end radii stay as they are).  Tracked radii jump by
- * a voxel from point to point (the light smoothing only touches points
- * closer than half a radius), and a fit that followed them would make the
- * surface bumpy; narrowings longer than a diameter keep their depth.
- * p[0..first) (a child's joint copy, carrying the parent's radius) neither
- * changes nor counts.  out gets p with the new radii; arc is scratch; both
- * hold n. */
-static void smooth_radii(const tt_section *p, size_t n, size_t first, double *arc, tt_section *out)
-{
-    memcpy(out, p, n * sizeof *out);
-    if (n <= first)
-        return;
-    arc[first] = 0;
-    for (size_t i = first + 1; i < n; i++) {
-        double d[3] = {p[i].c[0] - p[i - 1].c[0], p[i].c[1] - p[i - 1].c[1], p[i].c[2] - p[i - 1].c[2]};
-        arc[i] = arc[i - 1] + sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    }
-    size_t lo = first, hi = first;
-    for (size_t i = first; i < n; i++) {
-        double h = fmin(TARGET_RADIUS_WINDOW * p[i].r, fmin(arc[i] - arc[first], arc[n - 1] - arc[i]));
-        if (!(h > 0))
-            continue;
-        /* the window [lo, hi] of the points within h (h varies with r_i) */
-        while (lo > first && arc[lo - 1] >= arc[i] - h)
-            lo--;
-        while (arc[lo] < arc[i] - h)
-            lo++;
-        if (hi < i)
-            hi = i;
-        while (hi > i && arc[hi] > arc[i] + h)
-            hi--;
-        while (hi + 1 < n && arc[hi + 1] <= arc[i] + h)
-            hi++;
-        double sr = 0;
-        for (size_t j = lo; j <= hi; j++)
-            sr += p[j].r;
-        out[i].r = sr / (double)(hi - lo + 1);
-    }
-}
-
 /* The tree of the alive working segments, parents first (breadth-first from
  * each root).  dense = 0: the resampled sections q, radius-slope limit
  * applied, w->wmap set (the prepared tree).  dense = 1: the cleaned dense
@@ -264,13 +217,7 @@ static tt_status build(pp_work *w, int dense, tt_tree **out)
         w->wmap = tt_calloc(w->ctx, w->n ? w->n : 1, sizeof *w->wmap);
     }
     int32_t *queue = tt_calloc(w->ctx, w->n ? w->n : 1, sizeof *queue);
-    size_t nmax = 1;
-    for (size_t i = 0; dense && i < w->n; i++)
-        if (w->s[i].alive && w->s[i].n > nmax)
-            nmax = w->s[i].n;
-    double *arc = dense ? tt_calloc(w->ctx, nmax, sizeof *arc) : NULL;
-    tt_section *buf = dense ? tt_calloc(w->ctx, nmax, sizeof *buf) : NULL;
-    if (!map || !queue || !w->wmap || (dense && (!arc || !buf))) {
+    if (!map || !queue || !w->wmap) {
         st = tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory");
         goto done;
     }
@@ -284,10 +231,8 @@ static tt_status build(pp_work *w, int dense, tt_tree **out)
             int32_t s = queue[head++];
             pp_seg *g = &w->s[s];
             int32_t idx;
-            tt_section *q = dense ? buf : g->q;
+            tt_section *q = dense ? g->p : g->q;
             size_t nq = dense ? g->n : g->nq;
-            if (dense)
-                smooth_radii(g->p, g->n, g->parent >= 0, arc, buf);
             if (!dense) {
                 if (g->parent >= 0)
                     g->q[0] = w->s[g->parent].q[w->s[g->parent].nq - 1];
@@ -319,8 +264,6 @@ static tt_status build(pp_work *w, int dense, tt_tree **out)
 done:
     tt_free(w->ctx, map);
     tt_free(w->ctx, queue);
-    tt_free(w->ctx, arc);
-    tt_free(w->ctx, buf);
     if (st) {
         tt_tree_destroy(t);
         return st;

@@ -10,6 +10,7 @@
  * fit target of tt_prepare_with_target (the cleaned input restricted to what
  * preparation kept), as the pipeline's subdivide stage does; --fit-prepared:
  * to the prepared tree's own round cones (the figures before the target).
+ * Env FIT_BLEND_END / FIT_MAX_STEP override those tt_subdivide_options.
  *
  * Per case and mesh: tube vertices (farther than 2 joint radii from every
  * joint centre) mean and p95 of |d| / r, joint vertices p95, and the number of
@@ -50,6 +51,10 @@ static tt_status make_mesh(tt_context *ctx, const tt_tree *prepared, const tt_tr
             tt_subdivide_options so;
             tt_subdivide_options_default(&so);
             so.level = level;
+            if (getenv("FIT_BLEND_END")) /* experiments: the fit's blend and step */
+                so.fit_blend_end = atof(getenv("FIT_BLEND_END"));
+            if (getenv("FIT_MAX_STEP"))
+                so.fit_max_step = atof(getenv("FIT_MAX_STEP"));
             st = tt_subdivide(ctx, &base, fit, &so, out, NULL);
         }
         tt_mesh_free(&base);

@@ -10,7 +10,8 @@
  *   bench_fit [random SLABS SEED | TREE.{swc,vtp,tre} [SCALE]] ...
  *   (default: random 1000 1, random 10000 7)
  *   FIT_TARGET=prepared: fit to the prepared tree's own round cones (the
- *   figures before the fit target existed)
+ *   figures before the fit target existed); FIT_RELAX, FIT_CHECK,
+ *   FIT_BLEND_END, FIT_MAX_STEP override those tt_subdivide_options
  * Figures only; the targets (issue 4, level 2): tube p95 <= 1 %, joint p95
  * <= 5 %, fit time within ~2x of --fit none, no new self-intersections. */
 #define _POSIX_C_SOURCE 200809L
@@ -69,6 +70,10 @@ static void run(tt_context *ctx, const char *name, tt_tree *input)
         so.fit_relax = atoi(getenv("FIT_RELAX"));
     if (getenv("FIT_CHECK"))
         so.fit_check = atoi(getenv("FIT_CHECK"));
+    if (getenv("FIT_BLEND_END"))
+        so.fit_blend_end = atof(getenv("FIT_BLEND_END"));
+    if (getenv("FIT_MAX_STEP"))
+        so.fit_max_step = atof(getenv("FIT_MAX_STEP"));
     if (!s)
         s = tt_subdivide(ctx, &base, fit, &so, &fitted, &st);
     t2 = now();

@@ -44,11 +44,10 @@ static tt_tree *fan(tt_context *ctx, double rp, int nk, const double (*d)[3], co
 }
 
 /* A dense, noise-free Y: the target holds every input section, where it was
- * farther than 3 mm from the joint (straight lines: the light smoothing
- * moves only the children's first two sections, at the kink, and the radius
- * averaging spreads that over one radius; without smoothing nothing moves),
- * the children start at the joint with their first input section right
- * after it (not skipped),
+ * farther than 1.5 mm from the joint (straight lines: the light smoothing
+ * moves only the children's first two sections, at the kink; without
+ * smoothing none), the children start at the joint with their first input
+ * section right after it (not skipped),
  * while the prepared tree is down-sampled and skips child sections at the
  * joint.  Without a target pointer tt_prepare_with_target is tt_prepare. */
 TEST(prepare_fit_target_is_the_cleaned_input)
@@ -72,10 +71,10 @@ TEST(prepare_fit_target_is_the_cleaned_input)
     size_t moved = 0;
     for (size_t i = 0; i < tt_tree_section_count(t); i++) {
         int same = dist3(in[i].c, fs[i].c) < 1e-9 && fabs(in[i].r - fs[i].r) < 1e-9;
-        CHECK_MSG(same || dist3(in[i].c, joint) < 3.0, "section %zu moved", i);
+        CHECK_MSG(same || dist3(in[i].c, joint) < 1.5, "section %zu moved", i);
         moved += !same;
     }
-    CHECK(moved > 0 && moved <= 12);
+    CHECK(moved > 0 && moved <= 4);
     tt_prepare_options o;
     tt_prepare_options_default(&o);
     o.smoothing = 0;
@@ -183,51 +182,6 @@ TEST(prepare_fit_target_matches_prepared_topology)
     printf("%zu trees; %zu branches and leaves removed, %zu joints merged\n", used, removed, merged);
     CHECK_EQ(used, 30);
     CHECK(removed > 0 && merged > 0);
-    tt_context_destroy(ctx);
-    return 0;
-}
-
-/* The target's radii are averaged over one radius of arc length: a tracker's
- * point-to-point radius noise (here +-15 % at 1.5 mm, too sparse for the
- * light smoothing and below the radius-slope limit) shrinks to a third,
- * while a linear taper and the end radii stay exactly as given. */
-TEST(prepare_fit_target_smooths_radius_noise)
-{
-    tt_context *ctx = tt_context_create(NULL);
-    tt_section s[41];
-    for (int i = 0; i <= 40; i++)
-        s[i] = (tt_section){{0, 0, 1.5 * i}, 2.0 + (i % 2 ? 0.3 : -0.3)};
-    s[0].r = s[40].r = 2.0;
-    tt_tree *t, *p = NULL, *f = NULL;
-    CHECK_OK(ctx, tt_tree_create(ctx, &t));
-    CHECK_OK(ctx, tt_tree_add_segment(ctx, t, -1, 41, s, NULL));
-    tt_prepare_stats st;
-    CHECK_OK(ctx, tt_prepare_with_target(ctx, t, NULL, &p, &f, &st));
-    CHECK_EQ(st.radius_jumps, 0);
-    CHECK_EQ(tt_tree_section_count(f), 41);
-    const tt_section *fs = tt_tree_sections(f);
-    double worst = 0;
-    for (int i = 2; i <= 38; i++)
-        worst = fmax(worst, fabs(fs[i].r - 2.0));
-    CHECK_MSG(worst <= 0.12, "radius noise left %.3f mm (input 0.3)", worst);
-    CHECK_NEAR(fs[0].r, 2.0, 1e-12);
-    CHECK_NEAR(fs[40].r, 2.0, 1e-12);
-    tt_tree_destroy(p);
-    tt_tree_destroy(f);
-    tt_tree_destroy(t);
-    /* a taper 3 -> 1.5 mm over 39 mm */
-    for (int i = 0; i <= 39; i++)
-        s[i] = (tt_section){{0, 0, 1.0 * i}, 3.0 - 1.5 * i / 39.0};
-    CHECK_OK(ctx, tt_tree_create(ctx, &t));
-    CHECK_OK(ctx, tt_tree_add_segment(ctx, t, -1, 40, s, NULL));
-    CHECK_OK(ctx, tt_prepare_with_target(ctx, t, NULL, &p, &f, NULL));
-    CHECK_EQ(tt_tree_section_count(f), 40);
-    fs = tt_tree_sections(f);
-    for (int i = 0; i <= 39; i++)
-        CHECK_NEAR(fs[i].r, s[i].r, 1e-9);
-    tt_tree_destroy(p);
-    tt_tree_destroy(f);
-    tt_tree_destroy(t);
     tt_context_destroy(ctx);
     return 0;
 }
