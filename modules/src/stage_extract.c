@@ -19,6 +19,10 @@ static const tt_param_def params[] = {
     {"vesselness", TT_PARAM_BOOL, "true", 0, 0, NULL,
      "use the Hessian vesselness for the automatic seed and the leak guard", "Vesselness", 0,
      TT_PARAM_ADVANCED},
+    {"outer-wall", TT_PARAM_BOOL, "true", 0, 0, NULL,
+     "where the lumen lies inside a thick layer of poorly enhanced blood (a dissection's false "
+     "lumen), take the outer wall's radius and centre (the wall-to-wall diameter)", "Outer wall",
+     0, TT_PARAM_ADVANCED},
     {"roi-min", TT_PARAM_POINT, NULL, 0, 0, NULL,
      "corner of a box to work in, x,y,z LPS mm (with --roi-max)", "ROI corner 1", 0,
      TT_PARAM_ADVANCED},
@@ -52,6 +56,7 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
     if (tt_params_string(p, "lumen-high"))
         opt.lumen_high_hu = tt_params_double(p, "lumen-high");
     tt_opt_bool_(p, "vesselness", &opt.use_vesselness);
+    tt_opt_bool_(p, "outer-wall", &opt.outer_wall);
     int a = tt_params_point(p, "roi-min", opt.roi_min), b = tt_params_point(p, "roi-max", opt.roi_max);
     if (a != b)
         return tt_error(ctx, TT_ERR_USAGE, "--roi-min and --roi-max go together");
@@ -75,6 +80,7 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
     tt_job_fact(job, "skeleton_voxels", (double)stats.skeleton_voxels);
     tt_job_fact(job, "spurs_pruned", (double)stats.spurs_pruned);
     tt_job_fact(job, "cycles_broken", (double)stats.cycles_broken);
+    tt_job_fact(job, "outer_wall_sections", (double)stats.outer_wall_sections);
     tt_job_fact(job, "low_hu", stats.low_hu);
     tt_job_fact(job, "high_hu", stats.high_hu);
     tt_job_fact(job, "seed_l", stats.seed_used[0]);

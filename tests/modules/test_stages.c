@@ -465,6 +465,7 @@ TEST(stage_defaults_match_library)
     CHECK_EQ(tt_params_int(p, "threads") == 0 ? 2 : tt_params_int(p, "threads"),
              e.threads == 0 ? 2 : e.threads);
     CHECK_EQ(tt_params_bool(p, "vesselness"), e.use_vesselness);
+    CHECK_EQ(tt_params_bool(p, "outer-wall"), e.outer_wall);
     CHECK(!e.has_seed && !tt_params_string(p, "seed"));
     CHECK(isnan(e.lumen_low_hu) && !tt_params_string(p, "lumen-low"));
     tt_prepare_options pr;
