@@ -4,7 +4,7 @@
  *   bench_fidelity [--no-verify] [--fit-prepared] [shared-data-dir]
  *
  * The tree is prepared for each surface: level 0 with tt_prepare's default
- * verification of the base mesh, level 2 verifying the subdivided surface
+ * verification of the base mesh, level 2 verifying the plain subdivided surface
  * (as the pipeline's prepare stage does); --no-verify: the geometric rules
  * only (the figures before verification existed).  Level 2 is fitted to the
  * fit target of tt_prepare_with_target (the cleaned input restricted to what
@@ -167,6 +167,7 @@ static tt_status prepare_for(tt_context *ctx, const tt_tree *t, int level, tt_tr
     tt_subdivide_options so;
     tt_subdivide_options_default(&so);
     so.level = level;
+    so.fit = TT_FIT_NONE; /* as the prepare stage: the plain surface (the fit guards itself) */
     if (level > 0) {
         po.surface = tt_prepare_subdivided_surface;
         po.surface_user = &so;
