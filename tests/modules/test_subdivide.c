@@ -570,7 +570,7 @@ static tt_tree *joint_tree(tt_context *ctx, double deg, int nk, int straight, do
  * trifurcation and a main vessel with two side branches.  Before the fit
  * projected joint regions onto the closest point and judged folds by the
  * faces around them (not by the normal before the fit), the T's joint p95
- * was 42 % and the others' 16-22 %. */
+ * was 42 %, the Y's, the trifurcation's and main+2's 16-22 %. */
 TEST(subdivide_fit_joints_p95)
 {
     static const struct {
