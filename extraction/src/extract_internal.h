@@ -96,12 +96,15 @@ typedef struct tt_outer_wall_ {
  * outer contour is there, the radius becomes its radius and the centre its
  * centre (in place).  head: what the parent's last sections said (its
  * tail; NULL for a root), tail: what this branch's last sections said,
- * the last first (for its children). */
+ * the last first (for its children); parent_shift, last_shift: how far
+ * the parent's last and this branch's last centre moved (LPS mm; the
+ * shift eases off along the child). */
 #define TT_OUTER_WINDOW_ 2
 tt_status tt_outer_wall_branch_(tt_context *ctx, tt_outer_wall_ *w, const tt_grid_ *box,
                                 double (*p)[3], double *r, size_t n, size_t k0,
                                 const uint8_t head[TT_OUTER_WINDOW_],
-                                uint8_t tail[TT_OUTER_WINDOW_]);
+                                uint8_t tail[TT_OUTER_WINDOW_], const double parent_shift[3],
+                                double last_shift[3]);
 
 /* radii.c: sub-voxel centres and radii along the branches on the field f
  * whose boundary is f = level (f > level inside), appended to `tree` (LPS).

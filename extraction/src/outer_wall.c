@@ -38,7 +38,8 @@
  * as no (a thin child's first sections lie in its junction, which is not
  * round), except at a root, which starts at the seed inside a vessel;
  * radius and centre shift take their medians there, and next to such a
- * stretch the radius eases back to the lumen's (slope <= 1/2).  A lumen in
+ * stretch radius and shift ease back to the lumen's (slope <= 1/2, from
+ * the parent's end into a child: no kink where the stretch ends).  A lumen in
  * soft tissue or fat with no layer (the phantoms: tissue at 60 HU) keeps
  * its radius: the edge is at the lumen's boundary. */
 #include "extract_internal.h"
@@ -335,7 +336,8 @@ static double dist3(const double a[3], const double b[3])
 tt_status tt_outer_wall_branch_(tt_context *ctx, tt_outer_wall_ *w, const tt_grid_ *box,
                                 double (*p)[3], double *r, size_t n, size_t k0,
                                 const uint8_t head[TT_OUTER_WINDOW_],
-                                uint8_t tail[TT_OUTER_WINDOW_])
+                                uint8_t tail[TT_OUTER_WINDOW_], const double parent_shift[3],
+                                double last_shift[3])
 {
     memset(tail, 0, TT_OUTER_WINDOW_);
     if (n < 2 || k0 >= n)
@@ -345,9 +347,12 @@ tt_status tt_outer_wall_branch_(tt_context *ctx, tt_outer_wall_ *w, const tt_gri
            (*shift)[3] = tt_alloc(ctx, n * sizeof *shift),
            *buf = tt_alloc(ctx, (2 * WINDOW + 1) * sizeof *buf),
            *newr = tt_alloc(ctx, n * sizeof *newr);
+    double (*sh)[3] = tt_calloc(ctx, n, sizeof *sh); /* the centre's shift, LPS */
     uint8_t *ok = tt_alloc(ctx, n), *take = tt_alloc(ctx, n);
     tt_status st = TT_OK;
-    if (!R || !c || !shift || !buf || !newr || !ok || !take) {
+    if (last_shift)
+        memset(last_shift, 0, 3 * sizeof *last_shift);
+    if (!R || !c || !shift || !buf || !newr || !ok || !take || !sh) {
         st = tt_error(ctx, TT_ERR_NOMEM, "outer_wall.c: out of memory for %zu sections", n);
         goto done;
     }
@@ -398,22 +403,38 @@ tt_status tt_outer_wall_branch_(tt_context *ctx, tt_outer_wall_ *w, const tt_gri
                     buf[j++] = shift[q][e];
             s[e] = median(buf, j);
         }
-        double lps[3] = {c[k][0] + s[0], c[k][1] + s[1], c[k][2] + s[2]}, ijk[3];
-        if (tt_grid_from_lps_(box, lps, ijk))
-            for (int e = 0; e < 3; ++e)
-                p[k][e] = ijk[e] * box->spacing[e];
+        memcpy(sh[k], s, sizeof s);
         w->sections++;
     }
-    /* ease back to the lumen's radius next to a stretch: slope <= 1/2 */
+    /* ease back to the lumen's radius and centre next to a stretch (slope
+     * <= 1/2), from the parent's last section on (a child starts where its
+     * parent's recentred end is) */
+    if (k0 > 0 && parent_shift)
+        memcpy(sh[0], parent_shift, sizeof sh[0]);
     for (int pass = 0; pass < 2; ++pass)
-        for (size_t i = k0 + 1; i < n; ++i) {
-            size_t k = pass ? n - 1 - i + k0 : i, prev = pass ? k + 1 : k - 1;
-            double ds = dist3(p[k], p[prev]);
-            if (!take[k] && newr[k] < newr[prev] - 0.5 * ds)
+        for (size_t i = k0 > 0 ? k0 : 1; i < n; ++i) {
+            size_t k = pass ? n - 1 - i + (k0 > 0 ? k0 : 1) - 1 : i, prev = pass ? k + 1 : k - 1;
+            if ((pass && k < k0) || take[k])
+                continue;
+            double ds = dist3(c[k], c[prev]);
+            if (newr[k] < newr[prev] - 0.5 * ds)
                 newr[k] = newr[prev] - 0.5 * ds;
+            double lp = sqrt(sh[prev][0] * sh[prev][0] + sh[prev][1] * sh[prev][1] +
+                             sh[prev][2] * sh[prev][2]),
+                   lk = sqrt(sh[k][0] * sh[k][0] + sh[k][1] * sh[k][1] + sh[k][2] * sh[k][2]);
+            if (lk < lp - 0.5 * ds)
+                for (int e = 0; e < 3; ++e)
+                    sh[k][e] = sh[prev][e] * (lp - 0.5 * ds) / lp;
         }
-    for (size_t k = k0; k < n; ++k)
+    for (size_t k = k0; k < n; ++k) {
         r[k] = newr[k];
+        double lps[3] = {c[k][0] + sh[k][0], c[k][1] + sh[k][1], c[k][2] + sh[k][2]}, ijk[3];
+        if ((sh[k][0] != 0 || sh[k][1] != 0 || sh[k][2] != 0) && tt_grid_from_lps_(box, lps, ijk))
+            for (int e = 0; e < 3; ++e)
+                p[k][e] = ijk[e] * box->spacing[e];
+    }
+    if (last_shift)
+        memcpy(last_shift, sh[n - 1], sizeof sh[n - 1]);
 done:
     tt_free(ctx, R);
     tt_free(ctx, c);
@@ -422,5 +443,6 @@ done:
     tt_free(ctx, newr);
     tt_free(ctx, ok);
     tt_free(ctx, take);
+    tt_free(ctx, sh);
     return st;
 }

@@ -173,6 +173,25 @@ static void smooth(double (*p)[3], size_t n, int rounds)
     }
 }
 
+/* 1 when at least 80 % of the n sections s lie inside a section of the
+ * tree (ball in ball, within tol mm). */
+static int swallowed(const tt_tree *tree, const tt_section *s, size_t n, double tol)
+{
+    const tt_section *t = tt_tree_sections(tree);
+    size_t nt = tt_tree_section_count(tree), in = 0;
+    for (size_t k = 0; k < n; ++k)
+        for (size_t j = 0; j < nt; ++j) {
+            double d = sqrt((s[k].c[0] - t[j].c[0]) * (s[k].c[0] - t[j].c[0]) +
+                            (s[k].c[1] - t[j].c[1]) * (s[k].c[1] - t[j].c[1]) +
+                            (s[k].c[2] - t[j].c[2]) * (s[k].c[2] - t[j].c[2]));
+            if (d + s[k].r <= t[j].r + tol) {
+                in++;
+                break;
+            }
+        }
+    return n > 0 && 5 * in >= 4 * n;
+}
+
 tt_status tt_branches_to_tree_(tt_context *ctx, const tt_grid_ *g, const tt_branches_ *b,
                                const float *dist, const float *f, float level,
                                tt_outer_wall_ *outer, tt_tree *tree)
@@ -191,8 +210,13 @@ tt_status tt_branches_to_tree_(tt_context *ctx, const tt_grid_ *g, const tt_bran
     double (*last)[4] = tt_alloc(ctx, b->nbranch * sizeof *last); /* centre (box mm), r */
     uint8_t *has_child = tt_calloc(ctx, b->nbranch, 1);
     uint8_t *tails = outer ? tt_calloc(ctx, b->nbranch, TT_OUTER_WINDOW_) : NULL;
+    uint8_t *took = outer ? tt_calloc(ctx, b->nbranch, 1) : NULL;
+    double (*p_lumen)[3] = outer ? tt_alloc(ctx, maxc * sizeof *p_lumen) : NULL;
+    double (*shifts)[3] = outer ? tt_calloc(ctx, b->nbranch, sizeof *shifts) : NULL;
+    double *r_lumen = outer ? tt_alloc(ctx, maxc * sizeof *r_lumen) : NULL;
     tt_status st = TT_OK;
-    if (!p || !r || !sec || !seg_of || !last || !has_child || (outer && !tails)) {
+    if (!p || !r || !sec || !seg_of || !last || !has_child ||
+        (outer && (!tails || !took || !p_lumen || !r_lumen || !shifts))) {
         st = tt_error(ctx, TT_ERR_NOMEM, "radii.c: out of memory (%zu branches)", b->nbranch);
         goto done;
     }
@@ -253,17 +277,43 @@ tt_status tt_branches_to_tree_(tt_context *ctx, const tt_grid_ *g, const tt_bran
             }
         }
         if (outer) {
+            memcpy(p_lumen, p, n * sizeof *p);
+            memcpy(r_lumen, r, n * sizeof *r);
+            size_t before = outer->sections;
             st = tt_outer_wall_branch_(ctx, outer, g, p, r, n, joint ? 1 : 0,
                                        joint ? tails + TT_OUTER_WINDOW_ * (size_t)par : NULL,
-                                       tails + TT_OUTER_WINDOW_ * i);
+                                       tails + TT_OUTER_WINDOW_ * i,
+                                       joint ? shifts[par] : NULL, shifts[i]);
             if (st != TT_OK)
                 goto done;
+            took[i] = outer->sections > before;
         }
         for (size_t k = 0; k < n; ++k) {
             double ijk[3] = {p[k][0] / g->spacing[0], p[k][1] / g->spacing[1],
                              p[k][2] / g->spacing[2]};
             tt_grid_to_lps_(g, ijk, sec[k].c);
             sec[k].r = r[k];
+        }
+        /* One outer wall is one tube: a section whose outer ball lies inside
+         * a tube the tree has already (another channel's branch through the
+         * same vessel) keeps its lumen, instead of a second tube on top. */
+        if (outer && took[i])
+            for (size_t k = joint ? 1 : 0; k < n; ++k) {
+                if (!(r[k] > r_lumen[k]) || !swallowed(tree, sec + k, 1, 0.5 * F.hmin))
+                    continue;
+                double ijk[3] = {p_lumen[k][0] / g->spacing[0], p_lumen[k][1] / g->spacing[1],
+                                 p_lumen[k][2] / g->spacing[2]};
+                tt_grid_to_lps_(g, ijk, sec[k].c);
+                sec[k].r = r[k] = r_lumen[k];
+                memcpy(p[k], p_lumen[k], sizeof p[k]);
+            }
+        /* The outer wall makes the channels of a dissection one tube: a
+         * leaf next to it (a channel's own piece of skeleton) that now lies
+         * inside the tree's tubes adds nothing but overlap. */
+        if (outer && joint && !has_child[i] && (took[i] || took[par]) &&
+            swallowed(tree, sec + 1, n - 1, 0.5 * F.hmin)) {
+            seg_of[i] = -1;
+            continue;
         }
         last[i][0] = p[n - 1][0];
         last[i][1] = p[n - 1][1];
@@ -289,5 +339,9 @@ done:
     tt_free(ctx, last);
     tt_free(ctx, has_child);
     tt_free(ctx, tails);
+    tt_free(ctx, took);
+    tt_free(ctx, p_lumen);
+    tt_free(ctx, shifts);
+    tt_free(ctx, r_lumen);
     return st;
 }
