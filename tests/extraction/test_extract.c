@@ -519,18 +519,30 @@ TEST(extract_chest_cta_aorta_from_any_seed)
                 name[s], in, all, tt_tree_segment_count(t), st.widening_pruned,
                 st.outer_wall_sections);
         /* printed: the diameters at the landmarks on this seed's aortic
-         * centerline (within 6 mm of it) against the report's total
-         * diameter.  Not asserted: from seeds other than the test's, the
-         * skeleton of the dissected segments is a braid of short branches,
-         * and the outer wall is taken on fewer of them (README) */
+         * centerline, and the widest tube within 6 mm of each (what the
+         * surface shows), against the report's total diameter.  Not
+         * asserted: from seeds other than the test's, the skeleton of the
+         * dissected segments is a braid of short branches, and the outer
+         * wall is taken on fewer of them (README) */
         size_t path_seg[4096], npath = aortic_path(t, path_seg, 4096);
         double dist[10], diam[10];
         landmark_diameters(t, path_seg, npath, dist, diam);
-        for (int l = 1; l <= 9; ++l)
-            if (dist[l] < 6.0)
-                fprintf(stderr, "  %-22s %4.1f mm away, diameter %.1f mm vs %.0f mm (%+.0f %%)\n",
-                        lm_name[l], dist[l], diam[l], lm[l][3],
-                        100.0 * (diam[l] - lm[l][3]) / lm[l][3]);
+        const tt_section *scs = tt_tree_sections(t);
+        for (int l = 1; l <= 9; ++l) {
+            double widest = 0; /* the surface's: the widest tube within 6 mm */
+            for (size_t k = 0; k < tt_tree_section_count(t); ++k) {
+                const double *c = scs[k].c;
+                if (sqrt((c[0] - lm[l][0]) * (c[0] - lm[l][0]) +
+                         (c[1] - lm[l][1]) * (c[1] - lm[l][1]) +
+                         (c[2] - lm[l][2]) * (c[2] - lm[l][2])) < 6.0)
+                    widest = fmax(widest, 2.0 * scs[k].r);
+            }
+            if (dist[l] < 6.0 || widest > 0)
+                fprintf(stderr, "  %-22s %4.1f mm away, diameter %.1f mm vs %.0f mm (%+.0f %%), "
+                        "widest within 6 mm %.1f mm (%+.0f %%)\n", lm_name[l], dist[l], diam[l],
+                        lm[l][3], 100.0 * (diam[l] - lm[l][3]) / lm[l][3], widest,
+                        100.0 * (widest - lm[l][3]) / lm[l][3]);
+        }
         tt_tree_destroy(t);
         CHECK_MSG(in >= 300.0, "seed at the %s: only %.0f mm of centerline inside the aorta",
                   name[s], in);
