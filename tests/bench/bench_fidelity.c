@@ -14,7 +14,9 @@
  *
  * Per case and mesh: tube vertices (farther than 2 joint radii from every
  * joint centre) mean and p95 of |d| / r, joint vertices p95, and the number of
- * self-intersecting face pairs.  Meshes: level 0 (tt_tile of the prepared
+ * self-intersecting face pairs; a second line gives the same figures against
+ * the fit target (the input without the branches preparation removed).
+ * Meshes: level 0 (tt_tile of the prepared
  * tree, ring_scale 1) and, when the subdivision module is built, level 2
  * (tile with tt_ring_scale_for_limit(), tt_subdivide with the default fit to
  * the fit target's ideal surface).  The mesh-producing step is make_mesh().
@@ -103,6 +105,53 @@ static void leaf_tips(tt_context *ctx, const tt_tree *input, const tt_tree *prep
     tt_ideal_destroy(id);
 }
 
+/* Distances of the mesh's vertices to the ideal surface of `tree`, relative
+ * to the local radius: tube mean / p95 and joint p95 (joint: within 2 joint
+ * radii of a joint centre), in %.  0 on success. */
+typedef struct zones {
+    double tube_mean, tube_p95, joint_p95;
+    size_t joint_vertices;
+} zones;
+
+static int measure_zones(tt_context *ctx, const tt_mesh *m, const tt_tree *tree, zones *z)
+{
+    tt_ideal *id;
+    if (tt_ideal_create(ctx, tree, &id))
+        return -1;
+    double *tube = malloc((m->point_count + 1) * sizeof *tube), *joint = malloc((m->point_count + 1) * sizeof *joint);
+    if (!tube || !joint) {
+        free(tube);
+        free(joint);
+        tt_ideal_destroy(id);
+        return -1;
+    }
+    size_t nt = 0, nj = 0;
+    double sum = 0;
+    for (size_t i = 0; i < m->point_count; i++) {
+        tt_ideal_info info;
+        double d = tt_ideal_distance(id, &m->points[3 * i], &info);
+        double rel = fabs(d) / info.radius;
+        if (info.joint_distance < 2.0 * info.joint_radius)
+            joint[nj++] = rel;
+        else {
+            tube[nt++] = rel;
+            sum += rel;
+        }
+    }
+    z->tube_mean = nt ? 100 * sum / (double)nt : NAN;
+    z->tube_p95 = 100 * p95(tube, nt);
+    z->joint_p95 = 100 * p95(joint, nj);
+    z->joint_vertices = nj;
+    free(tube);
+    free(joint);
+    tt_ideal_destroy(id);
+    return 0;
+}
+
+/* Figures against the input tree (every branch it has, also those the
+ * preparation removed: their tubes bury the parent's wall at their mouth),
+ * then against the fit target (the cleaned input of the branches kept,
+ * whose loss the "leaf ends kept" line counts). */
 static void measure(tt_context *ctx, const char *name, const tt_tree *input, const tt_tree *prepared,
                     const tt_tree *fit, int level)
 {
@@ -116,25 +165,11 @@ static void measure(tt_context *ctx, const char *name, const tt_tree *input, con
         return;
     }
     double secs = (double)(clock() - c0) / CLOCKS_PER_SEC;
-    tt_ideal *id;
-    if (tt_ideal_create(ctx, input, &id)) {
+    zones zi, zk;
+    if (measure_zones(ctx, &m, input, &zi) || measure_zones(ctx, &m, fit, &zk)) {
         printf("%s: %s\n", name, tt_context_message(ctx));
         tt_mesh_free(&m);
         return;
-    }
-    double *tube = malloc((m.point_count + 1) * sizeof *tube), *joint = malloc((m.point_count + 1) * sizeof *joint);
-    size_t nt = 0, nj = 0;
-    double sum = 0;
-    for (size_t i = 0; i < m.point_count; i++) {
-        tt_ideal_info info;
-        double d = tt_ideal_distance(id, &m.points[3 * i], &info);
-        double rel = fabs(d) / info.radius;
-        if (info.joint_distance < 2.0 * info.joint_radius)
-            joint[nj++] = rel;
-        else {
-            tube[nt++] = rel;
-            sum += rel;
-        }
     }
     size_t si = 0;
     tt_mesh_self_intersections_(ctx, &m, &si);
@@ -143,11 +178,10 @@ static void measure(tt_context *ctx, const char *name, const tt_tree *input, con
     tt_mesh_check(ctx, &m, &co, &rep);
     printf("%-22s L%d  faces %8zu  tube mean %6.2f %%  p95 %6.2f %%  joint p95 %6.2f %% (%zu v)  "
            "selfint %zu  manifold %d comps %zu  (%.2f s)\n",
-           name, level, m.face_count, nt ? 100 * sum / (double)nt : NAN, 100 * p95(tube, nt),
-           100 * p95(joint, nj), nj, si, rep.manifold, rep.components, secs);
-    free(tube);
-    free(joint);
-    tt_ideal_destroy(id);
+           name, level, m.face_count, zi.tube_mean, zi.tube_p95, zi.joint_p95, zi.joint_vertices, si,
+           rep.manifold, rep.components, secs);
+    printf("%-22s L%d  vs fit target: tube mean %6.2f %%  p95 %6.2f %%  joint p95 %6.2f %% (%zu v)\n",
+           name, level, zk.tube_mean, zk.tube_p95, zk.joint_p95, zk.joint_vertices);
     tt_mesh_free(&m);
 }
 
