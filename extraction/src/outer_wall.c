@@ -408,23 +408,31 @@ tt_status tt_outer_wall_branch_(tt_context *ctx, tt_outer_wall_ *w, const tt_gri
     }
     /* ease back to the lumen's radius and centre next to a stretch (slope
      * <= 1/2), from the parent's last section on (a child starts where its
-     * parent's recentred end is) */
-    if (k0 > 0 && parent_shift)
-        memcpy(sh[0], parent_shift, sizeof sh[0]);
+     * parent's recentred end is); only from a taken or eased section */
+    for (size_t k = 0; k < k0; ++k) { /* the joint: the parent's end */
+        newr[k] = r[k];
+        take[k] = head && head[0];
+        if (parent_shift)
+            memcpy(sh[k], parent_shift, sizeof sh[k]);
+    }
     for (int pass = 0; pass < 2; ++pass)
         for (size_t i = k0 > 0 ? k0 : 1; i < n; ++i) {
             size_t k = pass ? n - 1 - i + (k0 > 0 ? k0 : 1) - 1 : i, prev = pass ? k + 1 : k - 1;
-            if ((pass && k < k0) || take[k])
+            if ((pass && k < k0) || take[k] == 1 || !take[prev])
                 continue;
             double ds = dist3(c[k], c[prev]);
-            if (newr[k] < newr[prev] - 0.5 * ds)
+            if (newr[k] < newr[prev] - 0.5 * ds) {
                 newr[k] = newr[prev] - 0.5 * ds;
+                take[k] = 2; /* eased: eases its next one */
+            }
             double lp = sqrt(sh[prev][0] * sh[prev][0] + sh[prev][1] * sh[prev][1] +
                              sh[prev][2] * sh[prev][2]),
                    lk = sqrt(sh[k][0] * sh[k][0] + sh[k][1] * sh[k][1] + sh[k][2] * sh[k][2]);
-            if (lk < lp - 0.5 * ds)
+            if (lk < lp - 0.5 * ds) {
                 for (int e = 0; e < 3; ++e)
                     sh[k][e] = sh[prev][e] * (lp - 0.5 * ds) / lp;
+                take[k] = 2;
+            }
         }
     for (size_t k = k0; k < n; ++k) {
         r[k] = newr[k];

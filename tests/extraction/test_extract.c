@@ -44,14 +44,16 @@ static int run_phantom(tt_context *ctx, const tt_phantom_options *o, int seeded,
             "phantom %zux%zux%zu @ %.2f/%.2f/%.2f: OV %.3f OF %.3f OT %.3f AI %.3f mm "
             "(%.2f voxel) radius err median %.3f mean %+.3f; ref branches %zu found %zu; "
             "ext branches %zu spurious %zu; lumen %zu skeleton %zu spurs %zu cycles %zu; "
-            "HU %.0f..%.0f; %.2f s; ref %zu tpr %zu fn %zu ext %zu tpm %zu fp %zu\n",
+            "HU %.0f..%.0f; %.2f s; ref %zu tpr %zu fn %zu ext %zu tpm %zu fp %zu; "
+            "outer-wall sections %zu\n",
             o->dim[0], o->dim[1], o->dim[2], o->spacing[0], o->spacing[1], o->spacing[2],
             r->cmp.ov, r->cmp.of, r->cmp.ot, r->cmp.ai_mm, r->cmp.ai_mm / r->voxel_mm,
             r->cmp.radius_error_median, r->cmp.radius_error_mean, r->cmp.ref_branches,
             r->cmp.ref_branches_found, r->cmp.ext_branches, r->cmp.ext_branches_spurious,
             r->stats.lumen_voxels, r->stats.skeleton_voxels, r->stats.spurs_pruned,
             r->stats.cycles_broken, r->stats.low_hu, r->stats.high_hu, r->stats.seconds_total,
-            r->cmp.ref_points, r->cmp.tpr, r->cmp.fn, r->cmp.ext_points, r->cmp.tpm, r->cmp.fp);
+            r->cmp.ref_points, r->cmp.tpr, r->cmp.fn, r->cmp.ext_points, r->cmp.tpm, r->cmp.fp,
+            r->stats.outer_wall_sections);
     tt_tree_destroy(truth);
     tt_tree_destroy(got);
     tt_volume_free(&vol);
