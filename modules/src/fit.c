@@ -215,6 +215,9 @@ static int near_end(const tt_tree *tree, const tt_ideal_info *info, const double
 #define FIT_PAIR_PASSES 3  /* tests for new intersecting pairs during the relaxation */
 #define FIT_FOLD_TURN -0.85 /* cosine: a face's normal turned more than 148 degrees */
 #define FIT_SPAN_PULL 0.75  /* a spanning vertex's step towards its neighbours' centroid */
+#define FIT_REPAIR_ROUNDS 8 /* rounds of the end-of-fit fold repair before halving */
+#define FIT_REPAIR_PULL 0.75 /* its step towards the neighbours' centroid */
+#define FIT_REPAIR_TRIES 3  /* projections tried: all the way, half, a quarter */
 
 /* The distance function along one vertex's normal: the gathered cones when
  * they fit in the buffer, else the whole index. */
@@ -662,6 +665,14 @@ static double eval_at(const tt_ideal *ideal, const relax *rx, size_t v, const do
                                                  rx->start[v + 1] - rx->start[v], q, NULL);
 }
 
+static double eval_at_info(const tt_ideal *ideal, const relax *rx, size_t v, const double q[3],
+                           tt_ideal_info *info)
+{
+    return rx->full[v] ? tt_ideal_distance(ideal, q, info)
+                       : tt_ideal_distance_among(ideal, rx->ids + rx->start[v],
+                                                 rx->start[v + 1] - rx->start[v], q, info);
+}
+
 /* One projection round: every projecting vertex — tube parts (round 0
  * only) along their current normal to the first crossing, joint regions
  * (relaxing and spanning) to the closest point — if that stays within its
@@ -844,6 +855,114 @@ static tt_status span_new_pairs(tt_context *ctx, moves *mv, relax *rx, size_t *f
     return st;
 }
 
+/* ---- the end-of-fit fold repair: span and project again, not retreat ---- */
+
+/* 1 if a face around vertex v folds by the move (mv->fc current). */
+static int folds_around(const moves *mv, size_t v)
+{
+    for (size_t i = mv->vf_start[v]; i < mv->vf_start[v + 1]; i++)
+        if (folded(mv, mv->vf[i]))
+            return 1;
+    return 0;
+}
+
+/* Marks in dirty the faces whose fold test can change when v moves: the
+ * faces around v and the faces sharing a vertex with them. */
+static void mark_near(const moves *mv, size_t v, uint8_t *dirty)
+{
+    const tt_mesh *m = mv->m;
+    for (size_t i = mv->vf_start[v]; i < mv->vf_start[v + 1]; i++) {
+        const uint32_t *q = &m->faces[(size_t)m->face_size * mv->vf[i]];
+        for (unsigned k = 0; k < m->face_size; k++)
+            for (size_t j = mv->vf_start[q[k]]; j < mv->vf_start[q[k] + 1]; j++)
+                dirty[mv->vf[j]] = 1;
+    }
+}
+
+/* Faces that fold after the relaxation, before any move is halved: their
+ * joint-region vertices (relaxing or spanning, not on a boundary) span —
+ * FIT_REPAIR_PULL of the way to their neighbours' centroid, within their
+ * limit of p0 — and then each goes onto the closest point of the ideal
+ * surface again where that folds none of its faces.  Up to FIT_REPAIR_ROUNDS
+ * rounds, each testing only the faces near the vertices that moved.  Where
+ * the base mesh is distorted (a thin branch on a thick parent) the
+ * relaxation ends with a few folded faces at the crotch; halving their moves
+ * pulls the crotch back towards where subdivision put it (up to a radius off
+ * the surface), spanning them leaves it on the fillet between its projected
+ * neighbours.  dirty: face_count bytes, the faces to test first (consumed); set
+ * (vertices spanning, points_count bytes) and list (points_count indices)
+ * scratch.  Returns the vertices that span. */
+static size_t repair_folds(const tt_ideal *ideal, moves *mv, const relax *rx, uint8_t *dirty,
+                           uint8_t *set, uint32_t *list, double *tmp)
+{
+    tt_mesh *m = mv->m;
+    size_t nf = m->face_count, n = 0;
+    memset(set, 0, m->point_count);
+    for (int round = 0; round < FIT_REPAIR_ROUNDS; round++) {
+        size_t fresh = 0;
+        for (size_t f = 0; f < nf; f++) {
+            if (!dirty[f])
+                continue;
+            dirty[f] = 0;
+            if (!folded(mv, f))
+                continue;
+            const uint32_t *q = &m->faces[(size_t)m->face_size * f];
+            for (unsigned k = 0; k < m->face_size; k++) {
+                uint32_t v = q[k];
+                if ((rx->active[v] == 1 || rx->active[v] == 2) && !rx->boundary[v] && !set[v] &&
+                    rx->nb_start[v + 1] > rx->nb_start[v])
+                    set[v] = 1, list[n++] = v, fresh++;
+            }
+        }
+        if (!fresh)
+            break;
+        for (size_t j = 0; j < n; j++) { /* span (Jacobi over the set) */
+            size_t v = list[j], b = rx->nb_start[v], e = rx->nb_start[v + 1];
+            double c[3] = {0, 0, 0}, e2 = 0;
+            for (size_t i = b; i < e; i++)
+                for (int k = 0; k < 3; k++)
+                    c[k] += m->points[3 * (size_t)rx->nb[i] + k];
+            for (int k = 0; k < 3; k++) {
+                double p = m->points[3 * v + k];
+                tmp[3 * j + k] = p + FIT_REPAIR_PULL * (c[k] / (double)(e - b) - p);
+                e2 += (tmp[3 * j + k] - mv->p0[3 * v + k]) * (tmp[3 * j + k] - mv->p0[3 * v + k]);
+            }
+            if (e2 > rx->limit[v] * rx->limit[v])
+                memcpy(&tmp[3 * j], &m->points[3 * v], 3 * sizeof *tmp);
+        }
+        for (size_t j = 0; j < n; j++) {
+            memcpy(&m->points[3 * list[j]], &tmp[3 * j], 3 * sizeof *tmp);
+            refresh_around(mv, list[j]);
+        }
+        for (size_t j = 0; j < n; j++) { /* onto the surface where that folds nothing */
+            size_t v = list[j];
+            double *p = &m->points[3 * v], keep[3], e2 = 0;
+            tt_ideal_info info;
+            double d = eval_at_info(ideal, rx, v, p, &info);
+            if (!isfinite(d))
+                continue;
+            for (int k = 0; k < 3; k++)
+                e2 += (info.closest[k] - mv->p0[3 * v + k]) * (info.closest[k] - mv->p0[3 * v + k]);
+            if (e2 > rx->limit[v] * rx->limit[v])
+                continue;
+            memcpy(keep, p, sizeof keep);
+            double frac = 1.0;
+            for (int t = 0; t < FIT_REPAIR_TRIES; t++, frac *= 0.5) {
+                for (int k = 0; k < 3; k++)
+                    p[k] = keep[k] + frac * (info.closest[k] - keep[k]);
+                refresh_around(mv, v);
+                if (!folds_around(mv, v))
+                    break;
+                memcpy(p, keep, sizeof keep);
+                refresh_around(mv, v);
+            }
+        }
+        for (size_t j = 0; j < n; j++)
+            mark_near(mv, list[j], dirty);
+    }
+    return n;
+}
+
 tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
                        const tt_subdivide_options *opt, tt_subdivide_stats *s)
 {
@@ -1006,9 +1125,25 @@ tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
                 mesh->points[3 * i + k] = mv.p1[3 * i + k];
             }
         refresh(&mv, NULL, 0);
+        /* folds at the joints: span and project again (repair_folds),
+         * then what still folds anywhere is held back by halving */
+        uint8_t *set = tt_alloc(ctx, nv + 1);
+        uint32_t *list = tt_alloc(ctx, (nv + 1) * sizeof *list);
+        if (!set || !list) {
+            st = tt_error(ctx, TT_ERR_NOMEM, "fit.c: out of memory for the fold repair of %zu points", nv);
+        } else {
+            memset(check, 0, nf);
+            for (size_t j = 0; j < njf; j++)
+                check[jf[j]] = 1;
+            spanned += repair_folds(ideal, &mv, &rx, check, set, list, tmp);
+            memcpy(mv.p1, mesh->points, 3 * nv * sizeof *mv.p1);
+        }
+        tt_free(ctx, set);
+        tt_free(ctx, list);
         memset(check, 1, nf);
-        folds = unfold(&mv, check, scratch, NULL);
-        if (opt->fit_check)
+        if (!st)
+            folds = unfold(&mv, check, scratch, NULL);
+        if (!st && opt->fit_check)
             st = guard(ctx, &mv, &held, &left);
     }
     size_t moved = 0;

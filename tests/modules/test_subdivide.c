@@ -570,7 +570,11 @@ static tt_tree *joint_tree(tt_context *ctx, double deg, int nk, int straight, do
  * trifurcation and a main vessel with two side branches.  Before the fit
  * projected joint regions onto the closest point and judged folds by the
  * faces around them (not by the normal before the fit), the T's joint p95
- * was 42 %, the Y's, the trifurcation's and main+2's 16-22 %. */
+ * was 42 %, the Y's, the trifurcation's and main+2's 16-22 %.  "thin T
+ * 90" (a child of 0.4 the parent's radius: the tiler's base mesh around it
+ * is distorted, the relaxation ends with folded faces at the crotch) was at
+ * 43 % while the end of the fit held folds back by halving the moves, 0 %
+ * since it spans and projects them again (repair_folds in fit.c). */
 TEST(subdivide_fit_joints_p95)
 {
     static const struct {
@@ -582,7 +586,8 @@ TEST(subdivide_fit_joints_p95)
                  {"Y 2x30", 30, 2, 0, 1.5},
                  {"45 side", 45, 1, 1, 1.0},
                  {"trifurcation 3x45", 45, 3, 0, 1.2},
-                 {"main+2 60", 60, 2, 1, 1.0}};
+                 {"main+2 60", 60, 2, 1, 1.0},
+                 {"thin T 90", 90, 1, 1, 0.8}};
     tt_context *ctx = tt_context_create(NULL);
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
         tt_tree *in = joint_tree(ctx, cases[c].deg, cases[c].nk, cases[c].straight, cases[c].rc), *t = NULL;
