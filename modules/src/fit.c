@@ -20,7 +20,10 @@
  *   weight and limit: weight w(x) = joint_weight + (1 - joint_weight) x and
  *     step limit from max_step_joint (x = 0) to max_step (x = 1) local radii,
  *     x = smoothstep of (distance to the nearest joint centre / its radius)
- *     between blend_start and blend_end (1 without joints).
+ *     between blend_start and blend_end (1 without joints); x = 0 also for
+ *     a vertex within FIT_REACH joint radii of a joint centre that lies
+ *     farther from the ideal surface than max_step (a shallow branch's
+ *     crotch, several joint radii from the centre: beyond_reach).
  *   fold control (local): a face folds when, as the points are now, one of
  *     its corners turns against its own normal, or its normal turns more
  *     than FIT_FOLD_TURN from a face sharing a vertex with it or from its
@@ -32,9 +35,12 @@
  *     children at 30 degrees meet at 120 — so a fold is a face turned back
  *     onto its neighbours, nearer 180.)  During the relaxation a folding face's
  *     vertices stop projecting tangentially and are smoothed in full
- *     (spanning); at the end a face that still folds has the moves of its
- *     vertices halved, then the faces around them are checked again; after
- *     FIT_HALVINGS halvings a vertex stays where subdivision put it.
+ *     (spanning); at the end a face that still folds first has its
+ *     joint-region vertices span and project again (repair_folds: towards
+ *     their neighbours' centroid, then onto the closest point where that
+ *     folds nothing), and only a face that folds after that has the moves
+ *     of its vertices halved, then the faces around them are checked again;
+ *     after FIT_HALVINGS halvings a vertex stays where subdivision put it.
  *   guard (opt->fit_check, local and incremental): face pairs that intersect
  *     after the move but did not before (mesher's exact test over the boxes
  *     swept by the move, tt_selfint_delta) have their vertices' moves halved
@@ -188,6 +194,8 @@ tt_status tt_measure_fidelity(tt_context *ctx, const tt_mesh *mesh, const tt_tre
 }
 
 
+#define FIT_REACH 6.0 /* joint radii: how far from a joint centre a crotch can lie */
+
 /* p within 1.5 radii of an open end of the tree (a root's first section, a
  * leaf's last) whose slab is p's nearest cone: a cap there (tt_tile's caps)
  * lies up to a radius inside the ideal surface's half sphere. */
@@ -205,6 +213,20 @@ static int near_end(const tt_tree *tree, const tt_ideal_info *info, const double
         return 0;
     double dx = p[0] - e->c[0], dy = p[1] - e->c[1], dz = p[2] - e->c[2];
     return dx * dx + dy * dy + dz * dz < 2.25 * e->r * e->r;
+}
+
+/* p (at signed distance d) past the blend zone of a joint but within
+ * FIT_REACH joint radii of its centre, and farther from the ideal surface
+ * than a tube vertex may move: where a shallow branch leaves its parent.
+ * Its crotch lies about (r_parent + r_child) / sin(angle) from the joint
+ * centre (5 joint radii at 23 degrees), beyond blend_end, and the tiler's
+ * bridge from the parent's quad to the child's first ring lies up to 2 r
+ * off the surface there; with a tube's step limit those vertices stayed
+ * where subdivision put them. */
+static int beyond_reach(const tt_ideal_info *info, double d, const tt_subdivide_options *opt)
+{
+    double r = info->radius > 0 ? info->radius : 1.0;
+    return isfinite(d) && fabs(d) > opt->fit_max_step * r && is_joint(info, FIT_REACH);
 }
 
 /* ---- the move along the normal ---------------------------------------- */
@@ -1022,6 +1044,8 @@ tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
         double x = tube_factor(&info, opt->fit_blend_start, opt->fit_blend_end);
         double xl = tube_factor(&info, opt->fit_blend_end, 1.5 * opt->fit_blend_end);
         if (near_end(tree, &info, p)) /* a cap onto the end's half sphere: like a joint */
+            x = xl = 0.0;
+        if (x > 0.0 && beyond_reach(&info, d, opt)) /* a shallow branch's crotch: like a joint */
             x = xl = 0.0;
         double w = opt->fit_joint_weight + (1.0 - opt->fit_joint_weight) * x;
         double r = info.radius > 0 ? info.radius : 1.0;
