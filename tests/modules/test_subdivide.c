@@ -574,7 +574,11 @@ static tt_tree *joint_tree(tt_context *ctx, double deg, int nk, int straight, do
  * 90" (a child of 0.4 the parent's radius: the tiler's base mesh around it
  * is distorted, the relaxation ends with folded faces at the crotch) was at
  * 43 % while the end of the fit held folds back by halving the moves, 0 %
- * since it spans and projects them again (repair_folds in fit.c). */
+ * since it spans and projects them again (repair_folds in fit.c).  "shallow
+ * side 30" (0.4 the parent's radius at 30 degrees: its crotch lies ~4 joint
+ * radii from the joint centre, past the blend zone) had tube p95 8.4 % while
+ * those vertices moved with a tube's step limit, 0 % since they are fitted
+ * like a joint's (beyond_reach). */
 TEST(subdivide_fit_joints_p95)
 {
     static const struct {
@@ -582,12 +586,14 @@ TEST(subdivide_fit_joints_p95)
         double deg;
         int nk, straight;
         double rc;
-    } cases[] = {{"T 90", 90, 1, 1, 1.2},
-                 {"Y 2x30", 30, 2, 0, 1.5},
-                 {"45 side", 45, 1, 1, 1.0},
-                 {"trifurcation 3x45", 45, 3, 0, 1.2},
-                 {"main+2 60", 60, 2, 1, 1.0},
-                 {"thin T 90", 90, 1, 1, 0.8}};
+        size_t min_joint; /* joint vertices at least (a shallow branch has few) */
+    } cases[] = {{"T 90", 90, 1, 1, 1.2, 80},
+                 {"Y 2x30", 30, 2, 0, 1.5, 80},
+                 {"45 side", 45, 1, 1, 1.0, 80},
+                 {"trifurcation 3x45", 45, 3, 0, 1.2, 80},
+                 {"main+2 60", 60, 2, 1, 1.0, 80},
+                 {"thin T 90", 90, 1, 1, 0.8, 80},
+                 {"shallow side 30", 30, 1, 1, 0.8, 30}};
     tt_context *ctx = tt_context_create(NULL);
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
         tt_tree *in = joint_tree(ctx, cases[c].deg, cases[c].nk, cases[c].straight, cases[c].rc), *t = NULL;
@@ -624,7 +630,7 @@ TEST(subdivide_fit_joints_p95)
                cases[c].name, 100 * st.before_fit.joint_p95, 100 * st.after_fit.joint_p95,
                100 * st.after_fit.joint_max, st.after_fit.joint_vertices, 100 * st.after_fit.tube_p95,
                fresh, st.fit_folds_held, st.fit_guard_held);
-        CHECK(st.after_fit.joint_vertices > 80);
+        CHECK(st.after_fit.joint_vertices > cases[c].min_joint);
         CHECK_MSG(st.after_fit.joint_p95 <= 0.05, "%s: joint p95 %.2f %% > 5 %%", cases[c].name,
                   100 * st.after_fit.joint_p95);
         CHECK(st.after_fit.tube_p95 <= 0.01);
