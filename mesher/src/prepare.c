@@ -16,6 +16,9 @@
 #include <math.h>
 #include <string.h>
 
+/* Verification rounds after opt.verify_rounds that only remove branches. */
+#define FINISH_ROUNDS 8
+
 void tt_prepare_options_default(tt_prepare_options *o)
 {
     memset(o, 0, sizeof *o);
@@ -394,11 +397,16 @@ tt_status tt_prepare_with_target(tt_context *ctx, const tt_tree *in,
         /* 6: radius slope on the result and the tree (in build, parents first) */
         if ((st = build(&w, 0, out)))
             goto done;
-        if (round >= opt.verify_rounds || tree_collapses(*out))
+        /* the rounds spent and pairs still left: up to FINISH_ROUNDS more
+         * that only remove the branches taking part (a clean surface rather
+         * than every branch) */
+        const int drop_only = round >= opt.verify_rounds;
+        if (!opt.verify_rounds || round >= opt.verify_rounds + FINISH_ROUNDS ||
+            tree_collapses(*out))
             break;
         /* 7: verify */
         size_t pairs = 0, marked = 0, foreign = 0;
-        if ((st = pp_verify(&w, *out, &pairs, &marked, &foreign))) {
+        if ((st = pp_verify(&w, *out, drop_only, &pairs, &marked, &foreign))) {
             tt_tree_destroy(*out);
             *out = NULL;
             goto done;
@@ -408,7 +416,8 @@ tt_status tt_prepare_with_target(tt_context *ctx, const tt_tree *in,
         local.self_intersections_foreign = foreign;
         if (!pairs || !marked)
             break;
-        local.joints_widened += marked;
+        if (!drop_only)
+            local.joints_widened += marked;
         tt_tree_destroy(*out);
         *out = NULL;
     }

@@ -60,8 +60,12 @@ tt_status pp_uncross(pp_work *w);
 /* prepare_verify.c: tile (or make the caller's surface), find intersecting
  * face pairs and widen the joints they sit at.  *pairs = pairs found,
  * *marked = joints widened (0: nothing more to repair), *foreign = pairs of
- * branches that meet at no joint there (not repaired: a precondition). */
-tt_status pp_verify(pp_work *w, const tt_tree *built, size_t *pairs, size_t *marked,
-                    size_t *foreign);
+ * branches that meet at no joint there (not repaired: a precondition).
+ * drop_only: no widening or merging; of every pair the branch that is not
+ * the root (the smaller subtree when neither is) is removed — the finish
+ * once the verification rounds are spent, which ends clean because every
+ * round removes at least one branch or stops (*marked = 0). */
+tt_status pp_verify(pp_work *w, const tt_tree *built, int drop_only, size_t *pairs,
+                    size_t *marked, size_t *foreign);
 
 #endif

@@ -163,8 +163,32 @@ static tt_status drop_subtree(pp_work *w, int32_t c)
     return TT_OK;
 }
 
-tt_status pp_verify(pp_work *w, const tt_tree *built, size_t *pairs, size_t *marked,
-                    size_t *foreign)
+/* drop_only: of each pair, the working segment to remove (-1: none, both
+ * are one root segment or a removed one) — the child of a parent-child
+ * pair, else the smaller subtree of two, never a root. */
+static int32_t pair_victim(pp_work *w, const tt_tree *built, int32_t a, int32_t b, int32_t *stack)
+{
+    if ((size_t)a >= w->nwmap || (size_t)b >= w->nwmap)
+        return -1;
+    int32_t wa = w->wmap[a], wb = w->wmap[b];
+    if (!w->s[wa].alive || !w->s[wb].alive)
+        return -1;
+    const tt_segment *sg = tt_tree_segments(built);
+    if (wa == wb)
+        return w->s[wa].parent >= 0 ? wa : -1;
+    if (sg[a].parent == b)
+        return wa;
+    if (sg[b].parent == a)
+        return wb;
+    size_t za = w->s[wa].parent >= 0 ? subtree_size(w, wa, stack) : SIZE_MAX;
+    size_t zb = w->s[wb].parent >= 0 ? subtree_size(w, wb, stack) : SIZE_MAX;
+    if (za == SIZE_MAX && zb == SIZE_MAX)
+        return -1;
+    return za <= zb ? wa : wb;
+}
+
+tt_status pp_verify(pp_work *w, const tt_tree *built, int drop_only, size_t *pairs,
+                    size_t *marked, size_t *foreign)
 {
     *pairs = *marked = *foreign = 0;
     tt_mesh m;
@@ -196,6 +220,21 @@ tt_status pp_verify(pp_work *w, const tt_tree *built, size_t *pairs, size_t *mar
     }
     *pairs = n;
     const tt_segment *sg = tt_tree_segments(built);
+    if (drop_only) {
+        int32_t *stack = tt_alloc(w->ctx, (w->n ? w->n : 1) * sizeof *stack);
+        if (!stack) {
+            st = tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory");
+            goto done;
+        }
+        for (size_t i = 0; i < n && i < maxp && !st; i++) {
+            int32_t v = pair_victim(w, built, m.face_segment[pr[2 * i]],
+                                    m.face_segment[pr[2 * i + 1]], stack);
+            if (v >= 0 && !(st = drop_subtree(w, v)))
+                (*marked)++;
+        }
+        tt_free(w->ctx, stack);
+        goto done;
+    }
     for (size_t i = 0; i < n && i < maxp; i++) {
         int32_t j[2];
         for (int k = 0; k < 2; k++)

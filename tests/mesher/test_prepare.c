@@ -425,3 +425,43 @@ TEST(prepare_random_trees_clean_at_level0)
     tt_context_destroy(ctx);
     return 0;
 }
+
+/* With its verification rounds spent, preparation finishes with rounds that
+ * only remove the branches taking part in the pairs left, so even one round
+ * of widening ends clean: the stress trees above (crossing branches, crowded
+ * joints) with verify_rounds = 1.  Without the finish, seed 1 keeps 63
+ * pairs. */
+TEST(prepare_spent_rounds_finish_clean)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    size_t removed = 0;
+    for (uint64_t seed = 1; seed <= 6; seed++) {
+        tt_random_tree_options ro;
+        tt_random_tree_options_default(&ro);
+        ro.seed = seed;
+        ro.target_slabs = 200;
+        ro.max_children = 6;
+        ro.max_branch_angle_deg = 150;
+        ro.curvature_deg = 25;
+        tt_tree *t, *p;
+        CHECK_OK(ctx, tt_tree_random(ctx, &ro, &t));
+        tt_prepare_options o;
+        tt_prepare_options_default(&o);
+        o.verify_rounds = 1;
+        tt_prepare_stats st;
+        CHECK_OK(ctx, tt_prepare(ctx, t, &o, &p, &st));
+        int ok;
+        size_t n = tile_selfint(ctx, p, &ok);
+        CHECK(ok);
+        CHECK_MSG(n == 0, "seed %u: %zu intersecting face pairs after %zu rounds", (unsigned)seed, n,
+                  st.verify_rounds);
+        CHECK(tt_tree_segment_count(p) > 1);
+        removed += st.branches_removed;
+        tt_tree_destroy(p);
+        tt_tree_destroy(t);
+        tt_clear_warnings(ctx);
+    }
+    printf("subtrees removed: %zu\n", removed);
+    tt_context_destroy(ctx);
+    return 0;
+}

@@ -347,7 +347,10 @@ typedef struct tt_prepare_options {
     /* Verification: tile the prepared tree, find intersecting face pairs and
      * widen the joints they sit at (clearance x 1.5 there, merging a short
      * segment into its start joint), then prepare again; at most
-     * verify_rounds times (default 16, 0 = off: the geometric rules only). */
+     * verify_rounds times (default 16, 0 = off: the geometric rules only).
+     * Pairs still left then: up to 8 more rounds that remove, of each pair,
+     * the branch that is not the root (the smaller subtree), each counted in
+     * branches_removed. */
     int verify_rounds;
     double ring_scale;       /* the tiler's ring_scale to verify with (default 1) */
     /* Optional: the surface to verify instead of tt_tile at ring_scale (e.g.
