@@ -1133,13 +1133,25 @@ tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
     /* a relaxing vertex the last round could not bring onto the surface
      * (smoothed away from where it was, and no surface within its limit),
      * and a spanning one farther from the surface than before, go back:
-     * smoothing alone must not make a vertex worse */
+     * smoothing alone must not make a vertex worse — back onto the closest
+     * point from where subdivision put it when that is within its limit
+     * (the folds that makes are repaired below), else back there */
     for (size_t i = 0; !st && i < nv; i++)
         if (rx.active[i] == 1 || rx.active[i] == 2) {
-            const double *p = &mesh->points[3 * i];
+            double *p = &mesh->points[3 * i];
+            const double *o = &mv.p0[3 * i];
             double d = fabs(eval_at(ideal, &rx, i, p));
-            if (rx.active[i] == 1 ? d > 1e-5 * rx.limit[i] : d > fabs(eval_at(ideal, &rx, i, &mv.p0[3 * i])))
-                memcpy(&mesh->points[3 * i], &mv.p0[3 * i], 3 * sizeof(double));
+            if (rx.active[i] == 1 && d <= 1e-5 * rx.limit[i])
+                continue;
+            tt_ideal_info info;
+            double d0 = eval_at_info(ideal, &rx, i, o, &info);
+            if (rx.active[i] == 1 || d > fabs(d0)) {
+                double e2 = 0;
+                for (int k = 0; k < 3; k++)
+                    e2 += (info.closest[k] - o[k]) * (info.closest[k] - o[k]);
+                memcpy(p, isfinite(d0) && e2 <= rx.limit[i] * rx.limit[i] ? info.closest : o,
+                       3 * sizeof(double));
+            }
         }
     if (!st) { /* the full moves, weighted; folds anywhere, then the guard */
         for (size_t i = 0; i < nv; i++)
