@@ -525,12 +525,52 @@ static float median_below(const float *f, size_t n, float lo, float hi)
     return med;
 }
 
-/* The automatic seed: the brightest-tube voxel of the most tubular bright
- * structure.  Multi-scale Hessian objectness (ITK) on a block-averaged copy
- * of the box (at most 250 k voxels, so a whole study stays fast); the window
- * low..high is split into 6-connected components there, the one with the
- * largest sum of objectness wins, and its most tubular voxel is the seed.
- * Returns SIZE_MAX when there is no bright voxel. */
+/* Whether a 26-neighbour of voxel (x, y, z) is brighter than top (bone:
+ * tt_lumen_blocked_ keeps growth away from it). */
+static int near_above(const tt_grid_ *g, const float *f, size_t x, size_t y, size_t z, float top)
+{
+    for (long dz = -1; dz <= 1; ++dz)
+        for (long dy = -1; dy <= 1; ++dy)
+            for (long dx = -1; dx <= 1; ++dx) {
+                long xx = (long)x + dx, yy = (long)y + dy, zz = (long)z + dz;
+                if (xx < 0 || yy < 0 || zz < 0 || xx >= (long)g->dim[0] ||
+                    yy >= (long)g->dim[1] || zz >= (long)g->dim[2])
+                    continue;
+                if (f[tt_grid_index_(g, (size_t)xx, (size_t)yy, (size_t)zz)] > top)
+                    return 1;
+            }
+    return 0;
+}
+
+/* The least value of block j (s^3 voxels of g) of the block grid d. */
+static float block_min(const tt_grid_ *g, const float *f, size_t s, const size_t d[3], size_t j)
+{
+    size_t bx = j % d[0], by = (j / d[0]) % d[1], bz = j / (d[0] * d[1]);
+    float m = INFINITY;
+    for (size_t z = bz * s; z < (bz + 1) * s && z < g->dim[2]; ++z)
+        for (size_t y = by * s; y < (by + 1) * s && y < g->dim[1]; ++y)
+            for (size_t x = bx * s; x < (bx + 1) * s && x < g->dim[0]; ++x)
+                m = fminf(m, f[tt_grid_index_(g, x, y, z)]);
+    return m;
+}
+
+/* The automatic seed: a voxel of the widest bright tube (the aorta of a chest
+ * or abdomen CTA, the portal root of a liver tree).  Multi-scale Hessian
+ * objectness (ITK) with its best scale on a block-averaged copy of the box
+ * (at most 250 k voxels, so a whole study stays fast).  A strong tube voxel
+ * (objectness >= 0.5, in the window low..high) is wide when its best scale is
+ * at least half the widest well-supported one (the largest scale below the
+ * top that >= 5 strong voxels hold); the top scale is left out: a structure
+ * that answers there is as wide as the range or wider (heart chambers, whose
+ * objectness at that scale is as high as a tube's: Frangi's blob term does
+ * not tell them at 4.5 mm blocks).  The wide voxels are split into
+ * 6-connected clusters, the one with the largest sum of objectness x scale^2
+ * (a tube's cross-section along its length) wins, and its voxel of largest
+ * objectness x scale^2 is the seed.  (Scored by the sum of objectness over
+ * bright components, the pulmonary tree won a chest CTA: more tube length.)
+ * Without a wide voxel the bright components are the clusters.  Returns
+ * SIZE_MAX when there is no bright voxel. */
+#define SEED_SCALES 8 /* vesselness scales of the automatic seed, logarithmic */
 static size_t tubular_seed(tt_context *ctx, const tt_grid_ *g, const float *f, float low,
                            float high, const tt_extract_options *o, tt_extract_stats *stats,
                            tt_status *st)
@@ -547,11 +587,12 @@ static size_t tubular_seed(tt_context *ctx, const tt_grid_ *g, const float *f, f
     }
     const size_t nd = d[0] * d[1] * d[2];
     float *v = tt_calloc(ctx, nd, sizeof *v), *ves = tt_alloc(ctx, nd * sizeof *ves);
+    float *sig = tt_alloc(ctx, nd * sizeof *sig);
     uint8_t *state = tt_alloc(ctx, nd);
     size_t *q = tt_alloc(ctx, nd * sizeof *q), *cnt = tt_calloc(ctx, nd, sizeof *cnt);
     size_t best = SIZE_MAX;
     *st = TT_OK;
-    if (!v || !ves || !state || !q || !cnt) {
+    if (!v || !ves || !sig || !state || !q || !cnt) {
         *st = tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for the vesselness copy");
         goto done;
     }
@@ -568,13 +609,13 @@ static size_t tubular_seed(tt_context *ctx, const tt_grid_ *g, const float *f, f
     tt_itk_vesselness_params vp;
     vp.sigma_min_mm = fmax(o->radius_min_mm, 0.5 * hmin_of(sp)) * 0.70710678118654752;
     vp.sigma_max_mm = fmax(o->radius_max_mm * 0.70710678118654752, vp.sigma_min_mm);
-    vp.steps = 3;
+    vp.steps = SEED_SCALES;
     vp.alpha = 0.5;
     vp.beta = 0.5;
     vp.gamma = 50.0; /* HU: Hessian norms of contrast vessels are tens to hundreds */
     vp.threads = o->threads;
     char err[512];
-    if (tt_itk_vesselness(v, d, sp, &vp, ves, NULL, err, sizeof err) != 0) {
+    if (tt_itk_vesselness(v, d, sp, &vp, ves, sig, err, sizeof err) != 0) {
         *st = tt_error(ctx, TT_ERR_INTERNAL, "extract.c: ITK vesselness failed: %s", err);
         goto done;
     }
@@ -583,7 +624,26 @@ static size_t tubular_seed(tt_context *ctx, const tt_grid_ *g, const float *f, f
     memcpy(gd.dim, d, sizeof d);
     memcpy(gd.spacing, sp, sizeof sp);
     tt_lumen_blocked_(&gd, v, low, high, state);
+    /* the widest well-supported scale below the top */
+    const double ratio = vp.sigma_max_mm > vp.sigma_min_mm * 1.0001
+                             ? pow(vp.sigma_max_mm / vp.sigma_min_mm, 1.0 / (SEED_SCALES - 1))
+                             : 1.0;
+    const float top = ratio > 1.0 ? (float)(vp.sigma_max_mm / sqrt(ratio)) : INFINITY;
+    size_t support[SEED_SCALES] = {0};
+    for (size_t i = 0; i < nd; ++i)
+        if (!state[i] && ves[i] >= 0.5f && sig[i] < top && ratio > 1.0) {
+            long l = lround(log(sig[i] / vp.sigma_min_mm) / log(ratio));
+            support[l < 0 ? 0 : l >= SEED_SCALES ? SEED_SCALES - 1 : l]++;
+        }
+    float wide = -1.0f; /* -1: no wide voxel, the bright components are the clusters */
+    for (int l = SEED_SCALES - 1; l >= 0 && wide < 0; --l)
+        if (support[l] >= 5)
+            wide = (float)(0.5 * vp.sigma_min_mm * pow(ratio, l));
+    for (size_t i = 0; i < nd; ++i)
+        if (!state[i] && wide >= 0 && !(ves[i] >= 0.5f && sig[i] >= wide && sig[i] < top))
+            state[i] = 2;
     double best_score = 0;
+    size_t best_start = 0;
     for (size_t s0 = 0; s0 < nd; ++s0) {
         if (state[s0])
             continue;
@@ -593,8 +653,9 @@ static size_t tubular_seed(tt_context *ctx, const tt_grid_ *g, const float *f, f
         state[s0] = 1;
         while (h < tl) {
             size_t i = q[h++];
-            score += ves[i];
-            if (ves[i] > ves[arg])
+            double w = (double)ves[i] * sig[i] * sig[i];
+            score += w;
+            if (w > (double)ves[arg] * sig[arg] * sig[arg])
                 arg = i;
             size_t nb[6];
             int k = tt_grid_neighbours6_(&gd, i, nb);
@@ -607,16 +668,49 @@ static size_t tubular_seed(tt_context *ctx, const tt_grid_ *g, const float *f, f
         if (score > best_score) {
             best_score = score;
             best = arg;
+            best_start = s0;
         }
     }
-    if (best != SIZE_MAX) { /* back to full resolution: the brightest in-window voxel of the block */
+    if (best != SIZE_MAX) { /* among its widest blocks the one of the highest minimum:
+                               all lumen (no wall, no poorly enhanced layer), and
+                               spikes (calcium, noise) do not raise it */
+        const double wmax = (double)ves[best] * sig[best] * sig[best];
+        float best_min = block_min(g, f, s, d, best);
+        size_t h = 0, tl = 0;
+        q[tl++] = best_start;
+        state[best_start] = 3;
+        while (h < tl) {
+            size_t i = q[h++];
+            if ((double)ves[i] * sig[i] * sig[i] >= 0.5 * wmax) {
+                float m = block_min(g, f, s, d, i);
+                if (m > best_min) {
+                    best_min = m;
+                    best = i;
+                }
+            }
+            size_t nb[6];
+            int k = tt_grid_neighbours6_(&gd, i, nb);
+            for (int m = 0; m < k; ++m)
+                if (state[nb[m]] == 1) {
+                    state[nb[m]] = 3;
+                    q[tl++] = nb[m];
+                }
+        }
+    }
+    if (best != SIZE_MAX) { /* back to full resolution: the brightest voxel of the
+                               block where growth may start: in the window and
+                               not next to bone, the window's top raised to the
+                               voxel + 300 HU as from a given seed (tt_extract) */
         size_t bx = best % d[0], by = (best / d[0]) % d[1], bz = best / (d[0] * d[1]);
         size_t fb = SIZE_MAX;
         for (size_t z = bz * s; z < (bz + 1) * s && z < g->dim[2]; ++z)
             for (size_t y = by * s; y < (by + 1) * s && y < g->dim[1]; ++y)
                 for (size_t x = bx * s; x < (bx + 1) * s && x < g->dim[0]; ++x) {
                     size_t i = tt_grid_index_(g, x, y, z);
-                    if (f[i] >= low && f[i] <= high && (fb == SIZE_MAX || f[i] > f[fb]))
+                    float top_i = o->lumen_high_hu == o->lumen_high_hu ? high
+                                                                       : fmaxf(high, f[i] + 300.0f);
+                    if (f[i] >= low && f[i] <= high && (fb == SIZE_MAX || f[i] > f[fb]) &&
+                        !near_above(g, f, x, y, z, top_i))
                         fb = i;
                 }
         best = fb;
@@ -624,6 +718,7 @@ static size_t tubular_seed(tt_context *ctx, const tt_grid_ *g, const float *f, f
 done:
     tt_free(ctx, v);
     tt_free(ctx, ves);
+    tt_free(ctx, sig);
     tt_free(ctx, state);
     tt_free(ctx, q);
     tt_free(ctx, cnt);
@@ -794,6 +889,7 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
         st = tt_error(ctx, TT_ERR_INVALID, "extract.c: lumen window %.0f..%.0f HU is empty", low, high);
         goto done;
     }
+    int tube_root = 0; /* the root at the automatic seed, in the widest tube */
     if (!o.has_seed) {
         size_t size;
         seed = SIZE_MAX;
@@ -801,6 +897,12 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
             seed = tubular_seed(ctx, &g, f, low, high, &o, &stats, &st);
             if (st != TT_OK)
                 goto done;
+            tube_root = seed != SIZE_MAX;
+            if (tube_root) { /* the window as from a given seed */
+                vessel_hu = f[seed];
+                if (!isfinite(o.lumen_high_hu) && vessel_hu + 300.0f > high)
+                    high = vessel_hu + 300.0f;
+            }
         }
         if (seed == SIZE_MAX)
             seed = largest_component(ctx, &g, f, low, high, &size);
@@ -912,8 +1014,13 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
         goto done;
     {
         double root[3] = {0, 0, 0};
-        if (o.has_seed)
+        if (o.has_seed) {
             tt_grid_from_lps_(&g, o.seed, root);
+        } else if (tube_root) {
+            root[0] = (double)(seed % g.dim[0]);
+            root[1] = (double)((seed / g.dim[0]) % g.dim[1]);
+            root[2] = (double)(seed / (g.dim[0] * g.dim[1]));
+        }
         /* the outer wall on the whole volume's voxels: a layer around the
          * lumen may reach beyond the lumen's box */
         tt_outer_wall_ ow;
@@ -928,7 +1035,8 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
         ow.layer_max_rel = 0.9;
         ow.thick_min_vox = 2.0;
         ow.thick_min_rel = 0.2;
-        st = centerlines(ctx, &g, lumen, f, low, &o, o.has_seed, root, o.widening_factor,
+        st = centerlines(ctx, &g, lumen, f, low, &o, o.has_seed || tube_root, root,
+                         o.widening_factor,
                          o.outer_wall ? &ow : NULL, tree, &stats);
         stats.outer_wall_sections = ow.sections;
     }

@@ -555,6 +555,105 @@ TEST(extract_chest_cta_aorta_from_any_seed)
     return 0;
 }
 
+/* Without a seed the automatic seed lands in the aorta (the widest bright
+ * tube of a chest CTA) and the tree is the aortic one: its root and the seed
+ * inside masks/aorta, >= 95 % of its trunk (the aortic path, root to the
+ * section nearest the celiac landmark) inside it and >= 300 mm of it, and
+ * most of the whole centreline inside the aorta or the three supra-aortic
+ * masks.  Before the seed was scored by tube width it took the component's
+ * most tubular voxel, and the tree from there was the pulmonary arterial
+ * one. */
+TEST(extract_chest_cta_automatic_seed_finds_the_aorta)
+{
+    const char *ct_path = tt_test_shared("chest-cta/ct.nii.gz");
+    if (!ct_path)
+        SKIP("../shared/data/chest-cta is absent");
+    char path[4096];
+    snprintf(path, sizeof path, "%s", ct_path);
+    tt_context *ctx = tt_context_create(NULL);
+    tt_volume ct, mask[4];
+    tt_volume_init(&ct);
+    CHECK_OK(ctx, tt_volume_read(ctx, path, NULL, &ct));
+    const char *names[4] = {"aorta", "brachiocephalic_trunk", "common_carotid_artery_left",
+                            "subclavian_artery_left"};
+    for (int i = 0; i < 4; ++i) {
+        char rel[256];
+        snprintf(rel, sizeof rel, "chest-cta/masks/%s.nii.gz", names[i]);
+        const char *mp = tt_test_shared(rel);
+        CHECK(mp != NULL);
+        tt_volume_init(&mask[i]);
+        CHECK_OK(ctx, tt_volume_read(ctx, mp, NULL, &mask[i]));
+    }
+    tt_extract_options eo;
+    tt_extract_options_default(&eo); /* no seed */
+    tt_tree *t = NULL;
+    tt_extract_stats st;
+    CHECK_OK(ctx, tt_extract(ctx, &ct, &eo, &t, &st));
+    const tt_section *sc = tt_tree_sections(t);
+    const tt_segment *sg = tt_tree_segments(t);
+    double all = 0, arterial = 0;
+    for (size_t g = 0; g < tt_tree_segment_count(t); ++g)
+        for (uint32_t k = 1; k < sg[g].count; ++k) {
+            const tt_section *a = sc + sg[g].first + k - 1, *b = a + 1;
+            double d = sqrt((a->c[0] - b->c[0]) * (a->c[0] - b->c[0]) +
+                            (a->c[1] - b->c[1]) * (a->c[1] - b->c[1]) +
+                            (a->c[2] - b->c[2]) * (a->c[2] - b->c[2]));
+            all += d;
+            int in = 0;
+            for (int i = 0; i < 4; ++i)
+                in = in || in_mask(&mask[i], b->c);
+            if (in)
+                arterial += d;
+        }
+    size_t path_seg[4096], npath = aortic_path(t, path_seg, 4096);
+    double plen = 0, pin = 0;
+    for (size_t q = 0; q < npath; ++q)
+        for (uint32_t k = 1; k < sg[path_seg[q]].count; ++k) {
+            const tt_section *x = sc + sg[path_seg[q]].first + k - 1, *y = x + 1;
+            double d = sqrt((x->c[0] - y->c[0]) * (x->c[0] - y->c[0]) +
+                            (x->c[1] - y->c[1]) * (x->c[1] - y->c[1]) +
+                            (x->c[2] - y->c[2]) * (x->c[2] - y->c[2]));
+            plen += d;
+            if (in_mask(&mask[0], y->c))
+                pin += d;
+        }
+    fprintf(stderr, "chest CTA, automatic seed: seed (%.1f, %.1f, %.1f) LPS %s the aorta, root "
+            "(%.1f, %.1f, %.1f) %s; trunk %.0f mm, %.1f %% inside masks/aorta; centreline "
+            "%.0f mm, %.1f %% inside the aorta and supra-aortic masks; %.2f s\n",
+            st.seed_used[0], st.seed_used[1], st.seed_used[2],
+            in_mask(&mask[0], st.seed_used) ? "inside" : "OUTSIDE", sc[0].c[0], sc[0].c[1],
+            sc[0].c[2], in_mask(&mask[0], sc[0].c) ? "inside" : "OUTSIDE", plen,
+            plen > 0 ? 100.0 * pin / plen : 0.0, all, all > 0 ? 100.0 * arterial / all : 0.0,
+            st.seconds_total);
+    CHECK_MSG(in_mask(&mask[0], st.seed_used), "the automatic seed is outside the aorta");
+    CHECK_MSG(in_mask(&mask[0], sc[0].c), "the root is outside the aorta");
+    double in_aorta = length_in(t, &mask[0]);
+    fprintf(stderr, "chest CTA, automatic seed: %.0f mm inside masks/aorta", in_aorta);
+    for (int i = 1; i < 4; ++i)
+        fprintf(stderr, ", %.0f mm inside %s", length_in(t, &mask[i]), names[i]);
+    fprintf(stderr, "\n");
+    for (int l = 0; l < 10; ++l) { /* printed: how near the tree comes to each landmark */
+        double near = INFINITY;
+        for (size_t k = 0; k < tt_tree_section_count(t); ++k)
+            near = fmin(near, sqrt((sc[k].c[0] - lm[l][0]) * (sc[k].c[0] - lm[l][0]) +
+                                   (sc[k].c[1] - lm[l][1]) * (sc[k].c[1] - lm[l][1]) +
+                                   (sc[k].c[2] - lm[l][2]) * (sc[k].c[2] - lm[l][2])));
+        fprintf(stderr, "  %-22s the tree passes %.1f mm away\n", lm_name[l], near);
+    }
+    CHECK_MSG(in_aorta >= 300.0, "only %.0f mm of centreline inside the aorta mask", in_aorta);
+    CHECK_MSG(plen >= 100.0, "the trunk is only %.0f mm long", plen);
+    CHECK_MSG(pin >= 0.95 * plen, "only %.1f %% of the trunk inside the aorta mask",
+              100.0 * pin / plen);
+    CHECK_MSG(arterial >= 0.5 * all, "only %.1f %% of the centreline inside the aortic masks",
+              100.0 * arterial / all);
+    tt_tree_destroy(t);
+    tt_volume_free(&ct);
+    for (int i = 0; i < 4; ++i)
+        tt_volume_free(&mask[i]);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
 TEST(extract_chest_cta_dicom_equals_nifti)
 {
     const char *p = tt_test_shared("chest-cta/ct.nii.gz");
