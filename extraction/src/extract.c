@@ -564,12 +564,17 @@ static float block_min(const tt_grid_ *g, const float *f, size_t s, const size_t
  * that answers there is as wide as the range or wider (heart chambers, whose
  * objectness at that scale is as high as a tube's: Frangi's blob term does
  * not tell them at 4.5 mm blocks).  The wide voxels are split into
- * 6-connected clusters, the one with the largest sum of objectness x scale^2
- * (a tube's cross-section along its length) wins, and its voxel of largest
- * objectness x scale^2 is the seed.  (Scored by the sum of objectness over
- * bright components, the pulmonary tree won a chest CTA: more tube length.)
- * Without a wide voxel the bright components are the clusters.  Returns
- * SIZE_MAX when there is no bright voxel. */
+ * 6-connected clusters and the one with the largest sum of objectness x
+ * scale^2 (a tube's cross-section along its length) wins.  Of its blocks
+ * with at least half its largest objectness x scale^2, the one whose least
+ * voxel is brightest is taken (wholly inside the lumen: not at the wall nor
+ * in a poorly enhanced layer, and calcium or noise spikes do not raise a
+ * minimum as they raise a mean), and in it the brightest voxel growth may
+ * start from (not next to a voxel above the window, whose top tt_extract
+ * raises to the seed + 300 HU as for a given seed).  (Scored by the sum of
+ * objectness over bright components, the pulmonary tree won a chest CTA:
+ * more tube length.)  Without a wide voxel the bright components are the
+ * clusters.  Returns SIZE_MAX when there is no bright voxel. */
 #define SEED_SCALES 8 /* vesselness scales of the automatic seed, logarithmic */
 static size_t tubular_seed(tt_context *ctx, const tt_grid_ *g, const float *f, float low,
                            float high, const tt_extract_options *o, tt_extract_stats *stats,
@@ -697,23 +702,22 @@ static size_t tubular_seed(tt_context *ctx, const tt_grid_ *g, const float *f, f
                 }
         }
     }
-    if (best != SIZE_MAX) { /* back to full resolution: the brightest voxel of the
-                               block where growth may start: in the window and
-                               not next to bone, the window's top raised to the
-                               voxel + 300 HU as from a given seed (tt_extract) */
+    if (best != SIZE_MAX) { /* back to full resolution */
         size_t bx = best % d[0], by = (best / d[0]) % d[1], bz = best / (d[0] * d[1]);
-        size_t fb = SIZE_MAX;
+        size_t fb = SIZE_MAX, any = SIZE_MAX; /* any: the brightest, next to bone or not */
         for (size_t z = bz * s; z < (bz + 1) * s && z < g->dim[2]; ++z)
             for (size_t y = by * s; y < (by + 1) * s && y < g->dim[1]; ++y)
                 for (size_t x = bx * s; x < (bx + 1) * s && x < g->dim[0]; ++x) {
                     size_t i = tt_grid_index_(g, x, y, z);
-                    float top_i = o->lumen_high_hu == o->lumen_high_hu ? high
-                                                                       : fmaxf(high, f[i] + 300.0f);
-                    if (f[i] >= low && f[i] <= high && (fb == SIZE_MAX || f[i] > f[fb]) &&
-                        !near_above(g, f, x, y, z, top_i))
+                    if (!(f[i] >= low && f[i] <= high))
+                        continue;
+                    float top_i = isfinite(o->lumen_high_hu) ? high : fmaxf(high, f[i] + 300.0f);
+                    if (any == SIZE_MAX || f[i] > f[any])
+                        any = i;
+                    if ((fb == SIZE_MAX || f[i] > f[fb]) && !near_above(g, f, x, y, z, top_i))
                         fb = i;
                 }
-        best = fb;
+        best = fb != SIZE_MAX ? fb : any;
     }
 done:
     tt_free(ctx, v);

@@ -556,13 +556,18 @@ TEST(extract_chest_cta_aorta_from_any_seed)
 }
 
 /* Without a seed the automatic seed lands in the aorta (the widest bright
- * tube of a chest CTA) and the tree is the aortic one: its root and the seed
- * inside masks/aorta, >= 95 % of its trunk (the aortic path, root to the
- * section nearest the celiac landmark) inside it and >= 300 mm of it, and
- * most of the whole centreline inside the aorta or the three supra-aortic
- * masks.  Before the seed was scored by tube width it took the component's
- * most tubular voxel, and the tree from there was the pulmonary arterial
- * one. */
+ * tube of a chest CTA) and the tree is the aortic one: the seed and the root
+ * inside masks/aorta, >= 300 mm of centreline inside it, its trunk (the
+ * aortic path: root to the section nearest the celiac landmark) >= 100 mm
+ * and >= 95 % inside it, and >= half of the whole centreline inside the
+ * aorta or the three supra-aortic masks.  Before the seed was scored by tube
+ * width (the sum of objectness of the bright component, then its most
+ * tubular voxel) it lay at the edge of the descending aorta, the tree was
+ * the pulmonary arterial one: root outside, 2 of 2713 mm inside masks/aorta.
+ * Printed, not asserted: the supra-aortic lengths and how near the tree
+ * comes to the report's landmarks (from the seed in the descending aorta
+ * the tree reaches the mid arch and the left subclavian, not the ascending
+ * aorta: README). */
 TEST(extract_chest_cta_automatic_seed_finds_the_aorta)
 {
     const char *ct_path = tt_test_shared("chest-cta/ct.nii.gz");
