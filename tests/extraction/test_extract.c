@@ -560,7 +560,8 @@ TEST(extract_chest_cta_aorta_from_any_seed)
  * inside masks/aorta, >= 300 mm of centreline inside it, its trunk (the
  * aortic path: root to the section nearest the celiac landmark) >= 100 mm
  * and >= 95 % inside it, and >= half of the whole centreline inside the
- * aorta or the three supra-aortic masks.  Before the seed was scored by tube
+ * aorta or the three supra-aortic masks; the DICOM twin seeds at the same
+ * voxel.  Before the seed was scored by tube
  * width (the sum of objectness of the bright component, then its most
  * tubular voxel) it lay at the edge of the descending aorta, the tree was
  * the pulmonary arterial one: root outside, 2 of 2713 mm inside masks/aorta.
@@ -651,6 +652,24 @@ TEST(extract_chest_cta_automatic_seed_finds_the_aorta)
               100.0 * pin / plen);
     CHECK_MSG(arterial >= 0.5 * all, "only %.1f %% of the centreline inside the aortic masks",
               100.0 * arterial / all);
+    const char *dp = tt_test_shared("chest-cta/dicom"); /* its DICOM twin: the same seed */
+    if (dp) {
+        tt_volume dcm;
+        tt_volume_init(&dcm);
+        CHECK_OK(ctx, tt_volume_read(ctx, dp, NULL, &dcm));
+        tt_tree *td = NULL;
+        tt_extract_stats sd;
+        CHECK_OK(ctx, tt_extract(ctx, &dcm, &eo, &td, &sd));
+        double dd = sqrt((sd.seed_used[0] - st.seed_used[0]) * (sd.seed_used[0] - st.seed_used[0]) +
+                         (sd.seed_used[1] - st.seed_used[1]) * (sd.seed_used[1] - st.seed_used[1]) +
+                         (sd.seed_used[2] - st.seed_used[2]) * (sd.seed_used[2] - st.seed_used[2]));
+        fprintf(stderr, "chest CTA DICOM, automatic seed (%.1f, %.1f, %.1f), %.2f mm from the "
+                "NIfTI's; %zu vs %zu segments\n", sd.seed_used[0], sd.seed_used[1],
+                sd.seed_used[2], dd, tt_tree_segment_count(td), tt_tree_segment_count(t));
+        CHECK_MSG(dd < 0.1, "the DICOM series seeds %.1f mm from its NIfTI twin", dd);
+        tt_tree_destroy(td);
+        tt_volume_free(&dcm);
+    }
     tt_tree_destroy(t);
     tt_volume_free(&ct);
     for (int i = 0; i < 4; ++i)
