@@ -18,7 +18,8 @@
  *     relaxation rounds (tangential smoothing, then projecting again) spread
  *     the vertices that bunch on the crease.
  *   weight and limit: weight w(x) = joint_weight + (1 - joint_weight) x and
- *     step limit from max_step_joint (x = 0) to max_step (x = 1) local radii,
+ *     step limit from max_step_joint (x = 0) to max_step (x = 1) local radii
+ *     (towards the joint the radius blends into the joint's, when larger),
  *     x = smoothstep of (distance to the nearest joint centre / its radius)
  *     between blend_start and blend_end (1 without joints); x = 0 also for
  *     a vertex within FIT_REACH joint radii of a joint centre that lies
@@ -1049,7 +1050,14 @@ tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
             x = xl = 0.0;
         double w = opt->fit_joint_weight + (1.0 - opt->fit_joint_weight) * x;
         double r = info.radius > 0 ? info.radius : 1.0;
-        double limit = r * (opt->fit_max_step_joint + (opt->fit_max_step - opt->fit_max_step_joint) * xl);
+        /* in a joint region the step is measured in the joint's radius where
+         * that is larger: around a thin branch on a thick parent the tiler's
+         * base mesh is off by a fraction of the parent's radius, not the
+         * branch's */
+        double rl = r;
+        if (isfinite(info.joint_distance) && info.joint_radius > r)
+            rl = r + (1.0 - xl) * (info.joint_radius - r);
+        double limit = rl * (opt->fit_max_step_joint + (opt->fit_max_step - opt->fit_max_step_joint) * xl);
         rx.start[i] = used;
         rx.limit[i] = limit;
         rx.weight[i] = w;
