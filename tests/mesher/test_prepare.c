@@ -292,6 +292,20 @@ TEST(prepare_tight_bend_sections_do_not_cross)
     return 0;
 }
 
+/* The stress trees: seeded random trees of 200 slabs, branch angles up to
+ * 150 degrees, up to 6 children, bends of up to 25 degrees per slab. */
+static tt_status stress_tree(tt_context *ctx, uint64_t seed, tt_tree **t)
+{
+    tt_random_tree_options ro;
+    tt_random_tree_options_default(&ro);
+    ro.seed = seed;
+    ro.target_slabs = 200;
+    ro.max_children = 6;
+    ro.max_branch_angle_deg = 150;
+    ro.curvature_deg = 25;
+    return tt_tree_random(ctx, &ro, t);
+}
+
 /* Seeded random trees (branch angles up to 150 degrees, up to 6 children,
  * bends of up to 25 degrees per slab) of 200 slabs, most of which break the
  * preconditions (tt_tree_random lets branches cross away from any joint):
@@ -308,15 +322,8 @@ TEST(prepare_random_trees_fewer_self_intersections)
     tt_context *ctx = tt_context_create(NULL);
     size_t raw_total = 0, prep_total = 0;
     for (uint64_t seed = 1; seed <= 6; seed++) {
-        tt_random_tree_options ro;
-        tt_random_tree_options_default(&ro);
-        ro.seed = seed;
-        ro.target_slabs = 200;
-        ro.max_children = 6;
-        ro.max_branch_angle_deg = 150;
-        ro.curvature_deg = 25;
         tt_tree *t, *p;
-        CHECK_OK(ctx, tt_tree_random(ctx, &ro, &t));
+        CHECK_OK(ctx, stress_tree(ctx, seed, &t));
         int ok;
         raw_total += tile_selfint(ctx, t, &ok);
         CHECK(ok);
@@ -436,15 +443,8 @@ TEST(prepare_spent_rounds_finish_clean)
     tt_context *ctx = tt_context_create(NULL);
     size_t removed = 0;
     for (uint64_t seed = 1; seed <= 6; seed++) {
-        tt_random_tree_options ro;
-        tt_random_tree_options_default(&ro);
-        ro.seed = seed;
-        ro.target_slabs = 200;
-        ro.max_children = 6;
-        ro.max_branch_angle_deg = 150;
-        ro.curvature_deg = 25;
         tt_tree *t, *p;
-        CHECK_OK(ctx, tt_tree_random(ctx, &ro, &t));
+        CHECK_OK(ctx, stress_tree(ctx, seed, &t));
         tt_prepare_options o;
         tt_prepare_options_default(&o);
         o.verify_rounds = 1;
