@@ -372,27 +372,39 @@ static void landmark_diameters(const tt_tree *t, const size_t *path_seg, size_t 
     }
 }
 
+/* The chest CTA's masks of the aorta and its three supra-aortic branches. */
+static const char *const chest_mask_names[4] = {"aorta", "brachiocephalic_trunk",
+                                                "common_carotid_artery_left",
+                                                "subclavian_artery_left"};
+
+/* Reads the chest CTA at ct_path and its four masks (chest_mask_names). */
+static int read_chest(tt_context *ctx, const char *ct_path, tt_volume *ct, tt_volume mask[4])
+{
+    char path[4096];
+    snprintf(path, sizeof path, "%s", ct_path); /* tt_test_shared's buffer is reused below */
+    tt_volume_init(ct);
+    for (int i = 0; i < 4; ++i)
+        tt_volume_init(&mask[i]);
+    CHECK_OK(ctx, tt_volume_read(ctx, path, NULL, ct));
+    for (int i = 0; i < 4; ++i) {
+        char rel[256];
+        snprintf(rel, sizeof rel, "chest-cta/masks/%s.nii.gz", chest_mask_names[i]);
+        const char *mp = tt_test_shared(rel);
+        CHECK(mp != NULL);
+        CHECK_OK(ctx, tt_volume_read(ctx, mp, NULL, &mask[i]));
+    }
+    return 0;
+}
+
 TEST(extract_chest_cta_aorta)
 {
     const char *ct_path = tt_test_shared("chest-cta/ct.nii.gz");
     if (!ct_path)
         SKIP("../shared/data/chest-cta is absent");
-    char path[4096];
-    snprintf(path, sizeof path, "%s", ct_path);
     tt_context *ctx = tt_context_create(NULL);
     tt_volume ct, mask[4];
-    tt_volume_init(&ct);
-    CHECK_OK(ctx, tt_volume_read(ctx, path, NULL, &ct));
-    const char *names[4] = {"aorta", "brachiocephalic_trunk", "common_carotid_artery_left",
-                            "subclavian_artery_left"};
-    for (int i = 0; i < 4; ++i) {
-        char rel[256];
-        snprintf(rel, sizeof rel, "chest-cta/masks/%s.nii.gz", names[i]);
-        const char *mp = tt_test_shared(rel);
-        CHECK(mp != NULL);
-        tt_volume_init(&mask[i]);
-        CHECK_OK(ctx, tt_volume_read(ctx, mp, NULL, &mask[i]));
-    }
+    const char *const *names = chest_mask_names;
+    CHECK(!read_chest(ctx, ct_path, &ct, mask));
     tt_extract_options eo;
     tt_extract_options_default(&eo);
     eo.has_seed = 1; /* the mid ascending aorta */
@@ -574,22 +586,10 @@ TEST(extract_chest_cta_automatic_seed_finds_the_aorta)
     const char *ct_path = tt_test_shared("chest-cta/ct.nii.gz");
     if (!ct_path)
         SKIP("../shared/data/chest-cta is absent");
-    char path[4096];
-    snprintf(path, sizeof path, "%s", ct_path);
     tt_context *ctx = tt_context_create(NULL);
     tt_volume ct, mask[4];
-    tt_volume_init(&ct);
-    CHECK_OK(ctx, tt_volume_read(ctx, path, NULL, &ct));
-    const char *names[4] = {"aorta", "brachiocephalic_trunk", "common_carotid_artery_left",
-                            "subclavian_artery_left"};
-    for (int i = 0; i < 4; ++i) {
-        char rel[256];
-        snprintf(rel, sizeof rel, "chest-cta/masks/%s.nii.gz", names[i]);
-        const char *mp = tt_test_shared(rel);
-        CHECK(mp != NULL);
-        tt_volume_init(&mask[i]);
-        CHECK_OK(ctx, tt_volume_read(ctx, mp, NULL, &mask[i]));
-    }
+    const char *const *names = chest_mask_names;
+    CHECK(!read_chest(ctx, ct_path, &ct, mask));
     tt_extract_options eo;
     tt_extract_options_default(&eo); /* no seed */
     tt_tree *t = NULL;
