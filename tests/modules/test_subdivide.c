@@ -533,25 +533,25 @@ TEST(subdivide_fit_bifurcation)
     return 0;
 }
 
-/* bench_fit_joints' trees: a parent along +z (r 2, 0..30 mm) with `nk`
+/* bench_fit_joints' trees: a parent along +z (r rp, 0..30 mm) with `nk`
  * children at `deg` degrees around it (radius rc), or, `straight`, the
- * straight continuation (r 2) plus nk side branches; all sampled every
+ * straight continuation (r rp) plus nk side branches; all sampled every
  * 0.5 mm over 30 mm. */
-static tt_tree *joint_tree(tt_context *ctx, double deg, int nk, int straight, double rc)
+static tt_tree *joint_tree(tt_context *ctx, double rp, double deg, int nk, int straight, double rc)
 {
     tt_tree *t;
     if (tt_tree_create(ctx, &t))
         return NULL;
     tt_section s[61];
     for (int i = 0; i <= 60; i++)
-        s[i] = (tt_section){{0, 0, 0.5 * i}, 2};
+        s[i] = (tt_section){{0, 0, 0.5 * i}, rp};
     int32_t root;
     int bad = tt_tree_add_segment(ctx, t, -1, 61, s, &root) != TT_OK;
     for (int k = -(straight != 0); k < nk && !bad; k++) {
         double a = k < 0 ? 0.0 : deg * 3.14159265358979323846 / 180, phi = 2 * 3.14159265358979323846 * k / nk;
         double d[3] = {sin(a) * cos(phi), sin(a) * sin(phi), cos(a)};
         for (int i = 1; i <= 60; i++)
-            s[i - 1] = (tt_section){{d[0] * 0.5 * i, d[1] * 0.5 * i, 30 + d[2] * 0.5 * i}, k < 0 ? 2 : rc};
+            s[i - 1] = (tt_section){{d[0] * 0.5 * i, d[1] * 0.5 * i, 30 + d[2] * 0.5 * i}, k < 0 ? rp : rc};
         bad = tt_tree_add_segment(ctx, t, root, 60, s, NULL) != TT_OK;
     }
     if (bad) {
@@ -578,7 +578,11 @@ static tt_tree *joint_tree(tt_context *ctx, double deg, int nk, int straight, do
  * side 30" (0.4 the parent's radius at 30 degrees: its crotch lies ~4 joint
  * radii from the joint centre, past the blend zone) had tube p95 8.4 % while
  * those vertices moved with a tube's step limit, 0 % since they are fitted
- * like a joint's (beyond_reach). */
+ * like a joint's (beyond_reach).  "thin side 38" (0.88 on a parent of 2.5,
+ * fitted to the fit target as the pipeline does) was at 18.6 % with the
+ * halving, 13.5 % with the repair, 5.6 % once unreached vertices went onto
+ * the closest point from where they started, 0 % since the joint region's
+ * step limit is measured in the joint's radius. */
 TEST(subdivide_fit_joints_p95)
 {
     static const struct {
@@ -587,16 +591,21 @@ TEST(subdivide_fit_joints_p95)
         int nk, straight;
         double rc;
         size_t min_joint; /* joint vertices at least (a shallow branch has few) */
-    } cases[] = {{"T 90", 90, 1, 1, 1.2, 80},
-                 {"Y 2x30", 30, 2, 0, 1.5, 80},
-                 {"45 side", 45, 1, 1, 1.0, 80},
-                 {"trifurcation 3x45", 45, 3, 0, 1.2, 80},
-                 {"main+2 60", 60, 2, 1, 1.0, 80},
-                 {"thin T 90", 90, 1, 1, 0.8, 80},
-                 {"shallow side 30", 30, 1, 1, 0.8, 30}};
+        double rp;        /* the parent's radius */
+        int to_target;    /* fit to tt_prepare_with_target's fit target, as the
+                             pipeline does (else to the prepared tree) */
+    } cases[] = {{"T 90", 90, 1, 1, 1.2, 80, 2, 0},
+                 {"Y 2x30", 30, 2, 0, 1.5, 80, 2, 0},
+                 {"45 side", 45, 1, 1, 1.0, 80, 2, 0},
+                 {"trifurcation 3x45", 45, 3, 0, 1.2, 80, 2, 0},
+                 {"main+2 60", 60, 2, 1, 1.0, 80, 2, 0},
+                 {"thin T 90", 90, 1, 1, 0.8, 80, 2, 0},
+                 {"shallow side 30", 30, 1, 1, 0.8, 30, 2, 0},
+                 {"thin side 38", 38, 1, 1, 0.88, 80, 2.5, 1}};
     tt_context *ctx = tt_context_create(NULL);
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
-        tt_tree *in = joint_tree(ctx, cases[c].deg, cases[c].nk, cases[c].straight, cases[c].rc), *t = NULL;
+        tt_tree *in = joint_tree(ctx, cases[c].rp, cases[c].deg, cases[c].nk, cases[c].straight, cases[c].rc),
+                *t = NULL, *fit_target = NULL;
         CHECK(in);
         tt_subdivide_options opt;
         tt_subdivide_options_default(&opt);
@@ -605,7 +614,11 @@ TEST(subdivide_fit_joints_p95)
         opt.fit = TT_FIT_NONE; /* the prepare stage verifies the plain surface */
         po.surface = tt_prepare_subdivided_surface;
         po.surface_user = &opt;
-        CHECK_OK(ctx, tt_prepare(ctx, in, &po, &t, NULL));
+        if (cases[c].to_target)
+            CHECK_OK(ctx, tt_prepare_with_target(ctx, in, &po, &t, &fit_target, NULL));
+        else
+            CHECK_OK(ctx, tt_prepare(ctx, in, &po, &t, NULL));
+        const tt_tree *goal = fit_target ? fit_target : t;
         opt.fit = TT_FIT_IDEAL;
         tt_tile_options to;
         tt_tile_options_default(&to);
@@ -616,9 +629,9 @@ TEST(subdivide_fit_joints_p95)
         tt_mesh_init(&out);
         CHECK_OK(ctx, tt_tile(ctx, t, &to, &base, NULL));
         tt_subdivide_stats st;
-        CHECK_OK(ctx, tt_subdivide(ctx, &base, t, &opt, &out, &st));
+        CHECK_OK(ctx, tt_subdivide(ctx, &base, goal, &opt, &out, &st));
         opt.fit = TT_FIT_NONE;
-        CHECK_OK(ctx, tt_subdivide(ctx, &base, t, &opt, &plain, NULL));
+        CHECK_OK(ctx, tt_subdivide(ctx, &base, goal, &opt, &plain, NULL));
         size_t np = 0, nfit = 0;
         uint64_t *kp = pair_keys(ctx, &plain, &np), *kf = pair_keys(ctx, &out, &nfit);
         CHECK(kp && kf);
@@ -644,6 +657,7 @@ TEST(subdivide_fit_joints_p95)
         tt_mesh_free(&plain);
         tt_mesh_free(&out);
         tt_tree_destroy(t);
+        tt_tree_destroy(fit_target);
         tt_tree_destroy(in);
     }
     tt_context_destroy(ctx);
