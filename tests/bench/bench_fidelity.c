@@ -24,6 +24,7 @@
  * p95 <= 15 %. */
 #include "tubetree/mesher.h"
 #include "../../mesher/src/selfint.h"
+#include "../prepare_fixture.h"
 #ifndef TT_MESHER_ONLY
 #include "tubetree/modules.h"
 #endif
@@ -330,6 +331,72 @@ static tt_tree *main_and_side(tt_context *ctx, double a_deg, int nside, double r
     return t;
 }
 
+/* The family of the clean-surface guarantee (tests/prepare_fixture.h: random
+ * trees that meet the preconditions, up to 6 children, branch angles up to
+ * 150 degrees, tight bends, radius jumps): n trees at level 2, against the
+ * input and against the fit target — the median and the worst tree of each
+ * figure (FIDELITY_TREES=1 in the environment: a line per tree). */
+static void guarantee_family(tt_context *ctx, size_t n)
+{
+#ifndef TT_MESHER_ONLY
+    /* per tree: [0] against the input, [1] against the fit target */
+    double *v[2][3];
+    int ok = 1;
+    for (int a = 0; a < 2; a++)
+        for (int b = 0; b < 3; b++)
+            ok &= (v[a][b] = malloc(n * sizeof(double))) != NULL;
+    size_t used = 0, selfint = 0, kept = 0, all = 0;
+    for (uint64_t seed = 1; ok && used < n && seed <= 50 * n; seed++) {
+        tt_tree *t = guarantee_tree(ctx, seed), *p = NULL, *fit = NULL;
+        if (!t)
+            continue;
+        tt_prepare_stats ps;
+        tt_mesh m;
+        tt_mesh_init(&m);
+        zones z[2];
+        if (!prepare_for(ctx, t, 2, &p, &fit, &ps) && !make_mesh(ctx, p, fit, 2, &m) &&
+            !measure_zones(ctx, &m, t, &z[0]) && !measure_zones(ctx, &m, fit, &z[1])) {
+            size_t si = 0, k, a;
+            tt_mesh_self_intersections_(ctx, &m, &si);
+            leaf_tips(ctx, t, p, &k, &a);
+            selfint += si, kept += k, all += a;
+            if (getenv("FIDELITY_TREES")) /* one line per tree */
+                printf("  seed %3llu%s: vs input tube p95 %6.2f joint p95 %6.2f, vs fit target %6.2f "
+                       "/ %6.2f %%, leaf ends %zu of %zu, branches removed %zu\n",
+                       (unsigned long long)seed, seed % 2 ? " (radius jumps)" : "               ",
+                       z[0].tube_p95, z[0].joint_p95, z[1].tube_p95, z[1].joint_p95, k, a,
+                       ps.branches_removed);
+            for (int w = 0; w < 2; w++) {
+                v[w][0][used] = z[w].tube_mean;
+                v[w][1][used] = z[w].tube_p95;
+                v[w][2][used] = z[w].joint_vertices ? z[w].joint_p95 : 0.0;
+            }
+            used++;
+        }
+        tt_mesh_free(&m);
+        tt_tree_destroy(p);
+        tt_tree_destroy(fit);
+        tt_tree_destroy(t);
+        tt_clear_warnings(ctx);
+    }
+    for (int w = 0; w < 2 && used; w++) {
+        for (int b = 0; b < 3; b++)
+            qsort(v[w][b], used, sizeof(double), cmp);
+        printf("guarantee family, %zu trees, L2 vs %-10s (median / worst tree): tube mean %.2f / "
+               "%.2f %%  p95 %.2f / %.2f %%  joint p95 %.2f / %.2f %%\n",
+               used, w ? "fit target" : "the input", v[w][0][used / 2], v[w][0][used - 1],
+               v[w][1][used / 2], v[w][1][used - 1], v[w][2][used / 2], v[w][2][used - 1]);
+    }
+    printf("guarantee family: selfint %zu, leaf ends kept %zu of %zu\n", selfint, kept, all);
+    for (int a = 0; a < 2; a++)
+        for (int b = 0; b < 3; b++)
+            free(v[a][b]);
+#else
+    (void)ctx;
+    (void)n;
+#endif
+}
+
 int main(int argc, char **argv)
 {
     while (argc > 1 && (!strcmp(argv[1], "--no-verify") || !strcmp(argv[1], "--fit-prepared"))) {
@@ -363,6 +430,7 @@ int main(int argc, char **argv)
         if (!tt_tree_random(ctx, &ro, &t))
             run_case(ctx, name, t);
     }
+    guarantee_family(ctx, 25);
 #ifndef TT_MESHER_ONLY
     const char *dir = argc > 1 ? argv[1] : TT_SHARED_DATA_DEFAULT;
     const char *files[] = {"simvascular-demo-centerlines.vtp", "simvascular-rom-centerlines.vtp"};
