@@ -196,6 +196,10 @@ tt_status tt_measure_fidelity(tt_context *ctx, const tt_mesh *mesh, const tt_tre
 
 
 #define FIT_REACH 6.0 /* joint radii: how far from a joint centre a crotch can lie */
+/* local radii: a vertex near a joint (within FIT_REACH) this far off the
+ * ideal surface lies on the tiler's bridge to a shallow branch, not on a tube
+ * (the tube step limit, fit_max_step, may be larger) */
+#define FIT_BRIDGE_OFF 0.1
 
 /* p within 1.5 radii of an open end of the tree (a root's first section, a
  * leaf's last) whose slab is p's nearest cone: a cap there (tt_tile's caps)
@@ -218,7 +222,8 @@ static int near_end(const tt_tree *tree, const tt_ideal_info *info, const double
 
 /* p (at signed distance d) past the blend zone of a joint but within
  * FIT_REACH joint radii of its centre, and farther from the ideal surface
- * than a tube vertex may move: where a shallow branch leaves its parent.
+ * than a tube vertex may move (or FIT_BRIDGE_OFF): where a shallow branch
+ * leaves its parent.
  * Its crotch lies about (r_parent + r_child) / sin(angle) from the joint
  * centre (5 joint radii at 23 degrees), beyond blend_end, and the tiler's
  * bridge from the parent's quad to the child's first ring lies up to 2 r
@@ -227,7 +232,8 @@ static int near_end(const tt_tree *tree, const tt_ideal_info *info, const double
 static int beyond_reach(const tt_ideal_info *info, double d, const tt_subdivide_options *opt)
 {
     double r = info->radius > 0 ? info->radius : 1.0;
-    return isfinite(d) && fabs(d) > opt->fit_max_step * r && is_joint(info, FIT_REACH);
+    return isfinite(d) && fabs(d) > fmin(opt->fit_max_step, FIT_BRIDGE_OFF) * r &&
+           is_joint(info, FIT_REACH);
 }
 
 /* ---- the move along the normal ---------------------------------------- */

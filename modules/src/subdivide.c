@@ -54,7 +54,7 @@ void tt_subdivide_options_default(tt_subdivide_options *opt)
     opt->fit_blend_end = 2.0;
     opt->fit_joint_weight = 1.0;
     opt->fit_check = 1;
-    opt->fit_max_step = 0.1;
+    opt->fit_max_step = 0.3;
     opt->fit_max_step_joint = 1.0;
     opt->fit_iterations = 16;
     opt->fit_relax = 8; /* a T's crotch needs 5 rounds to come onto the crease */

@@ -362,10 +362,12 @@ static void guarantee_family(tt_context *ctx, size_t n)
             selfint += si, kept += k, all += a;
             if (getenv("FIDELITY_TREES")) /* one line per tree */
                 printf("  seed %3llu%s: vs input tube p95 %6.2f joint p95 %6.2f, vs fit target %6.2f "
-                       "/ %6.2f %%, leaf ends %zu of %zu, branches removed %zu\n",
+                       "/ %6.2f %%, leaf ends %zu of %zu; removed %zu, merged %zu, moved %zu, "
+                       "short leaves %zu, widened %zu\n",
                        (unsigned long long)seed, seed % 2 ? " (radius jumps)" : "               ",
                        z[0].tube_p95, z[0].joint_p95, z[1].tube_p95, z[1].joint_p95, k, a,
-                       ps.branches_removed);
+                       ps.branches_removed, ps.joints_merged, ps.parallel_siblings,
+                       ps.short_leaves_removed, ps.joints_widened);
             for (int w = 0; w < 2; w++) {
                 v[w][0][used] = z[w].tube_mean;
                 v[w][1][used] = z[w].tube_p95;

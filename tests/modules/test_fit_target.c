@@ -101,7 +101,10 @@ TEST(fit_target_y_joint_p95_vs_input)
  * as the prepare stage does (verifying the plain level-2 surface), then
  * fitted to their fit target: no intersecting face pair, an oriented
  * 2-manifold, and the fit's own count of new pairs is 0 — the fit's guard
- * keeps what verification made clean, whatever the target. */
+ * keeps what verification made clean, whatever the target.  Tube parts are
+ * exact against the target (p95 <= 1 %), also where preparation lowered a
+ * radius jump (every other tree): with a tube step limit of 0.1 r (the
+ * default before) seeds 17, 35, 49 and 59 stayed 11-13 % off. */
 TEST(fit_target_random_trees_clean_at_level2)
 {
     tt_context *ctx = tt_context_create(NULL);
@@ -135,6 +138,8 @@ TEST(fit_target_random_trees_clean_at_level2)
         CHECK(ss.fitted);
         moved += ss.moved_vertices;
         CHECK_EQ(ss.fit_new_intersections, 0);
+        CHECK_MSG(ss.after_fit.tube_p95 <= 0.01, "seed %u: tube p95 %.2f %% against the fit target",
+                  (unsigned)seed, 100 * ss.after_fit.tube_p95);
         size_t n = 1;
         CHECK_OK(ctx, tt_mesh_self_intersections_(ctx, &m, &n));
         CHECK_MSG(n == 0, "seed %u: %zu intersecting face pairs at level 2 fitted to the target",

@@ -47,7 +47,7 @@ typedef struct tt_subdivide_options {
                               neighbourhoods) have their moves halved until none is
                               left (default 1)                                        */
     double fit_max_step;   /* largest move of one vertex along its normal, in local
-                              radii, on tube parts (default 0.1)                      */
+                              radii, on tube parts (default 0.3)                      */
     double fit_max_step_joint; /* the same closer than blend_start (default 1)        */
     int fit_iterations;    /* distance evaluations per vertex to find the ideal surface
                               along its normal (default 16)                           */
