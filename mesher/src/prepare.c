@@ -458,6 +458,7 @@ tt_status tt_prepare_with_target(tt_context *ctx, const tt_tree *in,
             {"sections removed in tight bends", local.crossing_sections_removed},
             {"slabs whose cross-sections still cross", local.crossing_unresolved},
             {"joints widened against self-intersections", local.joints_widened},
+            {"branches removed against self-intersections", local.branches_removed},
             {"self-intersecting face pairs left", local.self_intersections_left},
             {"of them between branches that meet at no joint there (crossing or touching "
              "vessels: not repaired)", local.self_intersections_foreign},

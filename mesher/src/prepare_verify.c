@@ -149,16 +149,24 @@ static tt_status drop_subtree(pp_work *w, int32_t c)
     int32_t *stack = tt_alloc(w->ctx, (w->n ? w->n : 1) * sizeof *stack);
     if (!stack)
         return tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory");
-    size_t top = 0;
+    size_t top = 0, segments = 0;
     stack[top++] = c;
     while (top) {
         int32_t s = stack[--top];
         w->s[s].alive = 0;
+        segments++;
         for (int32_t k = w->first_child[s]; k >= 0; k = w->next_sib[k])
             stack[top++] = k;
     }
     tt_free(w->ctx, stack);
     w->st->branches_removed++;
+    /* p[0] is the joint (a child's copy of its parent's end), p[1] its own */
+    const pp_seg *g = &w->s[c];
+    const tt_section *a = &g->p[0], *b = &g->p[g->n > 1 ? 1 : 0];
+    tt_warn(w->ctx,
+            "prepare: removed the branch leaving (%.1f, %.1f, %.1f) mm, radius %.2f mm (%zu "
+            "segment%s) to end self-intersections",
+            a->c[0], a->c[1], a->c[2], b->r, segments, segments == 1 ? "" : "s");
     pp_children(w);
     return TT_OK;
 }

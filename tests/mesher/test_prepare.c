@@ -437,7 +437,7 @@ TEST(prepare_random_trees_clean_at_level0)
  * only remove the branches taking part in the pairs left, so even one round
  * of widening ends clean: the stress trees above (crossing branches, crowded
  * joints) with verify_rounds = 1.  Without the finish, seed 1 keeps 63
- * pairs. */
+ * pairs.  Every removed branch is named in a warning. */
 TEST(prepare_spent_rounds_finish_clean)
 {
     tt_context *ctx = tt_context_create(NULL);
@@ -456,6 +456,10 @@ TEST(prepare_spent_rounds_finish_clean)
         CHECK_MSG(n == 0, "seed %u: %zu intersecting face pairs after %zu rounds", (unsigned)seed, n,
                   st.verify_rounds);
         CHECK(tt_tree_segment_count(p) > 1);
+        size_t named = 0; /* a warning names each removed branch */
+        for (size_t i = 0; i < tt_warning_count(ctx); i++)
+            named += strncmp(tt_warning(ctx, i), "prepare: removed the branch leaving (", 37) == 0;
+        CHECK_EQ(named, st.branches_removed);
         removed += st.branches_removed;
         tt_tree_destroy(p);
         tt_tree_destroy(t);
