@@ -25,6 +25,7 @@
 #include "tubetree/mesher.h"
 #include "../../mesher/src/selfint.h"
 #include "../prepare_fixture.h"
+#include "joint_fixture.h"
 #ifndef TT_MESHER_ONLY
 #include "tubetree/modules.h"
 #endif
@@ -289,47 +290,6 @@ static tt_tree *arc(tt_context *ctx, double R, double r)
     return polyline(ctx, n, s);
 }
 
-/* parent along +z; nk children at angle a around it, dense */
-static tt_tree *star(tt_context *ctx, double a_deg, int nk, double rp, double rc)
-{
-    tt_tree *t;
-    if (tt_tree_create(ctx, &t))
-        return NULL;
-    tt_section s[200];
-    for (int i = 0; i <= 60; i++)
-        s[i] = (tt_section){{0, 0, 0.5 * i}, rp};
-    int32_t root;
-    if (tt_tree_add_segment(ctx, t, -1, 61, s, &root))
-        return NULL;
-    double a = a_deg * PI / 180;
-    for (int k = 0; k < nk; k++) {
-        double phi = 2 * PI * k / nk, d[3] = {sin(a) * cos(phi), sin(a) * sin(phi), cos(a)};
-        if (k == 0 && nk == 1) d[0] = 0, d[1] = 0, d[2] = 1;
-        for (int i = 1; i <= 60; i++)
-            s[i - 1] = (tt_section){{d[0] * 0.5 * i, d[1] * 0.5 * i, 30 + d[2] * 0.5 * i}, rc};
-        if (tt_tree_add_segment(ctx, t, root, 60, s, NULL))
-            return NULL;
-    }
-    return t;
-}
-
-/* the straight continuation plus nk - 1 side branches at angle a */
-static tt_tree *main_and_side(tt_context *ctx, double a_deg, int nside, double rp, double rc)
-{
-    tt_tree *t = star(ctx, 0, 1, rp, rp);
-    if (!t)
-        return NULL;
-    tt_section s[80];
-    double a = a_deg * PI / 180;
-    for (int k = 0; k < nside; k++) {
-        double phi = 2 * PI * k / nside, d[3] = {sin(a) * cos(phi), sin(a) * sin(phi), cos(a)};
-        for (int i = 1; i <= 60; i++)
-            s[i - 1] = (tt_section){{d[0] * 0.5 * i, d[1] * 0.5 * i, 30 + d[2] * 0.5 * i}, rc};
-        if (tt_tree_add_segment(ctx, t, 0, 60, s, NULL))
-            return NULL;
-    }
-    return t;
-}
 
 /* The family of the clean-surface guarantee (tests/prepare_fixture.h: random
  * trees that meet the preconditions, up to 6 children, branch angles up to

@@ -20,59 +20,12 @@
  * test) and orientation.  Figures only; the target (issue 4): joint p95 <= 5 %. */
 #define _POSIX_C_SOURCE 200809L
 #include "tubetree/modules.h"
+#include "joint_fixture.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-#define PI 3.14159265358979323846
-
-/* parent along +z from 0 to 30; nk children at angle a around it */
-static tt_tree *star(tt_context *ctx, double a_deg, int nk, double rp, double rc)
-{
-    tt_tree *t;
-    if (tt_tree_create(ctx, &t))
-        return NULL;
-    tt_section s[80];
-    for (int i = 0; i <= 60; i++)
-        s[i] = (tt_section){{0, 0, 0.5 * i}, rp};
-    int32_t root;
-    if (tt_tree_add_segment(ctx, t, -1, 61, s, &root))
-        goto fail;
-    double a = a_deg * PI / 180;
-    for (int k = 0; k < nk; k++) {
-        double phi = 2 * PI * k / nk, d[3] = {sin(a) * cos(phi), sin(a) * sin(phi), cos(a)};
-        for (int i = 1; i <= 60; i++)
-            s[i - 1] = (tt_section){{d[0] * 0.5 * i, d[1] * 0.5 * i, 30 + d[2] * 0.5 * i}, rc};
-        if (tt_tree_add_segment(ctx, t, root, 60, s, NULL))
-            goto fail;
-    }
-    return t;
-fail:
-    tt_tree_destroy(t);
-    return NULL;
-}
-
-/* the straight continuation (radius rp) plus nside branches at angle a */
-static tt_tree *main_and_side(tt_context *ctx, double a_deg, int nside, double rp, double rc)
-{
-    tt_tree *t = star(ctx, 0, 1, rp, rp);
-    if (!t)
-        return NULL;
-    tt_section s[80];
-    double a = a_deg * PI / 180;
-    for (int k = 0; k < nside; k++) {
-        double phi = 2 * PI * k / nside, d[3] = {sin(a) * cos(phi), sin(a) * sin(phi), cos(a)};
-        for (int i = 1; i <= 60; i++)
-            s[i - 1] = (tt_section){{d[0] * 0.5 * i, d[1] * 0.5 * i, 30 + d[2] * 0.5 * i}, rc};
-        if (tt_tree_add_segment(ctx, t, 0, 60, s, NULL)) {
-            tt_tree_destroy(t);
-            return NULL;
-        }
-    }
-    return t;
-}
 
 /* |d| / r of the joint vertices against `target`: share under 5 %, count
  * at or over 25 %. */
