@@ -75,6 +75,12 @@ tt_status tt_skeleton_branches_(tt_context *ctx, const tt_grid_ *g, const uint8_
                                 tt_branches_ *out);
 void tt_branches_free_(tt_context *ctx, tt_branches_ *b);
 
+/* cross_section.c: t = the unit tangent, e1, e2 = unit vectors spanning the
+ * plane normal to it (computed as well when the tangent has no length, then
+ * 0 is returned and they are not usable); the median of v[n] (sorts v). */
+int tt_section_plane_(const double tangent[3], double t[3], double e1[3], double e2[3]);
+double tt_median_(double *v, size_t n);
+
 /* outer_wall.c: the outer wall around a lumen inside a layer of poorly
  * enhanced blood or thrombus, found on the volume's HU. */
 typedef struct tt_outer_wall_ {

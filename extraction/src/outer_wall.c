@@ -50,35 +50,6 @@
 #define NRAYS 32
 #define WINDOW TT_OUTER_WINDOW_
 
-static void cross(const double a[3], const double b[3], double c[3])
-{
-    c[0] = a[1] * b[2] - a[2] * b[1];
-    c[1] = a[2] * b[0] - a[0] * b[2];
-    c[2] = a[0] * b[1] - a[1] * b[0];
-}
-
-static int unit(double v[3])
-{
-    double l = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    if (!(l > 0))
-        return 0;
-    for (int a = 0; a < 3; ++a)
-        v[a] /= l;
-    return 1;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static double median(double *v, size_t n)
-{
-    qsort(v, n, sizeof *v, cmp_double);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 /* Mean of three samples step apart along the ray (noise), NAN outside. */
 static double sample3(const tt_outer_wall_ *w, const double c[3], const double du[3], double t,
                       double step)
@@ -232,17 +203,9 @@ static int fit_circle(const double *x, const double *y, const uint8_t *use, int 
 static int outer_section(const tt_outer_wall_ *w, const double c[3], const double t_in[3],
                          double r, double hmin, double *R_out, double c_out[3])
 {
-    double t[3] = {t_in[0], t_in[1], t_in[2]}, e1[3], e2[3];
-    if (!unit(t))
+    double t[3], e1[3], e2[3];
+    if (!tt_section_plane_(t_in, t, e1, e2))
         return 0;
-    double h[3] = {1, 0, 0};
-    if (fabs(t[0]) > 0.9) {
-        h[0] = 0;
-        h[1] = 1;
-    }
-    cross(h, t, e1);
-    unit(e1);
-    cross(t, e1, e2);
     double ci[3];
     if (!tt_grid_from_lps_(w->g, c, ci))
         return 0;
@@ -312,10 +275,10 @@ static int outer_section(const tt_outer_wall_ *w, const double c[3], const doubl
     for (int k = 0; k < NRAYS; ++k)
         if (use[k])
             d[m++] = hypot(x[k] - cx, y[k] - cy);
-    R = median(d, (size_t)m);
+    R = tt_median_(d, (size_t)m);
     for (int k = 0; k < m; ++k)
         d[k] = fabs(d[k] - R);
-    double resid = median(d, (size_t)m), off = hypot(cx, cy);
+    double resid = tt_median_(d, (size_t)m), off = hypot(cx, cy);
     if (resid > 0.1 * R + 0.5 * hmin || off + r > R + hmin || R > cap)
         return 0;
     /* the blur of an edge spans the coarsest spacing */
@@ -395,13 +358,13 @@ tt_status tt_outer_wall_branch_(tt_context *ctx, tt_outer_wall_ *w, const tt_gri
         for (size_t q = a; q <= b; ++q)
             if (ok[q])
                 buf[j++] = R[q];
-        newr[k] = fmax(r[k], median(buf, j));
+        newr[k] = fmax(r[k], tt_median_(buf, j));
         for (int e = 0; e < 3; ++e) {
             j = 0;
             for (size_t q = a; q <= b; ++q)
                 if (ok[q])
                     buf[j++] = shift[q][e];
-            s[e] = median(buf, j);
+            s[e] = tt_median_(buf, j);
         }
         memcpy(sh[k], s, sizeof s);
         w->sections++;

@@ -67,39 +67,12 @@ static double ray(const field_ *F, const double c[3], const double u[3], double 
     return -1.0;
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-static void normalize(double v[3])
-{
-    double l = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    if (l > 0)
-        for (int a = 0; a < 3; ++a)
-            v[a] /= l;
-}
-
 /* Re-centre c (in place) in the plane normal to t and return the radius,
  * or -1 when the rays do not see a closed boundary. */
 static double section(const field_ *F, double c[3], const double t_in[3], double r0, int iters)
 {
-    double t[3] = {t_in[0], t_in[1], t_in[2]};
-    normalize(t);
-    double e1[3], e2[3];
-    double h[3] = {1, 0, 0};
-    if (fabs(t[0]) > 0.9) {
-        h[0] = 0;
-        h[1] = 1;
-    }
-    e1[0] = h[1] * t[2] - h[2] * t[1];
-    e1[1] = h[2] * t[0] - h[0] * t[2];
-    e1[2] = h[0] * t[1] - h[1] * t[0];
-    normalize(e1);
-    e2[0] = t[1] * e1[2] - t[2] * e1[1];
-    e2[1] = t[2] * e1[0] - t[0] * e1[2];
-    e2[2] = t[0] * e1[1] - t[1] * e1[0];
+    double t[3], e1[3], e2[3];
+    tt_section_plane_(t_in, t, e1, e2);
     double rmax = fmax(3.0 * r0, r0 + 4.0 * F->hmin);
     double radius = -1.0;
     for (int it = 0; it <= iters; ++it) {
@@ -115,8 +88,7 @@ static double section(const field_ *F, double c[3], const double t_in[3], double
         }
         if (ok < NRAYS / 2)
             return radius;
-        qsort(sorted, (size_t)ok, sizeof *sorted, cmp_double);
-        double med = ok % 2 ? sorted[ok / 2] : 0.5 * (sorted[ok / 2 - 1] + sorted[ok / 2]);
+        double med = tt_median_(sorted, (size_t)ok);
         radius = med;
         if (it == iters)
             break;
