@@ -25,7 +25,7 @@
 #include "tubetree/mesher.h"
 #include "../../mesher/src/selfint.h"
 #include "../prepare_fixture.h"
-#include "joint_fixture.h"
+#include "../joint_fixture.h"
 #ifndef TT_MESHER_ONLY
 #include "tubetree/modules.h"
 #endif

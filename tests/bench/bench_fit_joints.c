@@ -20,7 +20,7 @@
  * test) and orientation.  Figures only; the target (issue 4): joint p95 <= 5 %. */
 #define _POSIX_C_SOURCE 200809L
 #include "tubetree/modules.h"
-#include "joint_fixture.h"
+#include "../joint_fixture.h"
 
 #include <math.h>
 #include <stdio.h>

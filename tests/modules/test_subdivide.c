@@ -4,6 +4,7 @@
 #include "tt_test.h"
 #include "tubetree/modules.h"
 #include "../../mesher/src/selfint.h"
+#include "../joint_fixture.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -533,34 +534,6 @@ TEST(subdivide_fit_bifurcation)
     return 0;
 }
 
-/* bench_fit_joints' trees: a parent along +z (r rp, 0..30 mm) with `nk`
- * children at `deg` degrees around it (radius rc), or, `straight`, the
- * straight continuation (r rp) plus nk side branches; all sampled every
- * 0.5 mm over 30 mm. */
-static tt_tree *joint_tree(tt_context *ctx, double rp, double deg, int nk, int straight, double rc)
-{
-    tt_tree *t;
-    if (tt_tree_create(ctx, &t))
-        return NULL;
-    tt_section s[61];
-    for (int i = 0; i <= 60; i++)
-        s[i] = (tt_section){{0, 0, 0.5 * i}, rp};
-    int32_t root;
-    int bad = tt_tree_add_segment(ctx, t, -1, 61, s, &root) != TT_OK;
-    for (int k = -(straight != 0); k < nk && !bad; k++) {
-        double a = k < 0 ? 0.0 : deg * 3.14159265358979323846 / 180, phi = 2 * 3.14159265358979323846 * k / nk;
-        double d[3] = {sin(a) * cos(phi), sin(a) * sin(phi), cos(a)};
-        for (int i = 1; i <= 60; i++)
-            s[i - 1] = (tt_section){{d[0] * 0.5 * i, d[1] * 0.5 * i, 30 + d[2] * 0.5 * i}, k < 0 ? rp : rc};
-        bad = tt_tree_add_segment(ctx, t, root, 60, s, NULL) != TT_OK;
-    }
-    if (bad) {
-        tt_tree_destroy(t);
-        return NULL;
-    }
-    return t;
-}
-
 /* Issue 4's joint target at the crotch: at level 2 with the default fit,
  * prepared and tiled as the pipeline does it, >= 95 % of the joint vertices
  * lie within 5 % of the local radius of the ideal surface of the tree the
@@ -604,7 +577,9 @@ TEST(subdivide_fit_joints_p95)
                  {"thin side 38", 38, 1, 1, 0.88, 80, 2.5, 1}};
     tt_context *ctx = tt_context_create(NULL);
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
-        tt_tree *in = joint_tree(ctx, cases[c].rp, cases[c].deg, cases[c].nk, cases[c].straight, cases[c].rc),
+        tt_tree *in = cases[c].straight
+                          ? main_and_side(ctx, cases[c].deg, cases[c].nk, cases[c].rp, cases[c].rc)
+                          : star(ctx, cases[c].deg, cases[c].nk, cases[c].rp, cases[c].rc),
                 *t = NULL, *fit_target = NULL;
         CHECK(in);
         tt_subdivide_options opt;

@@ -1,6 +1,6 @@
-/* Bench fixture: the synthetic joints of bench_fidelity and bench_fit_joints
- * (a parent along +z from 0 to 30 mm sampled every 0.5 mm, children of 60
- * sections leaving its end). */
+/* Test fixture: the synthetic joints of bench_fidelity, bench_fit_joints and
+ * the fit's joint test (a parent along +z from 0 to 30 mm sampled every
+ * 0.5 mm, children of 60 sections leaving its end). */
 #ifndef TT_JOINT_FIXTURE_H
 #define TT_JOINT_FIXTURE_H
 
