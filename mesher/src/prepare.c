@@ -220,7 +220,7 @@ static tt_status build(pp_work *w, int dense, tt_tree **out)
         w->wmap = tt_calloc(w->ctx, w->n ? w->n : 1, sizeof *w->wmap);
     }
     int32_t *queue = tt_calloc(w->ctx, w->n ? w->n : 1, sizeof *queue);
-    if (!map || !queue || !w->wmap) {
+    if (!map || !queue || (!dense && !w->wmap)) {
         st = tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory");
         goto done;
     }
@@ -350,6 +350,9 @@ tt_status tt_prepare_with_target(tt_context *ctx, const tt_tree *in,
                           "%g %g %g)", i, w.s[i].p[0].c[0], w.s[i].p[0].c[1], w.s[i].p[0].c[2]);
             goto done;
         }
+    /* the fit target: the cleaned input, every segment (see mesher.h) */
+    if (fit_target && (st = build(&w, 1, fit_target)))
+        goto done;
     /* 3-6, then 7: verify (tile, find intersecting face pairs, widen the
      * joints they sit at) and redo 3-6 until clean or verify_rounds ran */
     const tt_prepare_stats before = local;
@@ -437,13 +440,6 @@ tt_status tt_prepare_with_target(tt_context *ctx, const tt_tree *in,
             goto done;
         }
     }
-    /* the fit target: the same alive segments, dense (the working polylines
-     * are the cleaned input, restricted to what the last round kept) */
-    if (fit_target && (st = build(&w, 1, fit_target))) {
-        tt_tree_destroy(*out);
-        *out = NULL;
-        goto done;
-    }
     local.segments_out = tt_tree_segment_count(*out);
     local.sections_out = tt_tree_section_count(*out);
     {
@@ -469,6 +465,10 @@ tt_status tt_prepare_with_target(tt_context *ctx, const tt_tree *in,
     }
 done:
     work_free(&w);
+    if (st && fit_target) {
+        tt_tree_destroy(*fit_target);
+        *fit_target = NULL;
+    }
     if (stats)
         *stats = local;
     return st;

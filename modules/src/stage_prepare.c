@@ -61,8 +61,8 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
     tt_prepare_stats s;
     memset(&s, 0, sizeof s);
     /* prepare for topology, fit for geometry: the fit target is the cleaned
-     * input restricted to what preparation kept (the prepared tree's own
-     * round cones bulge at every joint) */
+     * input, every branch of it (the prepared tree's own round cones bulge at
+     * every joint, and lack what preparation dropped) */
     tt_tree *out = NULL, *fit = NULL;
     tt_status st = tt_prepare_with_target(ctx, tt_job_raw_tree(job), &opt, &out, &fit, &s);
     if (st)

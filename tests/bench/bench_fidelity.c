@@ -7,15 +7,15 @@
  * verification of the base mesh, level 2 verifying the plain subdivided surface
  * (as the pipeline's prepare stage does); --no-verify: the geometric rules
  * only (the figures before verification existed).  Level 2 is fitted to the
- * fit target of tt_prepare_with_target (the cleaned input restricted to what
- * preparation kept), as the pipeline's subdivide stage does; --fit-prepared:
+ * fit target of tt_prepare_with_target (the cleaned input, every branch of
+ * it), as the pipeline's subdivide stage does; --fit-prepared:
  * to the prepared tree's own round cones (the figures before the target).
  * Env FIT_BLEND_END / FIT_MAX_STEP override those tt_subdivide_options.
  *
  * Per case and mesh: tube vertices (farther than 2 joint radii from every
  * joint centre) mean and p95 of |d| / r, joint vertices p95, and the number of
  * self-intersecting face pairs; a second line gives the same figures against
- * the fit target (the input without the branches preparation removed).
+ * the fit target (the cleaned input).
  * Meshes: level 0 (tt_tile of the prepared
  * tree, ring_scale 1) and, when the subdivision module is built, level 2
  * (tile with tt_ring_scale_for_limit(), tt_subdivide with the default fit to
@@ -150,10 +150,9 @@ static int measure_zones(tt_context *ctx, const tt_mesh *m, const tt_tree *tree,
     return 0;
 }
 
-/* Figures against the input tree (every branch it has, also those the
- * preparation removed: their tubes bury the parent's wall at their mouth),
- * then against the fit target (the cleaned input of the branches kept,
- * whose loss the "leaf ends kept" line counts). */
+/* Figures against the input tree (every branch it has), then against the
+ * fit target (the cleaned input: radius jumps lowered, sub-voxel noise
+ * smoothed). */
 static void measure(tt_context *ctx, const char *name, const tt_tree *input, const tt_tree *prepared,
                     const tt_tree *fit, int level)
 {

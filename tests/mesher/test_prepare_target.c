@@ -1,5 +1,5 @@
 /* tt_prepare_with_target: the fit target is the cleaned input (dense, joint
- * sections not skipped), restricted to what the prepared tree kept. */
+ * sections not skipped), every segment of it, whatever the prepared tree kept. */
 #include "tt_test.h"
 #include "tubetree/mesher.h"
 #include "../prepare_fixture.h"
@@ -115,11 +115,11 @@ TEST(prepare_fit_target_is_the_cleaned_input)
     return 0;
 }
 
-/* A short leaf inside its joint's clearance is dropped by preparation: the
- * target does not hold it either (a parent vertex near it would be pulled
- * out onto a branch that is not meshed); the joint left with one child is
- * joined into one segment, as in the prepared tree. */
-TEST(prepare_fit_target_leaves_out_removed_leaves)
+/* A short leaf inside its joint's clearance is dropped by preparation and
+ * the joint left with one child is joined into one segment; the target still
+ * holds the leaf (it is a bump on the parent's wall in the input's union of
+ * round cones, which the fit should keep), as the input gives it. */
+TEST(prepare_fit_target_keeps_removed_leaves)
 {
     tt_context *ctx = tt_context_create(NULL);
     const double d[2][3] = {{0, 0, 1}, {1, 0, 0}};
@@ -131,11 +131,13 @@ TEST(prepare_fit_target_leaves_out_removed_leaves)
     CHECK_OK(ctx, tt_prepare_with_target(ctx, t, NULL, &p, &f, &st));
     CHECK_EQ(st.short_leaves_removed, 1);
     CHECK_EQ(tt_tree_segment_count(p), 1);
-    CHECK_EQ(tt_tree_segment_count(f), 1);
-    CHECK_EQ(tt_tree_section_count(f), 61 + 40);
+    CHECK_EQ(tt_tree_segment_count(f), 3);
+    CHECK_EQ(tt_tree_section_count(f), tt_tree_section_count(t));
     const tt_section *fs = tt_tree_sections(f);
+    double reach = 0;
     for (size_t i = 0; i < tt_tree_section_count(f); i++)
-        CHECK_MSG(fabs(fs[i].c[0]) < 1e-12, "section %zu off the axis (the dropped leaf)", i);
+        reach = fmax(reach, fs[i].c[0]);
+    CHECK_NEAR(reach, 1.5, 1e-9); /* the dropped leaf's end */
     tt_tree_destroy(p);
     tt_tree_destroy(f);
     tt_tree_destroy(t);
@@ -143,12 +145,28 @@ TEST(prepare_fit_target_leaves_out_removed_leaves)
     return 0;
 }
 
-/* Random trees of the guarantee's family (verification widens joints,
- * merges and removes subtrees): the target has the prepared tree's
- * segments in the same order, with the same parents and the same end nodes,
- * and its sections are the cleaned input's (at least as many as the
- * prepared tree's). */
-TEST(prepare_fit_target_matches_prepared_topology)
+/* The end node of every segment of `t` is the end node of a segment of f. */
+static int ends_found(const tt_tree *t, const tt_tree *f)
+{
+    const tt_segment *tg = tt_tree_segments(t), *fg = tt_tree_segments(f);
+    const tt_section *ts = tt_tree_sections(t), *fs = tt_tree_sections(f);
+    for (size_t i = 0; i < tt_tree_segment_count(t); i++) {
+        const tt_section *e = &ts[tg[i].first + tg[i].count - 1];
+        int found = 0;
+        for (size_t j = 0; j < tt_tree_segment_count(f) && !found; j++)
+            found = dist3(e->c, fs[fg[j].first + fg[j].count - 1].c) < 1e-9 * e->r;
+        if (!found)
+            return 0;
+    }
+    return 1;
+}
+
+/* Random trees of the guarantee's family (preparation drops leaves, merges
+ * joints, re-attaches siblings, verification widens joints and removes
+ * subtrees): the target has every input segment with its end node and
+ * every input section (these trees have no duplicates or spikes), whatever
+ * the prepared tree kept. */
+TEST(prepare_fit_target_has_the_input_topology)
 {
     tt_context *ctx = tt_context_create(NULL);
     size_t used = 0, removed = 0, merged = 0;
@@ -161,19 +179,10 @@ TEST(prepare_fit_target_matches_prepared_topology)
         CHECK_OK(ctx, tt_prepare_with_target(ctx, t, NULL, &p, &f, &st));
         removed += st.branches_removed + st.short_leaves_removed;
         merged += st.joints_merged;
-        size_t ns = tt_tree_segment_count(p);
-        CHECK_EQ(tt_tree_segment_count(f), ns);
-        const tt_segment *pg = tt_tree_segments(p), *fg = tt_tree_segments(f);
-        const tt_section *ps = tt_tree_sections(p), *fs = tt_tree_sections(f);
-        for (size_t i = 0; i < ns; i++) {
-            CHECK_EQ(fg[i].parent, pg[i].parent);
-            const tt_section *pe = &ps[pg[i].first + pg[i].count - 1];
-            const tt_section *fe = &fs[fg[i].first + fg[i].count - 1];
-            CHECK_MSG(dist3(pe->c, fe->c) < 1e-9 * pe->r, "seed %u segment %zu: end moved",
-                      (unsigned)seed, i);
-            if (pg[i].parent < 0)
-                CHECK(dist3(ps[pg[i].first].c, fs[fg[i].first].c) < 1e-9 * pe->r);
-        }
+        CHECK_EQ(tt_tree_segment_count(f), tt_tree_segment_count(t));
+        CHECK_EQ(tt_tree_section_count(f), tt_tree_section_count(t));
+        CHECK_MSG(ends_found(t, f), "seed %u: an input segment's end is not in the target",
+                  (unsigned)seed);
         tt_tree_destroy(p);
         tt_tree_destroy(f);
         tt_tree_destroy(t);

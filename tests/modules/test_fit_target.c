@@ -7,7 +7,15 @@
 #include "../../mesher/src/selfint.h"
 #include "../prepare_fixture.h"
 
+#include <stdlib.h>
+
 #define PI 3.14159265358979323846
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
 
 /* bench_fidelity's "bifurcation Y 2x30": a root along +z (r 2), two children
  * at 30 degrees (r 1.5), all sampled every 0.5 mm. */
@@ -104,7 +112,11 @@ TEST(fit_target_y_joint_p95_vs_input)
  * keeps what verification made clean, whatever the target.  Tube parts are
  * exact against the target (p95 <= 1 %), also where preparation lowered a
  * radius jump (every other tree): with a tube step limit of 0.1 r (the
- * default before) seeds 17, 35, 49 and 59 stayed 11-13 % off. */
+ * default before) seeds 17, 35, 49 and 59 stayed 11-13 % off.  Against the
+ * input, each tree's joint p95 is within issue 3's 15 % and their median
+ * within 5 % (the target holds every input branch; restricted to the
+ * branches preparation kept, the median was 19 % and the worst 49 %: the
+ * missing cones buried the wall). */
 TEST(fit_target_random_trees_clean_at_level2)
 {
     tt_context *ctx = tt_context_create(NULL);
@@ -117,6 +129,7 @@ TEST(fit_target_random_trees_clean_at_level2)
     tt_tile_options_default(&to);
     to.ring_scale = tt_ring_scale_for_limit();
     size_t used = 0, moved = 0;
+    double joint[15];
     for (uint64_t seed = 1; used < 15 && seed <= 300; seed++) {
         tt_tree *t = guarantee_tree(ctx, seed), *pt = NULL, *fit = NULL;
         if (!t)
@@ -148,6 +161,13 @@ TEST(fit_target_random_trees_clean_at_level2)
         tt_check_options co = {0};
         CHECK_OK(ctx, tt_mesh_check(ctx, &m, &co, &rep));
         CHECK(rep.manifold && rep.oriented);
+        tt_fidelity f;
+        CHECK_OK(ctx, tt_measure_fidelity(ctx, &m, t, TT_JOINT_ZONE, &f));
+        joint[used - 1] = f.joint_vertices ? f.joint_p95 : 0.0;
+        printf("seed %3u: joint p95 %5.2f %% against the input\n", (unsigned)seed,
+               100 * joint[used - 1]);
+        CHECK_MSG(joint[used - 1] <= 0.15, "seed %u: joint p95 %.2f %% against the input",
+                  (unsigned)seed, 100 * joint[used - 1]);
         tt_mesh_free(&base);
         tt_mesh_free(&m);
         tt_tree_destroy(pt);
@@ -159,6 +179,9 @@ TEST(fit_target_random_trees_clean_at_level2)
            moved);
     CHECK_EQ(used, 15);
     CHECK(moved > 0);
+    qsort(joint, used, sizeof *joint, cmp_double);
+    printf("median joint p95 against the input %.2f %%\n", 100 * joint[used / 2]);
+    CHECK(joint[used / 2] <= 0.05);
     tt_context_destroy(ctx);
     return 0;
 }

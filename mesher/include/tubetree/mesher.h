@@ -403,19 +403,22 @@ tt_status tt_prepare(tt_context *ctx, const tt_tree *in, const tt_prepare_option
 /* topology, fit for geometry"): *fit_target (a new tree, caller destroys;  */
 /* fit_target may be NULL) is the input after the per-point cleaning        */
 /* (duplicates, zero-length slabs, 180-degree spikes, light smoothing, the  */
-/* radius-slope limit) but before down-sampling, skipped joint sections and */
-/* widened or merged joints, restricted to what *out kept: subtrees and     */
-/* leaves preparation removed are not in it, a merged joint is one          */
-/* n-furcation whose children start with the merged segment's polyline, a  */
-/* child re-attached where it leaves a sibling starts there.  Its union of  */
-/* round cones is the user's geometry; *out's differs at every joint (a     */
-/* child's first round cone runs from the joint centre at the parent's      */
-/* radius to its first kept section: a bulge), so modules' tt_subdivide     */
-/* should be given *fit_target as its tree.  Same sections as the cleaned  */
-/* input (not down-sampled, radii not averaged beyond the light smoothing:  */
-/* averaging them over a diameter cost clean VMTK centerlines 3-4 % of tube */
-/* p95 and gained noisy tracker output little); the same ends as *out.  On  */
-/* failure both are NULL. */
+/* radius-slope limit), with every segment and the input's topology: not   */
+/* down-sampled, no joint sections skipped, no joint widened, merged or    */
+/* re-attached, no branch removed.  Its union of round cones is the user's  */
+/* geometry; *out's differs at every joint (a child's first round cone runs */
+/* from the joint centre at the parent's radius to its first kept section:  */
+/* a bulge), so modules' tt_subdivide should be given *fit_target as its    */
+/* tree.  Where preparation dropped a short leaf, merged joints or removed  */
+/* a branch, the fitted wall takes the input's shape there (a leaf inside   */
+/* its joint's clearance is a bump on the parent; a removed branch leaves  */
+/* its mouth), within the fit's step limits and its guard against new      */
+/* self-intersections; restricting the target to the kept branches buried  */
+/* the wall in the missing cones instead (joint p95 19 % against the input  */
+/* on the guarantee family, 3.5 % with every segment).  Radii are not      */
+/* averaged beyond the light smoothing (averaging over a diameter cost      */
+/* clean VMTK centerlines 3-4 % of tube p95 and gained noisy tracker output */
+/* little).  On failure both are NULL. */
 tt_status tt_prepare_with_target(tt_context *ctx, const tt_tree *in,
                                  const tt_prepare_options *opt, tt_tree **out,
                                  tt_tree **fit_target, tt_prepare_stats *stats);

@@ -314,7 +314,7 @@ void tt_job_set_tree(tt_job *job, tt_tree *tree);       /* prepared (input of ti
 /* The prepared tree, or the raw tree when preparation has not run. */
 const tt_tree *tt_job_tree(const tt_job *job);
 /* The fit target of the prepared tree (tt_prepare_with_target: the cleaned
- * input, restricted to what preparation kept), the tree subdivide fits the
+ * input, every branch of it), the tree subdivide fits the
  * surface to; set by prepare after tt_job_set_tree, which drops it (a new
  * prepared tree has its own target). */
 void tt_job_set_fit_tree(tt_job *job, tt_tree *tree);
