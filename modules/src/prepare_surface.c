@@ -21,3 +21,24 @@ tt_status tt_prepare_subdivided_surface(tt_context *ctx, const tt_tree *prepared
     tt_mesh_free(&base);
     return st;
 }
+
+tt_status tt_prepare_for_surface(tt_context *ctx, const tt_tree *in, const tt_prepare_options *opt,
+                                 const tt_subdivide_options *so, tt_tree **out,
+                                 tt_tree **fit_target, tt_prepare_stats *stats)
+{
+    tt_prepare_options po;
+    if (opt)
+        po = *opt;
+    else
+        tt_prepare_options_default(&po);
+    po.surface = NULL;
+    po.surface_user = NULL;
+    tt_subdivide_options plain; /* the fit guards itself: verify the plain surface */
+    if (so && so->level > 0) {
+        plain = *so;
+        plain.fit = TT_FIT_NONE;
+        po.surface = tt_prepare_subdivided_surface;
+        po.surface_user = &plain;
+    }
+    return tt_prepare_with_target(ctx, in, &po, out, fit_target, stats);
+}

@@ -46,25 +46,18 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
     tt_opt_bool_(p, "merge-joints", &opt.merge_joints);
     tt_opt_int_(p, "verify-rounds", &opt.verify_rounds);
     /* verify the surface the pipeline outputs: subdivided when level > 0
-     * (the subdivide stage's level and limit), else the base mesh.  Without
-     * the fit: it guards itself against making new intersecting pairs
-     * (fit_check), and preparation cannot repair what a later stage moves */
+     * (the subdivide stage's level and limit), else the base mesh */
     tt_subdivide_options so;
     tt_subdivide_options_default(&so);
     so.level = (int)tt_params_int(p, "level");
     tt_opt_bool_(p, "limit", &so.limit);
-    so.fit = TT_FIT_NONE;
-    if (so.level > 0) {
-        opt.surface = tt_prepare_subdivided_surface;
-        opt.surface_user = &so;
-    }
     tt_prepare_stats s;
     memset(&s, 0, sizeof s);
     /* prepare for topology, fit for geometry: the fit target is the cleaned
      * input, every branch of it (the prepared tree's own round cones bulge at
      * every joint, and lack what preparation dropped) */
     tt_tree *out = NULL, *fit = NULL;
-    tt_status st = tt_prepare_with_target(ctx, tt_job_raw_tree(job), &opt, &out, &fit, &s);
+    tt_status st = tt_prepare_for_surface(ctx, tt_job_raw_tree(job), &opt, &so, &out, &fit, &s);
     if (st)
         return st;
     tt_job_set_tree(job, out);

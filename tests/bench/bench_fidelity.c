@@ -202,15 +202,11 @@ static tt_status prepare_for(tt_context *ctx, const tt_tree *t, int level, tt_tr
     tt_subdivide_options so;
     tt_subdivide_options_default(&so);
     so.level = level;
-    so.fit = TT_FIT_NONE; /* as the prepare stage: the plain surface (the fit guards itself) */
-    if (level > 0) {
-        po.surface = tt_prepare_subdivided_surface;
-        po.surface_user = &so;
-    }
+    tt_status st = tt_prepare_for_surface(ctx, t, &po, &so, p, fit, ps);
 #else
     (void)level;
-#endif
     tt_status st = tt_prepare_with_target(ctx, t, &po, p, fit, ps);
+#endif
     if (!st && fit_prepared) {
         tt_tree_destroy(*fit);
         st = tt_tree_clone(ctx, *p, fit);

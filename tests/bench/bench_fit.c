@@ -34,13 +34,8 @@ static void run(tt_context *ctx, const char *name, tt_tree *input)
     tt_tree *t = NULL, *target = NULL;
     tt_subdivide_options vo;
     tt_subdivide_options_default(&vo);
-    vo.fit = TT_FIT_NONE; /* the prepare stage verifies the plain level-2 surface */
-    tt_prepare_options po;
-    tt_prepare_options_default(&po);
-    po.surface = tt_prepare_subdivided_surface;
-    po.surface_user = &vo;
     double tp = now();
-    if (tt_prepare_with_target(ctx, input, &po, &t, &target, NULL)) {
+    if (tt_prepare_for_surface(ctx, input, NULL, &vo, &t, &target, NULL)) {
         printf("%s: prepare failed: %s\n", name, tt_context_message(ctx));
         return;
     }

@@ -65,11 +65,7 @@ static double run(tt_context *ctx, const char *name, tt_tree *input, int which, 
     }
     tt_subdivide_options so;
     tt_subdivide_options_default(&so);
-    tt_prepare_options po;
-    tt_prepare_options_default(&po);
-    so.fit = TT_FIT_NONE; /* the prepare stage verifies the plain surface */
-    po.surface = tt_prepare_subdivided_surface;
-    po.surface_user = &so;
+    so.fit = TT_FIT_NONE; /* first the plain surface */
     tt_tree *p = NULL, *fit_target = NULL;
     tt_tile_options to;
     tt_tile_options_default(&to);
@@ -84,7 +80,7 @@ static double run(tt_context *ctx, const char *name, tt_tree *input, int which, 
     tt_check_options co = {1};
     double u_plain = 0, u_fit = 0;
     size_t o_plain = 0, o_fit = 0;
-    tt_status s = tt_prepare_with_target(ctx, input, &po, &p, &fit_target, NULL);
+    tt_status s = tt_prepare_for_surface(ctx, input, NULL, &so, &p, &fit_target, NULL);
     const tt_tree *target = which == 0 ? fit_target : which == 1 ? p : input;
     if (!s)
         s = tt_tile(ctx, p, &to, &base, NULL);

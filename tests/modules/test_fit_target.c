@@ -120,11 +120,9 @@ TEST(fit_target_y_joint_p95_vs_input)
 TEST(fit_target_random_trees_clean_at_level2)
 {
     tt_context *ctx = tt_context_create(NULL);
-    tt_subdivide_options plain, so;
+    tt_subdivide_options so;
     tt_subdivide_options_default(&so);
     so.level = 2;
-    plain = so;
-    plain.fit = TT_FIT_NONE;
     tt_tile_options to;
     tt_tile_options_default(&to);
     to.ring_scale = tt_ring_scale_for_limit();
@@ -135,12 +133,8 @@ TEST(fit_target_random_trees_clean_at_level2)
         if (!t)
             continue;
         used++;
-        tt_prepare_options o;
-        tt_prepare_options_default(&o);
-        o.surface = tt_prepare_subdivided_surface;
-        o.surface_user = &plain;
         tt_prepare_stats ps;
-        CHECK_OK(ctx, tt_prepare_with_target(ctx, t, &o, &pt, &fit, &ps));
+        CHECK_OK(ctx, tt_prepare_for_surface(ctx, t, NULL, &so, &pt, &fit, &ps));
         CHECK_EQ(ps.self_intersections_left, 0);
         tt_mesh base, m;
         tt_mesh_init(&base);

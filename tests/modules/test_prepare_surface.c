@@ -9,16 +9,15 @@
  * smaller set: each verification round subdivides): the level-2 surface the
  * pipeline outputs (ring scale for the limit, default fit) has no
  * intersecting face pair when preparation verified the plain subdivided
- * surface (as the prepare stage does; the fit adds no pair).  Prepared with level-0 verification only, or none,
- * some of them self-intersect at level 2. */
+ * surface (tt_prepare_for_surface, as the prepare stage does; the fit adds no
+ * pair).  Prepared with level-0 verification only, or none, some of them
+ * self-intersect at level 2. */
 TEST(prepare_random_trees_clean_at_level2)
 {
     tt_context *ctx = tt_context_create(NULL);
-    tt_subdivide_options so, plain;
+    tt_subdivide_options so;
     tt_subdivide_options_default(&so);
     so.level = 2;
-    plain = so;
-    plain.fit = TT_FIT_NONE; /* verified as the prepare stage does: the fit guards itself */
     size_t used = 0, dirty_l0_verified = 0, dirty_unverified = 0;
     for (uint64_t seed = 1; used < 25 && seed <= 400; seed++) {
         tt_tree *t = guarantee_tree(ctx, seed);
@@ -28,15 +27,14 @@ TEST(prepare_random_trees_clean_at_level2)
         for (int mode = 0; mode < 3; mode++) {
             tt_prepare_options o;
             tt_prepare_options_default(&o);
-            if (mode == 0) {
-                o.surface = tt_prepare_subdivided_surface;
-                o.surface_user = &plain;
-            } else if (mode == 2) {
+            if (mode == 2)
                 o.verify_rounds = 0;
-            }
             tt_tree *p;
             tt_prepare_stats st;
-            CHECK_OK(ctx, tt_prepare(ctx, t, &o, &p, &st));
+            if (mode == 0) /* as the prepare stage: the plain level-2 surface verified */
+                CHECK_OK(ctx, tt_prepare_for_surface(ctx, t, &o, &so, &p, NULL, &st));
+            else
+                CHECK_OK(ctx, tt_prepare(ctx, t, &o, &p, &st));
             tt_mesh m;
             tt_mesh_init(&m);
             CHECK_OK(ctx, tt_prepare_subdivided_surface(ctx, p, &so, &m));

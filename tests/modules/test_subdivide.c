@@ -584,17 +584,9 @@ TEST(subdivide_fit_joints_p95)
         CHECK(in);
         tt_subdivide_options opt;
         tt_subdivide_options_default(&opt);
-        tt_prepare_options po;
-        tt_prepare_options_default(&po);
-        opt.fit = TT_FIT_NONE; /* the prepare stage verifies the plain surface */
-        po.surface = tt_prepare_subdivided_surface;
-        po.surface_user = &opt;
-        if (cases[c].to_target)
-            CHECK_OK(ctx, tt_prepare_with_target(ctx, in, &po, &t, &fit_target, NULL));
-        else
-            CHECK_OK(ctx, tt_prepare(ctx, in, &po, &t, NULL));
+        CHECK_OK(ctx, tt_prepare_for_surface(ctx, in, NULL, &opt, &t,
+                                             cases[c].to_target ? &fit_target : NULL, NULL));
         const tt_tree *goal = fit_target ? fit_target : t;
-        opt.fit = TT_FIT_IDEAL;
         tt_tile_options to;
         tt_tile_options_default(&to);
         to.ring_scale = tt_ring_scale_for_limit();

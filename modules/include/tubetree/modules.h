@@ -114,6 +114,17 @@ tt_status tt_subdivide(tt_context *ctx, const tt_mesh *base, const tt_tree *tree
 tt_status tt_prepare_subdivided_surface(tt_context *ctx, const tt_tree *prepared, void *user,
                                         tt_mesh *surface);
 
+/* Prepare `in` for the surface `so` will make, as the pipeline's prepare
+ * stage does: tt_prepare_with_target with opt (NULL = defaults) whose
+ * verification checks that surface — the base mesh for so->level 0 (or so
+ * NULL), else the plain subdivided one (tt_prepare_subdivided_surface with
+ * so's level and limit, fit = TT_FIT_NONE; opt's surface hook is replaced).
+ * Then tile *out (ring_scale tt_ring_scale_for_limit() when level > 0) and
+ * give tt_subdivide *fit_target as its tree.  Outputs as tt_prepare_with_target. */
+tt_status tt_prepare_for_surface(tt_context *ctx, const tt_tree *in, const tt_prepare_options *opt,
+                                 const tt_subdivide_options *so, tt_tree **out,
+                                 tt_tree **fit_target, tt_prepare_stats *stats);
+
 /* Area-weighted unit vertex normals of a quad/triangle mesh (allocates
  * mesh->normals if absent). */
 tt_status tt_mesh_compute_normals(tt_context *ctx, tt_mesh *mesh);
