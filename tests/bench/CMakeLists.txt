@@ -28,6 +28,11 @@ if(NOT TT_MESHER_ONLY)
   target_link_libraries(bench_read PRIVATE tt_extraction tt_mesher m)
   target_compile_definitions(bench_read PRIVATE TT_SHARED_DATA_DEFAULT="${PROJECT_SOURCE_DIR}/../shared/data")
   tt_strict(bench_read)
+  # chest: the chest CTA run end to end, raw tree quality, Dice with the masks
+  add_executable(bench_chest bench_chest.c)
+  target_link_libraries(bench_chest PRIVATE tt_modules tt_extraction tt_mesher m)
+  target_compile_definitions(bench_chest PRIVATE TT_SHARED_DATA_DEFAULT="${PROJECT_SOURCE_DIR}/../shared/data")
+  tt_strict(bench_chest)
 endif()
 # prep: self-intersecting face pairs of prepared random trees, sorted by cause
 add_executable(bench_selfint_causes bench_selfint_causes.c)

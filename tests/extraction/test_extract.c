@@ -1,5 +1,6 @@
 /* Vessel extraction (tt_extract) against phantoms with known truth, and on
  * the real chest CTA when ../shared/data is there. */
+#include "chest_fixture.h"
 #include "tt_test.h"
 #include "tubetree/extraction.h"
 
@@ -268,114 +269,6 @@ TEST(extract_refuses_bad_input)
 }
 
 /* ---- The real chest CTA (TotalSegmentator test case, aortic dissection) ---- */
-
-static int in_mask(const tt_volume *m, const double p[3])
-{
-    double ijk[3];
-    if (!tt_volume_lps_to_index(m, p, ijk))
-        return 0;
-    long i = lround(ijk[0]), j = lround(ijk[1]), k = lround(ijk[2]);
-    if (i < 0 || j < 0 || k < 0 || i >= (long)m->dim[0] || j >= (long)m->dim[1] ||
-        k >= (long)m->dim[2])
-        return 0;
-    return TT_VOXEL(m, i, j, k) > 0.5f;
-}
-
-/* Centerline length (mm) of the tree inside mask m. */
-static double length_in(const tt_tree *t, const tt_volume *m)
-{
-    const tt_segment *sg = tt_tree_segments(t);
-    const tt_section *sc = tt_tree_sections(t);
-    double len = 0;
-    for (size_t s = 0; s < tt_tree_segment_count(t); ++s)
-        for (uint32_t k = 1; k < sg[s].count; ++k) {
-            const tt_section *a = sc + sg[s].first + k - 1, *b = a + 1;
-            if (in_mask(m, b->c))
-                len += sqrt((a->c[0] - b->c[0]) * (a->c[0] - b->c[0]) +
-                            (a->c[1] - b->c[1]) * (a->c[1] - b->c[1]) +
-                            (a->c[2] - b->c[2]) * (a->c[2] - b->c[2]));
-        }
-    return len;
-}
-
-/* aorta_report.json landmarks: the middle of each measured diameter
- * (RAS mm -> LPS: x and y negated here already), diameter and true-lumen
- * diameter (mm): the report's "diameter" spans the whole aorta (true and
- * false lumen, wall to wall), "diameter_tl" the true lumen alone (0 where
- * the report has none).  lm_pd: the perpendicular diameters, total and
- * true lumen. */
-static const char *const lm_name[10] = {
-    "annulus", "sinuses of Valsalva", "sinotubular junction", "mid ascending",
-    "distal ascending", "mid arch", "proximal descending", "mid descending",
-    "descending (T12)", "abdominal (celiac)"};
-static const double lm[10][5] = {{13.8, -182.8, 661.1, 27, 27}, {7.8, -189.6, 671.3, 35, 35},
-                          {4.9, -186.1, 681.0, 34, 32},  {4.9, -184.5, 698.6, 35, 33},
-                          {5.8, -178.0, 717.6, 33, 32},  {15.3, -172.9, 733.9, 33, 24},
-                          {18.6, -156.5, 745.9, 33, 28}, {30.1, -103.7, 665.8, 31, 0},
-                          {-2.7, -136.9, 573.7, 31, 0},  {-1.0, -136.5, 565.3, 30, 3}};
-static const double lm_pd[10][2] = {{23, 20}, {32, 32}, {32, 30}, {32, 30}, {31, 30},
-                             {29, 22}, {29, 25}, {29, 30}, {30, 30}, {28, 28}};
-
-/* The aortic centerline: the tree's path from the root (at the seed) to its
- * section nearest to the report's last landmark (the celiac level): as far
- * along the aorta as the tree goes.  (The widest-subtree walk, used before,
- * wanders up and down the braid of skeleton branches that the dissected
- * descending aorta's two channels make.)  Segment indices root first. */
-static size_t aortic_path(const tt_tree *t, size_t *path_seg, size_t cap)
-{
-    const tt_segment *sg = tt_tree_segments(t);
-    const tt_section *sc = tt_tree_sections(t);
-    size_t far_seg = 0, npath = 0;
-    double far_d = INFINITY;
-    for (size_t g = 0; g < tt_tree_segment_count(t); ++g)
-        for (uint32_t k = 0; k < sg[g].count; ++k) {
-            const tt_section *x = sc + sg[g].first + k;
-            double d = sqrt((x->c[0] - lm[9][0]) * (x->c[0] - lm[9][0]) +
-                            (x->c[1] - lm[9][1]) * (x->c[1] - lm[9][1]) +
-                            (x->c[2] - lm[9][2]) * (x->c[2] - lm[9][2]));
-            if (d < far_d) {
-                far_d = d;
-                far_seg = g;
-            }
-        }
-    for (int32_t g = (int32_t)far_seg; g >= 0 && npath < cap; g = sg[g].parent)
-        path_seg[npath++] = (size_t)g;
-    for (size_t q = 0; q < npath / 2; ++q) {
-        size_t tmp = path_seg[q];
-        path_seg[q] = path_seg[npath - 1 - q];
-        path_seg[npath - 1 - q] = tmp;
-    }
-    return npath;
-}
-
-/* Per landmark: how far the path's nearest section is (mm) and its
- * diameter (twice its radius). */
-static void landmark_diameters(const tt_tree *t, const size_t *path_seg, size_t npath,
-                               double dist[10], double diam[10])
-{
-    const tt_segment *sg = tt_tree_segments(t);
-    const tt_section *sc = tt_tree_sections(t);
-    for (int l = 0; l < 10; ++l) {
-        dist[l] = INFINITY;
-        diam[l] = 0;
-        for (size_t q = 0; q < npath; ++q)
-            for (uint32_t k = 0; k < sg[path_seg[q]].count; ++k) {
-                const tt_section *x = sc + sg[path_seg[q]].first + k;
-                double d = sqrt((x->c[0] - lm[l][0]) * (x->c[0] - lm[l][0]) +
-                                (x->c[1] - lm[l][1]) * (x->c[1] - lm[l][1]) +
-                                (x->c[2] - lm[l][2]) * (x->c[2] - lm[l][2]));
-                if (d < dist[l]) {
-                    dist[l] = d;
-                    diam[l] = 2.0 * x->r;
-                }
-            }
-    }
-}
-
-/* The chest CTA's masks of the aorta and its three supra-aortic branches. */
-static const char *const chest_mask_names[4] = {"aorta", "brachiocephalic_trunk",
-                                                "common_carotid_artery_left",
-                                                "subclavian_artery_left"};
 
 /* Reads the chest CTA at ct_path and its four masks (chest_mask_names). */
 static int read_chest(tt_context *ctx, const char *ct_path, tt_volume *ct, tt_volume mask[4])

@@ -1,0 +1,386 @@
+/* bench_chest: the chest CTA (aortic dissection) from CT to surface, and how
+ * well the vessel model matches the masks (issues 3/5 follow-up: "the chest
+ * surface looks like a lumpy blob").
+ *   bench_chest [SHARED_DATA_DIR [OUT_PREFIX]]
+ * (default ../shared/data beside the source; OUT_PREFIX default
+ * /tmp/bench_chest: the runs are written to OUT_PREFIX-auto and
+ * OUT_PREFIX-seeded, preview.png included).  Skips (exit 0) when the data
+ * is absent.  Two cases: the automatic seed and the seed in the mid
+ * ascending aorta (the extract tests' seed).  Per case:
+ *  - the raw tree of extraction: segments, points, segments shorter than 2
+ *    mean radii, short leaves (spurs: shorter than 2 radii of their joint),
+ *    radius roughness |r_i - r_{i+1}| / mean r along segments (median,
+ *    p95) and the per-segment max/min radius ratio (median, worst);
+ *  - what preparation repaired (its facts);
+ *  - agreement with the masks on their grid, for the raw tree's round
+ *    cones (tt_ideal_distance < 0 = inside), the fit target's, the
+ *    prepared tree's and the final level-2 surface (inside = odd number of
+ *    crossings of a ray along the grid's third axis): Dice and share of
+ *    mask voxels covered, against the union of the aorta and its three
+ *    supra-aortic masks, and the coverage of each mask;
+ *  - the diameters on the raw tree's aortic path at the report's
+ *    landmarks, against aorta_report.json's total diameter (as the test
+ *    extract_chest_cta_aorta measures them).
+ * Environment: BENCH_CHEST_CASE=auto|seeded (one case only). */
+#include "../chest_fixture.h"
+#include "tubetree/pipeline.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#define NMASK 6
+static const char *const mask_file[NMASK] = {"aorta", "brachiocephalic_trunk",
+                                             "common_carotid_artery_left",
+                                             "subclavian_artery_left", "celiac_trunk",
+                                             "superior_mesenteric_artery"};
+
+static double now(void)
+{
+    struct timespec ts;
+    timespec_get(&ts, TIME_UTC);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* q-quantile of v[n] (sorts v); 0 for n = 0. */
+static double quantile(double *v, size_t n, double q)
+{
+    if (!n)
+        return 0;
+    qsort(v, n, sizeof *v, cmp_double);
+    size_t i = (size_t)(q * (double)(n - 1) + 0.5);
+    return v[i < n ? i : n - 1];
+}
+
+static double dist3(const double a[3], const double b[3])
+{
+    return sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+/* The raw tree's quality. */
+static void tree_quality(const char *what, const tt_tree *t)
+{
+    const tt_segment *sg = tt_tree_segments(t);
+    const tt_section *sc = tt_tree_sections(t);
+    size_t ns = tt_tree_segment_count(t), nsec = tt_tree_section_count(t);
+    size_t short_seg = 0, spurs = 0, leaves = 0, npairs = 0;
+    double *rough = malloc((nsec + 1) * sizeof *rough), *ratio = malloc((ns + 1) * sizeof *ratio);
+    double len_all = 0;
+    if (!rough || !ratio) {
+        free(rough);
+        free(ratio);
+        return;
+    }
+    for (size_t s = 0; s < ns; ++s) {
+        double len = 0, rsum = 0, rmin = INFINITY, rmax = 0;
+        for (uint32_t k = 0; k < sg[s].count; ++k) {
+            const tt_section *x = sc + sg[s].first + k;
+            rsum += x->r;
+            rmin = fmin(rmin, x->r);
+            rmax = fmax(rmax, x->r);
+            if (k == 0)
+                continue;
+            len += dist3(x[-1].c, x->c);
+            rough[npairs++] = fabs(x->r - x[-1].r) / (0.5 * (x->r + x[-1].r));
+        }
+        len_all += len;
+        double rmean = rsum / sg[s].count;
+        short_seg += len < 2.0 * rmean;
+        ratio[s] = rmax / rmin;
+        if (sg[s].first_child < 0 && sg[s].parent >= 0) {
+            leaves++;
+            spurs += len < 2.0 * sc[sg[s].first].r;
+        }
+    }
+    double rough_med = quantile(rough, npairs, 0.5), rough_p95 = quantile(rough, npairs, 0.95);
+    double ratio_med = quantile(ratio, ns, 0.5), ratio_max = ns ? ratio[ns - 1] : 0;
+    printf("  %s tree: %zu segments, %zu sections, %.0f mm; %zu segments shorter than 2 mean "
+           "radii; %zu of %zu leaves shorter than 2 joint radii (spurs); radius roughness "
+           "|dr|/r median %.3f p95 %.3f; max/min radius in a segment median %.2f worst %.2f\n",
+           what, ns, nsec, len_all, short_seg, spurs, leaves, rough_med, rough_p95, ratio_med,
+           ratio_max);
+    free(rough);
+    free(ratio);
+}
+
+typedef struct truth_ {
+    tt_volume mask[NMASK];
+    uint8_t *any;  /* union of the aorta and the supra-aortic masks (0..3) */
+    size_t n, any_count, count[NMASK];
+} truth_;
+
+/* Agreement of an inside labelling (in[] on the mask grid) with the truth. */
+static void agreement(const char *what, const truth_ *tr, const uint8_t *in)
+{
+    size_t both = 0, model = 0, hit[NMASK] = {0};
+    for (size_t i = 0; i < tr->n; ++i) {
+        model += in[i];
+        both += in[i] && tr->any[i];
+        for (int m = 0; m < NMASK; ++m)
+            hit[m] += in[i] && tr->mask[m].data[i] > 0.5f;
+    }
+    printf("    %-22s Dice %.3f, covers %.1f %% of the arch masks, %.1f %% of the model inside "
+           "them; covers", what, 2.0 * (double)both / (double)(model + tr->any_count),
+           100.0 * (double)both / (double)tr->any_count,
+           model ? 100.0 * (double)both / (double)model : 0.0);
+    for (int m = 0; m < NMASK; ++m)
+        printf(" %s %.0f %%", mask_file[m],
+               tr->count[m] ? 100.0 * (double)hit[m] / (double)tr->count[m] : 0.0);
+    printf("\n");
+}
+
+/* in[] = the tree's union of round cones on the mask grid. */
+static int cones_inside(tt_context *ctx, const tt_volume *grid, const tt_tree *t, uint8_t *in)
+{
+    tt_ideal *ideal = NULL;
+    if (tt_ideal_create(ctx, t, &ideal) != TT_OK)
+        return 1;
+    const tt_section *sc = tt_tree_sections(t);
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (size_t k = 0; k < tt_tree_section_count(t); ++k)
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = fmin(lo[a], sc[k].c[a] - sc[k].r);
+            hi[a] = fmax(hi[a], sc[k].c[a] + sc[k].r);
+        }
+    size_t idx = 0;
+    for (size_t z = 0; z < grid->dim[2]; ++z)
+        for (size_t y = 0; y < grid->dim[1]; ++y)
+            for (size_t x = 0; x < grid->dim[0]; ++x, ++idx) {
+                double ijk[3] = {(double)x, (double)y, (double)z}, p[3];
+                tt_volume_index_to_lps(grid, ijk, p);
+                in[idx] = 0;
+                if (p[0] < lo[0] || p[1] < lo[1] || p[2] < lo[2] || p[0] > hi[0] ||
+                    p[1] > hi[1] || p[2] > hi[2])
+                    continue;
+                in[idx] = tt_ideal_distance(ideal, p, NULL) < 0;
+            }
+    tt_ideal_destroy(ideal);
+    return 0;
+}
+
+/* in[] = inside the closed surface: crossings of lines along the grid's
+ * third index axis through each voxel column (x, y), odd count below the
+ * voxel = inside.  The lines are offset by a tiny irrational amount so
+ * that they miss edges and vertices. */
+static int surface_inside(tt_context *ctx, const tt_volume *grid, const tt_mesh *mesh_in,
+                          uint8_t *in)
+{
+    tt_mesh tri;
+    tt_mesh_init(&tri);
+    const tt_mesh *m = mesh_in;
+    if (mesh_in->face_size == 4) {
+        if (tt_mesh_triangulate(ctx, mesh_in, &tri) != TT_OK)
+            return 1;
+        m = &tri;
+    }
+    const size_t nx = grid->dim[0], ny = grid->dim[1], nz = grid->dim[2];
+    double *v = malloc(3 * m->point_count * sizeof *v);
+    size_t *cnt = calloc(nx * ny + 1, sizeof *cnt), total = 0;
+    double *hits = NULL;
+    int rc = 1;
+    if (!v || !cnt)
+        goto done;
+    for (size_t i = 0; i < m->point_count; ++i)
+        tt_volume_lps_to_index(grid, m->points + 3 * i, v + 3 * i);
+    const double ox = 1.234567e-4, oy = 2.718281e-4;
+    for (int pass = 0; pass < 2; ++pass) {
+        if (pass == 1) {
+            for (size_t c = 0; c < nx * ny; ++c)
+                cnt[c + 1] += cnt[c];
+            total = cnt[nx * ny];
+            hits = malloc((total + 1) * sizeof *hits);
+            if (!hits)
+                goto done;
+            for (size_t c = nx * ny; c > 0; --c) /* start offsets as fill cursors */
+                cnt[c] = cnt[c - 1];
+            cnt[0] = 0;
+        }
+        for (size_t f = 0; f < m->face_count; ++f) {
+            const double *a = v + 3 * m->faces[3 * f], *b = v + 3 * m->faces[3 * f + 1],
+                         *c = v + 3 * m->faces[3 * f + 2];
+            double x0 = fmin(a[0], fmin(b[0], c[0])), x1 = fmax(a[0], fmax(b[0], c[0]));
+            double y0 = fmin(a[1], fmin(b[1], c[1])), y1 = fmax(a[1], fmax(b[1], c[1]));
+            long xa = (long)ceil(x0 - ox), xb = (long)floor(x1 - ox);
+            long ya = (long)ceil(y0 - oy), yb = (long)floor(y1 - oy);
+            double det = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]);
+            if (det == 0)
+                continue;
+            for (long y = ya < 0 ? 0 : ya; y <= yb && y < (long)ny; ++y)
+                for (long x = xa < 0 ? 0 : xa; x <= xb && x < (long)nx; ++x) {
+                    double px = (double)x + ox, py = (double)y + oy;
+                    double l1 = ((px - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (py - a[1])) / det;
+                    double l2 = ((b[0] - a[0]) * (py - a[1]) - (px - a[0]) * (b[1] - a[1])) / det;
+                    if (l1 < 0 || l2 < 0 || l1 + l2 > 1)
+                        continue;
+                    size_t col = (size_t)x + nx * (size_t)y;
+                    if (pass == 0)
+                        cnt[col + 1]++;
+                    else
+                        hits[cnt[col + 1]++] = a[2] + l1 * (b[2] - a[2]) + l2 * (c[2] - a[2]);
+                }
+        }
+    }
+    memset(in, 0, nx * ny * nz);
+    for (size_t col = 0; col < nx * ny; ++col) {
+        size_t h0 = cnt[col], h1 = cnt[col + 1];
+        if (h1 - h0 < 2)
+            continue;
+        qsort(hits + h0, h1 - h0, sizeof *hits, cmp_double);
+        for (size_t h = h0; h + 1 < h1; h += 2) {
+            long z0 = (long)ceil(hits[h]), z1 = (long)floor(hits[h + 1]);
+            for (long z = z0 < 0 ? 0 : z0; z <= z1 && z < (long)nz; ++z)
+                in[col + nx * ny * (size_t)z] = 1;
+        }
+    }
+    rc = 0;
+done:
+    free(v);
+    free(cnt);
+    free(hits);
+    tt_mesh_free(&tri);
+    return rc;
+}
+
+/* The diameters on the raw tree's aortic path at the report's landmarks. */
+static void diameters(const tt_tree *t)
+{
+    size_t path_seg[4096], npath = aortic_path(t, path_seg, 4096);
+    double dist[10], diam[10], worst = 0;
+    landmark_diameters(t, path_seg, npath, dist, diam);
+    printf("  aortic diameters on the raw tree's aortic path vs aorta_report.json (total):");
+    for (int l = 1; l <= 7; ++l) {
+        double err = (diam[l] - lm[l][3]) / lm[l][3];
+        printf(" %s %.1f/%.0f (%+.0f %%%s)", lm_name[l], diam[l], lm[l][3], 100.0 * err,
+               dist[l] < 6.0 ? "" : ", path far");
+        if (dist[l] < 6.0)
+            worst = fmax(worst, fabs(err));
+    }
+    printf("; worst |error| %.0f %%\n", 100.0 * worst);
+}
+
+static void prepare_facts(const tt_job *job)
+{
+    printf("  prepare:");
+    for (size_t i = 0; i < tt_job_fact_count(job); ++i) {
+        const char *stage, *key, *text;
+        double value;
+        tt_job_fact_get(job, i, &stage, &key, &value, &text);
+        if (!text && strcmp(stage, "prepare") == 0 && value != 0 &&
+            strstr(key, "seconds") == NULL)
+            printf(" %s %g", key, value);
+    }
+    printf("\n");
+}
+
+static int run_case(const char *ct, const char *outdir, const double *seed, truth_ *tr)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_params *p = NULL;
+    tt_job *job = NULL;
+    int rc = 1;
+    uint8_t *in = malloc(tr->n);
+    if (!ctx || !in || tt_params_create(ctx, &p) || tt_params_add_stages(ctx, p, NULL, NULL) ||
+        tt_params_set(ctx, p, "caps", "true") || tt_job_create(ctx, &job))
+        goto done;
+    if (seed) {
+        char s[128];
+        snprintf(s, sizeof s, "%g,%g,%g", seed[0], seed[1], seed[2]);
+        if (tt_params_set(ctx, p, "seed", s))
+            goto done;
+    }
+    double t0 = now();
+    if (tt_run(ctx, p, ct, outdir, 1, job) != TT_OK) {
+        fprintf(stderr, "bench_chest: %s\n", tt_context_message(ctx));
+        goto done;
+    }
+    printf("%s seed: tubetree run -> %s in %.1f s\n", seed ? "given" : "automatic", outdir,
+           now() - t0);
+    const tt_tree *raw = tt_job_raw_tree(job), *prep = tt_job_tree(job),
+                  *fit = tt_job_fit_tree(job);
+    const tt_mesh *surf = tt_job_final_mesh(job);
+    tree_quality("raw", raw);
+    tree_quality("prepared", prep);
+    prepare_facts(job);
+    diameters(raw);
+    printf("  agreement with the masks (%zu voxels in the aorta + supra-aortic masks):\n",
+           tr->any_count);
+    const tt_volume *grid = &tr->mask[0];
+    if (cones_inside(ctx, grid, raw, in) == 0)
+        agreement("raw tree cones", tr, in);
+    if (cones_inside(ctx, grid, fit, in) == 0)
+        agreement("fit target cones", tr, in);
+    if (cones_inside(ctx, grid, prep, in) == 0)
+        agreement("prepared tree cones", tr, in);
+    if (surf && surface_inside(ctx, grid, surf, in) == 0)
+        agreement("level-2 surface", tr, in);
+    rc = 0;
+done:
+    if (rc && ctx)
+        fprintf(stderr, "bench_chest: %s\n", tt_context_message(ctx));
+    free(in);
+    tt_job_destroy(job);
+    tt_params_destroy(p);
+    tt_context_destroy(ctx);
+    return rc;
+}
+
+int main(int argc, char **argv)
+{
+    const char *base = argc > 1 ? argv[1] : TT_SHARED_DATA_DEFAULT;
+    const char *prefix = argc > 2 ? argv[2] : "/tmp/bench_chest";
+    const char *only = getenv("BENCH_CHEST_CASE");
+    char ct[4096], path[4096];
+    snprintf(ct, sizeof ct, "%s/chest-cta/ct.nii.gz", base);
+    FILE *probe = fopen(ct, "rb");
+    if (!probe) {
+        printf("bench_chest: skipped, %s is absent\n", ct);
+        return 0;
+    }
+    fclose(probe);
+    tt_context *ctx = tt_context_create(NULL);
+    truth_ tr;
+    memset(&tr, 0, sizeof tr);
+    for (int m = 0; m < NMASK; ++m) {
+        tt_volume_init(&tr.mask[m]);
+        snprintf(path, sizeof path, "%s/chest-cta/masks/%s.nii.gz", base, mask_file[m]);
+        if (tt_volume_read(ctx, path, NULL, &tr.mask[m]) != TT_OK) {
+            fprintf(stderr, "bench_chest: %s\n", tt_context_message(ctx));
+            return 1;
+        }
+    }
+    tr.n = tt_volume_voxel_count(&tr.mask[0]);
+    tr.any = calloc(tr.n, 1);
+    if (!tr.any)
+        return 1;
+    for (size_t i = 0; i < tr.n; ++i) {
+        for (int m = 0; m < NMASK; ++m) {
+            int on = tr.mask[m].data[i] > 0.5f;
+            tr.count[m] += on;
+            if (m < 4 && on)
+                tr.any[i] = 1;
+        }
+        tr.any_count += tr.any[i];
+    }
+    int rc = 0;
+    if (!only || strcmp(only, "auto") == 0) {
+        snprintf(path, sizeof path, "%s-auto", prefix);
+        rc |= run_case(ct, path, NULL, &tr);
+    }
+    if (!only || strcmp(only, "seeded") == 0) {
+        snprintf(path, sizeof path, "%s-seeded", prefix);
+        rc |= run_case(ct, path, lm[3], &tr);
+    }
+    for (int m = 0; m < NMASK; ++m)
+        tt_volume_free(&tr.mask[m]);
+    free(tr.any);
+    tt_context_destroy(ctx);
+    return rc;
+}
