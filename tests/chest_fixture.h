@@ -7,6 +7,8 @@
 #include "tubetree/extraction.h"
 
 #include <math.h>
+#include <stdlib.h>
+#include <string.h>
 
 static inline int in_mask(const tt_volume *m, const double p[3])
 {
@@ -116,5 +118,83 @@ static const char *const chest_mask_names[4] = {"aorta", "brachiocephalic_trunk"
                                                 "common_carotid_artery_left",
                                                 "subclavian_artery_left"};
 
+
+/* A tracked tree's quality: how noisy the raw tree of extraction is. */
+typedef struct tree_quality_ {
+    size_t segments, sections;
+    double length_mm;
+    size_t short_segments;   /* shorter than 2 mean radii of their own       */
+    size_t leaves, spurs;    /* leaves; of them shorter than 2 joint radii   */
+    double rough_median, rough_p95; /* |r_i - r_i+1| / mean r along segments */
+    double ratio_median, ratio_max; /* max/min radius within a segment       */
+    size_t touching;         /* slab pairs of branches touching away from a
+                                joint (tt_prepare_precondition_violations,
+                                clearance 1.25, zone 4 joint radii): what
+                                preparation's verification removes branches for */
+} tree_quality_;
+
+static inline int cmp_double_(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* q-quantile of v[n] (sorts v); 0 for n = 0. */
+static inline double quantile_(double *v, size_t n, double q)
+{
+    if (!n)
+        return 0;
+    qsort(v, n, sizeof *v, cmp_double_);
+    size_t i = (size_t)(q * (double)(n - 1) + 0.5);
+    return v[i < n ? i : n - 1];
+}
+
+/* 0, or 1 when out of memory. */
+static inline int tree_quality(tt_context *ctx, const tt_tree *t, tree_quality_ *q)
+{
+    const tt_segment *sg = tt_tree_segments(t);
+    const tt_section *sc = tt_tree_sections(t);
+    memset(q, 0, sizeof *q);
+    q->segments = tt_tree_segment_count(t);
+    q->sections = tt_tree_section_count(t);
+    double *rough = malloc((q->sections + 1) * sizeof *rough),
+           *ratio = malloc((q->segments + 1) * sizeof *ratio);
+    size_t npairs = 0;
+    if (!rough || !ratio) {
+        free(rough);
+        free(ratio);
+        return 1;
+    }
+    for (size_t s = 0; s < q->segments; ++s) {
+        double len = 0, rsum = 0, rmin = INFINITY, rmax = 0;
+        for (uint32_t k = 0; k < sg[s].count; ++k) {
+            const tt_section *x = sc + sg[s].first + k;
+            rsum += x->r;
+            rmin = fmin(rmin, x->r);
+            rmax = fmax(rmax, x->r);
+            if (k == 0)
+                continue;
+            len += sqrt((x->c[0] - x[-1].c[0]) * (x->c[0] - x[-1].c[0]) +
+                        (x->c[1] - x[-1].c[1]) * (x->c[1] - x[-1].c[1]) +
+                        (x->c[2] - x[-1].c[2]) * (x->c[2] - x[-1].c[2]));
+            rough[npairs++] = fabs(x->r - x[-1].r) / (0.5 * (x->r + x[-1].r));
+        }
+        q->length_mm += len;
+        q->short_segments += len < 2.0 * rsum / sg[s].count;
+        ratio[s] = rmax / rmin;
+        if (sg[s].first_child < 0 && sg[s].parent >= 0) {
+            q->leaves++;
+            q->spurs += len < 2.0 * sc[sg[s].first].r;
+        }
+    }
+    q->rough_median = quantile_(rough, npairs, 0.5);
+    q->rough_p95 = quantile_(rough, npairs, 0.95);
+    q->ratio_median = quantile_(ratio, q->segments, 0.5);
+    q->ratio_max = q->segments ? ratio[q->segments - 1] : 0;
+    q->touching = tt_prepare_precondition_violations(ctx, t, 1.25, 4.0);
+    free(rough);
+    free(ratio);
+    return q->touching == SIZE_MAX;
+}
 
 #endif /* TT_CHEST_FIXTURE_H */

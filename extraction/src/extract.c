@@ -303,7 +303,18 @@ static tt_status centerlines(tt_context *ctx, const tt_grid_ *g0, const uint8_t 
     stats->trees = br.trees;
     stats->seconds_graph += tt_now_() - t;
     t = tt_now_();
-    st = tt_branches_to_tree_(ctx, &g, &br, dist, f, level, outer, tree);
+    {   /* the tracked tree, then cleaned into `tree` (tree_clean.c) */
+        tt_tree *raw = NULL;
+        tt_clean_stats_ cs;
+        st = tt_tree_create(ctx, &raw);
+        if (st == TT_OK)
+            st = tt_branches_to_tree_(ctx, &g, &br, dist, f, level, outer, raw);
+        if (st == TT_OK)
+            st = tt_tree_clean_(ctx, raw, hmin_of(g.spacing), tree, &cs);
+        if (st == TT_OK)
+            stats->leaves_swallowed += cs.leaves_swallowed;
+        tt_tree_destroy(raw);
+    }
     stats->seconds_centerline += tt_now_() - t;
     if (st == TT_OK && tt_tree_segment_count(tree) == 0)
         st = tt_error(ctx, TT_ERR_NOT_FOUND, "extract.c: the lumen (%zu voxels) has no centerline "

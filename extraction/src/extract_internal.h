@@ -119,6 +119,19 @@ tt_status tt_branches_to_tree_(tt_context *ctx, const tt_grid_ *g, const tt_bran
                                const float *dist, const float *f, float level,
                                tt_outer_wall_ *outer, tt_tree *tree);
 
+/* tree_clean.c: the tracked tree `in` cleaned (free-end tips inside their
+ * path, radii by a running median over about a diameter, leaves inside the
+ * rest of the tree's tubes, one-child joints joined), appended to `out`.
+ * hmin: the finest voxel spacing (mm). */
+typedef struct tt_clean_stats_ {
+    size_t chains_joined;    /* one-child joints joined                     */
+    size_t sections_trimmed; /* free-end sections inside their own path     */
+    size_t leaves_swallowed; /* leaves inside the other tubes, removed      */
+    size_t radii_changed;    /* sections whose radius the median changed    */
+} tt_clean_stats_;
+tt_status tt_tree_clean_(tt_context *ctx, const tt_tree *in, double hmin, tt_tree *out,
+                         tt_clean_stats_ *stats);
+
 /* smooth.c: Gaussian of sigma_mm in place. */
 tt_status tt_smooth_(tt_context *ctx, const tt_grid_ *g, float *f, double sigma_mm);
 

@@ -43,72 +43,18 @@ static double now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static int cmp_double(const void *a, const void *b)
+/* The tree's quality (tests/chest_fixture.h). */
+static void print_quality(tt_context *ctx, const char *what, const tt_tree *t)
 {
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
-
-/* q-quantile of v[n] (sorts v); 0 for n = 0. */
-static double quantile(double *v, size_t n, double q)
-{
-    if (!n)
-        return 0;
-    qsort(v, n, sizeof *v, cmp_double);
-    size_t i = (size_t)(q * (double)(n - 1) + 0.5);
-    return v[i < n ? i : n - 1];
-}
-
-static double dist3(const double a[3], const double b[3])
-{
-    return sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                (a[2] - b[2]) * (a[2] - b[2]));
-}
-
-/* The raw tree's quality. */
-static void tree_quality(const char *what, const tt_tree *t)
-{
-    const tt_segment *sg = tt_tree_segments(t);
-    const tt_section *sc = tt_tree_sections(t);
-    size_t ns = tt_tree_segment_count(t), nsec = tt_tree_section_count(t);
-    size_t short_seg = 0, spurs = 0, leaves = 0, npairs = 0;
-    double *rough = malloc((nsec + 1) * sizeof *rough), *ratio = malloc((ns + 1) * sizeof *ratio);
-    double len_all = 0;
-    if (!rough || !ratio) {
-        free(rough);
-        free(ratio);
+    tree_quality_ q;
+    if (tree_quality(ctx, t, &q))
         return;
-    }
-    for (size_t s = 0; s < ns; ++s) {
-        double len = 0, rsum = 0, rmin = INFINITY, rmax = 0;
-        for (uint32_t k = 0; k < sg[s].count; ++k) {
-            const tt_section *x = sc + sg[s].first + k;
-            rsum += x->r;
-            rmin = fmin(rmin, x->r);
-            rmax = fmax(rmax, x->r);
-            if (k == 0)
-                continue;
-            len += dist3(x[-1].c, x->c);
-            rough[npairs++] = fabs(x->r - x[-1].r) / (0.5 * (x->r + x[-1].r));
-        }
-        len_all += len;
-        double rmean = rsum / sg[s].count;
-        short_seg += len < 2.0 * rmean;
-        ratio[s] = rmax / rmin;
-        if (sg[s].first_child < 0 && sg[s].parent >= 0) {
-            leaves++;
-            spurs += len < 2.0 * sc[sg[s].first].r;
-        }
-    }
-    double rough_med = quantile(rough, npairs, 0.5), rough_p95 = quantile(rough, npairs, 0.95);
-    double ratio_med = quantile(ratio, ns, 0.5), ratio_max = ns ? ratio[ns - 1] : 0;
     printf("  %s tree: %zu segments, %zu sections, %.0f mm; %zu segments shorter than 2 mean "
            "radii; %zu of %zu leaves shorter than 2 joint radii (spurs); radius roughness "
-           "|dr|/r median %.3f p95 %.3f; max/min radius in a segment median %.2f worst %.2f\n",
-           what, ns, nsec, len_all, short_seg, spurs, leaves, rough_med, rough_p95, ratio_med,
-           ratio_max);
-    free(rough);
-    free(ratio);
+           "|dr|/r median %.3f p95 %.3f; max/min radius in a segment median %.2f worst %.2f; "
+           "%zu slab pairs of branches touching away from a joint\n",
+           what, q.segments, q.sections, q.length_mm, q.short_segments, q.spurs, q.leaves,
+           q.rough_median, q.rough_p95, q.ratio_median, q.ratio_max, q.touching);
 }
 
 typedef struct truth_ {
@@ -233,7 +179,7 @@ static int surface_inside(tt_context *ctx, const tt_volume *grid, const tt_mesh 
         size_t h0 = cnt[col], h1 = cnt[col + 1];
         if (h1 - h0 < 2)
             continue;
-        qsort(hits + h0, h1 - h0, sizeof *hits, cmp_double);
+        qsort(hits + h0, h1 - h0, sizeof *hits, cmp_double_);
         for (size_t h = h0; h + 1 < h1; h += 2) {
             long z0 = (long)ceil(hits[h]), z1 = (long)floor(hits[h + 1]);
             for (long z = z0 < 0 ? 0 : z0; z <= z1 && z < (long)nz; ++z)
@@ -306,8 +252,8 @@ static int run_case(const char *ct, const char *outdir, const double *seed, trut
     const tt_tree *raw = tt_job_raw_tree(job), *prep = tt_job_tree(job),
                   *fit = tt_job_fit_tree(job);
     const tt_mesh *surf = tt_job_final_mesh(job);
-    tree_quality("raw", raw);
-    tree_quality("prepared", prep);
+    print_quality(ctx, "raw", raw);
+    print_quality(ctx, "prepared", prep);
     prepare_facts(job);
     diameters(raw);
     printf("  agreement with the masks (%zu voxels in the aorta + supra-aortic masks):\n",

@@ -612,3 +612,50 @@ TEST(extract_chest_cta_dicom_equals_nifti)
     tt_context_destroy(ctx);
     return 0;
 }
+
+/* The raw tree of the chest CTA is clean (tree_clean.c), from the mid
+ * ascending seed and from the automatic one: few segments, few spurs
+ * (leaves shorter than 2 joint radii), radii that follow the wall (median
+ * |r_i - r_i+1| / r along segments), and, from the seed, hardly any branches
+ * touching away from their joints (what preparation's verification removes
+ * whole branches for).  Before the cleaning (c3aa442): 150 segments, 29 of
+ * 73 leaves spurs, roughness 0.116, 1558 touching slab pairs; automatic
+ * seed 98 segments, 21 of 48 spurs, roughness 0.122.  The automatic seed's
+ * tree keeps its two channels of the dissected descending aorta, which
+ * touch (README): not asserted. */
+TEST(extract_chest_cta_tree_is_clean)
+{
+    const char *ct_path = tt_test_shared("chest-cta/ct.nii.gz");
+    if (!ct_path)
+        SKIP("../shared/data/chest-cta is absent");
+    char path[4096];
+    snprintf(path, sizeof path, "%s", ct_path);
+    tt_context *ctx = tt_context_create(NULL);
+    tt_volume ct;
+    tt_volume_init(&ct);
+    CHECK_OK(ctx, tt_volume_read(ctx, path, NULL, &ct));
+    for (int seeded = 1; seeded >= 0; --seeded) {
+        tt_extract_options eo;
+        tt_extract_options_default(&eo);
+        eo.has_seed = seeded;
+        memcpy(eo.seed, lm[3], sizeof eo.seed); /* mid ascending */
+        tt_tree *t = NULL;
+        tt_extract_stats st;
+        CHECK_OK(ctx, tt_extract(ctx, &ct, &eo, &t, &st));
+        tree_quality_ q;
+        CHECK(tree_quality(ctx, t, &q) == 0);
+        fprintf(stderr, "chest CTA, %s seed: %zu segments, %zu of %zu leaves spurs, roughness "
+                "median %.3f p95 %.3f, %zu touching slab pairs, %zu leaves swallowed\n",
+                seeded ? "given" : "automatic", q.segments, q.spurs, q.leaves, q.rough_median,
+                q.rough_p95, q.touching, st.leaves_swallowed);
+        CHECK_MSG(q.segments <= 40, "%zu segments", q.segments);
+        CHECK_MSG(q.spurs <= 5, "%zu of %zu leaves are spurs", q.spurs, q.leaves);
+        CHECK_MSG(q.rough_median <= 0.06, "radius roughness median %.3f", q.rough_median);
+        if (seeded)
+            CHECK_MSG(q.touching <= 50, "%zu slab pairs touch away from a joint", q.touching);
+        tt_tree_destroy(t);
+    }
+    tt_volume_free(&ct);
+    tt_context_destroy(ctx);
+    return 0;
+}

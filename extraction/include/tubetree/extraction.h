@@ -178,8 +178,12 @@ int tt_phantom_bone_box(const tt_phantom_options *opt, double center[3], double 
 /* Lumen by region growing on HU (hysteresis) with bone and leak guards,    */
 /* 3-D thinning, skeleton graph -> tree (spurs pruned relative to the local */
 /* radius, cycles broken by a maximum-radius spanning tree), sub-voxel       */
-/* centres and radii.  The tree is in LPS mm; its root is at the seed, or   */
-/* at the widest end.                                                        */
+/* centres and radii, then the tree cleaned: free-end tips inside their own */
+/* path dropped, radii a running median over one local radius of arc length */
+/* (through joints along the widest child), leaves lying inside the other   */
+/* tubes (wall spurs, a dissection's second channel) removed, one-child     */
+/* joints joined.  The tree is in LPS mm; its root is at the seed, or at    */
+/* the widest end.                                                           */
 /* ------------------------------------------------------------------------ */
 typedef struct tt_extract_options {
     double radius_min_mm, radius_max_mm; /* vessel radii (default 0.5, 20 mm):
@@ -244,6 +248,8 @@ typedef struct tt_extract_stats {
     size_t widening_pruned;   /* branches removed by widening_factor          */
     size_t wide_removed;      /* lumen voxels of blobs wider than radius_max  */
     size_t outer_wall_sections; /* sections given the outer wall's radius    */
+    size_t leaves_swallowed;  /* leaves lying inside the other tubes (spurs,
+                                 duplicate channels), removed after the radii */
     double seed_used[3];      /* LPS mm                                        */
     double low_hu, high_hu;   /* the lumen window used                         */
 } tt_extract_stats;
