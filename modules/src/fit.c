@@ -47,6 +47,12 @@
  *     swept by the move, tt_selfint_delta) have their vertices' moves halved
  *     the same way, and only the faces around those vertices are tested
  *     again, until no new pair is left.
+ *   regrow (after the halvings): a halving holds back all four corners of
+ *     a face, and of a pair the face that moved more, until the pair is
+ *     gone — where two walls move towards each other both end far short of
+ *     where they would meet.  So every held move is doubled back again, all
+ *     at once, the growing vertices near a face that then folds or at a new
+ *     pair going back and trying alone (regrow); up to FIT_REGROW_PASSES.
  * Cost: one nearest-cone query per vertex plus one gather of the cones that
  * can matter within its step limit (tt_ideal_gather), so the root finding
  * evaluates a handful of cones, not the whole index. */
@@ -247,6 +253,7 @@ static int beyond_reach(const tt_ideal_info *info, double d, const tt_subdivide_
 #define FIT_REPAIR_ROUNDS 8 /* rounds of the end-of-fit fold repair before halving */
 #define FIT_REPAIR_PULL 0.75 /* its step towards the neighbours' centroid */
 #define FIT_REPAIR_TRIES 3  /* projections tried: all the way, half, a quarter */
+#define FIT_REGROW_PASSES 8 /* passes that double held-back moves again */
 
 /* The distance function along one vertex's normal: the gathered cones when
  * they fit in the buffer, else the whole index. */
@@ -555,12 +562,177 @@ static double face_move(const moves *mv, size_t f)
     return worst;
 }
 
+/* 1 if a face around vertex v folds by the move (mv->fc current). */
+static int folds_around(const moves *mv, size_t v)
+{
+    for (size_t i = mv->vf_start[v]; i < mv->vf_start[v + 1]; i++)
+        if (folded(mv, mv->vf[i]))
+            return 1;
+    return 0;
+}
+
+/* Marks in dirty the faces whose fold test can change when v moves: the
+ * faces around v and the faces sharing a vertex with them. */
+static void mark_near(const moves *mv, size_t v, uint8_t *dirty)
+{
+    const tt_mesh *m = mv->m;
+    for (size_t i = mv->vf_start[v]; i < mv->vf_start[v + 1]; i++) {
+        const uint32_t *q = &m->faces[(size_t)m->face_size * mv->vf[i]];
+        for (unsigned k = 0; k < m->face_size; k++)
+            for (size_t j = mv->vf_start[q[k]]; j < mv->vf_start[q[k] + 1]; j++)
+                dirty[mv->vf[j]] = 1;
+    }
+}
+
+/* 1 if a face whose fold test depends on where v is folds by the move: the
+ * faces around the corners of v's faces (mv->fc current). */
+static int folds_near(const moves *mv, size_t v)
+{
+    const tt_mesh *m = mv->m;
+    for (size_t i = mv->vf_start[v]; i < mv->vf_start[v + 1]; i++) {
+        const uint32_t *q = &m->faces[(size_t)m->face_size * mv->vf[i]];
+        for (unsigned k = 0; k < m->face_size; k++)
+            if (folds_around(mv, q[k]))
+                return 1;
+    }
+    return 0;
+}
+
+/* Vertex v's move doubled back (one halving undone) when that folds no face
+ * and (idx not NULL) makes no new intersecting pair with the faces around
+ * it; else it stays.  dirty: face_count zero bytes (left zero).  *ok = 1 if
+ * it grew. */
+static tt_status grow_one(tt_context *ctx, moves *mv, const tt_selfint_delta *idx, size_t v,
+                          uint8_t *dirty, int *ok)
+{
+    tt_status st = TT_OK;
+    mv->halved[v]--;
+    place(mv, v);
+    refresh_around(mv, v);
+    int bad = folds_near(mv, v);
+    if (!bad && idx) {
+        size_t count = 0;
+        for (size_t i = mv->vf_start[v]; i < mv->vf_start[v + 1]; i++)
+            dirty[mv->vf[i]] = 1;
+        st = tt_selfint_delta_new_pairs(ctx, idx, mv->m, dirty, &count, NULL, 0);
+        for (size_t i = mv->vf_start[v]; i < mv->vf_start[v + 1]; i++)
+            dirty[mv->vf[i]] = 0;
+        bad = st || count > 0;
+    }
+    if (bad) {
+        mv->halved[v]++;
+        place(mv, v);
+        refresh_around(mv, v);
+    }
+    *ok = !bad;
+    return st;
+}
+
+/* The growing vertices (up[v] = 1) at the corners of face f go back to
+ * their held place and wait for their turn alone (up[v] = 2); returns how
+ * many. */
+static size_t ungrow_face(moves *mv, size_t f, uint8_t *up)
+{
+    const tt_mesh *m = mv->m;
+    const uint32_t *q = &m->faces[(size_t)m->face_size * f];
+    size_t n = 0;
+    for (unsigned k = 0; k < m->face_size; k++)
+        if (up[q[k]] == 1) {
+            up[q[k]] = 2;
+            mv->halved[q[k]]++;
+            place(mv, q[k]);
+            refresh_around(mv, q[k]);
+            n++;
+        }
+    return n;
+}
+
+/* Moves held back (halved by unfold or the guard) grown again.  The halving
+ * holds back all four corners of a face, and of a pair the face that moved
+ * more, until the pair is gone: where two walls move towards each other (a
+ * radius jump's ball beside a branch, fitted to the same target) both stay
+ * far short of where they would meet.  Each pass doubles every held move
+ * back at once; while a face folds or (idx not NULL) a new pair meets, the
+ * growing vertices near it go back, and those then try alone (grow_one), in
+ * turn: one test for the many that fit, one each for those that compete for
+ * the same room.  Passes until one grows none, at most FIT_REGROW_PASSES.
+ * *grown = moves doubled and kept. */
+static tt_status regrow(tt_context *ctx, moves *mv, const tt_selfint_delta *idx, size_t *grown)
+{
+    tt_mesh *m = mv->m;
+    size_t nv = m->point_count, nf = m->face_count, cap = 4096;
+    uint8_t *up = tt_calloc(ctx, nv + 1, 1), *near = tt_calloc(ctx, nf + 1, 1);
+    uint32_t *pairs = tt_alloc(ctx, 2 * cap * sizeof *pairs);
+    tt_status st = TT_OK;
+    *grown = 0;
+    if (!up || !near || !pairs)
+        st = tt_error(ctx, TT_ERR_NOMEM, "fit.c: out of memory for regrowing the moves of %zu faces", nf);
+    for (int pass = 0; !st && pass < FIT_REGROW_PASSES; pass++) {
+        size_t n = 0;
+        for (size_t v = 0; v < nv; v++) {
+            const double *a = &mv->p0[3 * v], *b = &mv->p1[3 * v];
+            if (mv->halved[v] && (a[0] != b[0] || a[1] != b[1] || a[2] != b[2])) {
+                mv->halved[v]--;
+                place(mv, v);
+                up[v] = 1;
+                n++;
+            }
+        }
+        for (size_t v = 0; v < nv; v++)
+            if (up[v])
+                refresh_around(mv, v);
+        while (!st && n) { /* all at once, until nothing folds or meets anew */
+            memset(near, 0, nf);
+            for (size_t v = 0; v < nv; v++)
+                if (up[v] == 1)
+                    mark_near(mv, v, near);
+            size_t back = 0;
+            for (size_t f = 0; f < nf; f++)
+                if (near[f] && folded(mv, f))
+                    for (size_t i = 0; i < m->face_size; i++) { /* the faces around its corners */
+                        uint32_t c = m->faces[(size_t)m->face_size * f + i];
+                        for (size_t j = mv->vf_start[c]; j < mv->vf_start[c + 1]; j++)
+                            back += ungrow_face(mv, mv->vf[j], up);
+                    }
+            size_t count = 0;
+            if (idx) {
+                memset(near, 0, nf);
+                for (size_t v = 0; v < nv; v++)
+                    if (up[v] == 1)
+                        for (size_t i = mv->vf_start[v]; i < mv->vf_start[v + 1]; i++)
+                            near[mv->vf[i]] = 1;
+                st = tt_selfint_delta_new_pairs(ctx, idx, m, near, &count, pairs, cap);
+            }
+            for (size_t i = 0; !st && i < (count < cap ? count : cap); i++)
+                back += ungrow_face(mv, pairs[2 * i], up) + ungrow_face(mv, pairs[2 * i + 1], up);
+            n -= back;
+            if (!back)
+                break;
+        }
+        memset(near, 0, nf);
+        for (size_t v = 0; !st && v < nv; v++) /* those that went back, alone */
+            if (up[v] == 2) {
+                int ok = 0;
+                st = grow_one(ctx, mv, idx, v, near, &ok);
+                n += (size_t)ok;
+            }
+        memset(up, 0, nv);
+        *grown += n;
+        if (!n)
+            break;
+    }
+    tt_free(ctx, up);
+    tt_free(ctx, near);
+    tt_free(ctx, pairs);
+    return st;
+}
+
 /* The guard: new intersecting pairs (tt_selfint_delta) held back by halving
  * (then folds around them repaired) until none is left; only the faces
  * around changed vertices are tested again.  *left = new pairs that remain
  * when nothing more can be held back (does not happen: a pair whose
  * vertices are all back where subdivision put them is not new). */
-static tt_status guard(tt_context *ctx, moves *mv, size_t *repairs, size_t *left)
+static tt_status guard(tt_context *ctx, moves *mv, size_t *repairs, size_t *left, size_t *grown)
 {
     tt_mesh *m = mv->m;
     size_t nf = m->face_count, cap = 4096, count = 0;
@@ -569,6 +741,7 @@ static tt_status guard(tt_context *ctx, moves *mv, size_t *repairs, size_t *left
             *scratch = tt_calloc(ctx, nf + 1, 1);
     uint32_t *pairs = tt_alloc(ctx, 2 * cap * sizeof *pairs);
     tt_status st = TT_OK;
+    *grown = 0;
     if (!dirty || !check || !scratch || !pairs)
         st = tt_error(ctx, TT_ERR_NOMEM, "fit.c: out of memory for the guard of %zu faces", nf);
     if (!st) /* the boxes swept from p0 to p1 hold every halved state */
@@ -606,6 +779,8 @@ static tt_status guard(tt_context *ctx, moves *mv, size_t *repairs, size_t *left
         memcpy(check, dirty, nf);
         *repairs += unfold(mv, check, scratch, dirty);
     }
+    if (!st)
+        st = regrow(ctx, mv, idx, grown);
     tt_free(ctx, dirty);
     tt_free(ctx, check);
     tt_free(ctx, scratch);
@@ -886,28 +1061,6 @@ static tt_status span_new_pairs(tt_context *ctx, moves *mv, relax *rx, size_t *f
 
 /* ---- the end-of-fit fold repair: span and project again, not retreat ---- */
 
-/* 1 if a face around vertex v folds by the move (mv->fc current). */
-static int folds_around(const moves *mv, size_t v)
-{
-    for (size_t i = mv->vf_start[v]; i < mv->vf_start[v + 1]; i++)
-        if (folded(mv, mv->vf[i]))
-            return 1;
-    return 0;
-}
-
-/* Marks in dirty the faces whose fold test can change when v moves: the
- * faces around v and the faces sharing a vertex with them. */
-static void mark_near(const moves *mv, size_t v, uint8_t *dirty)
-{
-    const tt_mesh *m = mv->m;
-    for (size_t i = mv->vf_start[v]; i < mv->vf_start[v + 1]; i++) {
-        const uint32_t *q = &m->faces[(size_t)m->face_size * mv->vf[i]];
-        for (unsigned k = 0; k < m->face_size; k++)
-            for (size_t j = mv->vf_start[q[k]]; j < mv->vf_start[q[k] + 1]; j++)
-                dirty[mv->vf[j]] = 1;
-    }
-}
-
 /* Faces that fold after the relaxation, before any move is halved: their
  * joint-region vertices (relaxing or spanning, not on a boundary) span —
  * FIT_REPAIR_PULL of the way to their neighbours' centroid, within their
@@ -1093,7 +1246,7 @@ tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
     }
     if (!st)
         rx.start[nv] = used;
-    size_t unreached = 0, folds = 0, held = 0, left = 0;
+    size_t unreached = 0, folds = 0, held = 0, left = 0, regrown = 0;
     /* rounds: project, then let the vertices of faces that fold span (they
      * are smoothed in full from then on, not only tangentially, which
      * untangles the fold between their neighbours, and projected again),
@@ -1194,7 +1347,9 @@ tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
         if (!st)
             folds = unfold(&mv, check, scratch, NULL);
         if (!st && opt->fit_check)
-            st = guard(ctx, &mv, &held, &left);
+            st = guard(ctx, &mv, &held, &left, &regrown);
+        else if (!st)
+            st = regrow(ctx, &mv, NULL, &regrown);
     }
     size_t moved = 0;
     double max_step = 0.0;
@@ -1223,6 +1378,7 @@ tt_status tt_fit_ideal(tt_context *ctx, tt_mesh *mesh, const tt_tree *tree,
         s->fit_spanned = spanned;
         s->fit_folds_held = folds;
         s->fit_guard_held = held;
+        s->fit_regrown = regrown;
         s->fit_new_intersections = left;
         bins_finish(&before, &s->before_fit);
         bins_finish(&after, &s->after_fit);

@@ -88,6 +88,8 @@ typedef struct tt_subdivide_stats {
                                 between their projected neighbours instead            */
     size_t fit_folds_held;   /* faces the fit would have folded: their moves halved    */
     size_t fit_guard_held;   /* new intersecting face pairs the guard held back        */
+    size_t fit_regrown;      /* held-back moves doubled again where that folds no face
+                                and meets none anew                                   */
     size_t fit_new_intersections; /* new intersecting pairs left (0; with fit_check)   */
     tt_fidelity before_fit;  /* of the refined (limit) mesh; zero unless fitted        */
     tt_fidelity after_fit;   /* of the output; zero unless fitted                      */
