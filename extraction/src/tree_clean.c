@@ -44,6 +44,12 @@
  * 10.1 % on the anisotropic one; one radius: 9.5 %). */
 #define WINDOW_HALF 0.5
 
+/* An inner segment inside the tree goes only where the tubes that hold it
+ * are this much wider than it (a thin channel in a wide vessel; at 1.5 the
+ * chest CTA's seeded tree lost the wide channel of the mid descending aorta
+ * to a narrower one: -29 % there). */
+#define INNER_WIDER 2.0
+
 typedef struct pt_ {
     double c[3];
     double raw, r; /* tracked and smoothed radius */
@@ -62,6 +68,7 @@ typedef struct work_ {
     seg_ *s;
     size_t ns, cap; /* segments (dead ones included) and room */
     int32_t *nchild, *cont;
+    uint8_t *mark; /* the segment under test and its subtree */
     double hmin;
     pt_ *chain;
     double *arc, *buf;
@@ -329,24 +336,26 @@ static void seg_box(work_ *w, size_t i)
     }
 }
 
-/* Whether ball (c, r) lies inside a round cone of a live segment but skip. */
-static int ball_in_tree(const work_ *w, const double c[3], double r, size_t skip, double tol)
+/* Whether ball (c, r) lies inside a round cone of a live segment that is not
+ * marked (the segment under test, and its subtree); *held (may be NULL) =
+ * the radius of the axis point that holds it. */
+static int ball_in_tree(const work_ *w, const double c[3], double r, double tol, double *held)
 {
     for (size_t i = 0; i < w->ns; ++i) {
         const seg_ *s = &w->s[i];
-        if (!s->alive || i == skip)
+        if (!s->alive || w->mark[i])
             continue;
         if (c[0] < s->lo[0] - tol || c[1] < s->lo[1] - tol || c[2] < s->lo[2] - tol ||
             c[0] > s->hi[0] + tol || c[1] > s->hi[1] + tol || c[2] > s->hi[2] + tol)
             continue;
-        if (s->parent >= 0) {
-            const seg_ *p = &w->s[s->parent];
-            if (ball_in_slab(c, r, &p->p[p->n - 1], &s->p[0], tol))
+        for (size_t k = s->parent >= 0 ? 0 : 1; k < s->n; ++k) {
+            const pt_ *a = k ? &s->p[k - 1] : &w->s[s->parent].p[w->s[s->parent].n - 1];
+            if (ball_in_slab(c, r, a, &s->p[k], tol)) {
+                if (held)
+                    *held = fmax(a->r, s->p[k].r);
                 return 1;
+            }
         }
-        for (size_t k = 1; k < s->n; ++k)
-            if (ball_in_slab(c, r, &s->p[k - 1], &s->p[k], tol))
-                return 1;
     }
     return 0;
 }
@@ -390,24 +399,118 @@ static tt_status grow(work_ *w, size_t need)
     int32_t *b = tt_realloc(w->ctx, w->cont, cap * sizeof *b);
     if (b)
         w->cont = b;
+    uint8_t *m = tt_realloc(w->ctx, w->mark, cap);
+    if (m)
+        w->mark = m;
     leaf_ *l = tt_realloc(w->ctx, w->leaves, cap * sizeof *l);
     if (l)
         w->leaves = l;
-    if (!s || !a || !b || !l)
+    if (!s || !a || !b || !m || !l)
         return tt_error(w->ctx, TT_ERR_NOMEM, "tree_clean.c: out of memory for %zu segments", cap);
     w->cap = cap;
     return chain_room(w, cap);
 }
 
-/* Leaves lying inside the rest of the tree go, the thinnest first (of two
- * channels inside each other the wider stays). */
-static size_t prune_swallowed(work_ *w)
+/* Mark segment i and its subtree (mark[] is cleared first). */
+static void mark_subtree(work_ *w, size_t i)
+{
+    memset(w->mark, 0, w->ns);
+    for (size_t j = 0; j < w->ns; ++j) {
+        if (!w->s[j].alive)
+            continue;
+        int32_t u = (int32_t)j;
+        while (u >= 0 && (size_t)u != i)
+            u = w->s[u].parent;
+        w->mark[j] = u >= 0;
+    }
+}
+
+/* Split segment t after its section k (k + 1 < n): its tail becomes a new
+ * child segment of t holding t's children. */
+static tt_status split(work_ *w, size_t t, size_t k)
+{
+    tt_status st = grow(w, w->ns + 1);
+    if (st != TT_OK)
+        return st;
+    seg_ *a = &w->s[t], *b = &w->s[w->ns];
+    memset(b, 0, sizeof *b);
+    b->n = b->cap = a->n - k - 1;
+    b->p = tt_alloc(w->ctx, b->cap * sizeof *b->p);
+    if (!b->p)
+        return tt_error(w->ctx, TT_ERR_NOMEM, "tree_clean.c: out of memory");
+    memcpy(b->p, a->p + k + 1, b->n * sizeof *b->p);
+    a->n = k + 1;
+    b->alive = 1;
+    b->parent = (int32_t)t;
+    for (size_t j = 0; j < w->ns; ++j)
+        if (w->s[j].alive && w->s[j].parent == (int32_t)t)
+            w->s[j].parent = (int32_t)w->ns;
+    w->mark[w->ns] = 0;
+    w->ns++;
+    seg_box(w, w->ns - 1);
+    seg_box(w, t);
+    return TT_OK;
+}
+
+/* The children of inner segment i (a channel inside a wider tube, which
+ * goes) leave the tree where they leave its tubes: each drops its sections
+ * inside the unmarked tree and starts at the unmarked section nearest to
+ * its first section outside, which becomes a joint (split there). */
+static tt_status reattach_children(work_ *w, size_t i)
+{
+    for (size_t j = 0; j < w->ns; ++j) {
+        seg_ *c = &w->s[j];
+        if (!c->alive || c->parent != (int32_t)i)
+            continue;
+        size_t e = 0;
+        while (e + 1 < c->n && ball_in_tree(w, c->p[e].c, 0.0, 0.5 * w->hmin, NULL))
+            ++e;
+        double best = INFINITY;
+        size_t bt = SIZE_MAX, bk = 0;
+        for (size_t t = 0; t < w->ns; ++t) {
+            const seg_ *s = &w->s[t];
+            if (!s->alive || w->mark[t])
+                continue;
+            for (size_t k = s->parent < 0 ? 1 : 0; k < s->n; ++k) {
+                double d = d3(c->p[e].c, s->p[k].c);
+                if (d < best) {
+                    best = d;
+                    bt = t;
+                    bk = k;
+                }
+            }
+        }
+        if (bt == SIZE_MAX)
+            continue;
+        if (bk + 1 < w->s[bt].n) {
+            tt_status st = split(w, bt, bk);
+            if (st != TT_OK)
+                return st;
+            c = &w->s[j];
+        }
+        if (e > 0) {
+            memmove(c->p, c->p + e, (c->n - e) * sizeof *c->p);
+            c->n -= e;
+        }
+        c->parent = (int32_t)bt;
+        seg_box(w, j);
+    }
+    return TT_OK;
+}
+
+/* Segments lying inside the rest of the tree go, the thinnest first (of two
+ * channels inside each other the wider stays).  A leaf goes with its tube;
+ * an inner segment only when the tubes that hold it are much wider (a
+ * dissection's thin channel inside the aorta's outer wall, not a piece of a
+ * trunk between its neighbours), and hands its children on to the tree
+ * where they leave it. */
+static tt_status prune_swallowed(work_ *w, size_t *pruned)
 {
     count_children(w);
-    size_t nl = 0, pruned = 0;
+    size_t nl = 0;
     for (size_t i = 0; i < w->ns; ++i) {
         seg_box(w, i);
-        if (w->s[i].alive && w->s[i].parent >= 0 && w->nchild[i] == 0) {
+        if (w->s[i].alive && w->s[i].parent >= 0) {
             w->leaves[nl].seg = i;
             w->leaves[nl++].width = seg_width(w, i);
         }
@@ -416,17 +519,35 @@ static size_t prune_swallowed(work_ *w)
     for (size_t q = 0; q < nl; ++q) {
         size_t i = w->leaves[q].seg;
         seg_ *s = &w->s[i];
-        size_t in = 0;
-        for (size_t k = 0; k < s->n; ++k)
-            in += (size_t)ball_in_tree(w, s->p[k].c, s->p[k].r, i,
-                                       0.5 * w->hmin + 0.1 * s->p[k].r);
-        if (5 * in >= 4 * s->n) {
-            s->alive = 0;
-            w->nchild[s->parent]--;
-            pruned++;
+        if (!s->alive)
+            continue;
+        int inner = w->nchild[i] > 0;
+        if (inner) {
+            mark_subtree(w, i);
+        } else {
+            memset(w->mark, 0, w->ns);
+            w->mark[i] = 1;
         }
+        size_t in = 0;
+        for (size_t k = 0; k < s->n; ++k) {
+            double held = 0;
+            in += (size_t)(ball_in_tree(w, s->p[k].c, s->p[k].r, 0.5 * w->hmin + 0.1 * s->p[k].r,
+                                        &held) &&
+                           (!inner || held >= INNER_WIDER * s->p[k].r));
+        }
+        if (5 * in < 4 * s->n)
+            continue;
+        if (inner) {
+            tt_status st = reattach_children(w, i);
+            if (st != TT_OK)
+                return st;
+            s = &w->s[i];
+        }
+        s->alive = 0;
+        (*pruned)++;
+        count_children(w);
     }
-    return pruned;
+    return TT_OK;
 }
 
 /* Segments in parent-before-child order (roots first): order[0..count). */
@@ -486,9 +607,8 @@ tt_status tt_tree_clean_(tt_context *ctx, const tt_tree *in, double hmin, tt_tre
         if ((st = join_chains(&w, &joined)) != TT_OK)
             goto done;
         size_t trimmed = trim_ends(&w);
-        if ((st = smooth_radii(&w)) != TT_OK)
+        if ((st = smooth_radii(&w)) != TT_OK || (st = prune_swallowed(&w, &pruned)) != TT_OK)
             goto done;
-        pruned = prune_swallowed(&w);
         stats->chains_joined += joined;
         stats->sections_trimmed += trimmed;
         stats->leaves_swallowed += pruned;
@@ -535,6 +655,7 @@ done:
     tt_free(ctx, w.nchild);
     tt_free(ctx, w.cont);
     tt_free(ctx, w.leaves);
+    tt_free(ctx, w.mark);
     tt_free(ctx, w.chain);
     tt_free(ctx, w.arc);
     tt_free(ctx, w.buf);

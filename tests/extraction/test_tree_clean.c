@@ -185,3 +185,56 @@ TEST(tree_clean_trims_a_root_tip_inside_the_vessel)
     tt_context_destroy(ctx);
     return 0;
 }
+
+/* A thin channel (radius 3, 4 mm off the axis) inside a trunk of radius 10,
+ * from a joint at z 20 to z 80, where two real branches leave it along +x
+ * and -y (the true lumen of a dissection inside the aorta's outer wall, with
+ * side branches off the true lumen): the channel goes, the branches leave
+ * the trunk where they leave the trunk's tube (the trunk is split there):
+ * trunk to the branches, trunk on, two branches = 4 segments.  (A channel
+ * with one branch is joined with it into one leaf first, which lies only
+ * partly inside the trunk and stays.) */
+TEST(tree_clean_hands_a_channels_branch_to_the_trunk)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_tree *t = NULL;
+    CHECK_OK(ctx, tt_tree_create(ctx, &t));
+    int32_t a = add_z(ctx, t, -1, 0, 20, 10, 0);
+    CHECK(add_z(ctx, t, a, 20, 100, 10, 0) >= 0);
+    tt_section s[60];
+    for (int k = 0; k < 60; ++k)
+        s[k] = (tt_section){{4, 0, 21 + k}, 3};
+    int32_t c = -1;
+    CHECK_OK(ctx, tt_tree_add_segment(ctx, t, a, 60, s, &c));
+    for (int k = 0; k < 40; ++k)
+        s[k] = (tt_section){{5 + k, 0, 80}, 2};
+    CHECK_OK(ctx, tt_tree_add_segment(ctx, t, c, 40, s, NULL));
+    for (int k = 0; k < 40; ++k)
+        s[k] = (tt_section){{4, -1 - k, 80}, 2};
+    CHECK_OK(ctx, tt_tree_add_segment(ctx, t, c, 40, s, NULL));
+    tt_clean_stats_ cs;
+    tt_tree *u = clean(ctx, t, &cs);
+    CHECK(u != NULL);
+    const double mid[3] = {4, 0, 50}, tip[3] = {44, 0, 80};
+    const tt_section *m = nearest(u, mid), *x = nearest(u, tip);
+    fprintf(stderr, "channel: %zu -> %zu segments, at z 50 the tree is at x %.1f r %.1f; "
+            "branch tip x %.1f\n", tt_tree_segment_count(t), tt_tree_segment_count(u), m->c[0],
+            m->r, x->c[0]);
+    CHECK_EQ(tt_tree_segment_count(u), (size_t)4);
+    CHECK(fabs(m->c[0]) < 1e-9 && fabs(m->r - 10) < 1e-9);
+    CHECK(fabs(x->c[0] - 44) < 1e-9);
+    const tt_segment *g = tt_tree_segments(u);
+    const tt_section *sc = tt_tree_sections(u);
+    for (size_t i = 0; i < tt_tree_segment_count(u); ++i)
+        if (g[i].first_child < 0 && fabs(sc[g[i].first + g[i].count - 1].c[2] - 80) < 1e-9) {
+            const tt_section *j = &sc[g[i].first], *f = j + 1; /* joint, first own */
+            CHECK_MSG(fabs(j->c[0]) < 1e-9 && fabs(j->c[1]) < 1e-9 && fabs(j->c[2] - 80) < 1e-9,
+                      "a branch leaves the trunk at (%.1f, %.1f, %.1f)", j->c[0], j->c[1], j->c[2]);
+            CHECK_MSG(hypot(f->c[0], f->c[1]) > 10, "its first section (%.1f, %.1f) is inside "
+                      "the trunk", f->c[0], f->c[1]);
+        }
+    tt_tree_destroy(u);
+    tt_tree_destroy(t);
+    tt_context_destroy(ctx);
+    return 0;
+}
