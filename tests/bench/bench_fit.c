@@ -101,9 +101,9 @@ static void run(tt_context *ctx, const char *name, tt_tree *input)
                100 * ff.tube_max, 100 * ff.joint_p95, 100 * ff.joint_max, rf.self_intersections,
                rf.oriented);
         printf("         moved %zu of %zu, max step %.2f r, unreached %zu, folds held %zu, "
-               "new pairs held %zu, left %zu\n",
+               "new pairs held %zu, grown back %zu, left %zu\n",
                st.moved_vertices, fitted.point_count, st.max_step, st.fit_unreached,
-               st.fit_folds_held, st.fit_guard_held, st.fit_new_intersections);
+               st.fit_folds_held, st.fit_guard_held, st.fit_regrown, st.fit_new_intersections);
         printf("         vs its target: tube p95 %6.2f %%  joint p95 %6.2f %%\n",
                100 * fo.tube_p95, 100 * fo.joint_p95);
     }
