@@ -85,7 +85,7 @@ int tt_joint_classify_(const tt_tree *t, int32_t s, const double n_in[3], tt_str
         } else if (crit == TT_STRAIGHTEST_SUBTREE && subtree) {
             key = (double)subtree[k->seg];
         }
-        if (out->straightest < 0 || key > best_key || (key == best_key && d > best_dot)) {
+        if (out->straightest < 0 || key > best_key || (key == best_key && d > best_dot + TT_STRAIGHTEST_TIE)) {
             out->straightest = (long)i;
             best_key = key;
             best_dot = d;

@@ -39,6 +39,14 @@ static inline void tt_normal_between_(const double dprev[3], const double dnext[
     v3_copy(n, out);
 }
 
+/* Straightest-child ties: a forward child is straighter than the best so far
+ * only when its dot with n_avg is larger by more than this.  Symmetric
+ * n-furcations (children at one angle around n_avg) tie exactly up to
+ * rounding; without a margin the rounding of each caller's arithmetic picks
+ * its own child, and preparation (prepare_joint.c) shaped the joint for
+ * another straightest child than the tiler tiled it with. */
+#define TT_STRAIGHTEST_TIE 1e-9
+
 /* One child at a joint. */
 typedef struct tt_child_ {
     int32_t seg;

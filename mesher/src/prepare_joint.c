@@ -21,6 +21,7 @@
  * bend becomes a mitre with longer slabs, which always separates the discs:
  * a single slab's end planes are the joint / end planes). */
 #include "prepare_internal.h"
+#include "derived.h"
 #include "ideal_internal.h"
 #include "vec3.h"
 
@@ -140,6 +141,49 @@ static double clear_offset(const pp_work *w, const branch *br, size_t nb, size_t
     return INFINITY;
 }
 
+/* The tiler's straightest child among br[1..nb) (br[0] is the parent, read
+ * backwards): n_avg = norm(n_in + sum of the children leaving forward of
+ * n_in), the forward child closest to it, ties as TT_STRAIGHTEST_TIE (the
+ * children's first slabs point as their initial directions here).  -1: no
+ * child is forward. */
+static long straightest_branch(const branch *br, size_t nb, double navg[3])
+{
+    double nin[3] = {-br[0].dir[0], -br[0].dir[1], -br[0].dir[2]};
+    v3_copy(nin, navg);
+    for (size_t b = 1; b < nb; b++)
+        if (v3_dot(br[b].dir, nin) > 0)
+            v3_add(navg, br[b].dir, navg);
+    if (!v3_normalize_if(navg, 1e-300))
+        v3_copy(nin, navg);
+    long best = -1;
+    double bd = 0;
+    for (size_t b = 1; b < nb; b++) {
+        double d = v3_dot(br[b].dir, navg);
+        if (d > 0 && (best < 0 || d > bd + TT_STRAIGHTEST_TIE)) {
+            best = (long)b;
+            bd = d;
+        }
+    }
+    return best;
+}
+
+/* The least arc length along the straightest child h at which its first
+ * cross-section (a disc of clearance x r, normal h's direction) lies in front
+ * of the joint square's plane (normal n_avg) and the joint's disc behind its
+ * own plane: the two discs do not cross (the rule of pp_uncross).  At most
+ * tmax (the clear offset). */
+static double front_of_joint(const pp_work *w, const branch *h, const tt_section *J,
+                             const double navg[3], double tmax, double clr)
+{
+    double c = v3_dot(h->dir, navg);
+    double s = sqrt(fmax(0.0, 1.0 - c * c));
+    tt_section x;
+    pp_at(w->s[h->seg].p, w->s[h->seg].n, 0, tmax, &x);
+    if (c <= 1e-3)
+        return tmax;
+    return fmin(tmax, clr * s * fmax(J->r, x.r / c));
+}
+
 tt_status pp_joint_offsets(pp_work *w)
 {
     for (size_t i = 0; i < w->n; i++)
@@ -175,17 +219,12 @@ tt_status pp_joint_offsets(pp_work *w)
             for (size_t k = 0; k < h->n; k++)
                 rmax = fmax(rmax, h->p[k].r);
         }
-        /* straightest: the child continuing the parent's direction best (the
-         * tiler's direction criterion, approximately: n_avg ~ incoming) */
-        long sstar = -1;
-        double bestdot = 0.5;
-        for (size_t b = 1; b < nb; b++) {
-            double d = -v3_dot(br[b].dir, br[0].dir); /* br[0].dir points back */
-            if (d > bestdot) {
-                bestdot = d;
-                sstar = (long)b;
-            }
-        }
+        /* straightest: the tiler's (derived.c), when it continues the
+         * parent's direction within 60 degrees (else no branch is exempt) */
+        double navg[3];
+        long sstar = straightest_branch(br, nb, navg);
+        if (sstar > 0 && -v3_dot(br[sstar].dir, br[0].dir) <= 0.5)
+            sstar = -1;
         double tb[MAX_BRANCHES];
         double clr = w->opt->clearance * (g->clear_mul > 0 ? g->clear_mul : 1.0);
         for (size_t b = 0; b < nb; b++) {
@@ -228,8 +267,12 @@ tt_status pp_joint_offsets(pp_work *w)
                 if (ax < lim_axial)
                     lim_axial = ax;
             }
-            if (isfinite(lim_axial))
-                tb[hb] = fmax(0.25 * J->r, fmin(tb[hb], lim_axial));
+            if (!isfinite(lim_axial))
+                continue;
+            double t = fmax(0.25 * J->r, fmin(tb[hb], lim_axial));
+            if (hb > 0) /* the straightest: its first square in front of J's */
+                t = fmin(tb[hb], fmax(t, front_of_joint(w, &br[hb], J, navg, tb[hb], clr)));
+            tb[hb] = t;
         }
         for (size_t b = 0; b < nb; b++) {
             pp_seg *h = &w->s[br[b].seg];
@@ -271,7 +314,7 @@ static void joint_navg(const pp_work *w, int32_t s, double navg[3], int32_t *str
         double d[3];
         sdir(&w->s[c].q[0], &w->s[c].q[1], d);
         double dd = v3_dot(d, navg);
-        if (dd > best) {
+        if (dd > best + (*straightest >= 0 ? TT_STRAIGHTEST_TIE : 0)) {
             best = dd;
             *straightest = c;
         }

@@ -1,0 +1,64 @@
+/* Symmetric n-furcations at level 0: a parent along +z (r 2) and three
+ * children at angle a from its axis, 120 degrees apart (joint_fixture.h's
+ * star), children r 0.4-0.9 of the parent's.  Every child ties with the
+ * others for the tiler's straightest; preparation must shape the joint for
+ * the child the tiler picks, and the straightest's first cross-section must
+ * stand in front of the joint square (before: at 50-52 degrees it stood a
+ * quarter joint radius from the joint, its square crossing the joint's, and
+ * verification removed two of the three children). */
+#include "tt_test.h"
+#include "tubetree/mesher.h"
+#include "../../mesher/src/selfint.h"
+#include "../joint_fixture.h"
+
+static size_t level0_pairs(tt_context *ctx, const tt_tree *t)
+{
+    tt_mesh m;
+    tt_mesh_init(&m);
+    size_t n = SIZE_MAX;
+    if (!tt_tile(ctx, t, NULL, &m, NULL))
+        tt_mesh_self_intersections_(ctx, &m, &n);
+    tt_mesh_free(&m);
+    return n;
+}
+
+/* Prepared with verification (the default): all four segments kept, 0
+ * intersecting pairs.  Prepared by the geometric rules alone (no
+ * verification): already clean — the joint needs no repair.  Before the fix
+ * 50 and 52 degrees lost two children, 48 one, and 55 of the 186 joints
+ * self-intersected without verification. */
+TEST(prepare_symmetric_trifurcation_keeps_its_children)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    size_t cases = 0;
+    for (int a = 20; a <= 80; a += 2)
+        for (int k = 4; k <= 9; k++) {
+            double rc = 0.2 * k; /* 0.4 .. 0.9 x the parent's r 2 */
+            tt_tree *t = star(ctx, a, 3, 2, rc);
+            CHECK(t);
+            for (int verify = 0; verify < 2; verify++) {
+                tt_prepare_options o;
+                tt_prepare_options_default(&o);
+                if (!verify)
+                    o.verify_rounds = 0;
+                tt_tree *p;
+                tt_prepare_stats st;
+                CHECK_OK(ctx, tt_prepare(ctx, t, &o, &p, &st));
+                CHECK_MSG(tt_tree_segment_count(p) == 4,
+                          "a %d rc %.1f verify %d: %zu segments (%zu branches removed)", a, rc,
+                          verify, tt_tree_segment_count(p), st.branches_removed);
+                size_t n = level0_pairs(ctx, p);
+                CHECK_MSG(n == 0, "a %d rc %.1f verify %d: %zu intersecting face pairs", a, rc,
+                          verify, n);
+                if (verify)
+                    CHECK_EQ(st.joints_widened, 0);
+                tt_tree_destroy(p);
+            }
+            tt_tree_destroy(t);
+            tt_clear_warnings(ctx);
+            cases++;
+        }
+    CHECK_EQ(cases, 31 * 6);
+    tt_context_destroy(ctx);
+    return 0;
+}
