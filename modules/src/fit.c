@@ -629,8 +629,8 @@ static tt_status grow_one(tt_context *ctx, moves *mv, const tt_selfint_delta *id
 }
 
 /* The growing vertices (up[v] = 1) at the corners of face f go back to
- * their held place and wait for their turn alone (up[v] = 4: gone back in
- * this round of tests); returns how many. */
+ * their held place and wait for their turn alone (up[v] = 2); returns how
+ * many. */
 static size_t ungrow_face(moves *mv, size_t f, uint8_t *up)
 {
     const tt_mesh *m = mv->m;
@@ -638,7 +638,7 @@ static size_t ungrow_face(moves *mv, size_t f, uint8_t *up)
     size_t n = 0;
     for (unsigned k = 0; k < m->face_size; k++)
         if (up[q[k]] == 1) {
-            up[q[k]] = 4;
+            up[q[k]] = 2;
             mv->halved[q[k]]++;
             place(mv, q[k]);
             refresh_around(mv, q[k]);
@@ -681,14 +681,10 @@ static tt_status regrow(tt_context *ctx, moves *mv, const tt_selfint_delta *idx,
         for (size_t v = 0; v < nv; v++)
             if (up[v])
                 refresh_around(mv, v);
-        /* all at once, until nothing folds or meets anew; after the first
-         * round (and one that found more pairs than it could take) only what
-         * changed is tested again: the faces near vertices that went back
-         * (up 3: in the round before, 4: in this one; 2: done) */
-        for (int full = 1; !st && n;) {
+        while (!st && n) { /* all at once, until nothing folds or meets anew */
             memset(near, 0, nf);
             for (size_t v = 0; v < nv; v++)
-                if (up[v] == 3 || (full && up[v] == 1))
+                if (up[v] == 1)
                     mark_near(mv, v, near);
             size_t back = 0;
             for (size_t f = 0; f < nf; f++)
@@ -702,23 +698,20 @@ static tt_status regrow(tt_context *ctx, moves *mv, const tt_selfint_delta *idx,
             if (idx) {
                 memset(near, 0, nf);
                 for (size_t v = 0; v < nv; v++)
-                    if (up[v] >= 3 || (full && up[v] == 1))
+                    if (up[v] == 1)
                         for (size_t i = mv->vf_start[v]; i < mv->vf_start[v + 1]; i++)
                             near[mv->vf[i]] = 1;
                 st = tt_selfint_delta_new_pairs(ctx, idx, m, near, &count, pairs, cap);
             }
             for (size_t i = 0; !st && i < (count < cap ? count : cap); i++)
                 back += ungrow_face(mv, pairs[2 * i], up) + ungrow_face(mv, pairs[2 * i + 1], up);
-            for (size_t v = 0; v < nv; v++)
-                up[v] = up[v] == 3 ? 2 : up[v] == 4 ? 3 : up[v];
             n -= back;
-            full = count > cap;
-            if (!back && !full)
+            if (!back)
                 break;
         }
         memset(near, 0, nf);
         for (size_t v = 0; !st && v < nv; v++) /* those that went back, alone */
-            if (up[v] == 2 || up[v] == 3) {
+            if (up[v] == 2) {
                 int ok = 0;
                 st = grow_one(ctx, mv, idx, v, near, &ok);
                 n += (size_t)ok;
