@@ -67,6 +67,12 @@
  *  - Up vector across the joint square J -> N of the straightest child: the
  *    minimal rotation between the ring normals (see tile_segment); along
  *    segments and into a branch's first slab: double reflection.
+ *  - Branches near a corner of the joint square: where the forward branches
+ *    of a joint (two or more besides the straightest, none backward) have
+ *    one within CORNER_DEG of a quadrant boundary, the incoming segment's
+ *    squares after its first slab turn about their axes, growing to the turn
+ *    psi at the joint square that brings the branches nearest to their
+ *    quadrants' middles (center_branches).  Counts are unchanged.
  *  - Twist statistic: the rotation left between consecutive SQUARES after
  *    removing the minimal rotation between their normals; the first slab of
  *    a non-straightest child starts from a hole, not a square, and is not
@@ -548,6 +554,84 @@ static tt_status tile_joint(tiler *T, int32_t list, size_t nlist, int32_t host, 
     return TT_OK;
 }
 
+/* ---- branches off the corners of the joint square ----------------------------
+ * A branch leaves through the quad of its quadrant; one whose azimuth lies near
+ * a corner of the joint square (a quadrant boundary) leaves half beside its
+ * hole, and its first slab folds over the neighbouring quad (children at the
+ * square's corners: a 4-furcation whose children lie along the up vector's
+ * axes).  Where the worst branch of a joint lies within CORNER_DEG of a
+ * corner, the squares of the incoming segment after its first slab are
+ * turned about their axes, by 0 at square 2 growing to psi at the joint
+ * square, psi the turn that brings the branches nearest to their quadrants'
+ * middles.  The first slab stays (its squares may carry siblings' holes). */
+#define CORNER_DEG 15.0
+
+/* The largest distance (degrees) of a branch's azimuth from its quadrant's
+ * middle when the frame is turned by psi (degrees). */
+static double worst_offset(const double *az, size_t n, double psi)
+{
+    double worst = 0;
+    for (size_t i = 0; i < n; i++) {
+        double a = fmod(az[i] - psi, 90.0);
+        if (a < 0)
+            a += 90.0;
+        double d = fabs(a - 45.0);
+        if (d > worst)
+            worst = d;
+    }
+    return worst;
+}
+
+static void center_branches(tiler *T, const tt_joint_ *J, size_t nk, uint32_t nv2, uint32_t m,
+                            double uJ[3])
+{
+    double az[64], w[3];
+    size_t n = 0;
+    v3_cross(J->n_avg, uJ, w);
+    for (size_t i = 0; i < nk && n < 64; i++) {
+        if ((long)i == J->straightest || !T->kids[i].forward)
+            continue;
+        const double *d = T->kids[i].dir0;
+        double x = v3_dot(d, uJ), y = v3_dot(d, w);
+        if (fabs(x) < 1e-9 && fabs(y) < 1e-9)
+            continue;
+        az[n++] = atan2(y, x) * (180.0 / 3.14159265358979323846);
+    }
+    if (n < 2 || worst_offset(az, n, 0) < 45.0 - CORNER_DEG)
+        return;
+    double best = 0, bw = worst_offset(az, n, 0);
+    for (int k = -44; k <= 45; k++) { /* whole degrees, the smallest turn on ties */
+        double o = worst_offset(az, n, k);
+        if (o < bw - 1e-9 || (o < bw + 1e-9 && fabs((double)k) < fabs(best))) {
+            bw = o;
+            best = k;
+        }
+    }
+    if (best == 0)
+        return;
+    double psi = best * (3.14159265358979323846 / 180.0);
+    for (uint32_t i = 2; i < m; i++) {
+        double a = psi * (double)(i - 1) / (double)(m - 2), ca = cos(a), sa = sin(a);
+        double *p = T->m->points + 3 * (size_t)(nv2 + 4 * (i - 2)), c[3] = {0, 0, 0}, e[4][3];
+        for (int k = 0; k < 4; k++)
+            v3_add(c, p + 3 * k, c);
+        v3_scale(c, 0.25);
+        for (int k = 0; k < 4; k++)
+            v3_sub(p + 3 * k, c, e[k]);
+        for (int k = 0; k < 4; k++)
+            for (int j = 0; j < 3; j++)
+                p[3 * k + j] = c[j] + ca * e[k][j] + sa * e[(k + 1) & 3][j];
+    }
+    double ca = cos(psi), sa = sin(psi), u[3];
+    for (int j = 0; j < 3; j++)
+        u[j] = ca * uJ[j] + sa * w[j];
+    tt_frame_fix_(J->n_avg, u);
+    v3_copy(u, uJ);
+    double step = 2.0 * sin(0.5 * fabs(psi) / (double)(m - 2));
+    if (step * step > T->max_chord2)
+        T->max_chord2 = step * step;
+}
+
 /* ---- TileTree ------------------------------------------------------------- */
 
 /* TileTree(S) for one segment whose first slab exists: step 1 (slabs 2..),
@@ -570,6 +654,7 @@ static tt_status tile_segment(tiler *T, int32_t s, const double d0[3])
     v3_copy(R0->u1, uJ);
     v3_copy(d0, n_in); /* one slab: the last slab direction is dir_0 */
     walk W;
+    uint32_t nv2 = T->nv; /* square 2 of this segment, if m >= 3 */
     if (m >= 3) { /* squares 2 .. m-2; the last one needs the joint's n_avg */
         walk_start(T, &W, R0);
         walk_inner(&W, sec, m, s);
@@ -591,6 +676,8 @@ static tt_status tile_segment(tiler *T, int32_t s, const double d0[3])
         walk_end(T, &W);
         jb = W.ring;
         v3_copy(W.u, uJ);
+        if (has_kids && J.backward == 0 && nk >= 3)
+            center_branches(T, &J, nk, nv2, m, uJ);
     }
     if (!has_kids) {
         T->st.leaves++;

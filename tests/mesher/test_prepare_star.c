@@ -62,3 +62,86 @@ TEST(prepare_symmetric_trifurcation_keeps_its_children)
     tt_context_destroy(ctx);
     return 0;
 }
+
+/* A star whose children leave at jittered angles (a +- 5 deg), azimuths
+ * (+- 10 deg) and radii (+- 10 %), seeded per case. */
+static tt_tree *jittered_star(tt_context *ctx, int a_deg, int nk, double rp, double rc,
+                              uint64_t seed)
+{
+    tt_tree *t;
+    if (tt_tree_create(ctx, &t))
+        return NULL;
+    tt_section s[61];
+    for (int i = 0; i <= 60; i++)
+        s[i] = (tt_section){{0, 0, 0.5 * i}, rp};
+    int32_t root;
+    if (tt_tree_add_segment(ctx, t, -1, 61, s, &root))
+        goto fail;
+    uint64_t x = seed * 2654435761u + 1;
+    for (int k = 0; k < nk; k++) {
+        double j[3];
+        for (int m = 0; m < 3; m++) { /* three uniform numbers in [-1, 1) */
+            x = x * 6364136223846793005u + 1442695040888963407u;
+            j[m] = 2.0 * (double)(x >> 11) / 9007199254740992.0 - 1.0;
+        }
+        double a = (a_deg + 5 * j[0]) * JOINT_PI / 180,
+               phi = 2 * JOINT_PI * k / nk + 10 * j[1] * JOINT_PI / 180, r = rc * (1 + 0.1 * j[2]);
+        double d[3] = {sin(a) * cos(phi), sin(a) * sin(phi), cos(a)};
+        for (int i = 1; i <= 60; i++)
+            s[i - 1] = (tt_section){{d[0] * 0.5 * i, d[1] * 0.5 * i, 30 + d[2] * 0.5 * i}, r};
+        if (tt_tree_add_segment(ctx, t, root, 60, s, NULL))
+            goto fail;
+    }
+    return t;
+fail:
+    tt_tree_destroy(t);
+    return NULL;
+}
+
+/* Children that leave near a corner of the joint square (a quadrant
+ * boundary of the tiler, tile.c center_branches): the symmetric 4-star, whose
+ * children lie along the up vector's axes, and near-symmetric trifurcations.
+ * Prepared without verification the level-0 surface is clean, with it every
+ * child is kept.  Before (the branches through the quads their azimuths fell
+ * in, half beside them): the 4-star lost children in 112 of 182 cases, the
+ * near-symmetric trifurcations in 11 of 184 (rc 0.4-0.9 rp, a 20-80 deg). */
+TEST(prepare_branches_near_square_corners_keep_their_children)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    size_t cases = 0;
+    for (int nk = 3; nk <= 4; nk++)
+        for (int a = 20; a <= 80; a += 2)
+            for (int k = 4; k <= 9; k++) {
+                double rc = 0.2 * k;
+                tt_tree *t = nk == 4 ? star(ctx, a, 4, 2, rc)
+                                     : jittered_star(ctx, a, 3, 2, rc, (uint64_t)(a * 100 + k));
+                CHECK(t);
+                if (tt_prepare_precondition_violations(ctx, t, 1.25, 4.0)) {
+                    tt_tree_destroy(t); /* children too close to each other for their radii */
+                    continue;
+                }
+                for (int verify = 0; verify < 2; verify++) {
+                    tt_prepare_options o;
+                    tt_prepare_options_default(&o);
+                    if (!verify)
+                        o.verify_rounds = 0;
+                    tt_tree *p;
+                    tt_prepare_stats st;
+                    CHECK_OK(ctx, tt_prepare(ctx, t, &o, &p, &st));
+                    CHECK_MSG(tt_tree_segment_count(p) == (size_t)nk + 1,
+                              "%d children, a %d rc %.1f verify %d: %zu segments", nk, a, rc,
+                              verify, tt_tree_segment_count(p));
+                    size_t n = level0_pairs(ctx, p);
+                    CHECK_MSG(n == 0, "%d children, a %d rc %.1f verify %d: %zu pairs", nk, a, rc,
+                              verify, n);
+                    tt_tree_destroy(p);
+                }
+                tt_tree_destroy(t);
+                tt_clear_warnings(ctx);
+                cases++;
+            }
+    printf("%zu joints meeting the preconditions\n", cases);
+    CHECK(cases >= 340);
+    tt_context_destroy(ctx);
+    return 0;
+}
