@@ -128,6 +128,8 @@ typedef struct tt_clean_stats_ {
     size_t sections_trimmed; /* free-end sections inside their own path     */
     size_t leaves_swallowed; /* leaves inside the other tubes, removed      */
     size_t radii_changed;    /* sections whose radius the median changed    */
+    size_t roots_remeasured; /* a child's root sections inside its parent's
+                                tubes given the child's own radius       */
 } tt_clean_stats_;
 tt_status tt_tree_clean_(tt_context *ctx, const tt_tree *in, double hmin, tt_tree *out,
                          tt_clean_stats_ *stats);

@@ -238,3 +238,83 @@ TEST(tree_clean_hands_a_channels_branch_to_the_trunk)
     tt_context_destroy(ctx);
     return 0;
 }
+
+/* A side branch whose first sections lie inside the trunk's lumen and carry
+ * the trunk's radius (their rays crossed the trunk: 10 mm for the first 10
+ * mm along +x, then its own 3 mm), off a trunk of radius 10 along z with a
+ * joint at z 30: those sections take the branch's own radius, the trunk and
+ * the branch stay.  Without it the running median keeps 10 mm there. */
+TEST(tree_clean_side_branch_root_takes_its_own_radius)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_tree *t = NULL;
+    CHECK_OK(ctx, tt_tree_create(ctx, &t));
+    int32_t a = add_z(ctx, t, -1, 0, 30, 10, 0);
+    CHECK(add_z(ctx, t, a, 30, 90, 10, 0) >= 0);
+    tt_section s[40];
+    for (int k = 0; k < 40; ++k)
+        s[k] = (tt_section){{1 + k, 0, 30}, k < 10 ? 10.0 : 3.0};
+    CHECK_OK(ctx, tt_tree_add_segment(ctx, t, a, 40, s, NULL));
+    tt_clean_stats_ cs;
+    tt_tree *u = clean(ctx, t, &cs);
+    CHECK(u != NULL);
+    const double root[3] = {5, 0, 30}, tip[3] = {40, 0, 30}, trunk[3] = {0, 0, 60};
+    const tt_section *x = nearest(u, root), *y = nearest(u, tip), *z = nearest(u, trunk);
+    fprintf(stderr, "side root: %zu segments, %zu root sections remeasured; branch at x 5 r %.2f, "
+            "tip r %.2f, trunk r %.2f\n", tt_tree_segment_count(u), cs.roots_remeasured, x->r,
+            y->r, z->r);
+    CHECK_EQ(tt_tree_segment_count(u), (size_t)3);
+    CHECK_MSG(fabs(x->c[0] - 5) < 1e-9 && fabs(x->r - 3) < 0.3,
+              "the branch's root at x %.1f has radius %.2f, its own is 3", x->c[0], x->r);
+    CHECK(fabs(y->r - 3) < 1e-9 && fabs(z->r - 10) < 1e-9);
+    tt_tree_destroy(u);
+    tt_tree_destroy(t);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+/* A trunk of radius 10 that goes on narrowing to 3.5 from the joint at z 30
+ * (10 mm for its first 8 mm) beside a side branch of radius 3: the
+ * continuation is the vessel going on, its root is not remeasured (no step
+ * down to 3.5 at the joint), and a widening continuation
+ * (radius 12) is left as it is. */
+TEST(tree_clean_continuation_root_keeps_its_radii)
+{
+    for (int widen = 0; widen < 2; ++widen) {
+        tt_context *ctx = tt_context_create(NULL);
+        tt_tree *t = NULL;
+        CHECK_OK(ctx, tt_tree_create(ctx, &t));
+        int32_t a = add_z(ctx, t, -1, 0, 30, 10, 0);
+        const double rc = widen ? 12.0 : 3.5;
+        tt_section s[60];
+        for (int k = 0; k < 60; ++k)
+            s[k] = (tt_section){{0, 0, 31 + k}, k < 8 ? fmax(10.0, rc) : rc};
+        CHECK_OK(ctx, tt_tree_add_segment(ctx, t, a, 60, s, NULL));
+        CHECK(add_x(ctx, t, a, 30, 40, 3, 0) >= 0);
+        tt_clean_stats_ cs;
+        tt_tree *u = clean(ctx, t, &cs);
+        CHECK(u != NULL);
+        const tt_section *sc = tt_tree_sections(u);
+        double prev = 10.0, at31 = 0;
+        for (size_t k = 0; k < tt_tree_section_count(u); ++k) {
+            if (fabs(sc[k].c[0]) > 1e-9 || sc[k].c[2] < 30.5)
+                continue;
+            if (fabs(sc[k].c[2] - 31) < 1e-9)
+                at31 = sc[k].r;
+            if (!widen)
+                CHECK_MSG(sc[k].r <= prev + 1e-9 && sc[k].r >= rc - 1e-9,
+                          "z %.0f: radius %.2f after %.2f", sc[k].c[2], sc[k].r, prev);
+            else
+                CHECK_MSG(fabs(sc[k].r - rc) < 1e-9, "z %.0f: radius %.2f", sc[k].c[2], sc[k].r);
+            prev = sc[k].r;
+        }
+        fprintf(stderr, "continuation (%s): radius at z 31 %.2f, at z 90 %.2f\n",
+                widen ? "widening" : "narrowing", at31, prev);
+        if (!widen)
+            CHECK_MSG(at31 > 9.0, "the continuation starts at %.2f, not its tracked 10", at31);
+        tt_tree_destroy(u);
+        tt_tree_destroy(t);
+        tt_context_destroy(ctx);
+    }
+    return 0;
+}
