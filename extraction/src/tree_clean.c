@@ -13,7 +13,7 @@
  *    are dropped;
  *  - a side branch's root sections inside its parent's tubes (they
  *    measured the parent's lumen) take the branch's own radius, measured
- *    where its ball leaves those tubes (own_roots);
+ *    where it leaves those tubes (own_roots);
  *  - radii: a running median over one local radius of arc length (half
  *    width half the median radius of the section and its four neighbours,
  *    so a single wrong section does not set its own window), shrinking
@@ -59,19 +59,15 @@
  * lumen channel: 15-17 mm sections off 2.4-8 mm lumen joints). */
 #define HOLD_SAME 1.25
 
-/* A child is a branch whose root measured its parent only when its own
- * radius is below this share of the tube holding its first section; a
- * wider one is the vessel going on (the chest CTA's arch, 12 mm where it
- * leaves the ascending aorta's 14.6, keeps its 14-17 mm root sections),
- * its first sections measure it. */
-#define SIDE_SHARE 0.4
-
-/* ... and its sections from there stay below this share of it (the
- * 90th percentile of up to OWN_SECTIONS): the chest CTA's dissected
- * descending aorta, its outer wall found on some sections and not on the
- * next, goes on from a 16.7 mm joint with a 6.3 mm lumen median but
- * 15 mm outer-wall sections among them; remeasured, the mid descending
- * aorta fell from 26 to 12.6 mm. */
+/* A child is a branch whose root measured its parent only when its
+ * radius from where it leaves on stays below this share of the tube
+ * holding its first section (the 90th percentile of up to OWN_SECTIONS):
+ * a wider one is the vessel going on.  The chest CTA's arch, 12 mm where
+ * it leaves the ascending aorta's 14.6, keeps its 14-17 mm root sections;
+ * the dissected descending aorta, its outer wall found on some sections
+ * and not on the next, goes on from a 16.7 mm joint with a 6.3 mm lumen
+ * median but 15 mm outer-wall sections among them (remeasured on its
+ * median, the mid descending aorta fell from 26 to 12.6 mm). */
 #define WIDE_SHARE 0.6
 
 /* ... and its first section is at least this share of that tube (it
@@ -80,6 +76,12 @@
  * read thinner than their parents already, were remeasured too (median
  * radius error of the anisotropic phantom 9.5 -> 10.3 %). */
 #define ROOT_SHARE 0.7
+
+/* A section has left the holding tubes when its centre lies this share of
+ * its radius outside them.  1 (its whole ball) kept the left carotid's
+ * root on the chest CTA at 12.7 mm; 0 (its centre) took branches' radii
+ * in their mouths (chest seeded surface Dice 0.54 instead of 0.68). */
+#define CLEAR_SHARE 0.5
 
 /* ... and when it leaves the tubes within this many of their radii of arc
  * length from the joint: a side branch leaves its parent within about a
@@ -713,7 +715,7 @@ static double clearance2(const hold_ *a, const hold_ *b, const double c[3], doub
     return cl;
 }
 
-/* Segment j's first section whose ball lies clear of the holding tubes
+/* Segment j's first section that has left the holding tubes (CLEAR_SHARE)
  * (its count when none), its own radius *own: the median tracked radius of
  * up to 3 sections from the first clear one, and *wide: the 90th
  * percentile of up to OWN_SECTIONS from there to the end of its segment, looked for on along the
@@ -732,7 +734,7 @@ static size_t clear_from(const work_ *w, size_t j, const hold_ *a, const hold_ *
         double r;
         for (; e < s->n; prev = s->p[e++].c) {
             *arc += d3(prev, s->p[e].c);
-            if (clearance2(a, b, s->p[e].c, &r) >= s->p[e].raw)
+            if (clearance2(a, b, s->p[e].c, &r) >= CLEAR_SHARE * s->p[e].raw)
                 break;
         }
         if (e0 == SIZE_MAX)
@@ -765,8 +767,8 @@ static size_t clear_from(const work_ *w, size_t j, const hold_ *a, const hold_ *
 
 /* Child j held by the ancestors' tubes a and a sibling's b, when its first
  * section lies inside the ancestors' tubes with nearly their radius there
- * (ROOT_SHARE), its own radius is below SIDE_SHARE of it and stays below
- * WIDE_SHARE (a branch, not the vessel going on) and it
+ * (ROOT_SHARE), its radius from there on stays below WIDE_SHARE of it (a
+ * branch, not the vessel going on) and it
  * leaves the tubes within LEAVES_WITHIN of those radii (a branch leaves;
  * a duplicate channel runs on inside): its sections before the first clear
  * one that are wider than its own radius but not much wider than the tube
@@ -779,7 +781,7 @@ static void remeasure(work_ *w, size_t j, const hold_ *a, const hold_ *b, size_t
         return;
     size_t e = clear_from(w, j, a, b, &own, &wide, &arc);
     clearance(a, s->p[0].c, &cl, &held);
-    if (!(cl < 0) || !(own < SIDE_SHARE * held) || !(wide < WIDE_SHARE * held) ||
+    if (!(cl < 0) || !(wide < WIDE_SHARE * held) ||
         !(s->p[0].raw >= ROOT_SHARE * held) || arc > LEAVES_WITHIN * held + 2.0 * w->hmin)
         return;
     for (size_t k = 0; k < e; ++k) {
@@ -794,7 +796,7 @@ static void remeasure(work_ *w, size_t j, const hold_ *a, const hold_ *b, size_t
 /* A child's first sections lie inside its parent's lumen: their rays cross
  * the parent and they measure it (on the chest CTA branches 3-6 mm wide
  * start at the ascending aorta's 12-15 mm).  Each child is measured where
- * its ball leaves the holding tubes (clear_from): the continuation (the
+ * it leaves the holding tubes (clear_from): the continuation (the
  * child widest where it leaves the ancestors' tubes, the joint's ball
  * included) is the vessel going on and keeps its radii; each side branch,
  * held by the ancestors' and the continuation's tubes, gives its sections
