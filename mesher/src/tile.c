@@ -69,9 +69,10 @@
  *    segments and into a branch's first slab: double reflection.
  *  - Branches near a corner of the joint square: where the forward branches
  *    of a joint (two or more besides the straightest, none backward) have
- *    one within CORNER_DEG of a quadrant boundary, the incoming segment's
- *    squares after its first slab turn about their axes, growing to the turn
- *    psi at the joint square that brings the branches nearest to their
+ *    one within CORNER_DEG of a quadrant boundary or in the quadrant the
+ *    straightest leans into, the incoming segment's squares after its first
+ *    slab turn about their axes, growing to the turn psi at the joint square
+ *    that empties the lean quadrant and brings the branches nearest to their
  *    quadrants' middles (center_branches).  Counts are unchanged.
  *  - Twist statistic: the rotation left between consecutive SQUARES after
  *    removing the minimal rotation between their normals; the first slab of
@@ -559,11 +560,15 @@ static tt_status tile_joint(tiler *T, int32_t list, size_t nlist, int32_t host, 
  * a corner of the joint square (a quadrant boundary) leaves half beside its
  * hole, and its first slab folds over the neighbouring quad (children at the
  * square's corners: a 4-furcation whose children lie along the up vector's
- * axes).  Where the worst branch of a joint lies within CORNER_DEG of a
- * corner, the squares of the incoming segment after its first slab are
- * turned about their axes, by 0 at square 2 growing to psi at the joint
- * square, psi the turn that brings the branches nearest to their quadrants'
- * middles.  The first slab stays (its squares may carry siblings' holes). */
+ * axes).  A branch in the quadrant the straightest child leans into (the
+ * azimuth its first slab tilts towards, where that slab is shortest) folds
+ * over the straightest's next slab (5- and 6-stars).  Where the worst branch
+ * of a joint lies within CORNER_DEG of a corner, or a branch shares the
+ * straightest's lean quadrant, the squares of the incoming segment after its
+ * first slab are turned about their axes, by 0 at square 2 growing to psi at
+ * the joint square, psi the turn that leaves the fewest branches in the lean
+ * quadrant and then brings them nearest to their quadrants' middles.  The
+ * first slab stays (its squares may carry siblings' holes). */
 #define CORNER_DEG 15.0
 
 /* The largest distance (degrees) of a branch's azimuth from its quadrant's
@@ -582,6 +587,26 @@ static double worst_offset(const double *az, size_t n, double psi)
     return worst;
 }
 
+static int quadrant_of(double az, double psi)
+{
+    double a = fmod(az - psi, 360.0);
+    if (a < 0)
+        a += 360.0;
+    return (int)(a / 90.0) & 3;
+}
+
+/* Branches in the quadrant the straightest leans into (NAN: none). */
+static size_t in_lean(const double *az, size_t n, double lean, double psi)
+{
+    if (isnan(lean))
+        return 0;
+    int q = quadrant_of(lean, psi);
+    size_t c = 0;
+    for (size_t i = 0; i < n; i++)
+        c += quadrant_of(az[i], psi) == q;
+    return c;
+}
+
 static void center_branches(tiler *T, const tt_joint_ *J, size_t nk, uint32_t nv2, uint32_t m,
                             double uJ[3])
 {
@@ -597,13 +622,24 @@ static void center_branches(tiler *T, const tt_joint_ *J, size_t nk, uint32_t nv
             continue;
         az[n++] = atan2(y, x) * (180.0 / 3.14159265358979323846);
     }
-    if (n < 2 || worst_offset(az, n, 0) < 45.0 - CORNER_DEG)
+    /* the straightest's lean: the azimuth its first slab tilts towards */
+    double lean = NAN;
+    if (J->straightest >= 0) {
+        const double *d = T->kids[J->straightest].dir0;
+        double x = v3_dot(d, uJ), y = v3_dot(d, w);
+        if (x * x + y * y > 0.03) /* tilted more than 10 degrees */
+            lean = atan2(y, x) * (180.0 / 3.14159265358979323846);
+    }
+    if (n < 2 || (worst_offset(az, n, 0) < 45.0 - CORNER_DEG && in_lean(az, n, lean, 0) == 0))
         return;
     double best = 0, bw = worst_offset(az, n, 0);
+    size_t bl = in_lean(az, n, lean, 0);
     for (int k = -44; k <= 45; k++) { /* whole degrees, the smallest turn on ties */
         double o = worst_offset(az, n, k);
-        if (o < bw - 1e-9 || (o < bw + 1e-9 && fabs((double)k) < fabs(best))) {
+        size_t l = in_lean(az, n, lean, k);
+        if (l < bl || (l == bl && (o < bw - 1e-9 || (o < bw + 1e-9 && fabs((double)k) < fabs(best))))) {
             bw = o;
+            bl = l;
             best = k;
         }
     }

@@ -145,3 +145,40 @@ TEST(prepare_branches_near_square_corners_keep_their_children)
     tt_context_destroy(ctx);
     return 0;
 }
+
+/* Symmetric 5- and 6-stars: the straightest child's neighbours fell into
+ * the quadrant it leans into (tile.c center_branches) and folded over its
+ * next slab; verification then removed one child in every joint (176 of 176
+ * 5-stars, 168 of 168 6-stars meeting the preconditions, a 20-80 deg, rc
+ * 0.4-0.9 rp).  Now every child is kept, the level-0 surface clean. */
+TEST(prepare_five_and_six_stars_keep_their_children)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    size_t cases = 0;
+    for (int nk = 5; nk <= 6; nk++)
+        for (int a = 20; a <= 80; a += 2)
+            for (int k = 4; k <= 9; k++) {
+                double rc = 0.2 * k;
+                tt_tree *t = star(ctx, a, nk, 2, rc), *p;
+                CHECK(t);
+                if (tt_prepare_precondition_violations(ctx, t, 1.25, 4.0)) {
+                    tt_tree_destroy(t);
+                    continue;
+                }
+                tt_prepare_stats st;
+                CHECK_OK(ctx, tt_prepare(ctx, t, NULL, &p, &st));
+                CHECK_MSG(tt_tree_segment_count(p) == (size_t)nk + 1,
+                          "%d children, a %d rc %.1f: %zu segments", nk, a, rc,
+                          tt_tree_segment_count(p));
+                size_t n = level0_pairs(ctx, p);
+                CHECK_MSG(n == 0, "%d children, a %d rc %.1f: %zu pairs", nk, a, rc, n);
+                tt_tree_destroy(p);
+                tt_tree_destroy(t);
+                tt_clear_warnings(ctx);
+                cases++;
+            }
+    printf("%zu joints meeting the preconditions\n", cases);
+    CHECK(cases >= 340);
+    tt_context_destroy(ctx);
+    return 0;
+}
