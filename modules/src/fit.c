@@ -201,7 +201,13 @@ tt_status tt_measure_fidelity(tt_context *ctx, const tt_mesh *mesh, const tt_tre
 }
 
 
-#define FIT_REACH 6.0 /* joint radii: how far from a joint centre a crotch can lie */
+/* joint radii: how far from a joint centre a crotch or the tiler's bridge
+ * to a branch can lie.  A shallow branch's crotch lies about 5 joint radii
+ * out at 23 degrees; on crowded random trees (bench_fidelity's random seeds)
+ * the bridges of joints that preparation widened lie 7-12 joint radii out,
+ * 0.3-0.9 r off the surface: at 6, 2.5 % of seed 2's tube vertices stayed
+ * there (tube mean 2.06 %, 1.17 % at 12). */
+#define FIT_REACH 12.0
 /* local radii: a vertex near a joint (within FIT_REACH) this far off the
  * ideal surface lies on the tiler's bridge to a shallow branch, not on a tube
  * (the tube step limit, fit_max_step, may be larger) */

@@ -179,3 +179,64 @@ TEST(fit_target_random_trees_clean_at_level2)
     tt_context_destroy(ctx);
     return 0;
 }
+
+/* Plain random trees (bench_fidelity's "random seed 1-3": 300 slabs,
+ * crossings and crowded joints, not the guarantee's family) through
+ * tt_prepare_for_surface, tiling and the fit, against the input: tube mean
+ * within 1.5 % of the local radius (issue 3's target is 2 %).  The tiler's
+ * bridges at widened joints lie up to 12 joint radii out; with the fit's
+ * reach at 6 joint radii they stayed 0.3-0.9 r off and seed 2's tube mean
+ * was 2.06 %. */
+TEST(fit_target_crowded_random_trees_tube_mean)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_subdivide_options so;
+    tt_subdivide_options_default(&so);
+    so.level = 2;
+    tt_tile_options to;
+    tt_tile_options_default(&to);
+    to.ring_scale = tt_ring_scale_for_limit();
+    for (uint64_t seed = 1; seed <= 3; seed++) {
+        tt_random_tree_options ro;
+        tt_random_tree_options_default(&ro);
+        ro.seed = seed;
+        ro.target_slabs = 300;
+        tt_tree *t = NULL, *pt = NULL, *fit = NULL;
+        CHECK_OK(ctx, tt_tree_random(ctx, &ro, &t));
+        CHECK_OK(ctx, tt_prepare_for_surface(ctx, t, NULL, &so, &pt, &fit, NULL));
+        tt_mesh base, m;
+        tt_mesh_init(&base);
+        tt_mesh_init(&m);
+        CHECK_OK(ctx, tt_tile(ctx, pt, &to, &base, NULL));
+        CHECK_OK(ctx, tt_subdivide(ctx, &base, fit, &so, &m, NULL));
+        tt_ideal *id; /* bench_fidelity's tube mean: of |d| / r off the joint zones */
+        CHECK_OK(ctx, tt_ideal_create(ctx, t, &id));
+        double sum = 0;
+        size_t nt = 0;
+        for (size_t i = 0; i < m.point_count; i++) {
+            tt_ideal_info info;
+            double d = tt_ideal_distance(id, &m.points[3 * i], &info);
+            if (info.joint_distance < TT_JOINT_ZONE * info.joint_radius)
+                continue;
+            sum += fabs(d) / info.radius;
+            nt++;
+        }
+        tt_ideal_destroy(id);
+        CHECK(nt > 1000);
+        printf("random seed %u: tube mean %.2f %% against the input (%zu vertices)\n",
+               (unsigned)seed, 100 * sum / (double)nt, nt);
+        CHECK_MSG(sum / (double)nt <= 0.015, "seed %u: tube mean %.2f %%", (unsigned)seed,
+                  100 * sum / (double)nt);
+        size_t n = 1;
+        CHECK_OK(ctx, tt_mesh_self_intersections_(ctx, &m, &n));
+        CHECK_EQ(n, 0);
+        tt_mesh_free(&base);
+        tt_mesh_free(&m);
+        tt_tree_destroy(pt);
+        tt_tree_destroy(fit);
+        tt_tree_destroy(t);
+        tt_clear_warnings(ctx);
+    }
+    tt_context_destroy(ctx);
+    return 0;
+}
