@@ -7,11 +7,15 @@
 #include "tubetree/mesher.h"
 
 #include <math.h>
+#include <stdint.h>
 
 #define JOINT_PI 3.14159265358979323846
 
-/* parent along +z from 0 to 30; nk children at angle a around it */
-static inline tt_tree *star(tt_context *ctx, double a_deg, int nk, double rp, double rc)
+/* parent along +z from 0 to 30; nk children at angle a around it, evenly
+ * spread in azimuth.  seed != 0: each child's angle jittered by +- 5 deg,
+ * its azimuth by +- 10 deg and its radius by +- 10 %, seeded per case. */
+static inline tt_tree *jittered_star(tt_context *ctx, double a_deg, int nk, double rp, double rc,
+                                     uint64_t seed)
 {
     tt_tree *t;
     if (tt_tree_create(ctx, &t))
@@ -22,11 +26,18 @@ static inline tt_tree *star(tt_context *ctx, double a_deg, int nk, double rp, do
     int32_t root;
     if (tt_tree_add_segment(ctx, t, -1, 61, s, &root))
         goto fail;
-    double a = a_deg * JOINT_PI / 180;
+    uint64_t x = seed * 2654435761u + 1;
     for (int k = 0; k < nk; k++) {
-        double phi = 2 * JOINT_PI * k / nk, d[3] = {sin(a) * cos(phi), sin(a) * sin(phi), cos(a)};
+        double j[3] = {0, 0, 0};
+        for (int m = 0; m < 3 && seed; m++) { /* three uniform numbers in [-1, 1) */
+            x = x * 6364136223846793005u + 1442695040888963407u;
+            j[m] = 2.0 * (double)(x >> 11) / 9007199254740992.0 - 1.0;
+        }
+        double a = (a_deg + 5 * j[0]) * JOINT_PI / 180,
+               phi = 2 * JOINT_PI * k / nk + 10 * j[1] * JOINT_PI / 180, r = rc * (1 + 0.1 * j[2]);
+        double d[3] = {sin(a) * cos(phi), sin(a) * sin(phi), cos(a)};
         for (int i = 1; i <= 60; i++)
-            s[i - 1] = (tt_section){{d[0] * 0.5 * i, d[1] * 0.5 * i, 30 + d[2] * 0.5 * i}, rc};
+            s[i - 1] = (tt_section){{d[0] * 0.5 * i, d[1] * 0.5 * i, 30 + d[2] * 0.5 * i}, r};
         if (tt_tree_add_segment(ctx, t, root, 60, s, NULL))
             goto fail;
     }
@@ -34,6 +45,11 @@ static inline tt_tree *star(tt_context *ctx, double a_deg, int nk, double rp, do
 fail:
     tt_tree_destroy(t);
     return NULL;
+}
+
+static inline tt_tree *star(tt_context *ctx, double a_deg, int nk, double rp, double rc)
+{
+    return jittered_star(ctx, a_deg, nk, rp, rc, 0);
 }
 
 /* the straight continuation (radius rp) plus nside branches at angle a */

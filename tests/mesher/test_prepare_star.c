@@ -63,41 +63,6 @@ TEST(prepare_symmetric_trifurcation_keeps_its_children)
     return 0;
 }
 
-/* A star whose children leave at jittered angles (a +- 5 deg), azimuths
- * (+- 10 deg) and radii (+- 10 %), seeded per case. */
-static tt_tree *jittered_star(tt_context *ctx, int a_deg, int nk, double rp, double rc,
-                              uint64_t seed)
-{
-    tt_tree *t;
-    if (tt_tree_create(ctx, &t))
-        return NULL;
-    tt_section s[61];
-    for (int i = 0; i <= 60; i++)
-        s[i] = (tt_section){{0, 0, 0.5 * i}, rp};
-    int32_t root;
-    if (tt_tree_add_segment(ctx, t, -1, 61, s, &root))
-        goto fail;
-    uint64_t x = seed * 2654435761u + 1;
-    for (int k = 0; k < nk; k++) {
-        double j[3];
-        for (int m = 0; m < 3; m++) { /* three uniform numbers in [-1, 1) */
-            x = x * 6364136223846793005u + 1442695040888963407u;
-            j[m] = 2.0 * (double)(x >> 11) / 9007199254740992.0 - 1.0;
-        }
-        double a = (a_deg + 5 * j[0]) * JOINT_PI / 180,
-               phi = 2 * JOINT_PI * k / nk + 10 * j[1] * JOINT_PI / 180, r = rc * (1 + 0.1 * j[2]);
-        double d[3] = {sin(a) * cos(phi), sin(a) * sin(phi), cos(a)};
-        for (int i = 1; i <= 60; i++)
-            s[i - 1] = (tt_section){{d[0] * 0.5 * i, d[1] * 0.5 * i, 30 + d[2] * 0.5 * i}, r};
-        if (tt_tree_add_segment(ctx, t, root, 60, s, NULL))
-            goto fail;
-    }
-    return t;
-fail:
-    tt_tree_destroy(t);
-    return NULL;
-}
-
 /* Children that leave near a corner of the joint square (a quadrant
  * boundary of the tiler, tile.c center_branches): the symmetric 4-star, whose
  * children lie along the up vector's axes, and near-symmetric trifurcations.
