@@ -1,0 +1,59 @@
+/* The working tree of tt_tree_clean_ (tree_clean.c), shared with its
+ * branch-root step (tree_roots.c).  Internal to extraction. */
+#ifndef TT_TREE_CLEAN_INTERNAL_H
+#define TT_TREE_CLEAN_INTERNAL_H
+
+#include "extract_internal.h"
+
+#include <math.h>
+
+typedef struct pt_ {
+    double c[3];
+    double raw, r; /* tracked and smoothed radius */
+} pt_;
+
+typedef struct seg_ {
+    int32_t parent;
+    int alive;
+    pt_ *p; /* own sections: a child's joint (its parent's last) not included */
+    size_t n, cap;
+    double lo[3], hi[3]; /* box of its balls, its joint slab included */
+} seg_;
+
+typedef struct work_ {
+    tt_context *ctx;
+    seg_ *s;
+    size_t ns, cap; /* segments (dead ones included) and room */
+    int32_t *nchild, *cont;
+    uint8_t *mark; /* the segment under test and its subtree */
+    double hmin;
+    pt_ *chain;
+    double *arc, *buf;
+    size_t chain_cap;
+    struct leaf_ *leaves;
+} work_;
+
+static inline double d3(const double a[3], const double b[3])
+{
+    return sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+static inline int cmp_double(const void *x, const void *y)
+{
+    double a = *(const double *)x, b = *(const double *)y;
+    return (a > b) - (a < b);
+}
+
+/* nchild[i]: alive children of segment i. */
+void tt_clean_count_children_(work_ *w);
+/* The median of the tracked radii of a segment's first (up to) 3 sections. */
+double tt_clean_start_radius_(const seg_ *s);
+/* The alive segments, roots first, then breadth-first (parents before
+ * children) into order[]; returns how many. */
+size_t tt_clean_tree_order_(work_ *w, size_t *order);
+/* A side branch's root sections inside its parent's tubes take the
+ * branch's own radius (tree_roots.c); *changed counts the sections. */
+tt_status tt_clean_own_roots_(work_ *w, size_t *changed);
+
+#endif
