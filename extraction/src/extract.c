@@ -311,8 +311,10 @@ static tt_status centerlines(tt_context *ctx, const tt_grid_ *g0, const uint8_t 
             st = tt_branches_to_tree_(ctx, &g, &br, dist, f, level, outer, raw);
         if (st == TT_OK)
             st = tt_tree_clean_(ctx, raw, hmin_of(g.spacing), tree, &cs);
-        if (st == TT_OK)
+        if (st == TT_OK) {
             stats->leaves_swallowed += cs.leaves_swallowed;
+            stats->roots_remeasured += cs.roots_remeasured;
+        }
         tt_tree_destroy(raw);
     }
     stats->seconds_centerline += tt_now_() - t;

@@ -81,6 +81,8 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
     tt_job_fact(job, "spurs_pruned", (double)stats.spurs_pruned);
     tt_job_fact(job, "cycles_broken", (double)stats.cycles_broken);
     tt_job_fact(job, "outer_wall_sections", (double)stats.outer_wall_sections);
+    tt_job_fact(job, "leaves_swallowed", (double)stats.leaves_swallowed);
+    tt_job_fact(job, "roots_remeasured", (double)stats.roots_remeasured);
     tt_job_fact(job, "low_hu", stats.low_hu);
     tt_job_fact(job, "high_hu", stats.high_hu);
     tt_job_fact(job, "seed_l", stats.seed_used[0]);

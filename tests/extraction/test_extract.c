@@ -645,14 +645,17 @@ TEST(extract_chest_cta_tree_is_clean)
         tree_quality_ q;
         CHECK(tree_quality(ctx, t, &q) == 0);
         fprintf(stderr, "chest CTA, %s seed: %zu segments, %zu of %zu leaves spurs, roughness "
-                "median %.3f p95 %.3f, %zu touching slab pairs, %zu leaves swallowed\n",
+                "median %.3f p95 %.3f, %zu touching slab pairs, %zu leaves swallowed, %zu root "
+                "sections remeasured\n",
                 seeded ? "given" : "automatic", q.segments, q.spurs, q.leaves, q.rough_median,
-                q.rough_p95, q.touching, st.leaves_swallowed);
+                q.rough_p95, q.touching, st.leaves_swallowed, st.roots_remeasured);
         CHECK_MSG(q.segments <= 40, "%zu segments", q.segments);
         CHECK_MSG(q.spurs <= 5, "%zu of %zu leaves are spurs", q.spurs, q.leaves);
         CHECK_MSG(q.rough_median <= 0.06, "radius roughness median %.3f", q.rough_median);
-        if (seeded)
+        if (seeded) {
             CHECK_MSG(q.touching <= 50, "%zu slab pairs touch away from a joint", q.touching);
+            CHECK(st.roots_remeasured > 0); /* the supra-aortic branches' roots */
+        }
         tt_tree_destroy(t);
     }
     tt_volume_free(&ct);

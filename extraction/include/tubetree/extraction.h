@@ -250,6 +250,8 @@ typedef struct tt_extract_stats {
     size_t outer_wall_sections; /* sections given the outer wall's radius    */
     size_t leaves_swallowed;  /* leaves lying inside the other tubes (spurs,
                                  duplicate channels), removed after the radii */
+    size_t roots_remeasured;  /* side branches' root sections inside their
+                                 parent's tubes, given the branch's own radius */
     double seed_used[3];      /* LPS mm                                        */
     double low_hu, high_hu;   /* the lumen window used                         */
 } tt_extract_stats;
