@@ -141,30 +141,42 @@ static double clear_offset(const pp_work *w, const branch *br, size_t nb, size_t
     return INFINITY;
 }
 
-/* The tiler's straightest child among br[1..nb) (br[0] is the parent, read
- * backwards): n_avg = norm(n_in + sum of the children leaving forward of
- * n_in), the forward child closest to it, ties as TT_STRAIGHTEST_TIE (the
- * children's first slabs point as their initial directions here).  -1: no
- * child is forward. */
-static long straightest_branch(const branch *br, size_t nb, double navg[3])
+/* The tiler's n_avg at a joint (§2.2.2, derived.c) and its straightest
+ * child, from the incoming direction nin and the children's directions
+ * dir[0..n): n_avg = norm(nin + sum of the children leaving forward of nin),
+ * the straightest the forward child closest to it, ties as
+ * TT_STRAIGHTEST_TIE.  Returns its index, -1 when no child is forward. */
+static long navg_straightest(const double nin[3], const double (*dir)[3], size_t n,
+                             double navg[3])
 {
-    double nin[3] = {-br[0].dir[0], -br[0].dir[1], -br[0].dir[2]};
     v3_copy(nin, navg);
-    for (size_t b = 1; b < nb; b++)
-        if (v3_dot(br[b].dir, nin) > 0)
-            v3_add(navg, br[b].dir, navg);
+    for (size_t k = 0; k < n; k++)
+        if (v3_dot(dir[k], nin) > 0)
+            v3_add(navg, dir[k], navg);
     if (!v3_normalize_if(navg, 1e-300))
         v3_copy(nin, navg);
     long best = -1;
     double bd = 0;
-    for (size_t b = 1; b < nb; b++) {
-        double d = v3_dot(br[b].dir, navg);
+    for (size_t k = 0; k < n; k++) {
+        double d = v3_dot(dir[k], navg);
         if (d > 0 && (best < 0 || d > bd + TT_STRAIGHTEST_TIE)) {
-            best = (long)b;
+            best = (long)k;
             bd = d;
         }
     }
     return best;
+}
+
+/* The tiler's straightest child among br[1..nb) (br[0] is the parent, read
+ * backwards; the children's first slabs point as their initial directions
+ * here), n_avg into navg.  -1: no child is forward. */
+static long straightest_branch(const branch *br, size_t nb, double navg[3])
+{
+    double nin[3] = {-br[0].dir[0], -br[0].dir[1], -br[0].dir[2]}, dir[MAX_BRANCHES][3];
+    for (size_t b = 1; b < nb; b++)
+        v3_copy(br[b].dir, dir[b - 1]);
+    long k = navg_straightest(nin, (const double (*)[3])dir, nb - 1, navg);
+    return k < 0 ? -1 : k + 1;
 }
 
 /* The least arc length along the straightest child h at which its first
@@ -177,10 +189,10 @@ static double front_of_joint(const pp_work *w, const branch *h, const tt_section
 {
     double c = v3_dot(h->dir, navg);
     double s = sqrt(fmax(0.0, 1.0 - c * c));
-    tt_section x;
-    pp_at(w->s[h->seg].p, w->s[h->seg].n, 0, tmax, &x);
     if (c <= 1e-3)
         return tmax;
+    tt_section x;
+    pp_at(w->s[h->seg].p, w->s[h->seg].n, 0, tmax, &x);
     return fmin(tmax, clr * s * fmax(J->r, x.r / c));
 }
 
@@ -297,28 +309,16 @@ static void sdir(const tt_section *a, const tt_section *b, double d[3])
 static void joint_navg(const pp_work *w, int32_t s, double navg[3], int32_t *straightest)
 {
     const pp_seg *g = &w->s[s];
-    double nin[3];
+    double nin[3], dir[MAX_BRANCHES][3];
+    int32_t id[MAX_BRANCHES];
     sdir(&g->q[g->nq - 2], &g->q[g->nq - 1], nin);
-    v3_copy(nin, navg);
-    for (int32_t c = w->first_child[s]; c >= 0; c = w->next_sib[c]) {
-        double d[3];
-        sdir(&w->s[c].q[0], &w->s[c].q[1], d);
-        if (v3_dot(d, nin) > 0)
-            v3_add(navg, d, navg);
+    size_t n = 0; /* pp_joint_offsets refused joints of more children */
+    for (int32_t c = w->first_child[s]; c >= 0 && n < MAX_BRANCHES; c = w->next_sib[c], n++) {
+        sdir(&w->s[c].q[0], &w->s[c].q[1], dir[n]);
+        id[n] = c;
     }
-    if (!v3_normalize_if(navg, 1e-300))
-        v3_copy(nin, navg);
-    double best = 0;
-    *straightest = -1;
-    for (int32_t c = w->first_child[s]; c >= 0; c = w->next_sib[c]) {
-        double d[3];
-        sdir(&w->s[c].q[0], &w->s[c].q[1], d);
-        double dd = v3_dot(d, navg);
-        if (dd > best + (*straightest >= 0 ? TT_STRAIGHTEST_TIE : 0)) {
-            best = dd;
-            *straightest = c;
-        }
-    }
+    long k = navg_straightest(nin, (const double (*)[3])dir, n, navg);
+    *straightest = k < 0 ? -1 : id[k];
 }
 
 static int discs_cross(const tt_section *a, const double na[3], const tt_section *b,
