@@ -171,6 +171,17 @@ static tt_status drop_subtree(pp_work *w, int32_t c)
     return TT_OK;
 }
 
+/* Of working segments wa and wb, the one whose subtree is smaller, never a
+ * root (-1: both are roots). */
+static int32_t smaller_branch(pp_work *w, int32_t wa, int32_t wb, int32_t *stack)
+{
+    size_t za = w->s[wa].parent >= 0 ? subtree_size(w, wa, stack) : SIZE_MAX;
+    size_t zb = w->s[wb].parent >= 0 ? subtree_size(w, wb, stack) : SIZE_MAX;
+    if (za == SIZE_MAX && zb == SIZE_MAX)
+        return -1;
+    return za <= zb ? wa : wb;
+}
+
 /* drop_only: of each pair, the working segment to remove (-1: none, both
  * are one root segment or a removed one) — the child of a parent-child
  * pair, else the smaller subtree of two, never a root. */
@@ -188,11 +199,7 @@ static int32_t pair_victim(pp_work *w, const tt_tree *built, int32_t a, int32_t 
         return wa;
     if (sg[b].parent == a)
         return wb;
-    size_t za = w->s[wa].parent >= 0 ? subtree_size(w, wa, stack) : SIZE_MAX;
-    size_t zb = w->s[wb].parent >= 0 ? subtree_size(w, wb, stack) : SIZE_MAX;
-    if (za == SIZE_MAX && zb == SIZE_MAX)
-        return -1;
-    return za <= zb ? wa : wb;
+    return smaller_branch(w, wa, wb, stack);
 }
 
 tt_status pp_verify(pp_work *w, const tt_tree *built, int drop_only, size_t *pairs,
@@ -207,6 +214,7 @@ tt_status pp_verify(pp_work *w, const tt_tree *built, int drop_only, size_t *pai
     size_t n = 0, maxp = 4096;
     uint32_t *pr = NULL;
     char *bad = NULL;
+    int32_t *stack = NULL; /* for subtree sizes */
     if (!st && !(pr = tt_alloc(w->ctx, 2 * maxp * sizeof *pr)))
         st = tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory");
     if (!st)
@@ -222,25 +230,20 @@ tt_status pp_verify(pp_work *w, const tt_tree *built, int drop_only, size_t *pai
     if (st || !n)
         goto done;
     bad = tt_calloc(w->ctx, w->n ? w->n : 1, 1);
-    if (!bad) {
+    stack = tt_alloc(w->ctx, (w->n ? w->n : 1) * sizeof *stack);
+    if (!bad || !stack) {
         st = tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory for %zu face pairs", n);
         goto done;
     }
     *pairs = n;
     const tt_segment *sg = tt_tree_segments(built);
     if (drop_only) {
-        int32_t *stack = tt_alloc(w->ctx, (w->n ? w->n : 1) * sizeof *stack);
-        if (!stack) {
-            st = tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory");
-            goto done;
-        }
         for (size_t i = 0; i < n && i < maxp && !st; i++) {
             int32_t v = pair_victim(w, built, m.face_segment[pr[2 * i]],
                                     m.face_segment[pr[2 * i + 1]], stack);
             if (v >= 0 && !(st = drop_subtree(w, v)))
                 (*marked)++;
         }
-        tt_free(w->ctx, stack);
         goto done;
     }
     for (size_t i = 0; i < n && i < maxp; i++) {
@@ -297,21 +300,15 @@ tt_status pp_verify(pp_work *w, const tt_tree *built, int drop_only, size_t *pai
         if (related(built, a, b) ||
             same_joint(built, face_joint(built, &m, pr[2 * i]), face_joint(built, &m, pr[2 * i + 1])))
             continue;
-        int32_t *stack = tt_alloc(w->ctx, (w->n ? w->n : 1) * sizeof *stack);
-        if (!stack) {
-            st = tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory");
-            goto done;
-        }
-        size_t za = w->s[wa].parent >= 0 ? subtree_size(w, wa, stack) : SIZE_MAX;
-        size_t zb = w->s[wb].parent >= 0 ? subtree_size(w, wb, stack) : SIZE_MAX;
-        tt_free(w->ctx, stack);
-        if (za == SIZE_MAX && zb == SIZE_MAX)
+        int32_t v = smaller_branch(w, wa, wb, stack);
+        if (v < 0)
             continue; /* two roots */
-        if ((st = drop_subtree(w, za <= zb ? wa : wb)))
+        if ((st = drop_subtree(w, v)))
             goto done;
         (*marked)++;
     }
 done:
+    tt_free(w->ctx, stack);
     tt_free(w->ctx, pr);
     tt_free(w->ctx, bad);
     tt_mesh_free(&m);
