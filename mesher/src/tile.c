@@ -607,6 +607,15 @@ static size_t in_lean(const double *az, size_t n, double lean, double psi)
     return c;
 }
 
+/* Direction d's azimuth (degrees) in the joint square's frame (u, w = n_avg
+ * x u), its components along u and w into xy. */
+static double azimuth_deg(const double d[3], const double u[3], const double w[3], double xy[2])
+{
+    xy[0] = v3_dot(d, u);
+    xy[1] = v3_dot(d, w);
+    return atan2(xy[1], xy[0]) * (180.0 / 3.14159265358979323846);
+}
+
 static void center_branches(tiler *T, const tt_joint_ *J, size_t nk, uint32_t nv2, uint32_t m,
                             double uJ[3])
 {
@@ -616,19 +625,16 @@ static void center_branches(tiler *T, const tt_joint_ *J, size_t nk, uint32_t nv
     for (size_t i = 0; i < nk && n < 64; i++) {
         if ((long)i == J->straightest || !T->kids[i].forward)
             continue;
-        const double *d = T->kids[i].dir0;
-        double x = v3_dot(d, uJ), y = v3_dot(d, w);
-        if (fabs(x) < 1e-9 && fabs(y) < 1e-9)
-            continue;
-        az[n++] = atan2(y, x) * (180.0 / 3.14159265358979323846);
+        double xy[2], a = azimuth_deg(T->kids[i].dir0, uJ, w, xy);
+        if (fabs(xy[0]) >= 1e-9 || fabs(xy[1]) >= 1e-9) /* along n_avg: no azimuth */
+            az[n++] = a;
     }
     /* the straightest's lean: the azimuth its first slab tilts towards */
     double lean = NAN;
     if (J->straightest >= 0) {
-        const double *d = T->kids[J->straightest].dir0;
-        double x = v3_dot(d, uJ), y = v3_dot(d, w);
-        if (x * x + y * y > 0.03) /* tilted more than 10 degrees */
-            lean = atan2(y, x) * (180.0 / 3.14159265358979323846);
+        double xy[2], a = azimuth_deg(T->kids[J->straightest].dir0, uJ, w, xy);
+        if (xy[0] * xy[0] + xy[1] * xy[1] > 0.03) /* tilted more than 10 degrees */
+            lean = a;
     }
     if (n < 2 || (worst_offset(az, n, 0) < 45.0 - CORNER_DEG && in_lean(az, n, lean, 0) == 0))
         return;
