@@ -38,7 +38,7 @@ int tt_section_plane_(const double tangent[3], double t[3], double e1[3], double
     return ok;
 }
 
-static int cmp_double(const void *a, const void *b)
+int tt_cmp_double_(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
     return (x > y) - (x < y);
@@ -46,6 +46,6 @@ static int cmp_double(const void *a, const void *b)
 
 double tt_median_(double *v, size_t n)
 {
-    qsort(v, n, sizeof *v, cmp_double);
+    qsort(v, n, sizeof *v, tt_cmp_double_);
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }

@@ -5,6 +5,7 @@
 
 #include "tubetree/extraction.h"
 
+#include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 
@@ -77,9 +78,18 @@ void tt_branches_free_(tt_context *ctx, tt_branches_ *b);
 
 /* cross_section.c: t = the unit tangent, e1, e2 = unit vectors spanning the
  * plane normal to it (computed as well when the tangent has no length, then
- * 0 is returned and they are not usable); the median of v[n] (sorts v). */
+ * 0 is returned and they are not usable); the median of v[n] (sorts v); the
+ * qsort order of doubles, ascending. */
 int tt_section_plane_(const double tangent[3], double t[3], double e1[3], double e2[3]);
 double tt_median_(double *v, size_t n);
+int tt_cmp_double_(const void *a, const void *b);
+
+/* Distance between two points. */
+static inline double tt_dist3_(const double a[3], const double b[3])
+{
+    return sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
+                (a[2] - b[2]) * (a[2] - b[2]));
+}
 
 /* outer_wall.c: the outer wall around a lumen inside a layer of poorly
  * enhanced blood or thrombus, found on the volume's HU. */

@@ -290,12 +290,6 @@ static int outer_section(const tt_outer_wall_ *w, const double c[3], const doubl
     return 1;
 }
 
-static double dist3(const double a[3], const double b[3])
-{
-    return sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                (a[2] - b[2]) * (a[2] - b[2]));
-}
-
 tt_status tt_outer_wall_branch_(tt_context *ctx, tt_outer_wall_ *w, const tt_grid_ *box,
                                 double (*p)[3], double *r, size_t n, size_t k0,
                                 const uint8_t head[TT_OUTER_WINDOW_],
@@ -383,7 +377,7 @@ tt_status tt_outer_wall_branch_(tt_context *ctx, tt_outer_wall_ *w, const tt_gri
             size_t k = pass ? n - 1 - i + (k0 > 0 ? k0 : 1) - 1 : i, prev = pass ? k + 1 : k - 1;
             if ((pass && k < k0) || take[k] == 1 || !take[prev])
                 continue;
-            double ds = dist3(c[k], c[prev]);
+            double ds = tt_dist3_(c[k], c[prev]);
             if (newr[k] < newr[prev] - 0.5 * ds) {
                 newr[k] = newr[prev] - 0.5 * ds;
                 take[k] = 2; /* eased: eases its next one */

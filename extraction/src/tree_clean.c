@@ -95,14 +95,13 @@ static tt_status join_chains(work_ *w, size_t *joined)
     return TT_OK;
 }
 
-/* The median of the tracked radii of a segment's first (up to) 3 sections. */
-double tt_clean_start_radius_(const seg_ *s)
+double tt_clean_radius_from_(const seg_ *s, size_t k0)
 {
     double v[3];
-    size_t m = s->n < 3 ? s->n : 3;
+    size_t m = k0 >= s->n ? 0 : s->n - k0 < 3 ? s->n - k0 : 3;
     for (size_t k = 0; k < m; ++k)
-        v[k] = s->p[k].raw;
-    qsort(v, m, sizeof *v, cmp_double);
+        v[k] = s->p[k0 + k].raw;
+    qsort(v, m, sizeof *v, tt_cmp_double_);
     return m ? v[m / 2] : 0;
 }
 
@@ -118,7 +117,7 @@ static void continuations(work_ *w)
         const seg_ *s = &w->s[i];
         if (!s->alive || s->parent < 0)
             continue;
-        double r = tt_clean_start_radius_(s);
+        double r = tt_clean_radius_from_(s, 0);
         if (r > best[s->parent]) {
             best[s->parent] = r;
             w->cont[s->parent] = (int32_t)i;
@@ -144,7 +143,7 @@ static size_t trim_ends(work_ *w)
                 int inside = 0;
                 for (size_t j = 1; j < s->n && !inside; ++j) {
                     const pt_ *o = &s->p[end == 0 ? j : s->n - 1 - j];
-                    double d = d3(s->p[q].c, o->c);
+                    double d = tt_dist3_(s->p[q].c, o->c);
                     if (d > 2.0 * o->raw + 2.0 * w->hmin)
                         break;
                     inside = d + s->p[q].raw <= o->raw;
@@ -197,7 +196,7 @@ static tt_status smooth_segment(work_ *w, size_t i)
         for (int32_t c = (int32_t)i, p = s->parent; p >= 0 && w->cont[p] == c && len < reach;
              c = p, p = w->s[p].parent)
             for (size_t k = w->s[p].n; k-- > 0 && len < reach;) {
-                len += d3(prev->c, w->s[p].p[k].c);
+                len += tt_dist3_(prev->c, w->s[p].p[k].c);
                 prev = &w->s[p].p[k];
                 nb++;
             }
@@ -208,7 +207,7 @@ static tt_status smooth_segment(work_ *w, size_t i)
         const pt_ *prev = &s->p[s->n - 1];
         for (int32_t c = w->cont[i]; c >= 0 && len < reach; c = w->cont[c])
             for (size_t k = 0; k < w->s[c].n && len < reach; ++k) {
-                len += d3(prev->c, w->s[c].p[k].c);
+                len += tt_dist3_(prev->c, w->s[c].p[k].c);
                 prev = &w->s[c].p[k];
                 nf++;
             }
@@ -231,13 +230,13 @@ static tt_status smooth_segment(work_ *w, size_t i)
     }
     w->arc[0] = 0;
     for (size_t k = 1; k < m; ++k)
-        w->arc[k] = w->arc[k - 1] + d3(w->chain[k - 1].c, w->chain[k].c);
+        w->arc[k] = w->arc[k - 1] + tt_dist3_(w->chain[k - 1].c, w->chain[k].c);
     for (size_t k = nb; k < nb + s->n; ++k) {
         double v[5];
         size_t a = k >= 2 ? k - 2 : 0, b = k + 2 < m ? k + 2 : m - 1, nv = 0;
         for (size_t q = a; q <= b; ++q)
             v[nv++] = w->chain[q].raw;
-        qsort(v, nv, sizeof *v, cmp_double);
+        qsort(v, nv, sizeof *v, tt_cmp_double_);
         double half = WINDOW_HALF * v[nv / 2];
         /* symmetric: no farther than the chain reaches on the other side */
         half = fmin(half, fmin(w->arc[k] - w->arc[0], w->arc[m - 1] - w->arc[k]));
@@ -249,9 +248,7 @@ static tt_status smooth_segment(work_ *w, size_t i)
         size_t nv2 = 0;
         for (size_t q = lo; q <= hi; ++q)
             w->buf[nv2++] = w->chain[q].raw;
-        qsort(w->buf, nv2, sizeof *w->buf, cmp_double);
-        s->p[k - nb].r = nv2 % 2 ? w->buf[nv2 / 2]
-                                 : 0.5 * (w->buf[nv2 / 2 - 1] + w->buf[nv2 / 2]);
+        s->p[k - nb].r = tt_median_(w->buf, nv2);
     }
     return TT_OK;
 }
@@ -279,7 +276,7 @@ static int ball_in_slab(const double c[3], double r, const pt_ *a, const pt_ *b,
         t = ((c[0] - a->c[0]) * ab[0] + (c[1] - a->c[1]) * ab[1] + (c[2] - a->c[2]) * ab[2]) / l2;
     t = t < 0 ? 0 : t > 1 ? 1 : t;
     double x[3] = {a->c[0] + t * ab[0], a->c[1] + t * ab[1], a->c[2] + t * ab[2]};
-    return d3(c, x) + SWALLOW_SHARE * r <= a->r + t * (b->r - a->r) + tol;
+    return tt_dist3_(c, x) + SWALLOW_SHARE * r <= a->r + t * (b->r - a->r) + tol;
 }
 
 static void seg_box(work_ *w, size_t i)
@@ -437,7 +434,7 @@ static tt_status reattach_children(work_ *w, size_t i)
             if (!s->alive || w->mark[t])
                 continue;
             for (size_t k = s->parent < 0 ? 1 : 0; k < s->n; ++k) {
-                double d = d3(c->p[e].c, s->p[k].c);
+                double d = tt_dist3_(c->p[e].c, s->p[k].c);
                 if (d < best) {
                     best = d;
                     bt = t;

@@ -33,22 +33,11 @@ typedef struct work_ {
     struct leaf_ *leaves;
 } work_;
 
-static inline double d3(const double a[3], const double b[3])
-{
-    return sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) +
-                (a[2] - b[2]) * (a[2] - b[2]));
-}
-
-static inline int cmp_double(const void *x, const void *y)
-{
-    double a = *(const double *)x, b = *(const double *)y;
-    return (a > b) - (a < b);
-}
-
 /* nchild[i]: alive children of segment i. */
 void tt_clean_count_children_(work_ *w);
-/* The median of the tracked radii of a segment's first (up to) 3 sections. */
-double tt_clean_start_radius_(const seg_ *s);
+/* The median of the tracked radii of a segment's sections k0 .. k0 + 2 (those
+ * it has; of two, the larger), 0 for none. */
+double tt_clean_radius_from_(const seg_ *s, size_t k0);
 /* The alive segments, roots first, then breadth-first (parents before
  * children) into order[]; returns how many. */
 size_t tt_clean_tree_order_(work_ *w, size_t *order);

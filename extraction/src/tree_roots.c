@@ -103,7 +103,7 @@ static tt_status hold_ancestors(work_ *w, int32_t p, hold_ *h)
         for (size_t k = w->s[p].n; k-- > 0;) {
             const pt_ *q = &w->s[p].p[k];
             if (h->n)
-                len += d3(h->p[h->n - 1].c, q->c);
+                len += tt_dist3_(h->p[h->n - 1].c, q->c);
             rmax = fmax(rmax, q->raw);
             tt_status st = hold_push(w, h, q);
             if (st != TT_OK || hold_done(w, len, rmax))
@@ -120,7 +120,7 @@ static tt_status hold_child(work_ *w, int32_t p, size_t c, hold_ *h)
     tt_status st = hold_push(w, h, &w->s[p].p[w->s[p].n - 1]);
     for (size_t k = 0; st == TT_OK && k < w->s[c].n; ++k) {
         const pt_ *q = &w->s[c].p[k];
-        len += d3(h->p[h->n - 1].c, q->c);
+        len += tt_dist3_(h->p[h->n - 1].c, q->c);
         rmax = fmax(rmax, q->raw);
         st = hold_push(w, h, q);
         if (hold_done(w, len, rmax))
@@ -136,7 +136,7 @@ static double clearance(const hold_ *h, const double c[3], double *best_cl, doub
 {
     double best = INFINITY, br = 0;
     if (h->n == 1) {
-        best = d3(c, h->p[0].c) - h->p[0].raw;
+        best = tt_dist3_(c, h->p[0].c) - h->p[0].raw;
         br = h->p[0].raw;
     }
     for (size_t k = 0; k + 1 < h->n; ++k) {
@@ -149,8 +149,8 @@ static double clearance(const hold_ *h, const double c[3], double *best_cl, doub
         t = t < 0 ? 0 : t > 1 ? 1 : t;
         double x[3] = {a->c[0] + t * ab[0], a->c[1] + t * ab[1], a->c[2] + t * ab[2]};
         double rx = a->raw + t * (b->raw - a->raw);
-        if (d3(c, x) - rx < best) {
-            best = d3(c, x) - rx;
+        if (tt_dist3_(c, x) - rx < best) {
+            best = tt_dist3_(c, x) - rx;
             br = rx;
         }
     }
@@ -190,7 +190,7 @@ static size_t clear_from(const work_ *w, size_t j, const hold_ *a, const hold_ *
         size_t e = 0;
         double r;
         for (; e < s->n; prev = s->p[e++].c) {
-            *arc += d3(prev, s->p[e].c);
+            *arc += tt_dist3_(prev, s->p[e].c);
             if (clearance2(a, b, s->p[e].c, &r) >= CLEAR_SHARE * s->p[e].raw)
                 break;
         }
@@ -199,8 +199,8 @@ static size_t clear_from(const work_ *w, size_t j, const hold_ *a, const hold_ *
         size_t next = SIZE_MAX;
         double best = -1;
         for (size_t c = 0; e == s->n && c < w->ns; ++c)
-            if (w->s[c].alive && w->s[c].parent == (int32_t)j && tt_clean_start_radius_(&w->s[c]) > best) {
-                best = tt_clean_start_radius_(&w->s[c]);
+            if (w->s[c].alive && w->s[c].parent == (int32_t)j && tt_clean_radius_from_(&w->s[c], 0) > best) {
+                best = tt_clean_radius_from_(&w->s[c], 0);
                 next = c;
             }
         if (next == SIZE_MAX) {
@@ -208,11 +208,8 @@ static size_t clear_from(const work_ *w, size_t j, const hold_ *a, const hold_ *
             double v[OWN_SECTIONS];
             for (size_t k = k0; k < s->n && m < OWN_SECTIONS; ++k)
                 v[m++] = s->p[k].raw;
-            double v3[3] = {m > 0 ? v[0] : 0, m > 1 ? v[1] : 0, m > 2 ? v[2] : 0};
-            size_t m3 = m < 3 ? m : 3;
-            qsort(v3, m3, sizeof *v3, cmp_double);
-            *own = m3 ? v3[m3 / 2] : 0;
-            qsort(v, m, sizeof *v, cmp_double);
+            *own = tt_clean_radius_from_(s, k0);
+            qsort(v, m, sizeof *v, tt_cmp_double_);
             *wide = m ? v[m - 1 - m / 10] : 0;
             if (e == s->n)
                 *arc = INFINITY;
