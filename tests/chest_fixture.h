@@ -39,6 +39,28 @@ static inline double length_in(const tt_tree *t, const tt_volume *m)
     return len;
 }
 
+/* Length (mm) of the segments path_seg[0..npath) of t; *inside: of it, the
+ * slabs whose far end lies in mask m. */
+static inline double path_length(const tt_tree *t, const size_t *path_seg, size_t npath,
+                                 const tt_volume *m, double *inside)
+{
+    const tt_segment *sg = tt_tree_segments(t);
+    const tt_section *sc = tt_tree_sections(t);
+    double len = 0;
+    *inside = 0;
+    for (size_t q = 0; q < npath; ++q)
+        for (uint32_t k = 1; k < sg[path_seg[q]].count; ++k) {
+            const tt_section *x = sc + sg[path_seg[q]].first + k - 1, *y = x + 1;
+            double d = sqrt((x->c[0] - y->c[0]) * (x->c[0] - y->c[0]) +
+                            (x->c[1] - y->c[1]) * (x->c[1] - y->c[1]) +
+                            (x->c[2] - y->c[2]) * (x->c[2] - y->c[2]));
+            len += d;
+            if (in_mask(m, y->c))
+                *inside += d;
+        }
+    return len;
+}
+
 /* aorta_report.json landmarks: the middle of each measured diameter
  * (RAS mm -> LPS: x and y negated here already), diameter and true-lumen
  * diameter (mm): the report's "diameter" spans the whole aorta (true and

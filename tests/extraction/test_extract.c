@@ -305,8 +305,6 @@ TEST(extract_chest_cta_aorta)
     tt_tree *t = NULL;
     tt_extract_stats st;
     CHECK_OK(ctx, tt_extract(ctx, &ct, &eo, &t, &st));
-    const tt_section *sc = tt_tree_sections(t);
-    const tt_segment *sg = tt_tree_segments(t);
     /* the supra-aortic branches are found: >= 20 mm of centerline in each mask */
     for (int i = 1; i < 4; ++i) {
         double len = length_in(t, &mask[i]);
@@ -317,17 +315,7 @@ TEST(extract_chest_cta_aorta)
             "widening), %.2f s\n", length_in(t, &mask[0]), tt_tree_segment_count(t),
             st.widening_pruned, st.seconds_total);
     size_t path_seg[4096], npath = aortic_path(t, path_seg, 4096);
-    double plen = 0, pin = 0;
-    for (size_t q = 0; q < npath; ++q)
-        for (uint32_t k = 1; k < sg[path_seg[q]].count; ++k) {
-            const tt_section *x = sc + sg[path_seg[q]].first + k - 1, *y = x + 1;
-            double d = sqrt((x->c[0] - y->c[0]) * (x->c[0] - y->c[0]) +
-                            (x->c[1] - y->c[1]) * (x->c[1] - y->c[1]) +
-                            (x->c[2] - y->c[2]) * (x->c[2] - y->c[2]));
-            plen += d;
-            if (in_mask(&mask[0], y->c))
-                pin += d;
-        }
+    double pin, plen = path_length(t, path_seg, npath, &mask[0], &pin);
     fprintf(stderr, "chest CTA: aortic centerline %.0f mm, %.1f %% inside masks/aorta\n", plen,
             100.0 * pin / plen);
     /* root, ascending aorta, arch, descending aorta to the mid descending
@@ -505,17 +493,7 @@ TEST(extract_chest_cta_automatic_seed_finds_the_aorta)
                 arterial += d;
         }
     size_t path_seg[4096], npath = aortic_path(t, path_seg, 4096);
-    double plen = 0, pin = 0;
-    for (size_t q = 0; q < npath; ++q)
-        for (uint32_t k = 1; k < sg[path_seg[q]].count; ++k) {
-            const tt_section *x = sc + sg[path_seg[q]].first + k - 1, *y = x + 1;
-            double d = sqrt((x->c[0] - y->c[0]) * (x->c[0] - y->c[0]) +
-                            (x->c[1] - y->c[1]) * (x->c[1] - y->c[1]) +
-                            (x->c[2] - y->c[2]) * (x->c[2] - y->c[2]));
-            plen += d;
-            if (in_mask(&mask[0], y->c))
-                pin += d;
-        }
+    double pin, plen = path_length(t, path_seg, npath, &mask[0], &pin);
     fprintf(stderr, "chest CTA, automatic seed: seed (%.1f, %.1f, %.1f) LPS %s the aorta, root "
             "(%.1f, %.1f, %.1f) %s; trunk %.0f mm, %.1f %% inside masks/aorta; centreline "
             "%.0f mm, %.1f %% inside the aorta and supra-aortic masks; %.2f s\n",
