@@ -1,5 +1,5 @@
 /* The tiler (paper §2.3): TileTree, TileTrivially and TileJoint, exactly as
- * /tmp/team/TILING_SPEC.md derives them from the paper, without C recursion
+ * docs/tiling.md specifies them from the paper, without C recursion
  * (a chain of 10^6 joints is fine): TileTree runs over the segments in
  * index order (parents first), TileJoint on an explicit work stack.
  *
@@ -26,7 +26,7 @@
  * chain included) and one nested call per branch (3 quadrants); with no
  * backward child this is Table 1's 4 J + 3 B.
  *
- * How the open points of the paper are resolved (see also TILING_SPEC.md):
+ * How the open points of the paper are resolved (docs/tiling.md in full):
  *  - All-backward joints (no forward child, e.g. a tube that turns back or a
  *    joint whose children all leave backwards): every child is attached to
  *    the incoming segment's last slab (step 2a) and the joint square J,

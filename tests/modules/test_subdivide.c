@@ -10,7 +10,7 @@
 #include <string.h>
 
 /* A straight tube along +z: `rings` squares of half-diagonal scale*r, spacing
- * h, quads (A_k, A_k+1, B_k+1, B_k) with outward normals (TILING_SPEC).
+ * h, quads (A_k, A_k+1, B_k+1, B_k) with outward normals (docs/tiling.md).
  * face_segment[f] = f so provenance can be traced. */
 static int make_tube(tt_context *ctx, tt_mesh *m, int rings, double r, double scale, double h)
 {
