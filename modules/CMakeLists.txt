@@ -19,7 +19,7 @@ target_link_libraries(tt_modules PRIVATE cjson)
 # Output pieces (owner: seg), each in its own target so only it sees its
 # library's headers: the preview picture (libspng) and the DICOM Surface
 # Segmentation (GDCM); tt_modules carries them to its users.
-add_library(tt_preview STATIC src/preview.c)
+add_library(tt_preview STATIC src/preview.c src/preview_project.c src/preview_raster.c)
 target_include_directories(tt_preview PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tt_preview PUBLIC tt_extraction tt_mesher PRIVATE tt_spng m)
 tt_strict(tt_preview)

@@ -1,43 +1,36 @@
-/* preview.png: the surface over a maximum-intensity projection of the CT,
- * drawn by our own small rasterizer, written with libspng.  No display.
- *
- * View: coronal, seen from the front (the viewer stands anterior, looks
- * posterior along +y of LPS).  Picture columns run along +x (patient's left,
- * so the patient's right is on the left of the picture, as radiologists
- * expect), rows along -z (head at the top).  Square pixels in millimetres.
- *
- * Projection (shear-warp, exact in physical space for any direction cosines):
- *   pick the index axis c most aligned with y; the other two (a, b) span
- *   the slices.  Write p_xz = o_xz + A [ia ib]^T + d ic (A: the x,z rows of
- *   direction*spacing for a,b; d: the same for c).  In base coordinates
- *   (u v)^T = A^-1 (p_xz - o_xz) every slice ic is the base grid shifted by
- *   -ic * s, s = A^-1 d, so the maximum along y is the maximum over slices of
- *   the shifted slices: a constant bilinear shift per slice, then one 2-D
- *   affine warp (bilinear) to the picture.  A is invertible because
- *   |det A| = |y component of axis c| >= 1/sqrt(3) for orthonormal axes.
- *
- * Surface: orthographic onto the same picture, z-buffered (nearest = smallest
- * y), flat Lambert shading per triangle (two-sided), blended over the
- * projection with the silhouette outlined opaque. */
-#include "tubetree/modules.h"
+/* preview.png: what the pipeline found, for a person to check at a glance.
+ * Panels, left to right: a maximum-intensity projection seen from the front
+ * (the viewer stands anterior, looks posterior along +y of LPS; the
+ * patient's right on the left of the picture, head at the top), the same
+ * with the surface drawn over it, and a lateral view from the patient's
+ * left with the surface (anterior on the left).  Square pixels in
+ * millimetres, one scale for all panels.  The projection and its window:
+ * preview_project.c; the surface: preview_raster.c.  PNG through libspng. */
+#include "preview_internal.h"
 
-#include <float.h>
 #include <math.h>
 #include <spng.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#define BACKGROUND (-1e30f)
 #define MIN_SIDE 512.0
-#define PANEL_GAP 4u /* dark columns between the two panels */
+#define PANEL_GAP 4u /* dark columns between the panels */
+/* On CT, voxels brighter than the vessel's 90th percentile by BONE_MARGIN_HU
+ * (or by half the vessel's own spread, when larger) are not projected:
+ * cortical bone and metal would flood the projection. */
+#define BONE_MARGIN_HU 200.0
+/* Soft tissue on CT (HU), which the window shows dark gray. */
+#define TISSUE_HU 40.0
+/* The vessel's 90th percentile is shown at this share of white. */
+#define VESSEL_GRAY 0.9
 
 void tt_preview_options_default(tt_preview_options *opt)
 {
     memset(opt, 0, sizeof *opt);
     opt->max_size = 1024;
-    opt->window_center = 350.0;
-    opt->window_width = 1000.0;
+    opt->window_center = NAN;
+    opt->window_width = NAN;
     opt->color[0] = 235;
     opt->color[1] = 90;
     opt->color[2] = 60;
@@ -46,74 +39,18 @@ void tt_preview_options_default(tt_preview_options *opt)
     opt->margin_mm = 10.0;
     opt->annotate = 1;
     opt->side_by_side = 1;
-}
-
-/* ---- geometry of the volume ------------------------------------------- */
-
-typedef struct proj_axes {
-    int a, b, c;         /* index axes: a,b span the base grid, c is projected */
-    double ainv[4];      /* A^-1, row-major */
-    double s[2];         /* A^-1 d: base shift per slice of c */
-    double o[2];         /* origin x, z */
-} proj_axes;
-
-static double mat(const tt_volume *v, int r, int k) { return v->direction[3 * r + k] * v->spacing[k]; }
-
-static int axes_for(const tt_volume *v, proj_axes *p)
-{
-    int c = 0;
-    for (int k = 1; k < 3; k++)
-        if (fabs(v->direction[3 + k]) > fabs(v->direction[3 + c]))
-            c = k;
-    int a = c == 0 ? 1 : 0, b = c == 2 ? 1 : 2;
-    double A00 = mat(v, 0, a), A01 = mat(v, 0, b), A10 = mat(v, 2, a), A11 = mat(v, 2, b);
-    double det = A00 * A11 - A01 * A10;
-    if (!(fabs(det) > 1e-12 * fabs(v->spacing[a] * v->spacing[b])) || !isfinite(det))
-        return -1;
-    p->a = a;
-    p->b = b;
-    p->c = c;
-    p->ainv[0] = A11 / det;
-    p->ainv[1] = -A01 / det;
-    p->ainv[2] = -A10 / det;
-    p->ainv[3] = A00 / det;
-    double d0 = mat(v, 0, c), d1 = mat(v, 2, c);
-    p->s[0] = p->ainv[0] * d0 + p->ainv[1] * d1;
-    p->s[1] = p->ainv[2] * d0 + p->ainv[3] * d1;
-    /* direction cosines read from DICOM carry float noise: a shift of less
-     * than a thousandth of a voxel over the whole volume is no shift */
-    double nc = (double)v->dim[c];
-    for (int i = 0; i < 2; i++)
-        if (fabs(p->s[i]) * nc < 1e-3)
-            p->s[i] = 0.0;
-    p->o[0] = v->origin[0];
-    p->o[1] = v->origin[2];
-    return 0;
-}
-
-static tt_status check_volume(tt_context *ctx, const tt_volume *v)
-{
-    for (int k = 0; k < 3; k++)
-        if (v->dim[k] == 0 || !(v->spacing[k] > 0) || !isfinite(v->spacing[k]) ||
-            !isfinite(v->origin[k]))
-            return tt_error(ctx, TT_ERR_INVALID,
-                            "preview: volume has invalid size, spacing or origin on axis %d", k);
-    if (!v->data)
-        return tt_error(ctx, TT_ERR_INVALID, "preview: volume has no voxel data");
-    for (int k = 0; k < 9; k++)
-        if (!isfinite(v->direction[k]))
-            return tt_error(ctx, TT_ERR_INVALID, "preview: volume direction is not finite");
-    return TT_OK;
+    opt->lateral = 1;
+    opt->suppress_bone = 1;
 }
 
 /* ---- layout ------------------------------------------------------------- */
 
-static void grow_box(double box[4], double x, double z)
+static void grow_box(double box[6], const double q[3])
 {
-    if (x < box[0]) box[0] = x;
-    if (x > box[1]) box[1] = x;
-    if (z < box[2]) box[2] = z;
-    if (z > box[3]) box[3] = z;
+    for (int k = 0; k < 3; k++) {
+        if (q[k] < box[2 * k]) box[2 * k] = q[k];
+        if (q[k] > box[2 * k + 1]) box[2 * k + 1] = q[k];
+    }
 }
 
 tt_status tt_preview_layout_for(tt_context *ctx, const tt_volume *vol, const tt_mesh *surface,
@@ -127,24 +64,26 @@ tt_status tt_preview_layout_for(tt_context *ctx, const tt_volume *vol, const tt_
     memset(layout, 0, sizeof *layout);
     if (opt->max_size < 16 || opt->max_size > 16384)
         return tt_error(ctx, TT_ERR_USAGE, "preview: max_size %u outside 16..16384", opt->max_size);
-    double box[4] = {INFINITY, -INFINITY, INFINITY, -INFINITY}; /* xmin xmax zmin zmax */
+    /* xmin xmax ymin ymax zmin zmax */
+    double box[6] = {INFINITY, -INFINITY, INFINITY, -INFINITY, INFINITY, -INFINITY};
     double finest = INFINITY;
     if (vol) {
-        tt_status st = check_volume(ctx, vol);
+        tt_status st = preview_check_volume(ctx, vol);
         if (st)
             return st;
-        proj_axes p;
-        if (axes_for(vol, &p) != 0)
+        preview_axes p;
+        if (preview_axes_for(vol, 0, 1, &p) != 0)
             return tt_error(ctx, TT_ERR_INVALID, "preview: volume direction matrix is singular");
         for (int corner = 0; corner < 8; corner++) {
-            double idx[3], x = vol->origin[0], z = vol->origin[2];
+            double idx[3], q[3];
             for (int k = 0; k < 3; k++)
                 idx[k] = (corner >> k & 1) ? (double)vol->dim[k] - 0.5 : -0.5;
-            for (int k = 0; k < 3; k++) {
-                x += mat(vol, 0, k) * idx[k];
-                z += mat(vol, 2, k) * idx[k];
+            for (int r = 0; r < 3; r++) {
+                q[r] = vol->origin[r];
+                for (int k = 0; k < 3; k++)
+                    q[r] += vol->direction[3 * r + k] * vol->spacing[k] * idx[k];
             }
-            grow_box(box, x, z);
+            grow_box(box, q);
         }
         finest = fmin(vol->spacing[p.a], vol->spacing[p.b]);
     } else {
@@ -153,22 +92,23 @@ tt_status tt_preview_layout_for(tt_context *ctx, const tt_volume *vol, const tt_
         for (size_t i = 0; i < surface->point_count; i++) {
             const double *q = surface->points + 3 * i;
             if (isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2]))
-                grow_box(box, q[0], q[2]);
+                grow_box(box, q);
         }
         if (!(box[0] <= box[1]))
             return tt_error(ctx, TT_ERR_INVALID, "preview: the surface has no finite point");
         double m = opt->margin_mm > 0 && isfinite(opt->margin_mm) ? opt->margin_mm : 0.0;
-        if (box[1] - box[0] + 2 * m <= 0 && box[3] - box[2] + 2 * m <= 0)
+        if (box[1] - box[0] + 2 * m <= 0 && box[5] - box[4] + 2 * m <= 0)
             m = 1.0;
-        box[0] -= m;
-        box[1] += m;
-        box[2] -= m;
-        box[3] += m;
+        for (int k = 0; k < 3; k++) {
+            box[2 * k] -= m;
+            box[2 * k + 1] += m;
+        }
         finest = 0.0;
     }
     /* voxel-sized pixels, but never a picture smaller than MIN_SIDE (a person
      * must see it at a glance) nor larger than max_size */
-    double ex = box[1] - box[0], ez = box[3] - box[2], longest = fmax(ex, ez);
+    double ex = box[1] - box[0], ey = box[3] - box[2], ez = box[5] - box[4];
+    double longest = fmax(ex, ez);
     double mm = fmin(finest, longest / MIN_SIDE);
     mm = fmax(mm, longest / (double)opt->max_size);
     if (!(mm > 0) || !isfinite(mm))
@@ -179,283 +119,103 @@ tt_status tt_preview_layout_for(tt_context *ctx, const tt_volume *vol, const tt_
     layout->mm_per_pixel = mm;
     /* centre the picture on the box */
     layout->x0 = 0.5 * (box[0] + box[1]) - 0.5 * layout->width * mm;
-    layout->z0 = 0.5 * (box[2] + box[3]) + 0.5 * layout->height * mm;
+    layout->z0 = 0.5 * (box[4] + box[5]) + 0.5 * layout->height * mm;
     layout->picture_width = layout->width;
     if (vol && surface && surface->face_count && opt->side_by_side) {
         layout->overlay_x = layout->width + PANEL_GAP;
         layout->picture_width = 2 * layout->width + PANEL_GAP;
-    }
-    return TT_OK;
-}
-
-/* ---- maximum-intensity projection ------------------------------------- */
-
-typedef struct base_grid {
-    float *v;           /* [nu * nv], BACKGROUND where no voxel projects */
-    long umin, vmin;
-    size_t nu, nv;
-} base_grid;
-
-static void split_shift(double base, long *i0, double *f)
-{
-    double fl = floor(base);
-    double fr = base - fl;
-    if (fr < 1e-6)
-        fr = 0.0;
-    else if (fr > 1.0 - 1e-6) {
-        fl += 1.0;
-        fr = 0.0;
-    }
-    *i0 = (long)fl;
-    *f = fr;
-}
-
-/* Range of grid indices n (0 <= n < len) with n + off and, when two taps are
- * used, n + off + 1 inside [0, count). */
-static void tap_range(long off, int two, size_t count, size_t len, long *lo, long *hi)
-{
-    long last = (long)count - 1 - (two ? 1 : 0);
-    *lo = off < 0 ? -off : 0;
-    *hi = last - off;
-    if (*hi > (long)len - 1)
-        *hi = (long)len - 1;
-}
-
-static tt_status project_mip(tt_context *ctx, const tt_volume *vol, const proj_axes *p,
-                             base_grid *g)
-{
-    size_t na = vol->dim[p->a], nb = vol->dim[p->b], nc = vol->dim[p->c];
-    size_t stride[3] = {1, vol->dim[0], vol->dim[0] * vol->dim[1]};
-    size_t sa = stride[p->a], sb = stride[p->b], sc = stride[p->c];
-    double last = (double)(nc - 1);
-    double su = p->s[0] * last, sv = p->s[1] * last;
-    g->umin = (long)floor(fmin(0.0, su));
-    g->vmin = (long)floor(fmin(0.0, sv));
-    long umax = (long)ceil((double)(na - 1) + fmax(0.0, su));
-    long vmax = (long)ceil((double)(nb - 1) + fmax(0.0, sv));
-    g->nu = (size_t)(umax - g->umin + 1);
-    g->nv = (size_t)(vmax - g->vmin + 1);
-    g->v = tt_calloc(ctx, g->nu * g->nv, sizeof(float));
-    if (!g->v)
-        return tt_error(ctx, TT_ERR_NOMEM, "preview: out of memory for a %zux%zu projection",
-                        g->nu, g->nv);
-    for (size_t i = 0; i < g->nu * g->nv; i++)
-        g->v[i] = BACKGROUND;
-    const float *data = vol->data;
-    for (size_t ic = 0; ic < nc; ic++) {
-        /* grid index n = source index - off - frac, i.e. source = n + umin - s*ic */
-        long ia0, ib0;
-        double fa, fb;
-        split_shift((double)g->umin - p->s[0] * (double)ic, &ia0, &fa);
-        split_shift((double)g->vmin - p->s[1] * (double)ic, &ib0, &fb);
-        long ulo, uhi, vlo, vhi;
-        tap_range(ia0, fa > 0, na, g->nu, &ulo, &uhi);
-        tap_range(ib0, fb > 0, nb, g->nv, &vlo, &vhi);
-        const float *slice = data + ic * sc;
-        float w00 = (float)((1 - fa) * (1 - fb)), w10 = (float)(fa * (1 - fb));
-        float w01 = (float)((1 - fa) * fb), w11 = (float)(fa * fb);
-        for (long iv = vlo; iv <= vhi; iv++) {
-            const float *r0 = slice + (size_t)(iv + ib0) * sb;
-            float *out = g->v + (size_t)iv * g->nu;
-            if (fa == 0 && fb == 0) {
-                for (long iu = ulo; iu <= uhi; iu++) {
-                    float x = r0[(size_t)(iu + ia0) * sa];
-                    if (x > out[iu])
-                        out[iu] = x;
-                }
-            } else {
-                const float *r1 = fb > 0 ? r0 + sb : r0;
-                size_t da = fa > 0 ? sa : 0;
-                for (long iu = ulo; iu <= uhi; iu++) {
-                    size_t k = (size_t)(iu + ia0) * sa;
-                    float x = w00 * r0[k] + w10 * r0[k + da] + w01 * r1[k] + w11 * r1[k + da];
-                    if (x > out[iu])
-                        out[iu] = x;
-                }
-            }
+        if (opt->lateral && isfinite(ey)) {
+            double lw = ceil(ey / mm - 1e-9);
+            layout->lateral_width = (unsigned)fmax(1.0, fmin(lw, (double)opt->max_size));
+            layout->y0 = 0.5 * (box[2] + box[3]) - 0.5 * layout->lateral_width * mm;
+            layout->lateral_x = layout->picture_width + PANEL_GAP;
+            layout->picture_width = layout->lateral_x + layout->lateral_width;
         }
     }
     return TT_OK;
 }
 
-/* 0.5 / 99.5 percentiles of the projected values (auto window). */
-static void auto_window(const base_grid *g, double *lo, double *hi)
+/* ---- window ------------------------------------------------------------- */
+
+/* The display window [lo, hi] and the bone cut for the projection. */
+typedef struct window {
+    double lo, hi;
+    float cut;
+    int from_vessel; /* lo/hi still to be set from the projection (non-CT) */
+    int widen;       /* derived from the vessel: hi at least the projection's 99th
+                        percentile, so a surface on a dim structure does not
+                        saturate the brighter vessels it missed */
+} window;
+
+static void choose_window(const tt_volume *vol, const tt_mesh *surface, const float *normals,
+                          const tt_preview_options *opt, window *W)
 {
-    float mn = FLT_MAX, mx = -FLT_MAX;
-    size_t n = g->nu * g->nv, valid = 0;
-    for (size_t i = 0; i < n; i++)
-        if (g->v[i] > BACKGROUND) {
-            if (g->v[i] < mn) mn = g->v[i];
-            if (g->v[i] > mx) mx = g->v[i];
-            valid++;
-        }
-    if (valid == 0 || !(mx > mn)) {
-        *lo = valid ? mn - 1.0 : 0.0;
-        *hi = valid ? mx + 1.0 : 1.0;
+    W->cut = INFINITY;
+    W->from_vessel = W->widen = 0;
+    W->lo = W->hi = NAN;
+    if (opt->window_width > 0 && isfinite(opt->window_width) && isfinite(opt->window_center)) {
+        W->lo = opt->window_center - 0.5 * opt->window_width;
+        W->hi = opt->window_center + 0.5 * opt->window_width;
+    }
+    double q10, q50, q90;
+    if (!surface || !normals || preview_vessel_levels(vol, surface, normals, &q10, &q50, &q90))
         return;
-    }
-    enum { BINS = 4096 };
-    static const double qlo = 0.005, qhi = 0.995;
-    size_t hist[BINS] = {0};
-    double scale = (BINS - 1) / ((double)mx - mn);
-    for (size_t i = 0; i < n; i++)
-        if (g->v[i] > BACKGROUND)
-            hist[(size_t)((g->v[i] - mn) * scale)]++;
-    size_t acc = 0, want_lo = (size_t)(qlo * valid), want_hi = (size_t)(qhi * valid);
-    int blo = 0, bhi = BINS - 1, have_lo = 0;
-    for (int b = 0; b < BINS; b++) {
-        acc += hist[b];
-        if (!have_lo && acc > want_lo) {
-            blo = b;
-            have_lo = 1;
-        }
-        if (acc >= want_hi) {
-            bhi = b;
-            break;
-        }
-    }
-    *lo = mn + blo / scale;
-    *hi = mn + (bhi + 1) / scale;
-}
-
-static float grid_at(const base_grid *g, long u, long v, float lo)
-{
-    if (u < 0 || v < 0 || u >= (long)g->nu || v >= (long)g->nv)
-        return lo;
-    float x = g->v[(size_t)v * g->nu + (size_t)u];
-    return x < lo ? lo : x;
-}
-
-/* Warp the base grid into the picture as 8-bit gray. */
-static void warp_to_picture(const base_grid *g, const proj_axes *p, const tt_preview_layout *L,
-                            double wlo, double whi, unsigned char *gray)
-{
-    double mm = L->mm_per_pixel;
-    float lo = (float)wlo;
-    double scale = 255.0 / (whi - wlo);
-    for (unsigned row = 0; row < L->height; row++) {
-        double Z = L->z0 - (row + 0.5) * mm - p->o[1];
-        for (unsigned col = 0; col < L->width; col++) {
-            double X = L->x0 + (col + 0.5) * mm - p->o[0];
-            double u = p->ainv[0] * X + p->ainv[1] * Z - (double)g->umin;
-            double v = p->ainv[2] * X + p->ainv[3] * Z - (double)g->vmin;
-            double fu = floor(u), fv = floor(v);
-            long iu = (long)fu, iv = (long)fv;
-            double tu = u - fu, tv = v - fv;
-            double x = (1 - tu) * (1 - tv) * grid_at(g, iu, iv, lo) +
-                       tu * (1 - tv) * grid_at(g, iu + 1, iv, lo) +
-                       (1 - tu) * tv * grid_at(g, iu, iv + 1, lo) + tu * tv * grid_at(g, iu + 1, iv + 1, lo);
-            double y = (x - wlo) * scale;
-            gray[(size_t)row * L->width + col] =
-                (unsigned char)(y <= 0 ? 0 : y >= 255 ? 255 : (int)(y + 0.5));
-        }
+    int ct = preview_looks_ct(vol);
+    if (ct && opt->suppress_bone)
+        W->cut = (float)(q90 + fmax(BONE_MARGIN_HU, 0.5 * (q90 - q10)));
+    if (isfinite(W->lo))
+        return;
+    (void)q50;
+    W->widen = 1;
+    if (ct && q90 > TISSUE_HU) {
+        W->lo = TISSUE_HU - 0.35 * (q90 - TISSUE_HU);
+        W->hi = W->lo + (q90 - W->lo) / VESSEL_GRAY;
+    } else {
+        W->lo = q90; /* background from the projection, see finish_window */
+        W->from_vessel = 1;
     }
 }
 
-/* ---- surface ------------------------------------------------------------ */
-
-typedef struct raster {
-    unsigned w, h;
-    float *depth; /* INFINITY = empty */
-    float *shade; /* 0..1 Lambert factor of the nearest triangle */
-} raster;
-
-static void draw_triangle(raster *R, const float *P, const double *Q, uint32_t i0, uint32_t i1,
-                          uint32_t i2)
+/* Complete the window from the frontal projection: the vessel against the
+ * projection's median (non-CT), or the 0.5 / 99.5 percentiles when nothing
+ * better is known. */
+static void finish_window(const preview_grid *g, window *W)
 {
-    const float *a = P + 3 * (size_t)i0, *b = P + 3 * (size_t)i1, *c = P + 3 * (size_t)i2;
-    if (!(isfinite(a[0]) && isfinite(b[0]) && isfinite(c[0])))
-        return;
-    /* edge functions in picture space; area sign gives the winding */
-    double area = (double)(b[0] - a[0]) * (c[1] - a[1]) - (double)(b[1] - a[1]) * (c[0] - a[0]);
-    if (area == 0.0 || !isfinite(area))
-        return;
-    double fxmin = fmin(a[0], fmin(b[0], c[0])), fxmax = fmax(a[0], fmax(b[0], c[0]));
-    double fymin = fmin(a[1], fmin(b[1], c[1])), fymax = fmax(a[1], fmax(b[1], c[1]));
-    if (fxmax < 0 || fymax < 0 || fxmin > R->w - 1.0 || fymin > R->h - 1.0)
-        return;
-    long x0 = (long)ceil(fmax(fxmin, 0.0)), x1 = (long)floor(fmin(fxmax, R->w - 1.0));
-    long y0 = (long)ceil(fmax(fymin, 0.0)), y1 = (long)floor(fmin(fymax, R->h - 1.0));
-    if (x0 > x1 || y0 > y1)
-        return;
-    /* flat two-sided Lambert shade from the 3-D face normal; light from the
-     * viewer's side (anterior), a little from above and from the picture's left */
-    const double *A = Q + 3 * (size_t)i0, *B = Q + 3 * (size_t)i1, *C = Q + 3 * (size_t)i2;
-    double e1[3] = {B[0] - A[0], B[1] - A[1], B[2] - A[2]};
-    double e2[3] = {C[0] - A[0], C[1] - A[1], C[2] - A[2]};
-    double n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                   e1[0] * e2[1] - e1[1] * e2[0]};
-    double nl = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    static const double light[3] = {-0.3713907, -0.8356290, 0.4045199}; /* unit */
-    double lam = nl > 0 ? fabs(n[0] * light[0] + n[1] * light[1] + n[2] * light[2]) / nl : 0.0;
-    float shade = (float)(0.22 + 0.78 * lam);
-    double inv = 1.0 / area;
-    for (long y = y0; y <= y1; y++) {
-        double py = (double)y;
-        for (long x = x0; x <= x1; x++) {
-            double px = (double)x;
-            double w0 = ((double)(c[0] - b[0]) * (py - b[1]) - (double)(c[1] - b[1]) * (px - b[0])) * inv;
-            double w1 = ((double)(a[0] - c[0]) * (py - c[1]) - (double)(a[1] - c[1]) * (px - c[0])) * inv;
-            double w2 = 1.0 - w0 - w1;
-            if (w0 < 0 || w1 < 0 || w2 < 0)
-                continue;
-            float z = (float)(w0 * a[2] + w1 * b[2] + w2 * c[2]);
-            size_t k = (size_t)y * R->w + (size_t)x;
-            if (z < R->depth[k]) {
-                R->depth[k] = z;
-                R->shade[k] = shade;
-            }
+    if (W->from_vessel) {
+        double v = W->lo, b = preview_grid_quantile(g, 0.5);
+        W->from_vessel = 0;
+        W->lo = NAN;
+        if (isfinite(b) && v > b) {
+            W->lo = b - 0.15 * (v - b);
+            W->hi = W->lo + (v - W->lo) / VESSEL_GRAY;
         }
     }
-}
-
-static tt_status rasterize(tt_context *ctx, const tt_mesh *m, const tt_preview_layout *L,
-                           raster *R)
-{
-    size_t np = m->point_count;
-    if (m->face_count && m->face_size != 3 && m->face_size != 4)
-        return tt_error(ctx, TT_ERR_INVALID, "preview: faces of %u vertices (want 3 or 4)",
-                        m->face_size);
-    float *P = tt_calloc(ctx, np ? 3 * np : 1, sizeof(float));
-    if (!P)
-        return tt_error(ctx, TT_ERR_NOMEM, "preview: out of memory for %zu points", np);
-    double inv = 1.0 / L->mm_per_pixel;
-    for (size_t i = 0; i < np; i++) {
-        const double *q = m->points + 3 * i;
-        P[3 * i] = (float)((q[0] - L->x0) * inv - 0.5);
-        P[3 * i + 1] = (float)((L->z0 - q[2]) * inv - 0.5);
-        P[3 * i + 2] = (float)q[1];
-        if (!(isfinite(q[0]) && isfinite(q[1]) && isfinite(q[2])))
-            P[3 * i] = NAN;
+    if (isfinite(W->lo) && W->hi > W->lo) {
+        if (W->widen) {
+            double top = preview_grid_quantile(g, 0.99);
+            if (top > W->hi)
+                W->hi = top;
+            W->widen = 0;
+        }
+        return;
     }
-    unsigned fs = m->face_size;
-    for (size_t f = 0; f < m->face_count; f++) {
-        const uint32_t *v = m->faces + (size_t)fs * f;
-        for (unsigned k = 0; k < fs; k++)
-            if (v[k] >= np) {
-                tt_free(ctx, P);
-                return tt_error(ctx, TT_ERR_INVALID,
-                                "preview: face %zu refers to point %u of %zu", f, v[k], np);
-            }
-        draw_triangle(R, P, m->points, v[0], v[1], v[2]);
-        if (fs == 4)
-            draw_triangle(R, P, m->points, v[0], v[2], v[3]);
+    W->widen = 0;
+    W->lo = preview_grid_quantile(g, 0.005);
+    W->hi = preview_grid_quantile(g, 0.995);
+    if (!isfinite(W->lo)) {
+        W->lo = 0.0;
+        W->hi = 1.0;
+    } else if (!(W->hi > W->lo)) {
+        W->lo -= 1.0;
+        W->hi += 1.0;
     }
-    tt_free(ctx, P);
-    return TT_OK;
-}
-
-static int covered(const raster *R, long x, long y)
-{
-    if (x < 0 || y < 0 || x >= (long)R->w || y >= (long)R->h)
-        return 0;
-    return isfinite(R->depth[(size_t)y * R->w + (size_t)x]);
 }
 
 /* ---- putting it together ------------------------------------------------ */
 
-static void compose(const unsigned char *gray, const raster *R, const tt_preview_options *opt,
-                    int have_volume, unsigned char *rgb)
+/* The surface over `gray` (or a dark background) into rgb[3 * w * h]. */
+static void compose(const unsigned char *gray, const preview_raster *R,
+                    const tt_preview_options *opt, int have_volume, unsigned char *rgb)
 {
     double alpha = have_volume ? fmin(fmax(opt->opacity, 0.0), 1.0) : 1.0;
     for (unsigned y = 0; y < R->h; y++)
@@ -472,8 +232,8 @@ static void compose(const unsigned char *gray, const raster *R, const tt_preview
             double out[3] = {base[0], base[1], base[2]};
             if (isfinite(R->depth[k])) {
                 int edge = opt->outline && have_volume &&
-                           !(covered(R, (long)x - 1, y) && covered(R, (long)x + 1, y) &&
-                             covered(R, x, (long)y - 1) && covered(R, x, (long)y + 1));
+                           !(preview_covered(R, (long)x - 1, y) && preview_covered(R, (long)x + 1, y) &&
+                             preview_covered(R, x, (long)y - 1) && preview_covered(R, x, (long)y + 1));
                 for (int c = 0; c < 3; c++) {
                     double s = opt->color[c] * (double)R->shade[k];
                     out[c] = edge ? opt->color[c] : (1 - alpha) * base[c] + alpha * s;
@@ -498,10 +258,19 @@ static const unsigned char *glyph(char c)
     static const unsigned char R[7] = {0x1E, 0x11, 0x11, 0x1E, 0x14, 0x12, 0x11};
     static const unsigned char L[7] = {0x10, 0x10, 0x10, 0x10, 0x10, 0x10, 0x1F};
     static const unsigned char m[7] = {0x00, 0x00, 0x1A, 0x15, 0x15, 0x11, 0x11};
+    static const unsigned char A[7] = {0x0E, 0x11, 0x11, 0x1F, 0x11, 0x11, 0x11};
+    static const unsigned char P[7] = {0x1E, 0x11, 0x11, 0x1E, 0x10, 0x10, 0x10};
     static const unsigned char blank[7] = {0};
     if (c >= '0' && c <= '9')
         return digits[c - '0'];
-    return c == 'R' ? R : c == 'L' ? L : c == 'm' ? m : blank;
+    switch (c) {
+    case 'R': return R;
+    case 'L': return L;
+    case 'A': return A;
+    case 'P': return P;
+    case 'm': return m;
+    default: return blank;
+    }
 }
 
 /* A panel of a picture: its pixels are rgb[3 * (y * stride + x0 + x)], x < w. */
@@ -539,9 +308,11 @@ static long draw_text(const panel *P, long x, long y, int scale, const char *tex
     return cx - x;
 }
 
-/* "R" top left and "L" top right (the patient's sides); with `bar`, a scale
- * bar of a round length (about a fifth of the width) bottom left. */
-static void annotate(const panel *P, const tt_preview_layout *L, int bar_too)
+/* The patient's sides at the top corners ("R" and "L" frontal, "A" and "P"
+ * lateral); with `bar_too`, a scale bar of a round length (about a fifth of
+ * the width) bottom left. */
+static void annotate(const panel *P, const tt_preview_layout *L, const char *left,
+                     const char *right, int bar_too)
 {
     unsigned w = P->w, h = P->h;
     int s = w >= 700 ? 3 : w >= 300 ? 2 : 1;
@@ -556,8 +327,8 @@ static void annotate(const panel *P, const tt_preview_layout *L, int bar_too)
     snprintf(label, sizeof label, "%d mm", (int)bar);
     long text_h = 7 * s;
     for (int pass = 0; pass < 2; pass++) {
-        draw_text(P, pad, pad, s, "R", pass);
-        draw_text(P, (long)w - pad - 5 * s, pad, s, "L", pass);
+        draw_text(P, pad, pad, s, left, pass);
+        draw_text(P, (long)w - pad - 5 * s, pad, s, right, pass);
         if (!bar_too)
             continue;
         long y0 = (long)h - pad - 2 * s;
@@ -565,6 +336,72 @@ static void annotate(const panel *P, const tt_preview_layout *L, int bar_too)
             for (long x = pad; x < pad + bar_px; x++)
                 put_px(P, x + (pass == 0), y + (pass == 0), pass ? 235 : 0);
         draw_text(P, pad, y0 - 2 * s - text_h, s, label, pass);
+    }
+}
+
+/* One view: its projection (when there is a volume) and the surface over
+ * it, into rgb[3 * w * h]; *gray_out keeps the projection alone when asked. */
+static tt_status render_view(tt_context *ctx, const tt_volume *vol, const unsigned char *bone,
+                             const tt_mesh *surface, const float *normals,
+                             const tt_preview_options *opt, const preview_view *V, window *W,
+                             unsigned char *rgb, unsigned char **gray_out)
+{
+    size_t npix = (size_t)V->w * V->hgt;
+    unsigned char *gray = NULL;
+    preview_grid g = {0};
+    preview_raster R = {V->w, V->hgt, NULL, NULL};
+    tt_status st = TT_OK;
+    if (vol) {
+        preview_axes p;
+        if (preview_axes_for(vol, V->h, V->d, &p) != 0) {
+            st = tt_error(ctx, TT_ERR_INVALID, "preview: volume direction matrix is singular");
+            goto done;
+        }
+        if ((st = preview_project(ctx, vol, &p, bone, &g)))
+            goto done;
+        if (!(W->hi > W->lo) || W->from_vessel || W->widen)
+            finish_window(&g, W);
+        gray = tt_alloc(ctx, npix);
+        if (!gray) {
+            st = tt_error(ctx, TT_ERR_NOMEM, "preview: out of memory");
+            goto done;
+        }
+        preview_warp(&g, &p, V, W->lo, W->hi, gray);
+    }
+    R.depth = tt_alloc(ctx, npix * sizeof(float));
+    R.shade = tt_calloc(ctx, npix, sizeof(float));
+    if (!R.depth || !R.shade) {
+        st = tt_error(ctx, TT_ERR_NOMEM, "preview: out of memory for a %ux%u picture", V->w,
+                      V->hgt);
+        goto done;
+    }
+    for (size_t i = 0; i < npix; i++)
+        R.depth[i] = INFINITY;
+    if (surface && surface->face_count && (st = preview_rasterize(ctx, surface, normals, V, &R)))
+        goto done;
+    compose(gray, &R, opt, vol != NULL, rgb);
+done:
+    tt_free(ctx, g.v);
+    tt_free(ctx, R.depth);
+    tt_free(ctx, R.shade);
+    if (gray_out && !st)
+        *gray_out = gray;
+    else
+        tt_free(ctx, gray);
+    return st;
+}
+
+/* Copy a w-wide panel into the picture at column x0. */
+static void put_panel(unsigned char *pic, unsigned pic_w, unsigned x0, const unsigned char *src,
+                      unsigned w, unsigned h, int gray)
+{
+    for (unsigned y = 0; y < h; y++) {
+        unsigned char *row = pic + 3 * ((size_t)pic_w * y + x0);
+        if (gray)
+            for (unsigned x = 0; x < w; x++)
+                row[3 * x] = row[3 * x + 1] = row[3 * x + 2] = src[(size_t)y * w + x];
+        else
+            memcpy(row, src + (size_t)3 * w * y, (size_t)3 * w);
     }
 }
 
@@ -584,80 +421,69 @@ tt_status tt_render_preview_rgb(tt_context *ctx, const tt_volume *vol, const tt_
     tt_status st = tt_preview_layout_for(ctx, vol, surface, opt, &L);
     if (st)
         return st;
-    size_t npix = (size_t)L.width * L.height;
-    unsigned char *gray = NULL, *rgb = NULL;
-    raster R = {L.width, L.height, NULL, NULL};
-    base_grid g = {0};
-    if (vol) {
-        proj_axes p;
-        axes_for(vol, &p); /* checked by the layout */
-        st = project_mip(ctx, vol, &p, &g);
-        if (st)
-            goto done;
-        double lo, hi;
-        if (opt->window_width > 0 && isfinite(opt->window_width) && isfinite(opt->window_center)) {
-            lo = opt->window_center - 0.5 * opt->window_width;
-            hi = opt->window_center + 0.5 * opt->window_width;
-        } else
-            auto_window(&g, &lo, &hi);
-        gray = tt_alloc(ctx, npix);
-        if (!gray) {
-            st = tt_error(ctx, TT_ERR_NOMEM, "preview: out of memory");
-            goto done;
-        }
-        warp_to_picture(&g, &p, &L, lo, hi, gray);
+    float *normals = NULL;
+    unsigned char *front = NULL, *gray = NULL, *side = NULL, *pic = NULL, *bone = NULL;
+    if (surface && surface->face_count && !(normals = preview_vertex_normals(ctx, surface)))
+        return TT_ERR_NOMEM;
+    window W;
+    W.lo = W.hi = NAN;
+    W.cut = INFINITY;
+    W.from_vessel = W.widen = 0;
+    if (vol)
+        choose_window(vol, surface, normals, opt, &W);
+    if (vol && isfinite(W.cut) && !(bone = preview_bone_mask(ctx, vol, W.cut))) {
+        tt_free(ctx, normals);
+        return TT_ERR_NOMEM;
     }
-    R.depth = tt_alloc(ctx, npix * sizeof(float));
-    R.shade = tt_calloc(ctx, npix, sizeof(float));
-    rgb = tt_alloc(ctx, 3 * npix);
-    if (!R.depth || !R.shade || !rgb) {
-        st = tt_error(ctx, TT_ERR_NOMEM, "preview: out of memory for a %ux%u picture", L.width,
-                      L.height);
+    preview_view Vf, Vl;
+    preview_view_frontal(&Vf, &L);
+    preview_view_lateral(&Vl, &L);
+    front = tt_alloc(ctx, (size_t)3 * L.width * L.height);
+    if (L.lateral_x)
+        side = tt_alloc(ctx, (size_t)3 * L.lateral_width * L.height);
+    pic = tt_calloc(ctx, (size_t)3 * L.picture_width * L.height, 1);
+    if (!front || !pic || (L.lateral_x && !side)) {
+        st = tt_error(ctx, TT_ERR_NOMEM, "preview: out of memory for a %ux%u picture",
+                      L.picture_width, L.height);
         goto done;
     }
-    for (size_t i = 0; i < npix; i++)
-        R.depth[i] = INFINITY;
-    if (surface && surface->face_count) {
-        st = rasterize(ctx, surface, &L, &R);
-        if (st)
-            goto done;
-    }
-    compose(gray, &R, opt, vol != NULL, rgb);
-    if (L.overlay_x) { /* side by side: [projection | gap | projection + surface] */
-        unsigned char *pic = tt_alloc(ctx, (size_t)3 * L.picture_width * L.height);
-        if (!pic) {
-            st = tt_error(ctx, TT_ERR_NOMEM, "preview: out of memory for a %ux%u picture",
-                          L.picture_width, L.height);
-            goto done;
-        }
-        for (unsigned y = 0; y < L.height; y++) {
-            unsigned char *row = pic + (size_t)3 * L.picture_width * y;
-            for (unsigned x = 0; x < L.width; x++)
-                row[3 * x] = row[3 * x + 1] = row[3 * x + 2] = gray[(size_t)y * L.width + x];
-            memset(row + 3 * L.width, 12, (size_t)3 * PANEL_GAP);
-            memcpy(row + 3 * L.overlay_x, rgb + (size_t)3 * L.width * y, (size_t)3 * L.width);
-        }
-        tt_free(ctx, rgb);
-        rgb = pic;
-    }
+    if ((st = render_view(ctx, vol, bone, surface, normals, opt, &Vf, &W, front,
+                          L.overlay_x ? &gray : NULL)))
+        goto done;
+    if (L.lateral_x &&
+        (st = render_view(ctx, vol, bone, surface, normals, opt, &Vl, &W, side, NULL)))
+        goto done;
+    if (L.overlay_x) { /* [projection | gap | + surface | gap | lateral + surface] */
+        memset(pic, 12, (size_t)3 * L.picture_width * L.height);
+        put_panel(pic, L.picture_width, 0, gray, L.width, L.height, 1);
+        put_panel(pic, L.picture_width, L.overlay_x, front, L.width, L.height, 0);
+        if (L.lateral_x)
+            put_panel(pic, L.picture_width, L.lateral_x, side, L.lateral_width, L.height, 0);
+    } else
+        put_panel(pic, L.picture_width, 0, front, L.width, L.height, 0);
     if (opt->annotate) {
-        panel left = {rgb, L.picture_width, 0, L.width, L.height};
-        annotate(&left, &L, 1);
+        panel left = {pic, L.picture_width, 0, L.width, L.height};
+        annotate(&left, &L, "R", "L", 1);
         if (L.overlay_x) {
-            panel right = {rgb, L.picture_width, L.overlay_x, L.width, L.height};
-            annotate(&right, &L, 0);
+            panel right = {pic, L.picture_width, L.overlay_x, L.width, L.height};
+            annotate(&right, &L, "R", "L", 0);
+        }
+        if (L.lateral_x) {
+            panel lat = {pic, L.picture_width, L.lateral_x, L.lateral_width, L.height};
+            annotate(&lat, &L, "A", "P", 0);
         }
     }
 done:
-    tt_free(ctx, g.v);
+    tt_free(ctx, normals);
+    tt_free(ctx, bone);
+    tt_free(ctx, front);
     tt_free(ctx, gray);
-    tt_free(ctx, R.depth);
-    tt_free(ctx, R.shade);
+    tt_free(ctx, side);
     if (st) {
-        tt_free(ctx, rgb);
+        tt_free(ctx, pic);
         return st;
     }
-    *rgb_out = rgb;
+    *rgb_out = pic;
     if (layout)
         *layout = L;
     return TT_OK;
@@ -680,13 +506,15 @@ tt_status tt_render_preview(tt_context *ctx, const tt_volume *vol, const tt_mesh
     spng_ctx *enc = spng_ctx_new(SPNG_CTX_ENCODER);
     int e = enc ? 0 : SPNG_EMEM;
     struct spng_ihdr ihdr = {L.picture_width, L.height, 8, SPNG_COLOR_TYPE_TRUECOLOR, 0, 0, 0};
-    char desc[256];
+    char desc[384];
     snprintf(desc, sizeof desc,
              "coronal view from anterior; %s %u; panel pixel (col,row) centre at LPS"
-             " x = %.6g + (col+0.5)*%.6g, z = %.6g - (row+0.5)*%.6g mm",
+             " x = %.6g + (col+0.5)*%.6g, z = %.6g - (row+0.5)*%.6g mm; lateral view from"
+             " the patient's left from column %u (0: none), y = %.6g + (col+0.5)*%.6g",
              L.overlay_x ? "projection left, with the surface from column"
                          : "one panel from column",
-             L.overlay_x, L.x0, L.mm_per_pixel, L.z0, L.mm_per_pixel);
+             L.overlay_x, L.x0, L.mm_per_pixel, L.z0, L.mm_per_pixel, L.lateral_x, L.y0,
+             L.mm_per_pixel);
     struct spng_text text[2];
     memset(text, 0, sizeof text);
     snprintf(text[0].keyword, sizeof text[0].keyword, "Software");

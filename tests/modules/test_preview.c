@@ -190,9 +190,12 @@ TEST(preview_surface_placement)
     }
     CHECK_MSG(is_gray(px(rgb, &L, 6.0, 12.0)) && is_gray(px(rgb, &L, 6.0, -32.0)),
               "drawn beyond the tube's ends");
-    /* side by side: the left panel is the projection alone, bright at the tube */
+    /* side by side: the left panel is the projection alone, bright at the tube;
+     * the lateral panel last */
     CHECK_EQ(L.overlay_x, L.width + 4);
-    CHECK_EQ(L.picture_width, 2 * L.width + 4);
+    CHECK(L.lateral_width > 0);
+    CHECK_EQ(L.lateral_x, 2 * L.width + 8);
+    CHECK_EQ(L.picture_width, 2 * L.width + 8 + L.lateral_width);
     const unsigned char *mip = px_in(rgb, &L, 0, 6.0, -10.0);
     CHECK_MSG(is_gray(mip) && mip[0] > 110, "left panel at the tube: %d %d %d", mip[0], mip[1],
               mip[2]);
@@ -201,6 +204,7 @@ TEST(preview_surface_placement)
     opt.side_by_side = 0;
     CHECK_OK(ctx, tt_render_preview_rgb(ctx, &v, &tube, &opt, &rgb, &L));
     CHECK_EQ(L.overlay_x, 0);
+    CHECK_EQ(L.lateral_x, 0);
     CHECK_EQ(L.picture_width, L.width);
     CHECK(!is_gray(px(rgb, &L, 6.0, -10.0)));
     tt_free(ctx, rgb);
@@ -268,6 +272,152 @@ TEST(preview_png_roundtrip)
     snprintf(bad, sizeof bad, "%s/no-such-dir/preview.png", tt_test_tmpdir());
     CHECK(tt_render_preview(ctx, &v, &tube, NULL, bad) == TT_ERR_IO);
     CHECK(!tt_test_file_exists(bad));
+    tt_mesh_free(&tube);
+    free(d);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+/* A 64 x 56 x 40 volume (1 x 1 x 2 mm, identity direction, origin -32,-28,-40)
+ * filled by a function of the physical position. */
+typedef float (*fill_fn)(const double p[3]);
+
+static float *make_filled(tt_volume *v, fill_fn f)
+{
+    memset(v, 0, sizeof *v);
+    v->dim[0] = 64;
+    v->dim[1] = 56;
+    v->dim[2] = 40;
+    v->spacing[0] = v->spacing[1] = 1.0;
+    v->spacing[2] = 2.0;
+    v->origin[0] = -32;
+    v->origin[1] = -28;
+    v->origin[2] = -40;
+    v->direction[0] = v->direction[4] = v->direction[8] = 1.0;
+    float *d = malloc(v->dim[0] * v->dim[1] * v->dim[2] * sizeof(float));
+    if (!d)
+        return NULL;
+    for (size_t k = 0; k < v->dim[2]; k++)
+        for (size_t j = 0; j < v->dim[1]; j++)
+            for (size_t i = 0; i < v->dim[0]; i++) {
+                double p[3] = {v->origin[0] + (double)i, v->origin[1] + (double)j,
+                               v->origin[2] + 2.0 * (double)k};
+                d[i + v->dim[0] * (j + v->dim[1] * k)] = f(p);
+            }
+    v->data = d;
+    return d;
+}
+
+static int in_tube(const double p[3]) /* the vessel: r 3 around x = 6, y = 3 */
+{
+    double dx = p[0] - 6.0, dy = p[1] - 3.0;
+    return dx * dx + dy * dy < 9.0;
+}
+
+/* MR-like: arbitrary units, no air, a lumen at 1800 over tissue at 200. */
+static float mr_fill(const double p[3]) { return in_tube(p) ? 1800.f : 200.f; }
+
+/* CT: air outside a body, soft tissue 40 HU, the vessel 400 HU, and a
+ * 1500 HU bone plate behind the vessel (posterior, y 15..20) over z -30..-20. */
+static float ct_fill(const double p[3])
+{
+    if (fabs(p[0]) > 28 || p[1] < -24)
+        return -1000.f;
+    if (in_tube(p))
+        return 400.f;
+    if (p[1] > 15 && p[1] < 20 && p[2] > -30 && p[2] < -20 && fabs(p[0]) < 20)
+        return 1500.f;
+    return 40.f;
+}
+
+/* The window comes from the vessel the surface models: a bright MR lumen is
+ * shown bright but not saturated, its surroundings dark (a fixed CT window
+ * showed the whole 0..2600 study white or flat). */
+TEST(preview_window_from_the_vessel)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_volume v;
+    float *d = make_filled(&v, mr_fill);
+    tt_mesh tube;
+    CHECK(ctx && d && make_tube(ctx, &tube, 6.0, 3.0, 3.2, -30, 10, 32, 21) == 0);
+    unsigned char *rgb = NULL;
+    tt_preview_layout L;
+    CHECK_OK(ctx, tt_render_preview_rgb(ctx, &v, &tube, NULL, &rgb, &L));
+    const unsigned char *in = px_in(rgb, &L, 0, 6.0, -10.0), *out = px_in(rgb, &L, 0, -15.0, -10.0);
+    CHECK_MSG(in[0] >= 150 && in[0] <= 245, "vessel shown at %d (want bright, unsaturated)", in[0]);
+    CHECK_MSG(out[0] <= 60, "tissue shown at %d (want dark)", out[0]);
+    tt_free(ctx, rgb);
+    /* a window given is a window kept */
+    tt_preview_options opt;
+    tt_preview_options_default(&opt);
+    opt.window_center = 350;
+    opt.window_width = 1000;
+    CHECK_OK(ctx, tt_render_preview_rgb(ctx, &v, &tube, &opt, &rgb, &L));
+    CHECK_EQ(px_in(rgb, &L, 0, 6.0, -10.0)[0], 255);
+    tt_free(ctx, rgb);
+    tt_mesh_free(&tube);
+    free(d);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+/* On CT, bone far brighter than the vessel is left out of the projection: the
+ * vessel reads the same in front of the bone plate as elsewhere, and the plate
+ * beside it does not flood the picture. */
+TEST(preview_bone_does_not_flood_the_projection)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_volume v;
+    float *d = make_filled(&v, ct_fill);
+    tt_mesh tube;
+    CHECK(ctx && d && make_tube(ctx, &tube, 6.0, 3.0, 3.2, -38, 0, 32, 21) == 0);
+    unsigned char *rgb = NULL;
+    tt_preview_layout L;
+    CHECK_OK(ctx, tt_render_preview_rgb(ctx, &v, &tube, NULL, &rgb, &L));
+    int over_bone = px_in(rgb, &L, 0, 6.0, -25.0)[0], clear = px_in(rgb, &L, 0, 6.0, -10.0)[0];
+    int plate = px_in(rgb, &L, 0, -10.0, -25.0)[0];
+    CHECK_MSG(abs(over_bone - clear) <= 10, "vessel over bone %d, elsewhere %d", over_bone, clear);
+    CHECK_MSG(clear >= 150, "vessel shown at %d", clear);
+    CHECK_MSG(plate < clear - 60, "bone plate shown at %d, the vessel at %d", plate, clear);
+    tt_free(ctx, rgb);
+    /* switched off, the plate is the brightest thing in the picture */
+    tt_preview_options opt;
+    tt_preview_options_default(&opt);
+    opt.suppress_bone = 0;
+    CHECK_OK(ctx, tt_render_preview_rgb(ctx, &v, &tube, &opt, &rgb, &L));
+    CHECK(px_in(rgb, &L, 0, -10.0, -25.0)[0] > px_in(rgb, &L, 0, 6.0, -10.0)[0]);
+    tt_free(ctx, rgb);
+    tt_mesh_free(&tube);
+    free(d);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+/* The lateral panel (seen from the patient's left, anterior on the left)
+ * shows the surface at its y: a tube at y = 3 covers 3 +- 3.2 mm there. */
+TEST(preview_lateral_view)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_volume v;
+    float *d = make_filled(&v, ct_fill);
+    tt_mesh tube;
+    CHECK(ctx && d && make_tube(ctx, &tube, 6.0, 3.0, 3.2, -30, 10, 32, 21) == 0);
+    unsigned char *rgb = NULL;
+    tt_preview_layout L;
+    CHECK_OK(ctx, tt_render_preview_rgb(ctx, &v, &tube, NULL, &rgb, &L));
+    CHECK(L.lateral_x > 0 && L.lateral_width > 0);
+    CHECK_NEAR(L.y0 + 0.5 * L.lateral_width * L.mm_per_pixel, -0.5, 1e-6); /* volume y centre */
+    for (double z = -25; z <= 5; z += 10) {
+        long row = (long)floor((L.z0 - z) / L.mm_per_pixel);
+        long col_in = (long)floor((3.0 - L.y0) / L.mm_per_pixel);
+        long col_out = (long)floor((3.0 + 6.0 - L.y0) / L.mm_per_pixel);
+        const unsigned char *c = rgb + 3 * ((size_t)row * L.picture_width + L.lateral_x + (size_t)col_in);
+        const unsigned char *b = rgb + 3 * ((size_t)row * L.picture_width + L.lateral_x + (size_t)col_out);
+        CHECK_MSG(c[0] > c[2] + 30, "lateral (y 3, z %g) not surface-coloured: %d %d %d", z, c[0],
+                  c[1], c[2]);
+        CHECK_MSG(is_gray(b), "lateral drawn beyond the tube at z %g", z);
+    }
+    tt_free(ctx, rgb);
     tt_mesh_free(&tube);
     free(d);
     tt_context_destroy(ctx);
