@@ -9,6 +9,7 @@ pkgs=(
   dicom3tools dcmtk
   assimp-utils
   clang-14 libclang-rt-14-dev valgrind
+  snakemake slurm-wlm munge orthanc orthanc-dev curl time
 )
 missing=()
 for p in "${pkgs[@]}"; do

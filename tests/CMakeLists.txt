@@ -52,3 +52,5 @@ if(NOT TT_MESHER_ONLY)
   vtk_module_autoinit(TARGETS test_vtk_filter MODULES VTK::FiltersCore VTK::FiltersSources)
   add_test(NAME vtk_filter_in_pipeline COMMAND test_vtk_filter)
 endif()
+# Cohorts on Snakemake and Slurm, the Orthanc plugin (owner: cohort).
+add_subdirectory(cohort)

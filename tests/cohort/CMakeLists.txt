@@ -1,0 +1,11 @@
+# Cohorts (Snakemake, Slurm) and the PACS loop (Orthanc plugin): shell tests that
+# drive the real engines (owner: cohort).  Release builds only: they run the
+# tubetree program and start services, which a sanitizer build would only slow.
+if(TT_MESHER_ONLY OR TT_SANITIZE OR TT_FUZZ)
+  return()
+endif()
+set(dir ${CMAKE_CURRENT_SOURCE_DIR})
+set(work ${CMAKE_CURRENT_BINARY_DIR})
+add_test(NAME cohort_snakemake_three_studies
+         COMMAND bash ${dir}/cohort_test.sh $<TARGET_FILE:tubetree> ${work}/cohort)
+set_tests_properties(cohort_snakemake_three_studies PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
