@@ -9,3 +9,6 @@ set(work ${CMAKE_CURRENT_BINARY_DIR})
 add_test(NAME cohort_snakemake_three_studies
          COMMAND bash ${dir}/cohort_test.sh $<TARGET_FILE:tubetree> ${work}/cohort)
 set_tests_properties(cohort_snakemake_three_studies PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+add_test(NAME cohort_slurm_single_node
+         COMMAND bash ${dir}/slurm_test.sh $<TARGET_FILE:tubetree> ${work}/slurm)
+set_tests_properties(cohort_slurm_single_node PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400)
