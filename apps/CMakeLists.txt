@@ -5,3 +5,4 @@ add_executable(tubetree
 )
 target_link_libraries(tubetree PRIVATE tt_modules tt_extraction tt_mesher cjson)
 tt_strict(tubetree)
+add_subdirectory(orthanc)

@@ -12,3 +12,9 @@ set_tests_properties(cohort_snakemake_three_studies PROPERTIES SKIP_RETURN_CODE 
 add_test(NAME cohort_slurm_single_node
          COMMAND bash ${dir}/slurm_test.sh $<TARGET_FILE:tubetree> ${work}/slurm)
 set_tests_properties(cohort_slurm_single_node PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400)
+if(TARGET tubetree_orthanc)
+  add_test(NAME orthanc_plugin_surface_segmentation
+           COMMAND bash ${dir}/orthanc_test.sh $<TARGET_FILE:tubetree>
+                   $<TARGET_FILE:tubetree_orthanc> ${work}/orthanc)
+  set_tests_properties(orthanc_plugin_surface_segmentation PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()
