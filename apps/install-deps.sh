@@ -9,7 +9,7 @@ pkgs=(
   dicom3tools dcmtk
   assimp-utils
   clang-14 libclang-rt-14-dev valgrind
-  snakemake slurm-wlm munge orthanc orthanc-dev curl time
+  snakemake slurm-wlm munge orthanc orthanc-dev curl iproute2
 )
 missing=()
 for p in "${pkgs[@]}"; do
@@ -22,4 +22,14 @@ SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 echo "install-deps: installing ${missing[*]}" >&2
 $SUDO apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+# orthanc, munge and slurm-wlm are services: the tests start their own on loopback, so
+# their packages must not start the system ones (a temporary policy-rc.d says so)
+policy=/usr/sbin/policy-rc.d
+own_policy=0
+if [ ! -e $policy ]; then
+  printf '#!/bin/sh\nexit 101\n' | $SUDO tee $policy >/dev/null && $SUDO chmod 755 $policy && own_policy=1
+fi
+status=0
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2 || status=$?
+if [ $own_policy -eq 1 ]; then $SUDO rm -f $policy; fi
+exit $status

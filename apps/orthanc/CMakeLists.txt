@@ -1,5 +1,9 @@
 # libtubetree_orthanc.so: the Orthanc plugin (C11 on Orthanc's C plugin SDK,
-# Debian orthanc-dev).  Built only when OrthancCPlugin.h is found.
+# Debian orthanc-dev).  Built only when OrthancCPlugin.h is found, and not in
+# sanitizer/fuzz builds (Orthanc is not instrumented: it could not load it).
+if(TT_SANITIZE OR TT_FUZZ)
+  return()
+endif()
 find_path(ORTHANC_PLUGIN_INCLUDE_DIR orthanc/OrthancCPlugin.h)
 if(NOT ORTHANC_PLUGIN_INCLUDE_DIR)
   message(STATUS "tubetree: orthanc/OrthancCPlugin.h not found (Debian orthanc-dev): no Orthanc plugin")
