@@ -81,17 +81,17 @@ def signature(study):
     return f"{study['input']}|{size}|{count}|{newest}|{study['seed']}"
 
 
-def resources(study):
+def resources(study, threads=None):
     """(threads, mem_mb) a study needs: centerline inputs skip the volume
-    stages (one core, little memory); volumes take two cores and memory
-    from their size (a compressed file unpacks to ~4x its bytes)."""
+    stages (one core, little memory); volumes take two cores (or `threads`)
+    and memory from their size (a compressed file unpacks to ~4x its bytes)."""
     path = study["input"]
     if path.lower().endswith(CENTERLINE_EXT):
         return 1, 1024
     size = input_size(path)[0]
     if path.lower().endswith(".gz"):
         size *= 4
-    return 2, int(1024 + 40 * size / 2**20)
+    return threads or 2, int(1024 + 40 * size / 2**20)
 
 
 def _message(stderr, code):
