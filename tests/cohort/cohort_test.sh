@@ -51,4 +51,13 @@ grep -q 'http' $html && fail "gallery must not load anything from the network"
 
 "${call[@]}" > run2.log 2>&1 || { cat run2.log; fail "the rerun failed"; }
 grep -q 'Nothing to be done' run2.log || { cat run2.log; fail "the rerun did something"; }
-echo "cohort: 2 ok, 1 failed, gallery, rerun: nothing to be done"
+
+# an interrupted cohort leaves a study without status.json (and no table yet): the rerun
+# does that study only
+before=$(stat -c %Y.%y out/ct/status.json out/broken/status.json)
+rm out/tree/status.json out/cohort.csv out/index.html
+"${call[@]}" > run3.log 2>&1 || { cat run3.log; fail "the rerun after an interruption failed"; }
+grep -Eq '^study +1 ' run3.log || { cat run3.log; fail "the rerun should run exactly 1 study"; }
+[ -s out/tree/status.json ] || fail "out/tree/status.json not redone"
+[ "$before" = "$(stat -c %Y.%y out/ct/status.json out/broken/status.json)" ] || fail "finished studies were redone"
+echo "cohort: 2 ok, 1 failed, gallery, rerun: nothing to be done, after an interruption: only the missing study"
