@@ -3,7 +3,19 @@
 
 #include <string.h>
 
+/* Trees kept from a segmentation when --max-trees is not given: its
+ * components (both iliac systems past a stenosis, the vertebro-basilar system
+ * beside the carotids), the longest first. */
+#define SEGMENTATION_TREES 16
+
 static const tt_param_def params[] = {
+    {"input-kind", TT_PARAM_ENUM, "auto", 0, 0, "auto|image|labelmap|levelset",
+     "what the volume holds: an image to track the vessels in, a label image (a vessel "
+     "segmentation: centerlines on its medial axis) or a level set (negative inside); auto: "
+     "integer voxels with at most 256 values, 0 among them, are a label image", "Input kind", 0,
+     0},
+    {"label", TT_PARAM_INT, "0", 0, 1000000, NULL,
+     "the label of a label image to use (0: every non-zero voxel)", "Label", 0, 0},
     {"seed", TT_PARAM_POINT, NULL, 0, 0, NULL,
      "a point inside the vessel to start from, x,y,z in LPS mm (default: the largest bright "
      "tubular structure)", "Seed point", 0, 0},
@@ -69,8 +81,30 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
     tt_extract_stats stats;
     memset(&stats, 0, sizeof stats);
     tt_tree *tree = NULL;
-    tt_status st = tt_extract(ctx, tt_job_volume(job), &opt, &tree, &stats);
-    if (st)
+    const tt_volume *vol = tt_job_volume(job);
+    tt_input_kind kind = (tt_input_kind)tt_params_enum(p, "input-kind");
+    if (kind == TT_INPUT_AUTO)
+        kind = tt_volume_guess_kind(vol, NULL, 0, NULL);
+    tt_job_fact_text(job, "input_kind", tt_input_kind_name(kind));
+    tt_status st;
+    if (kind == TT_INPUT_LABELMAP || kind == TT_INPUT_LEVELSET) {
+        /* a segmentation: its mask's medial axis; every component above the
+         * skeleton's floor is a tree unless --max-trees says otherwise */
+        if (!tt_params_is_set(p, "max-trees"))
+            opt.max_trees = SEGMENTATION_TREES;
+        int label = tt_params_int(p, "label");
+        uint8_t *mask = NULL;
+        size_t inside = 0;
+        st = tt_volume_mask(ctx, vol, kind, label, &mask, &inside);
+        if (st)
+            return st;
+        st = tt_mask_centerlines(ctx, vol, mask, &opt, &tree, &stats);
+        tt_free(ctx, mask);
+        if (st)
+            return st;
+        tt_job_fact(job, "label", label);
+        tt_job_fact(job, "mask_voxels", (double)inside);
+    } else if ((st = tt_extract(ctx, vol, &opt, &tree, &stats)))
         return st;
     tt_job_set_raw_tree(job, tree);
     tt_job_fact(job, "branches", (double)stats.branches);

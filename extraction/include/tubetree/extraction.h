@@ -268,6 +268,32 @@ tt_status tt_mask_centerlines(tt_context *ctx, const tt_volume *grid, const uint
                               const tt_extract_options *opt, tt_tree **out,
                               tt_extract_stats *stats);
 
+/* ---- Segmentations in (labelmap.c) --------------------------------------- */
+/* What a volume holds.  A label image (a segmentation from TotalSegmentator,
+ * nnU-Net, a Slicer segment, ...) has integer voxels with a background of 0
+ * and at most TT_LABELMAP_MAX_VALUES distinct values; a level set (VMTK) is
+ * negative inside and is never guessed. */
+typedef enum tt_input_kind {
+    TT_INPUT_AUTO = 0,     /* guess: a label image, else an image */
+    TT_INPUT_IMAGE = 1,    /* intensities (CT, MR): track the vessels */
+    TT_INPUT_LABELMAP = 2, /* a label image: centerlines of a label's mask */
+    TT_INPUT_LEVELSET = 3  /* a level set: centerlines of its negative inside */
+} tt_input_kind;
+#define TT_LABELMAP_MAX_VALUES 256
+/* TT_INPUT_LABELMAP or TT_INPUT_IMAGE.  labels (may be NULL) receives up to
+ * cap of the non-zero labels, ascending; *count (may be NULL) their number. */
+tt_input_kind tt_volume_guess_kind(const tt_volume *vol, double *labels, size_t cap,
+                                   size_t *count);
+/* "auto", "image", "labelmap", "levelset". */
+const char *tt_input_kind_name(tt_input_kind kind);
+/* The binary mask (1 inside) of a segmentation: a label image's voxels equal
+ * to `label` (label 0: every non-zero voxel), or a level set's negative
+ * voxels.  *mask is tt_alloc'ed [voxel count] (caller tt_frees); *inside (may
+ * be NULL) the voxels inside.  TT_ERR_NOT_FOUND when nothing is inside (the
+ * message lists the labels present). */
+tt_status tt_volume_mask(tt_context *ctx, const tt_volume *vol, tt_input_kind kind, int label,
+                         uint8_t **mask, size_t *inside);
+
 /* Topology-preserving 3-D thinning (26-connected object, 6-connected
  * background; Lee, Kashyap, Chu 1994) of mask[dim] in place to a curve
  * skeleton of 0/1 voxels.  *remaining (may be NULL) = skeleton voxels. */
