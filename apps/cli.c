@@ -13,35 +13,35 @@
 
 const tt_param_def cli_opt_output_file[] = {
     {"output", TT_PARAM_PATH, NULL, 0, 0, NULL, "the file to write (its extension picks the format)",
-     "Output", 'o', TT_PARAM_NO_SLICER},
+     "Output", 'o', TT_PARAM_NO_SLICER, NULL, NULL},
     {"quiet", TT_PARAM_BOOL, "false", 0, 0, NULL, "no progress on stderr", "Quiet", 'q',
-     TT_PARAM_NO_SLICER},
-    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0},
+     TT_PARAM_NO_SLICER, NULL, NULL},
+    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0, NULL, NULL},
 };
 
 const tt_param_def cli_opt_output_dir[] = {
     {"output", TT_PARAM_PATH, NULL, 0, 0, NULL, "the output directory (must not exist)", "Output",
-     'o', TT_PARAM_NO_SLICER},
+     'o', TT_PARAM_NO_SLICER, NULL, NULL},
     {"force", TT_PARAM_BOOL, "false", 0, 0, NULL,
-     "replace an existing output directory of an earlier run", "Force", 'f', TT_PARAM_NO_SLICER},
+     "replace an existing output directory of an earlier run", "Force", 'f', TT_PARAM_NO_SLICER, NULL, NULL},
     {"quiet", TT_PARAM_BOOL, "false", 0, 0, NULL, "no progress on stderr", "Quiet", 'q',
-     TT_PARAM_NO_SLICER},
-    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0},
+     TT_PARAM_NO_SLICER, NULL, NULL},
+    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0, NULL, NULL},
 };
 
 /* Resource caps of every command (issue 7): a run that would exceed one ends
  * with TT_ERR_LIMIT and a message instead of being killed for memory. */
 static const tt_param_def limit_opts[] = {
     {"max-voxels", TT_PARAM_INT, "2000000000", 1, 1e15, NULL,
-     "refuse volumes of more voxels (4 bytes each in memory)", "Max voxels", 0, TT_PARAM_NO_SLICER},
+     "refuse volumes of more voxels (4 bytes each in memory)", "Max voxels", 0, TT_PARAM_NO_SLICER, NULL, NULL},
     {"max-nodes", TT_PARAM_INT, "50000000", 1, 1e15, NULL,
-     "refuse trees of more cross-sections", "Max tree nodes", 0, TT_PARAM_NO_SLICER},
+     "refuse trees of more cross-sections", "Max tree nodes", 0, TT_PARAM_NO_SLICER, NULL, NULL},
     {"max-faces", TT_PARAM_INT, "400000000", 1, 1e15, NULL,
-     "refuse meshes of more faces", "Max faces", 0, TT_PARAM_NO_SLICER},
+     "refuse meshes of more faces", "Max faces", 0, TT_PARAM_NO_SLICER, NULL, NULL},
     {"max-output-mb", TT_PARAM_INT, "16000", 1, 1e12, NULL,
      "refuse to write an output file larger than this many MB", "Max output MB", 0,
-     TT_PARAM_NO_SLICER},
-    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0},
+     TT_PARAM_NO_SLICER, NULL, NULL},
+    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0, NULL, NULL},
 };
 
 static void apply_limits(cli *c)

@@ -8,8 +8,8 @@
 static const tt_param_def own[] = {
     {"self-intersections", TT_PARAM_BOOL, "false", 0, 0, NULL,
      "also count intersecting face pairs (faces sharing a vertex or edge only touch)",
-     "Self-intersections", 0, 0},
-    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0},
+     "Self-intersections", 0, 0, NULL, NULL},
+    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0, NULL, NULL},
 };
 
 static const cli_spec spec = {

@@ -15,8 +15,8 @@
 static const tt_param_def own[] = {
     {"example", TT_PARAM_BOOL, "false", 0, 0, NULL,
      "mesh the built-in example tree instead of the phantom CT (no extraction)", "Example", 0,
-     TT_PARAM_NO_SLICER},
-    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0},
+     TT_PARAM_NO_SLICER, NULL, NULL},
+    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0, NULL, NULL},
 };
 
 static const char *const defaults[] = {"output", "tubetree-demo", "caps", "true", NULL};

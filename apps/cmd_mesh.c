@@ -10,8 +10,8 @@ static const tt_param_def own[] = {
     {"stats", TT_PARAM_PATH, NULL, 0, 0, NULL,
      "write the tiling statistics as JSON (segments, joints, branches, backward, leaves, "
      "cross_sections, slabs, vertices, quads, tilejoint_visits, max_twist_deg, seconds)",
-     "Statistics", 0, TT_PARAM_NO_SLICER},
-    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0},
+     "Statistics", 0, TT_PARAM_NO_SLICER, NULL, NULL},
+    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0, NULL, NULL},
 };
 
 static const char *const defaults[] = {"self-intersections", "false", NULL};

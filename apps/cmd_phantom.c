@@ -14,22 +14,22 @@
 
 static const tt_param_def own[] = {
     {"random-seed", TT_PARAM_INT, "1", 0, 2147483647, NULL, "shape and noise of the phantom",
-     "Random seed", 0, 0},
-    {"size", TT_PARAM_POINT, "160,160,128", 0, 0, NULL, "voxels NX,NY,NZ", "Size", 0, 0},
+     "Random seed", 0, 0, NULL, NULL},
+    {"size", TT_PARAM_POINT, "160,160,128", 0, 0, NULL, "voxels NX,NY,NZ", "Size", 0, 0, NULL, NULL},
     {"spacing", TT_PARAM_POINT, "0.8,0.8,0.8", 0, 0, NULL, "voxel spacing SX,SY,SZ in mm",
-     "Spacing", 0, 0},
+     "Spacing", 0, 0, NULL, NULL},
     {"oblique", TT_PARAM_POINT, NULL, 0, 0, NULL,
-     "rotate the slices: angles about L,P,S in degrees (an oblique acquisition)", "Oblique", 0, 0},
-    {"noise", TT_PARAM_DOUBLE, "20", 0, 500, NULL, "noise sigma, HU", "Noise", 0, 0},
+     "rotate the slices: angles about L,P,S in degrees (an oblique acquisition)", "Oblique", 0, 0, NULL, NULL},
+    {"noise", TT_PARAM_DOUBLE, "20", 0, 500, NULL, "noise sigma, HU", "Noise", 0, 0, NULL, NULL},
     {"bone", TT_PARAM_BOOL, "true", 0, 0, NULL, "add a bright non-tubular distractor (bone)",
-     "Bone", 0, 0},
+     "Bone", 0, 0, NULL, NULL},
     {"root-radius", TT_PARAM_DOUBLE, "8", 0.2, 100, NULL, "radius of the root vessel, mm",
-     "Root radius", 0, 0},
+     "Root radius", 0, 0, NULL, NULL},
     {"min-radius", TT_PARAM_DOUBLE, "0.5", 0.05, 100, NULL, "smallest vessel radius, mm",
-     "Smallest radius", 0, 0},
+     "Smallest radius", 0, 0, NULL, NULL},
     {"max-segments", TT_PARAM_INT, "80", 1, 100000, NULL, "cap on vessel segments",
-     "Segments", 0, 0},
-    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0},
+     "Segments", 0, 0, NULL, NULL},
+    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0, NULL, NULL},
 };
 
 static const cli_spec spec = {

@@ -1,34 +1,18 @@
 /* 3D Slicer: `tubetree --xml` prints the SlicerExecutionModel description
- * (generated from the stage tables); Slicer then runs
+ * (generated from the library's Slicer parameter set, tt_slicer_params_create:
+ * the same table and defaults this command parses); Slicer then runs
  *   tubetree [--seed x,y,z] [--level N ...] --surface S.vtp --centerlines C.vtp
- *            [--report R.json] INPUT_VOLUME
+ *            [--centerline_curves C.mrk.json] [--report R.json] INPUT_VOLUME
  * and reads progress from <filter-progress> lines on stdout. */
 #include "cli.h"
 #include "commands.h"
 
 #include <string.h>
 
-static const tt_param_def own[] = {
-    {"surface", TT_PARAM_PATH, NULL, 0, 0, NULL, "the vessel surface model to write", "Surface",
-     0, TT_PARAM_NO_SLICER},
-    {"centerlines", TT_PARAM_PATH, NULL, 0, 0, NULL, "the centerline model to write",
-     "Centerlines", 0, TT_PARAM_NO_SLICER},
-    {"report", TT_PARAM_PATH, NULL, 0, 0, NULL, "report.json to write", "Report", 0,
-     TT_PARAM_NO_SLICER},
-    /* passed by some Slicer versions; not used */
-    {"returnparameterfile", TT_PARAM_PATH, NULL, 0, 0, NULL, "(Slicer) return parameters",
-     NULL, 0, TT_PARAM_NO_SLICER},
-    {"processinformationaddress", TT_PARAM_STRING, NULL, 0, 0, NULL, "(Slicer) process info",
-     NULL, 0, TT_PARAM_NO_SLICER},
-    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0},
-};
-
-static const char *const defaults[] = {"caps", "true", "preview", "false", "seg", "false", NULL};
-
 static const cli_spec spec = {
     "(slicer)", "--surface OUT.vtp [--centerlines C.vtp] [--report R.json] [options] VOLUME",
     "The 3D Slicer CLI module entry point (Slicer calls it; see `tubetree --xml`).",
-    "read", "export", {own, NULL, NULL}, 1, 1, defaults,
+    "read", "export", {tt_slicer_params, NULL, NULL}, 1, 1, tt_slicer_defaults,
 };
 
 int cmd_xml(int argc, char **argv)
@@ -76,6 +60,9 @@ int cmd_slicer(int argc, char **argv)
     const char *cl = tt_params_string(c.params, "centerlines");
     if (!st && cl)
         st = cli_write_tree(c.ctx, tt_job_tree(job), cl, "tubetree centerlines; space LPS; units mm");
+    const char *curves = tt_params_string(c.params, "centerline-curves");
+    if (!st && curves)
+        st = tt_markups_write_curves(c.ctx, tt_job_tree(job), curves, "LPS");
     const char *report = tt_params_string(c.params, "report");
     if (!st && report)
         st = tt_write_report(c.ctx, job, c.params, report);

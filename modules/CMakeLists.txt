@@ -35,7 +35,8 @@ target_link_libraries(tt_modules PRIVATE cjson VTK::CommonCore VTK::CommonDataMo
 vtk_module_autoinit(TARGETS tt_modules MODULES VTK::CommonCore VTK::CommonDataModel VTK::IOXML VTK::IOLegacy VTK::IOGeometry)
 
 # prep: centerline files (VMTK .vtp through VTK's XML reader/writer).
-target_sources(tt_modules PRIVATE src/centerlines.c src/vtk_centerlines.cxx src/vtp_precheck.c)
+target_sources(tt_modules PRIVATE src/centerlines.c src/vtk_centerlines.cxx src/vtp_precheck.c
+  src/markups.c)
 
 # The VTK / ParaView filter (owner: seg): its own shared library, so VTK and
 # ParaView users link one library and include vtkTubeTreeSurfaceFilter.h.

@@ -5,6 +5,15 @@
 #include "tubetree/modules.h"
 #include "vtk_centerlines.h"
 
+#include <math.h>
+#include <string.h>
+
+static double dist_sections(const tt_section *a, const tt_section *b)
+{
+    double dx = a->c[0] - b->c[0], dy = a->c[1] - b->c[1], dz = a->c[2] - b->c[2];
+    return sqrt(dx * dx + dy * dy + dz * dz);
+}
+
 tt_status tt_vmtk_read(tt_context *ctx, const char *path, const char *radius_array,
                        double tolerance, tt_tree **out)
 {
@@ -20,56 +29,85 @@ tt_status tt_vmtk_read(tt_context *ctx, const char *path, const char *radius_arr
     return st;
 }
 
-/* One polyline per leaf, from the root to that leaf (VMTK's layout: the
- * paths share their common part point for point), so that tt_vmtk_read
- * gives the same tree back. */
-tt_status tt_vmtk_write(tt_context *ctx, const tt_tree *tree, const char *path)
+/* VMTK's layout after vmtkbranchextractor: centerline c runs from the root
+ * to leaf c; it is cut into one tract (line cell) per tree segment on the way,
+ * each with all its cross-sections (a tract starts at the joint where the
+ * previous one ended).  GroupIds is the segment index -- the surface's
+ * SegmentId -- so tracts of different centerlines running through the same
+ * segment share their group.  Blanking is 0 everywhere (joints are points
+ * here, not bifurcation tracts).  Abscissas: arc length from the root along
+ * the centerline.  The reader (tt_vtk_read_lines) joins the tracts again, so
+ * tt_vmtk_read gives the same tree back. */
+tt_status tt_vmtk_write_space(tt_context *ctx, const tt_tree *tree, const char *path,
+                              const char *space)
 {
+    int ras = space && !strcmp(space, "RAS");
     size_t nseg = tt_tree_segment_count(tree);
     const tt_segment *g = tt_tree_segments(tree);
     const tt_section *s = tt_tree_sections(tree);
-    size_t nleaf = 0, total = 0;
-    int32_t *chain = tt_calloc(ctx, nseg ? nseg : 1, sizeof *chain);
-    if (!chain)
-        return tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", path);
+    size_t ncell = 0, total = 0;
     for (size_t i = 0; i < nseg; i++) {
         if (g[i].first_child >= 0)
             continue;
-        nleaf++;
-        for (int32_t k = (int32_t)i; k >= 0; k = g[k].parent)
-            total += g[k].count - (g[k].parent >= 0 ? 1 : 0);
+        for (int32_t k = (int32_t)i; k >= 0; k = g[k].parent) {
+            ncell++;
+            total += g[k].count;
+        }
     }
-    size_t *off = tt_calloc(ctx, nleaf + 1, sizeof *off);
+    int32_t *chain = tt_calloc(ctx, nseg ? nseg : 1, sizeof *chain);
+    int32_t *ids = tt_calloc(ctx, 4 * (ncell ? ncell : 1), sizeof *ids);
+    size_t *off = tt_calloc(ctx, ncell + 1, sizeof *off);
     double *xyz = tt_calloc(ctx, 3 * (total ? total : 1), sizeof *xyz);
-    double *r = tt_calloc(ctx, total ? total : 1, sizeof *r);
+    double *r = tt_calloc(ctx, 2 * (total ? total : 1), sizeof *r);
     tt_status st = TT_OK;
-    if (!off || !xyz || !r) {
+    if (!chain || !ids || !off || !xyz || !r) {
         st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory for %zu points", path, total);
         goto done;
     }
+    int32_t *cid = ids, *tid = ids + ncell, *blank = ids + 2 * ncell, *gid = ids + 3 * ncell;
+    double *absc = r + total;
     size_t k = 0, l = 0;
+    int32_t centerline = 0;
     for (size_t i = 0; i < nseg; i++) {
         if (g[i].first_child >= 0)
             continue;
         size_t depth = 0;
         for (int32_t q = (int32_t)i; q >= 0; q = g[q].parent)
             chain[depth++] = q;
-        off[l++] = k;
-        while (depth-- > 0) {
+        double arc = 0;
+        for (int32_t tract = 0; depth-- > 0; tract++, l++) {
             const tt_segment *h = &g[chain[depth]];
-            for (uint32_t j = h->parent >= 0 ? 1 : 0; j < h->count; j++, k++) {
+            off[l] = k;
+            cid[l] = centerline;
+            tid[l] = tract;
+            blank[l] = 0;
+            gid[l] = chain[depth];
+            for (uint32_t j = 0; j < h->count; j++, k++) {
                 const tt_section *x = &s[h->first + j];
-                xyz[3 * k] = x->c[0], xyz[3 * k + 1] = x->c[1], xyz[3 * k + 2] = x->c[2];
+                if (j > 0)
+                    arc += dist_sections(&s[h->first + j - 1], x);
+                xyz[3 * k] = ras ? -x->c[0] : x->c[0];
+                xyz[3 * k + 1] = ras ? -x->c[1] : x->c[1];
+                xyz[3 * k + 2] = x->c[2];
                 r[k] = x->r;
+                absc[k] = arc;
             }
         }
+        centerline++;
     }
-    off[nleaf] = k;
-    st = tt_vtk_write_lines(ctx, path, NULL, nleaf, off, xyz, r);
+    off[ncell] = k;
+    tt_vtk_lines L = {ncell, off, xyz, r, absc, cid, tid, blank, gid, ras ? "RAS" : "LPS", NULL};
+    st = tt_vtk_write_centerlines(ctx, path, &L);
 done:
     tt_free(ctx, chain);
+    tt_free(ctx, ids);
     tt_free(ctx, off);
     tt_free(ctx, xyz);
     tt_free(ctx, r);
     return st;
+}
+
+tt_status tt_vmtk_write(tt_context *ctx, const tt_tree *tree, const char *path)
+{
+    return tt_vmtk_write_space(ctx, tree, path, "LPS");
 }

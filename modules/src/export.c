@@ -38,6 +38,7 @@ void tt_export_options_default(tt_export_options *opt)
 {
     memset(opt, 0, sizeof *opt);
     opt->space = "LPS";
+    opt->vtk_version = 42;
 }
 
 /* A copy of `in` with x and y negated (points and normals). */
@@ -118,7 +119,8 @@ tt_status tt_export_mesh(tt_context *ctx, const tt_mesh *mesh, const char *path,
             st = tt_vtk_write(ctx, m, path, TT_VTK_XML, space, header, opt.ascii);
             break;
         case FMT_VTK:
-            st = tt_vtk_write(ctx, m, path, TT_VTK_LEGACY, space, header, opt.ascii);
+            st = tt_vtk_write(ctx, m, path, opt.vtk_version == 51 ? TT_VTK_LEGACY51 : TT_VTK_LEGACY,
+                              space, header, opt.ascii);
             break;
         case FMT_STL:
             st = tt_stl_write(ctx, m, path, header);

@@ -47,12 +47,24 @@ void tt_params_destroy(tt_params *params)
     tt_free(params->ctx, params);
 }
 
+/* Option names: '-' and '_' are the same character ("radius-min" is also
+ * "radius_min", the spelling SlicerExecutionModel allows in a longflag). */
+static int name_eq(const char *a, const char *b)
+{
+    for (; *a && *b; a++, b++) {
+        char x = *a == '_' ? '-' : *a, y = *b == '_' ? '-' : *b;
+        if (x != y)
+            return 0;
+    }
+    return *a == *b;
+}
+
 static value *lookup(const tt_params *p, const char *name)
 {
     if (!p || !name)
         return NULL;
     for (size_t i = 0; i < p->n; i++)
-        if (!strcmp(p->v[i].def->name, name))
+        if (name_eq(p->v[i].def->name, name))
             return &p->v[i];
     return NULL;
 }
@@ -186,6 +198,31 @@ static int shortest(char *buf, size_t size, double v)
     return n;
 }
 
+/* A 3D Slicer markups file given for a point ("seed.mrk.json"). */
+static int is_markups(const char *t)
+{
+    size_t n = strlen(t);
+    return n > 5 && word_eq(t + n - 5, ".json", 5);
+}
+
+/* The first placed control point of a markups file, in LPS (the file says
+ * whether it holds RAS or LPS). */
+static tt_status point_from_markups(tt_context *ctx, const char *who, const char *path,
+                                    double p[3])
+{
+    double *xyz = NULL;
+    size_t n = 0;
+    tt_status st = tt_markups_read_points(ctx, path, &xyz, &n);
+    if (st) {
+        char msg[1024];
+        snprintf(msg, sizeof msg, "%s", tt_context_message(ctx));
+        return tt_error(ctx, st, "--%s: %s", who, msg);
+    }
+    memcpy(p, xyz, 3 * sizeof *p);
+    tt_free(ctx, xyz);
+    return TT_OK;
+}
+
 /* Parse text for def into *out (out->text allocated).  `who` is how messages
  * name the option ("--level"). */
 static tt_status parse_value(tt_context *ctx, const tt_param_def *d, const char *t, value *out)
@@ -223,9 +260,15 @@ static tt_status parse_value(tt_context *ctx, const tt_param_def *d, const char 
         break;
     }
     case TT_PARAM_POINT:
-        if (!parse_point(t, out->p))
+        if (is_markups(t)) {
+            tt_status st = point_from_markups(ctx, who, t, out->p);
+            if (st)
+                return st;
+        } else if (!parse_point(t, out->p)) {
             return tt_error(ctx, TT_ERR_USAGE,
-                            "--%s: '%s' is not a point x,y,z (three numbers, LPS mm)", who, t);
+                            "--%s: '%s' is not a point x,y,z (three numbers, LPS mm) nor a "
+                            "Slicer markups file (.mrk.json)", who, t);
+        }
     {
         size_t n = 0;
         for (int k = 0; k < 3; k++) {
@@ -372,10 +415,11 @@ tt_status tt_params_parse_args(tt_context *ctx, tt_params *params, int argc, cha
             if (eq)
                 val = eq + 1;
             v = lookup(params, name);
-            if (!v && !eq && !strncmp(name, "no-", 3)) { /* --no-caps */
+            if (!v && !eq && (!strncmp(name, "no-", 3) || !strncmp(name, "no_", 3))) {
+                /* --no-caps, --no_caps */
                 const value *b = lookup(params, name + 3);
                 if (b && b->def->type == TT_PARAM_BOOL && !(b->def->flags & TT_PARAM_NO_CLI)) {
-                    tt_status st = tt_params_set(ctx, params, name + 3, "false");
+                    tt_status st = tt_params_set(ctx, params, b->def->name, "false");
                     if (st)
                         return st;
                     continue;

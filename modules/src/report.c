@@ -1,9 +1,69 @@
-/* report.json: what a run read, did, measured and wrote (cJSON). */
+/* report.json: what a run read, did, measured and wrote (cJSON).
+ *
+ * Stable for the programs that read it: "schema_version" counts changes of
+ * its layout (a key renamed or removed, a meaning changed; new keys do not
+ * count), every key is snake_case (parameter names and fact keys "a-b" are
+ * written "a_b"), and each warning is written twice: its text in "warnings"
+ * and an object {code, message, stage} in "warning_details", code a stable
+ * snake_case name of its kind. */
 #include "tubetree/pipeline.h"
 
 #include <cjson/cJSON.h>
+#include <ctype.h>
 #include <stdio.h>
 #include <string.h>
+
+#define TT_REPORT_SCHEMA_VERSION 2 /* 2: snake_case keys, schema_version, warning_details */
+
+/* A key in snake_case: '-' and ' ' become '_', upper case lower case. */
+static const char *snake(const char *key, char *buf, size_t size)
+{
+    size_t i = 0;
+    for (; key[i] && i + 1 < size; i++) {
+        char c = key[i];
+        buf[i] = c == '-' || c == ' ' ? '_' : (char)tolower((unsigned char)c);
+    }
+    buf[i] = 0;
+    return buf;
+}
+
+/* The kind of a warning, from its text: the words that every message of that
+ * kind carries (the messages are made in many places; their codes are kept
+ * here, in one table, so a reader can rely on them). */
+static const char *warning_code(const char *text)
+{
+    static const struct { const char *words, *code; } kinds[] = {
+        {"skipped corrupt DICOM", "dicom_file_corrupt"},
+        {"more corrupt DICOM", "dicom_file_corrupt"},
+        {"not readable DICOM", "dicom_file_unreadable"},
+        {"localizer image", "dicom_localizer_dropped"},
+        {"duplicate slice", "dicom_duplicate_slice"},
+        {"no Image Orientation", "dicom_orientation_assumed"},
+        {"no valid Pixel Spacing", "dicom_spacing_assumed"},
+        {"resampl", "volume_resampled"},
+        {"several series", "series_chosen"},
+        {"series", "series_chosen"},
+        {"radius 0", "radius_zero_repaired"},
+        {"re-rooted", "tree_rerooted"},
+        {"not a tube here", "tre_parent_missing"},
+        {"unsupported statements", "file_statements_ignored"},
+        {"fan-triangulated", "polygons_triangulated"},
+        {"removed the branch", "branch_removed"},
+        {"shorter than its joint", "root_segment_short"},
+        {"intersecting face pairs", "fit_self_intersections"},
+        {"self-intersecting face pairs", "self_intersections"},
+        {"consistently oriented 2-manifold", "not_manifold"},
+        {"fit skipped", "fit_skipped"},
+        {"glTF has its own frame", "space_not_applied"},
+        {"Frame of Reference", "seg_new_frame_of_reference"},
+        {"no instances", "seg_no_referenced_instances"},
+        {"prepare:", "prepare_repair"},
+    };
+    for (size_t i = 0; i < sizeof kinds / sizeof kinds[0]; i++)
+        if (strstr(text, kinds[i].words))
+            return kinds[i].code;
+    return "warning";
+}
 
 static cJSON *numbers(const double *v, int n)
 {
@@ -55,21 +115,23 @@ static cJSON *params_json(const tt_params *params)
     for (size_t i = 0; i < tt_params_count(params); i++) {
         const tt_param_def *d = tt_params_def(params, i);
         const char *text = tt_params_text(params, d->name);
+        char kb[128];
+        const char *key = snake(d->name, kb, sizeof kb);
         if (!text) {
-            cJSON_AddNullToObject(o, d->name);
+            cJSON_AddNullToObject(o, key);
             continue;
         }
         switch (d->type) {
-        case TT_PARAM_BOOL: cJSON_AddBoolToObject(o, d->name, tt_params_bool(params, d->name)); break;
-        case TT_PARAM_INT: cJSON_AddNumberToObject(o, d->name, (double)tt_params_int(params, d->name)); break;
-        case TT_PARAM_DOUBLE: cJSON_AddNumberToObject(o, d->name, tt_params_double(params, d->name)); break;
+        case TT_PARAM_BOOL: cJSON_AddBoolToObject(o, key, tt_params_bool(params, d->name)); break;
+        case TT_PARAM_INT: cJSON_AddNumberToObject(o, key, (double)tt_params_int(params, d->name)); break;
+        case TT_PARAM_DOUBLE: cJSON_AddNumberToObject(o, key, tt_params_double(params, d->name)); break;
         case TT_PARAM_POINT: {
             double p[3];
             tt_params_point(params, d->name, p);
-            cJSON_AddItemToObject(o, d->name, numbers(p, 3));
+            cJSON_AddItemToObject(o, key, numbers(p, 3));
             break;
         }
-        default: cJSON_AddStringToObject(o, d->name, text); break;
+        default: cJSON_AddStringToObject(o, key, text); break;
         }
     }
     return o;
@@ -133,6 +195,7 @@ static cJSON *check_json(const tt_mesh_report *r)
 static cJSON *report(const tt_job *job, const tt_params *params)
 {
     cJSON *root = cJSON_CreateObject();
+    cJSON_AddNumberToObject(root, "schema_version", TT_REPORT_SCHEMA_VERSION);
     cJSON *tool = cJSON_AddObjectToObject(root, "tubetree");
     cJSON_AddStringToObject(tool, "version", TT_VERSION_STRING);
     cJSON_AddItemToObject(root, "input", input_json(job));
@@ -181,6 +244,8 @@ static cJSON *report(const tt_job *job, const tt_params *params)
         const char *stage, *key, *text;
         double value;
         tt_job_fact_get(job, i, &stage, &key, &value, &text);
+        char kb[128];
+        key = snake(key, kb, sizeof kb);
         cJSON *g = cJSON_GetObjectItemCaseSensitive(facts, stage);
         if (!g)
             g = cJSON_AddObjectToObject(facts, stage);
@@ -191,8 +256,24 @@ static cJSON *report(const tt_job *job, const tt_params *params)
             cJSON_AddNumberToObject(g, key, value);
     }
     cJSON *w = cJSON_AddArrayToObject(root, "warnings");
-    for (size_t i = 0; i < tt_job_warning_count(job); i++)
-        cJSON_AddItemToArray(w, cJSON_CreateString(tt_job_warning(job, i)));
+    cJSON *wd = cJSON_AddArrayToObject(root, "warning_details");
+    for (size_t i = 0; i < tt_job_warning_count(job); i++) {
+        const char *text = tt_job_warning(job, i), *stage = NULL;
+        cJSON_AddItemToArray(w, cJSON_CreateString(text));
+        for (size_t k = 0; k < tt_job_record_count(job) && !stage; k++) {
+            const tt_stage_record *r = tt_job_record(job, k);
+            if (i >= r->first_warning && i < r->first_warning + r->warnings)
+                stage = r->stage;
+        }
+        cJSON *o = cJSON_CreateObject();
+        cJSON_AddStringToObject(o, "code", warning_code(text));
+        cJSON_AddStringToObject(o, "message", text);
+        if (stage)
+            cJSON_AddStringToObject(o, "stage", stage);
+        else
+            cJSON_AddNullToObject(o, "stage");
+        cJSON_AddItemToArray(wd, o);
+    }
     cJSON *files = cJSON_AddArrayToObject(root, "files");
     for (size_t i = 0; i < tt_job_file_count(job); i++) {
         const char *f = tt_job_file(job, i), *slash = strrchr(f, '/');

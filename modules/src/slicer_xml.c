@@ -1,10 +1,18 @@
-/* The SlicerExecutionModel description of tubetree, generated from the stage
- * parameter tables: 3D Slicer runs `tubetree --xml` and builds its GUI from it.
+/* The SlicerExecutionModel description of tubetree, generated from one
+ * parameter set: the module's inputs and outputs (tt_slicer_params below),
+ * every stage's table and the module's defaults (tt_slicer_defaults) -- the
+ * same set `tubetree --surface ...` (apps/cmd_slicer.c) parses.  3D Slicer
+ * runs `tubetree --xml` and builds its GUI from it.
  *
- * Slicer passes a boolean as a bare flag when checked and omits it otherwise,
- * so a boolean whose default is true is offered negated ("no_prepare",
- * --no-prepare), which the CLI parser understands.  Numbers without a default
- * (automatic values) are not offered: Slicer would always pass a number. */
+ * SlicerExecutionModel's rules (ModuleDescriptionParser): names and
+ * longflags are letters, digits and '_' (not starting with a digit), so
+ * "radius-min" is offered as radius_min (the CLI takes both spellings); a
+ * flag is one character; a parameter has an index or flags, never both.
+ * Slicer passes a boolean as a bare flag when checked and omits it
+ * otherwise, so a boolean that is on by default is offered as its "no_"
+ * form with its own label (off_label).  Numbers without a default (an
+ * automatic value) are offered as text fields left empty: Slicer omits an
+ * empty string, so the program picks the value. */
 #include "tubetree/pipeline.h"
 
 #include <stdarg.h>
@@ -75,74 +83,205 @@ static void put_elem(buf *b, const char *indent, const char *tag, const char *te
     put(b, "</%s>\n", tag);
 }
 
-/* Slicer names are identifiers: '-' -> '_'. */
-static void put_name(buf *b, const char *prefix, const char *name)
+#ifndef TT_DOCUMENTATION_URL
+#define TT_DOCUMENTATION_URL "file:///usr/local/share/doc/tubetree/README.md"
+#endif
+#ifndef TT_LICENSE
+#define TT_LICENSE "No license has been chosen for tubetree yet; ask its maintainers before redistributing it."
+#endif
+
+/* The module's own inputs and outputs (group "io"). */
+const tt_param_def tt_slicer_params[] = {
+    {"input-volume", TT_PARAM_PATH, NULL, 0, 0, NULL,
+     "the CT angiography volume (HU); Slicer passes it as a NRRD file", "CT volume", 0,
+     TT_PARAM_NO_CLI | TT_PARAM_IMAGE | TT_PARAM_POSITIONAL, NULL, NULL},
+    {"surface", TT_PARAM_PATH, NULL, 0, 0, ".vtp",
+     "the vessel surface model to write (a closed quad or triangle surface in LPS mm; the "
+     "file's SPACE field says so)", "Vessel surface", 0, TT_PARAM_OUTPUT | TT_PARAM_MODEL,
+     NULL, NULL},
+    {"centerlines", TT_PARAM_PATH, NULL, 0, 0, ".vtp",
+     "the centerline tree to write: VMTK-style polylines with MaximumInscribedSphereRadius, "
+     "CenterlineIds, TractIds, Blanking, GroupIds and Abscissas", "Centerlines", 0,
+     TT_PARAM_OUTPUT | TT_PARAM_MODEL, NULL, NULL},
+    {"centerline-curves", TT_PARAM_PATH, NULL, 0, 0, ".mrk.json",
+     "the centerline tree as markups curves (one curve per branch, its radius as a "
+     "measurement)", "Centerline curves", 0, TT_PARAM_OUTPUT, NULL, NULL},
+    {"report", TT_PARAM_PATH, NULL, 0, 0, ".json",
+     "report.json: input, parameters, timings, counts, mesh checks and warnings", "Report", 0,
+     TT_PARAM_OUTPUT, NULL, NULL},
+    /* passed by some Slicer versions; not used */
+    {"returnparameterfile", TT_PARAM_PATH, NULL, 0, 0, NULL, "(Slicer) return parameters", NULL,
+     0, TT_PARAM_NO_SLICER, NULL, NULL},
+    {"processinformationaddress", TT_PARAM_STRING, NULL, 0, 0, NULL, "(Slicer) process info",
+     NULL, 0, TT_PARAM_NO_SLICER, NULL, NULL},
+    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0, NULL, NULL},
+};
+
+/* Where the module differs from the stage tables: closed ends (a watertight
+ * model), no preview picture and no DICOM file next to Slicer's outputs. */
+const char *const tt_slicer_defaults[] = {"caps", "true", "preview", "false", "seg", "false", NULL};
+
+tt_status tt_slicer_params_create(tt_context *ctx, tt_params **out)
 {
-    put(b, "      <name>%s", prefix);
-    for (const char *c = name; *c; c++)
-        put(b, "%c", *c == '-' ? '_' : *c);
-    put(b, "</name>\n");
+    tt_params *p = NULL;
+    tt_status st = tt_params_create(ctx, &p);
+    if (!st)
+        st = tt_params_add(ctx, p, "io", tt_slicer_params);
+    if (!st)
+        st = tt_params_add_stages(ctx, p, NULL, NULL);
+    for (const char *const *d = tt_slicer_defaults; !st && d[0]; d += 2)
+        st = tt_params_set(ctx, p, d[0], d[1]);
+    if (st) {
+        tt_params_destroy(p);
+        p = NULL;
+    }
+    *out = p;
+    return st;
 }
 
-static void put_param(buf *b, const tt_param_def *d)
+/* A Slicer identifier: '-' -> '_', with an optional prefix. */
+static void put_ident(buf *b, const char *prefix, const char *name)
 {
-    int negated = d->type == TT_PARAM_BOOL && d->default_value &&
-                  !strcmp(d->default_value, "true");
-    const char *tag = "string";
+    put(b, "%s", prefix);
+    for (const char *c = name; *c; c++)
+        put(b, "%c", *c == '-' ? '_' : *c);
+}
+
+static const char *tag_of(const tt_param_def *d, int automatic)
+{
+    if (automatic)
+        return "string";
     switch (d->type) {
-    case TT_PARAM_BOOL: tag = "boolean"; break;
-    case TT_PARAM_INT: tag = "integer"; break;
-    case TT_PARAM_DOUBLE: tag = "double"; break;
-    case TT_PARAM_STRING: tag = "string"; break;
-    case TT_PARAM_ENUM: tag = "string-enumeration"; break;
-    case TT_PARAM_POINT: tag = "point"; break;
-    case TT_PARAM_PATH: tag = "file"; break;
+    case TT_PARAM_BOOL: return "boolean";
+    case TT_PARAM_INT: return "integer";
+    case TT_PARAM_DOUBLE: return "double";
+    case TT_PARAM_ENUM: return "string-enumeration";
+    case TT_PARAM_POINT: return "point";
+    case TT_PARAM_PATH:
+        return d->flags & TT_PARAM_IMAGE ? "image" : d->flags & TT_PARAM_MODEL ? "geometry" : "file";
+    case TT_PARAM_STRING:
+    default: return "string";
     }
-    if ((d->type == TT_PARAM_INT || d->type == TT_PARAM_DOUBLE || d->type == TT_PARAM_ENUM) &&
-        !d->default_value)
-        return;
+}
+
+static void put_choices(buf *b, const char *c)
+{
+    while (c && *c) {
+        const char *bar = strchr(c, '|');
+        size_t len = bar ? (size_t)(bar - c) : strlen(c);
+        char one[64];
+        snprintf(one, sizeof one, "%.*s", (int)(len < 63 ? len : 63), c);
+        put_elem(b, "      ", "element", one);
+        c = bar ? bar + 1 : NULL;
+    }
+}
+
+/* One parameter; *index counts the positional ones. */
+static void put_param(buf *b, const tt_params *params, const tt_param_def *d, int *index)
+{
+    const char *now = tt_params_text(params, d->name);
+    int negated = d->type == TT_PARAM_BOOL && tt_params_bool(params, d->name);
+    /* an automatic number or choice: an empty text field, omitted by Slicer */
+    int automatic = (d->type == TT_PARAM_INT || d->type == TT_PARAM_DOUBLE ||
+                     d->type == TT_PARAM_ENUM) && !now;
+    const char *tag = tag_of(d, automatic);
+    put(b, "    <%s", tag);
     if (d->type == TT_PARAM_POINT)
-        put(b, "    <point multiple=\"false\" coordinateSystem=\"lps\">\n");
-    else
-        put(b, "    <%s>\n", tag);
-    put_name(b, negated ? "no_" : "", d->name);
-    put(b, "      <longflag>%s%s</longflag>\n", negated ? "no-" : "", d->name);
-    if (d->flag)
-        put(b, "      <flag>%c</flag>\n", d->flag);
-    put(b, "      <label>");
-    if (negated)
-        put(b, "Do not: ");
-    put_text(b, d->label ? d->label : d->name);
-    put(b, "</label>\n");
-    put_elem(b, "      ", "description", d->help ? d->help : "");
-    if (d->type == TT_PARAM_POINT || d->type == TT_PARAM_PATH)
-        put(b, "      <channel>input</channel>\n");
-    if (negated)
-        put_elem(b, "      ", "default", "false");
-    else if (d->default_value && d->type != TT_PARAM_POINT)
-        put_elem(b, "      ", "default", d->default_value);
-    if (d->type == TT_PARAM_ENUM) {
-        const char *c = d->choices;
-        while (c && *c) {
-            const char *bar = strchr(c, '|');
-            size_t len = bar ? (size_t)(bar - c) : strlen(c);
-            char one[64];
-            snprintf(one, sizeof one, "%.*s", (int)(len < 63 ? len : 63), c);
-            put_elem(b, "      ", "element", one);
-            c = bar ? bar + 1 : NULL;
-        }
+        put(b, " multiple=\"false\" coordinateSystem=\"lps\"");
+    else if (d->flags & TT_PARAM_MODEL)
+        put(b, " type=\"model\"");
+    if (d->type == TT_PARAM_PATH && d->choices) {
+        put(b, " fileExtensions=\"");
+        put_text(b, d->choices);
+        put(b, "\"");
     }
-    if ((d->type == TT_PARAM_INT || d->type == TT_PARAM_DOUBLE) && d->min < d->max) {
+    put(b, ">\n      <name>");
+    put_ident(b, negated ? "no_" : "", d->name);
+    put(b, "</name>\n");
+    if (d->flags & TT_PARAM_POSITIONAL) {
+        put(b, "      <index>%d</index>\n", (*index)++);
+    } else {
+        if (d->flag)
+            put(b, "      <flag>%c</flag>\n", d->flag);
+        put(b, "      <longflag>");
+        put_ident(b, negated ? "no_" : "", d->name);
+        put(b, "</longflag>\n");
+    }
+    const char *label = negated ? d->off_label : d->label;
+    const char *help = negated ? d->off_help : d->help;
+    put_elem(b, "      ", "label", label ? label : d->name);
+    put(b, "      <description>");
+    put_text(b, help ? help : "");
+    if (automatic && !strstr(help ? help : "", "automatic"))
+        put(b, " (leave empty: automatic)");
+    else if (automatic)
+        put(b, " -- leave empty for that");
+    if (d->type == TT_PARAM_ENUM && automatic) {
+        put(b, " [");
+        put_text(b, d->choices);
+        put(b, "]");
+    }
+    put(b, "</description>\n");
+    if (d->type == TT_PARAM_POINT || d->type == TT_PARAM_PATH)
+        put(b, "      <channel>%s</channel>\n", d->flags & TT_PARAM_OUTPUT ? "output" : "input");
+    if (d->type == TT_PARAM_BOOL)
+        put_elem(b, "      ", "default", "false"); /* unchecked: the program's default */
+    else if (now && d->type != TT_PARAM_POINT && d->type != TT_PARAM_PATH)
+        put_elem(b, "      ", "default", now);
+    if (d->type == TT_PARAM_ENUM && !automatic)
+        put_choices(b, d->choices);
+    if ((d->type == TT_PARAM_INT || d->type == TT_PARAM_DOUBLE) && !automatic && d->min < d->max) {
         double step = d->type == TT_PARAM_INT ? 1 : (d->max - d->min) / 1000;
         put(b, "      <constraints>\n        <minimum>%.10g</minimum>\n"
                "        <maximum>%.10g</maximum>\n        <step>%.10g</step>\n"
                "      </constraints>\n",
             d->min, d->max, step);
     }
-    put(b, "    </%s>\n", d->type == TT_PARAM_POINT ? "point" : tag);
+    put(b, "    </%s>\n", tag);
 }
 
-tt_status tt_slicer_xml(tt_context *ctx, char **xml)
+static int offered(const tt_param_def *d) { return !(d->flags & TT_PARAM_NO_SLICER); }
+
+/* The groups of a set in order of first appearance: one <parameters> per
+ * group and advanced-ness. */
+static void put_groups(buf *b, const tt_params *params)
+{
+    size_t n = tt_params_count(params);
+    int index = 0;
+    for (size_t i = 0; i < n; i++) {
+        const char *g = tt_params_group(params, i);
+        size_t first = 0;
+        while (first < i && strcmp(tt_params_group(params, first), g))
+            first++;
+        if (first < i)
+            continue; /* the group was written at its first parameter */
+        const tt_stage *stage = tt_stage_find(g);
+        for (int advanced = 0; advanced < 2; advanced++) {
+            int any = 0;
+            for (size_t k = i; k < n; k++) {
+                const tt_param_def *d = tt_params_def(params, k);
+                if (strcmp(tt_params_group(params, k), g) || !offered(d) ||
+                    !!(d->flags & TT_PARAM_ADVANCED) != advanced)
+                    continue;
+                if (!any) {
+                    put(b, "  <parameters%s>\n", advanced ? " advanced=\"true\"" : "");
+                    put(b, "    <label>");
+                    put_text(b, stage ? stage->name : "Input and output");
+                    put(b, "%s</label>\n", advanced ? " (advanced)" : "");
+                    put_elem(b, "    ", "description",
+                             stage ? stage->summary
+                                   : "The CT volume and the models and files to create");
+                    any = 1;
+                }
+                put_param(b, params, d, &index);
+            }
+            if (any)
+                put(b, "  </parameters>\n");
+        }
+    }
+}
+
+tt_status tt_slicer_xml_params(tt_context *ctx, const tt_params *params, char **xml)
 {
     *xml = NULL;
     buf b = {ctx, NULL, 0, 0, 0};
@@ -152,52 +291,15 @@ tt_status tt_slicer_xml(tt_context *ctx, char **xml)
             "smooth, watertight surface model of it (Felkel, Wegenkittl and Buhler, Surface "
             "Models of Tube Trees; Catmull-Clark subdivision), in patient coordinates (LPS "
             "mm).</description>\n");
-    put(&b, "  <version>%s</version>\n  <contributor>tubetree</contributor>\n",
-        TT_VERSION_STRING);
-    put(&b, "  <parameters>\n    <label>Input and output</label>\n"
-            "    <description>The CT volume, where the vessel is, and the models to "
-            "create</description>\n");
-    put(&b, "    <image>\n      <name>inputVolume</name>\n      <label>CT volume</label>\n"
-            "      <channel>input</channel>\n      <index>0</index>\n"
-            "      <description>CT angiography volume (HU)</description>\n    </image>\n");
-    put(&b, "    <geometry type=\"model\">\n      <name>surface</name>\n"
-            "      <longflag>surface</longflag>\n      <label>Vessel surface</label>\n"
-            "      <channel>output</channel>\n"
-            "      <description>The vessel surface model (LPS)</description>\n"
-            "    </geometry>\n");
-    put(&b, "    <geometry type=\"model\">\n      <name>centerlines</name>\n"
-            "      <longflag>centerlines</longflag>\n      <label>Centerlines</label>\n"
-            "      <channel>output</channel>\n"
-            "      <description>The centerline tree as polylines with a radius array "
-            "(LPS)</description>\n    </geometry>\n");
-    put(&b, "    <file fileExtensions=\".json\">\n      <name>report</name>\n"
-            "      <longflag>report</longflag>\n      <label>Report</label>\n"
-            "      <channel>output</channel>\n"
-            "      <description>report.json: input, parameters, timings, counts and mesh "
-            "checks</description>\n    </file>\n");
-    put(&b, "  </parameters>\n");
-
-    for (const tt_stage *const *s = tt_stages(); *s; s++) {
-        for (int advanced = 0; advanced < 2; advanced++) {
-            int any = 0;
-            for (const tt_param_def *d = (*s)->params; d && d->name; d++) {
-                if ((d->flags & TT_PARAM_NO_SLICER) || !!(d->flags & TT_PARAM_ADVANCED) != advanced)
-                    continue;
-                if (!any) {
-                    put(&b, "  <parameters%s>\n    <label>", advanced ? " advanced=\"true\"" : "");
-                    put_text(&b, (*s)->name);
-                    put(&b, "%s</label>\n", advanced ? " (advanced)" : "");
-                    put(&b, "    <description>");
-                    put_text(&b, (*s)->summary);
-                    put(&b, "</description>\n");
-                    any = 1;
-                }
-                put_param(&b, d);
-            }
-            if (any)
-                put(&b, "  </parameters>\n");
-        }
-    }
+    put(&b, "  <version>%s</version>\n", TT_VERSION_STRING);
+    put_elem(&b, "  ", "documentation-url", TT_DOCUMENTATION_URL);
+    put_elem(&b, "  ", "license", TT_LICENSE);
+    put_elem(&b, "  ", "contributor", "The tubetree developers");
+    put_elem(&b, "  ", "acknowledgements",
+             "The tiling follows P. Felkel, R. Wegenkittl and K. Buhler, Surface Models of Tube "
+             "Trees. Built on ITK, VTK, OpenSubdiv, GDCM "
+             "and cJSON.");
+    put_groups(&b, params);
     put(&b, "</executable>\n");
     if (b.failed) {
         tt_free(ctx, b.s);
@@ -205,4 +307,15 @@ tt_status tt_slicer_xml(tt_context *ctx, char **xml)
     }
     *xml = b.s;
     return TT_OK;
+}
+
+tt_status tt_slicer_xml(tt_context *ctx, char **xml)
+{
+    *xml = NULL;
+    tt_params *p = NULL;
+    tt_status st = tt_slicer_params_create(ctx, &p);
+    if (!st)
+        st = tt_slicer_xml_params(ctx, p, xml);
+    tt_params_destroy(p);
+    return st;
 }

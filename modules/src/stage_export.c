@@ -8,26 +8,31 @@
 
 static const tt_param_def params[] = {
     {"space", TT_PARAM_ENUM, "LPS", 0, 0, "LPS|RAS",
-     "coordinate space of the mesh files: LPS (DICOM, ITK) or RAS (3D Slicer's world)",
-     "Space", 0, TT_PARAM_NO_SLICER},
+     "coordinate space of the mesh files, centerlines.vtp and centerlines.mrk.json: LPS "
+     "(DICOM, ITK) or RAS (3D Slicer's world)",
+     "Space", 0, TT_PARAM_NO_SLICER, NULL, NULL},
     {"triangles", TT_PARAM_BOOL, "false", 0, 0, NULL, "write triangles instead of quads",
-     "Triangles", 0, TT_PARAM_NO_SLICER},
+     "Triangles", 0, TT_PARAM_NO_SLICER, NULL, NULL},
     {"ascii", TT_PARAM_BOOL, "false", 0, 0, NULL, "write PLY (and VTK) files as text",
-     "ASCII", 0, TT_PARAM_NO_SLICER},
+     "ASCII", 0, TT_PARAM_NO_SLICER, NULL, NULL},
     {"self-intersections", TT_PARAM_BOOL, "true", 0, 0, NULL,
      "check the surface for self-intersections (in the report)", "Check self-intersections", 0,
-     TT_PARAM_ADVANCED},
+     TT_PARAM_ADVANCED, "Skip the self-intersection check",
+     "do not test the surface for self-intersecting face pairs (faster; the report gives null)"},
     {"preview", TT_PARAM_BOOL, "true", 0, 0, NULL,
      "write preview.png: the surface over a maximum-intensity projection", "Preview", 0,
-     TT_PARAM_NO_SLICER},
+     TT_PARAM_NO_SLICER, "No preview", "do not write preview.png"},
     {"seg", TT_PARAM_BOOL, "true", 0, 0, NULL,
      "write surface-seg.dcm: a DICOM Surface Segmentation of the surface", "DICOM surface", 0,
-     TT_PARAM_NO_SLICER},
+     TT_PARAM_NO_SLICER, "No DICOM surface", "do not write surface-seg.dcm"},
+    {"vtk-version", TT_PARAM_ENUM, "4.2", 0, 0, "4.2|5.1",
+     "legacy .vtk files: DataFile Version 4.2 (read by most software) or 5.1 (VTK 9's own)",
+     "Legacy VTK version", 0, TT_PARAM_NO_SLICER, NULL, NULL},
     {"reproducible", TT_PARAM_BOOL, "false", 0, 0, NULL,
      "UIDs derived from the input instead of random ones (with SOURCE_DATE_EPOCH set, "
      "byte-identical outputs for the same input and options)", "Reproducible", 0,
-     TT_PARAM_ADVANCED},
-    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0},
+     TT_PARAM_ADVANCED, NULL, NULL},
+    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0, NULL, NULL},
 };
 
 static void export_options(const tt_params *p, tt_export_options *opt)
@@ -36,6 +41,7 @@ static void export_options(const tt_params *p, tt_export_options *opt)
     opt->space = tt_params_string(p, "space");
     opt->triangles = tt_params_bool(p, "triangles");
     opt->ascii = tt_params_bool(p, "ascii");
+    opt->vtk_version = tt_params_enum(p, "vtk-version") == 1 ? 51 : 42;
 }
 
 /* dir/name into buf; TT_ERR_IO when it does not fit. */
@@ -77,7 +83,12 @@ static tt_status write_outdir(tt_context *ctx, const tt_params *p, tt_job *job, 
             (st = tt_swc_write(ctx, tree, path, header)) || (st = tt_job_add_file(job, path)))
             return st;
         if ((st = join(ctx, path, sizeof path, dir, TT_OUT_CENTERLINES_VTP)) ||
-            (st = tt_vmtk_write(ctx, tree, path)) || (st = tt_job_add_file(job, path)))
+            (st = tt_vmtk_write_space(ctx, tree, path, opt->space)) ||
+            (st = tt_job_add_file(job, path)))
+            return st;
+        if ((st = join(ctx, path, sizeof path, dir, TT_OUT_CENTERLINES_MRK)) ||
+            (st = tt_markups_write_curves(ctx, tree, path, opt->space)) ||
+            (st = tt_job_add_file(job, path)))
             return st;
     }
     if ((st = tt_job_progress(ctx, job, 0.7)))

@@ -7,29 +7,34 @@
 static const tt_param_def params[] = {
     {"prepare", TT_PARAM_BOOL, "true", 0, 0, NULL,
      "prepare the centerlines before tiling (--no-prepare: tile the cross-sections exactly "
-     "as given, the paper's conformance mode)", "Prepare centerlines", 0, 0},
+     "as given, the paper's conformance mode)", "Prepare centerlines", 0, 0,
+     "Tile centerlines as given",
+     "do not prepare the centerlines: tile the cross-sections exactly as tracked (the paper's "
+     "conformance mode; the surface may self-intersect)"},
     {"spacing-factor", TT_PARAM_DOUBLE, "1", 0.05, 20, NULL,
-     "spacing of cross-sections as a factor of the local diameter", "Spacing factor", 0, 0},
+     "spacing of cross-sections as a factor of the local diameter", "Spacing factor", 0, 0, NULL, NULL},
     {"smooth", TT_PARAM_BOOL, "true", 0, 0, NULL,
      "lightly smooth densely sampled centerlines (sub-voxel noise)", "Smooth", 0,
-     TT_PARAM_ADVANCED},
+     TT_PARAM_ADVANCED, "Do not smooth centerlines",
+     "keep densely sampled centerlines as tracked, without the light smoothing of sub-voxel noise"},
     {"merge-joints", TT_PARAM_BOOL, "true", 0, 0, NULL,
      "merge joints closer to each other than their radii into one n-furcation",
-     "Merge joints", 0, TT_PARAM_ADVANCED},
+     "Merge joints", 0, TT_PARAM_ADVANCED, "Keep close joints apart",
+     "do not merge joints closer than their radii: each stays its own bifurcation"},
     {"verify-rounds", TT_PARAM_INT, "16", 0, 100, NULL,
      "rounds of verification: make the surface, find intersecting face pairs, widen (or "
      "merge, or as a last resort drop a branch at) the joints they sit at, prepare again "
-     "(0: the geometric rules only)", "Verification rounds", 0, TT_PARAM_ADVANCED},
+     "(0: the geometric rules only)", "Verification rounds", 0, TT_PARAM_ADVANCED, NULL, NULL},
     {"units", TT_PARAM_ENUM, "mm", 0, 0, "mm|cm|m",
      "units of a centerline file's coordinates and radii (converted to mm)", "Units", 0,
-     TT_PARAM_NO_SLICER},
+     TT_PARAM_NO_SLICER, NULL, NULL},
     {"radius-array", TT_PARAM_STRING, NULL, 0, 0, NULL,
      "VMTK .vtp input: the point array holding the radius (default "
-     "MaximumInscribedSphereRadius)", "Radius array", 0, TT_PARAM_NO_SLICER},
+     "MaximumInscribedSphereRadius)", "Radius array", 0, TT_PARAM_NO_SLICER, NULL, NULL},
     {"path-tolerance", TT_PARAM_DOUBLE, "0.5", 0.01, 10, NULL,
      "VMTK .vtp input: paths within this many radii of each other share their centerline",
-     "Path tolerance", 0, TT_PARAM_NO_SLICER},
-    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0},
+     "Path tolerance", 0, TT_PARAM_NO_SLICER, NULL, NULL},
+    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0, NULL, NULL},
 };
 
 static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)

@@ -4,13 +4,13 @@
 static const tt_param_def params[] = {
     {"series", TT_PARAM_STRING, NULL, 0, 0, NULL,
      "SeriesInstanceUID to read from a directory holding several series (default: the CT "
-     "series with the most slices)", "Series UID", 0, TT_PARAM_ADVANCED},
+     "series with the most slices)", "Series UID", 0, TT_PARAM_ADVANCED, NULL, NULL},
     {"modality", TT_PARAM_ENUM, "ct", 0, 0, "ct|any",
-     "accept only CT series (ct) or any modality (any)", "Modality", 0, TT_PARAM_ADVANCED},
+     "accept only CT series (ct) or any modality (any)", "Modality", 0, TT_PARAM_ADVANCED, NULL, NULL},
     {"irregular", TT_PARAM_ENUM, "resample", 0, 0, "resample|refuse",
      "series with uneven slice steps, gaps or gantry tilt: resample onto a regular grid "
-     "with a warning, or refuse them", "Irregular series", 0, TT_PARAM_ADVANCED},
-    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0},
+     "with a warning, or refuse them", "Irregular series", 0, TT_PARAM_ADVANCED, NULL, NULL},
+    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0, NULL, NULL},
 };
 
 static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)

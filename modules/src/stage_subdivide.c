@@ -6,13 +6,13 @@
 static const tt_param_def params[] = {
     {"level", TT_PARAM_INT, "2", 0, 10, NULL,
      "Catmull-Clark subdivision level (0: the base mesh; each level has 4 times the quads)",
-     "Subdivision level", 0, 0},
+     "Subdivision level", 0, 0, NULL, NULL},
     {"limit", TT_PARAM_BOOL, "false", 0, 0, NULL,
-     "project the final level onto the limit surface", "Limit surface", 0, TT_PARAM_ADVANCED},
+     "project the final level onto the limit surface", "Limit surface", 0, TT_PARAM_ADVANCED, NULL, NULL},
     {"fit", TT_PARAM_ENUM, "ideal", 0, 0, "ideal|none",
      "fit the surface to the measured radii (ideal) or keep plain Catmull-Clark (none)",
-     "Radius fit", 0, TT_PARAM_ADVANCED},
-    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0},
+     "Radius fit", 0, TT_PARAM_ADVANCED, NULL, NULL},
+    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0, NULL, NULL},
 };
 
 static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)

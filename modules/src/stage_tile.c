@@ -5,11 +5,12 @@
 
 static const tt_param_def params[] = {
     {"caps", TT_PARAM_BOOL, "false", 0, 0, NULL,
-     "close the root and every leaf with one quad (a closed surface)", "Close ends", 0, 0},
+     "close the root and every leaf with one quad (a closed surface)", "Close ends", 0, 0, "Leave ends open",
+     "do not close the root and the leaves: the surface is open at every vessel end"},
     {"straightest", TT_PARAM_ENUM, "direction", 0, 0, "direction|diameter|subtree",
      "which forward child continues a joint's segment: the most aligned (the paper), the "
-     "widest, or the one with the largest sub-tree", "Straightest child", 0, TT_PARAM_ADVANCED},
-    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0},
+     "widest, or the one with the largest sub-tree", "Straightest child", 0, TT_PARAM_ADVANCED, NULL, NULL},
+    {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0, NULL, NULL},
 };
 
 static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)

@@ -33,7 +33,7 @@ namespace {
 
 const char *format_name(tt_vtk_format f)
 {
-    return f == TT_VTK_XML ? "VTK XML" : f == TT_VTK_LEGACY ? "legacy VTK" : "STL";
+    return f == TT_VTK_XML ? "VTK XML" : (f == TT_VTK_LEGACY || f == TT_VTK_LEGACY51) ? "legacy VTK" : "STL";
 }
 
 vtkSmartPointer<vtkPolyData> to_polydata(const tt_mesh *m, const char *space)
@@ -124,10 +124,13 @@ extern "C" tt_status tt_vtk_write(tt_context *ctx, const tt_mesh *mesh, const ch
                 w->SetCompressorTypeToLZ4();
             }
             ok = w->Write() == 1 && w->GetErrorCode() == 0;
-        } else if (format == TT_VTK_LEGACY) {
+        } else if (format == TT_VTK_LEGACY || format == TT_VTK_LEGACY51) {
             vtkNew<vtkPolyDataWriter> w;
             w->SetInputData(pd);
             w->SetFileName(tmp);
+            // VTK 9 writes 5.1 unless told; 4.2 is what other software reads.
+            w->SetFileVersion(format == TT_VTK_LEGACY51 ? vtkDataWriter::VTK_LEGACY_READER_VERSION_5_1
+                                                        : vtkDataWriter::VTK_LEGACY_READER_VERSION_4_2);
             w->SetHeader(header ? header : "tubetree");
             if (ascii)
                 w->SetFileTypeToASCII();

@@ -15,7 +15,8 @@ extern "C" {
 
 typedef enum tt_vtk_format {
     TT_VTK_XML = 0,    /* .vtp */
-    TT_VTK_LEGACY = 1, /* .vtk */
+    TT_VTK_LEGACY = 1, /* .vtk, "DataFile Version 4.2" (what most readers take) */
+    TT_VTK_LEGACY51 = 3, /* .vtk, "DataFile Version 5.1" (VTK 9 only; offsets + connectivity) */
     TT_VTK_STL = 2     /* .stl, binary, triangles only */
 } tt_vtk_format;
 

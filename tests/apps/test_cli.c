@@ -244,8 +244,8 @@ TEST(cli_xml_for_slicer)
     CHECK(x && !strncmp(x, "<?xml", 5));
     CHECK(strstr(x, "<executable>") && strstr(x, "</executable>"));
     CHECK(strstr(x, "coordinateSystem=\"lps\"") && strstr(x, "<longflag>seed</longflag>"));
-    CHECK(strstr(x, "<geometry type=\"model\">"));
-    CHECK(strstr(x, "<longflag>level</longflag>") && strstr(x, "<longflag>no-prepare</longflag>"));
+    CHECK(strstr(x, "<geometry type=\"model\" fileExtensions=\".vtp\">"));
+    CHECK(strstr(x, "<longflag>level</longflag>") && strstr(x, "<longflag>no_prepare</longflag>"));
     free(x);
     if (tt_test_run("command -v xmllint >/dev/null 2>&1") == 0) {
         char cmd[8192];

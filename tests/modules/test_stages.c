@@ -150,9 +150,9 @@ TEST(params_set_checks_type_range_choice)
 TEST(params_parse_args_forms)
 {
     static const tt_param_def own[] = {
-        {"output", TT_PARAM_PATH, NULL, 0, 0, NULL, "out", NULL, 'o', 0},
-        {"quiet", TT_PARAM_BOOL, "false", 0, 0, NULL, "quiet", NULL, 'q', 0},
-        {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0},
+        {"output", TT_PARAM_PATH, NULL, 0, 0, NULL, "out", NULL, 'o', 0, NULL, NULL},
+        {"quiet", TT_PARAM_BOOL, "false", 0, 0, NULL, "quiet", NULL, 'q', 0, NULL, NULL},
+        {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0, NULL, NULL},
     };
     tt_context *ctx = tt_context_create(NULL);
     tt_params *p;
@@ -423,19 +423,21 @@ TEST(slicer_xml_wellformed_lists_parameters)
     CHECK(strstr(xml, "<executable>"));
     CHECK(strstr(xml, "<image>") && strstr(xml, "<index>0</index>"));
     CHECK(strstr(xml, "coordinateSystem=\"lps\""));
-    CHECK(strstr(xml, "<geometry type=\"model\">"));
+    CHECK(strstr(xml, "<geometry type=\"model\" fileExtensions=\".vtp\">"));
     CHECK(strstr(xml, "<longflag>surface</longflag>"));
     /* every Slicer parameter of the tables, booleans defaulting to true negated */
     for (const tt_stage *const *s = tt_stages(); *s; s++)
         for (const tt_param_def *d = (*s)->params; d->name; d++) {
             if (d->flags & TT_PARAM_NO_SLICER)
                 continue;
-            if (!d->default_value && d->type != TT_PARAM_POINT && d->type != TT_PARAM_STRING &&
-                d->type != TT_PARAM_PATH)
-                continue; /* automatic values are not offered */
-            char flag[128];
-            int neg = d->type == TT_PARAM_BOOL && !strcmp(d->default_value, "true");
-            snprintf(flag, sizeof flag, "<longflag>%s%s</longflag>", neg ? "no-" : "", d->name);
+            char flag[128], name[64];
+            snprintf(name, sizeof name, "%s", d->name);
+            for (char *c = name; *c; c++)
+                *c = *c == '-' ? '_' : *c;
+            /* booleans on in the Slicer module are offered as their no_ form */
+            int neg = d->type == TT_PARAM_BOOL &&
+                      (!strcmp(d->default_value, "true") || !strcmp(d->name, "caps"));
+            snprintf(flag, sizeof flag, "<longflag>%s%s</longflag>", neg ? "no_" : "", name);
             CHECK_MSG(strstr(xml, flag), "missing %s", flag);
         }
     CHECK(strstr(xml, "<longflag>level</longflag>"));

@@ -150,6 +150,7 @@ typedef struct tt_export_options {
     int triangles;      /* split quads (.vtp .vtk .obj .ply); .stl/.glb always triangles */
     int ascii;          /* .ply / .vtk / .vtp as text (default binary) */
     const char *comment;/* extra header comment or NULL */
+    int vtk_version;    /* legacy .vtk: 42 = "DataFile Version 4.2" (default), 51 = 5.1 */
 } tt_export_options;
 
 void tt_export_options_default(tt_export_options *opt);
@@ -211,13 +212,21 @@ typedef enum tt_param_type {
 enum {
     TT_PARAM_NO_SLICER = 1u << 0, /* not offered in the Slicer CLI module        */
     TT_PARAM_NO_CLI = 1u << 1,    /* not offered on the command line             */
-    TT_PARAM_ADVANCED = 1u << 2   /* Slicer: in a collapsed "advanced" group     */
+    TT_PARAM_ADVANCED = 1u << 2,  /* Slicer: in a collapsed "advanced" group     */
+    TT_PARAM_OUTPUT = 1u << 3,    /* PATH: a file the program writes (Slicer channel output) */
+    TT_PARAM_MODEL = 1u << 4,     /* PATH: Slicer passes a model node (geometry type=model)  */
+    TT_PARAM_IMAGE = 1u << 5,     /* PATH: Slicer passes an image node (a volume, as NRRD)   */
+    TT_PARAM_POSITIONAL = 1u << 6 /* PATH: the command's positional argument (Slicer index)  */
 };
 
 /* One parameter.  Tables are static arrays terminated by an entry whose name
  * is NULL.  Names are lowercase words joined by '-' ("spacing-factor"); they
  * are the long option (--spacing-factor) and, with '-' -> '_', the Slicer
- * parameter name.  Names are unique across all stages of the registry. */
+ * parameter name and longflag (--spacing_factor: the command line accepts
+ * both spellings, '-' and '_' are the same in option names).  Names are
+ * unique across all stages of the registry.  A boolean whose default is on
+ * is offered to Slicer as its "no_" form (a checkbox that turns it off):
+ * off_label and off_help say what that checkbox does ("Leave ends open"). */
 typedef struct tt_param_def {
     const char *name;
     tt_param_type type;
@@ -228,6 +237,8 @@ typedef struct tt_param_def {
     const char *label;         /* Slicer label ("Spacing factor"); NULL = name    */
     char flag;                 /* short option letter ('o') or 0                  */
     unsigned flags;            /* TT_PARAM_* flags                                */
+    const char *off_label;     /* BOOL on by default: label of --no-NAME ("Keep ends open") */
+    const char *off_help;      /* BOOL on by default: what --no-NAME does           */
 } tt_param_def;
 
 typedef struct tt_job tt_job;
@@ -401,6 +412,32 @@ tt_status tt_pipeline_run(tt_context *ctx, const tt_params *params, const char *
 tt_status tt_vmtk_read(tt_context *ctx, const char *path, const char *radius_array,
                        double tolerance, tt_tree **out);
 tt_status tt_vmtk_write(tt_context *ctx, const tt_tree *tree, const char *path);
+/* The same in a space: "LPS" (as the tree is) or "RAS" (x and y negated,
+ * 3D Slicer's world); the SPACE field names it.  The file is VMTK's layout
+ * after vmtkbranchextractor + vmtkcenterlineattributes: one line cell per
+ * tract (a tree segment on a root -> leaf centerline), point arrays
+ * MaximumInscribedSphereRadius and Abscissas, cell arrays CenterlineIds,
+ * TractIds, Blanking (0) and GroupIds (the segment index: the surface's
+ * SegmentId when the surface was tiled from this tree).  tt_vmtk_read joins
+ * the tracts again and converts RAS back. */
+tt_status tt_vmtk_write_space(tt_context *ctx, const tt_tree *tree, const char *path,
+                              const char *space);
+
+/* 3D Slicer markups (.mrk.json, schema v1.0.3).  Write: one "Curve" per tree
+ * segment (its cross-sections as control points, in `space` "LPS" or "RAS"),
+ * its radii as the measurement "Radius" (mm; value = mean, one value per
+ * control point).  Read: every control point of every markup of the file,
+ * converted to LPS from the coordinateSystem the file declares (LPS when it
+ * declares none); *xyz [3 * *n] tt_alloc'ed. */
+tt_status tt_markups_write_curves(tt_context *ctx, const tt_tree *tree, const char *path,
+                                  const char *space);
+tt_status tt_markups_read_points(tt_context *ctx, const char *path, double **xyz, size_t *n);
+
+/* One 1-component point or cell array of a .vtp file ("GroupIds"), as
+ * doubles (*values [*n] tt_alloc'ed), and its SPACE field (space[8], "" when
+ * it has none; space may be NULL). */
+tt_status tt_vtp_read_array(tt_context *ctx, const char *path, const char *name,
+                            double **values, size_t *n, char space[8]);
 
 /* 1 when path names a centerline file by its extension (.swc .vtp .tre). */
 int tt_is_tree_path(const char *path);

@@ -33,6 +33,7 @@ extern "C" {
 #define TT_OUT_SURFACE_STL "surface.stl"          /* binary STL, "SPACE=..." header      */
 #define TT_OUT_CENTERLINES_VTP "centerlines.vtp"  /* VMTK-style polylines with radii    */
 #define TT_OUT_CENTERLINES_SWC "centerlines.swc"  /* the prepared tree as SWC           */
+#define TT_OUT_CENTERLINES_MRK "centerlines.mrk.json" /* 3D Slicer markups curves      */
 #define TT_OUT_SEGMENTATION "surface-seg.dcm"     /* DICOM Surface Segmentation         */
 #define TT_OUT_REPORT "report.json"               /* see tt_write_report                */
 #define TT_OUT_PREVIEW "preview.png"              /* surface over a MIP of the volume   */
@@ -60,9 +61,19 @@ tt_status tt_write_report(tt_context *ctx, const tt_job *job, const tt_params *p
 tt_status tt_report_json(tt_context *ctx, const tt_job *job, const tt_params *params,
                          char **json);
 
+/* The 3D Slicer CLI module: its own inputs and outputs (the volume by index,
+ * the models and files it writes; group "io"), the defaults in which it
+ * differs from the stage tables (name, value pairs, NULL-terminated), and the
+ * whole parameter set the module takes (io + every stage + those defaults). */
+extern const tt_param_def tt_slicer_params[];
+extern const char *const tt_slicer_defaults[];
+tt_status tt_slicer_params_create(tt_context *ctx, tt_params **out);
+
 /* The SlicerExecutionModel XML description of `tubetree` as a 3D Slicer CLI
- * module, generated from the stage parameter tables (tt_alloc'ed; tt_free). */
+ * module, generated from tt_slicer_params_create's set (tt_alloc'ed; tt_free).
+ * _params: from a given set (its TT_PARAM_NO_SLICER parameters left out). */
 tt_status tt_slicer_xml(tt_context *ctx, char **xml);
+tt_status tt_slicer_xml_params(tt_context *ctx, const tt_params *params, char **xml);
 
 #ifdef __cplusplus
 }
