@@ -15,7 +15,7 @@ static const tt_param_def params[] = {
      "spacing of cross-sections as a factor of the local diameter", "Spacing factor", 0, 0, NULL, NULL},
     {"smooth", TT_PARAM_BOOL, "true", 0, 0, NULL,
      "lightly smooth densely sampled centerlines (sub-voxel noise)", "Smooth", 0,
-     TT_PARAM_ADVANCED, "Do not smooth centerlines",
+     TT_PARAM_ADVANCED, "Keep centerlines unsmoothed",
      "keep densely sampled centerlines as tracked, without the light smoothing of sub-voxel noise"},
     {"merge-joints", TT_PARAM_BOOL, "true", 0, 0, NULL,
      "merge joints closer to each other than their radii into one n-furcation",

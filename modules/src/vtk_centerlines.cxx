@@ -265,6 +265,17 @@ extern "C" tt_status tt_vtp_read_array(tt_context *ctx, const char *path, const 
                     vtkStringArray::SafeDownCast(pd->GetFieldData()->GetAbstractArray("SPACE")))
                 if (sp->GetNumberOfValues() > 0)
                     std::snprintf(space, 8, "%s", sp->GetValue(0).c_str());
+        if (!name) { /* the points as stored */
+            size_t m = (size_t)pd->GetNumberOfPoints();
+            double *v = (double *)tt_calloc(ctx, 3 * (m ? m : 1), sizeof(double));
+            if (!v)
+                return tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", path);
+            for (size_t i = 0; i < m; i++)
+                pd->GetPoint((vtkIdType)i, &v[3 * i]);
+            *values = v;
+            *n = m;
+            return TT_OK;
+        }
         vtkDataArray *a = pd->GetPointData()->GetArray(name);
         if (!a)
             a = pd->GetCellData()->GetArray(name);

@@ -435,7 +435,8 @@ tt_status tt_markups_read_points(tt_context *ctx, const char *path, double **xyz
 
 /* One 1-component point or cell array of a .vtp file ("GroupIds"), as
  * doubles (*values [*n] tt_alloc'ed), and its SPACE field (space[8], "" when
- * it has none; space may be NULL). */
+ * it has none; space may be NULL).  name NULL: the points as stored
+ * (*values [3 * *n], no space conversion). */
 tt_status tt_vtp_read_array(tt_context *ctx, const char *path, const char *name,
                             double **values, size_t *n, char space[8]);
 
