@@ -57,6 +57,7 @@ static const char *warning_code(const char *text)
         {"glTF has its own frame", "space_not_applied"},
         {"Frame of Reference", "seg_new_frame_of_reference"},
         {"no instances", "seg_no_referenced_instances"},
+        {"duplicate points removed", "duplicate_points_removed"},
         {"prepare:", "prepare_repair"},
     };
     for (size_t i = 0; i < sizeof kinds / sizeof kinds[0]; i++)
