@@ -18,11 +18,21 @@
 #include <vtkXMLPolyDataWriter.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <exception>
 #include <string>
 #include <vector>
+
+/* Ids a sort can order (no NaN): hostile files fall back to one path per cell. */
+static bool finite_ids(vtkDataArray *a)
+{
+    for (vtkIdType i = 0; i < a->GetNumberOfTuples(); i++)
+        if (!std::isfinite(a->GetComponent(i, 0)))
+            return false;
+    return true;
+}
 
 static const char *default_array(const char *a) { return a ? a : "MaximumInscribedSphereRadius"; }
 
@@ -83,7 +93,8 @@ extern "C" tt_status tt_vtk_read_lines(tt_context *ctx, const char *path, const 
         if (cid && tid && cid->GetNumberOfComponents() == 1 && tid->GetNumberOfComponents() == 1 &&
             cid->GetNumberOfTuples() == (vtkIdType)cells.size() &&
             tid->GetNumberOfTuples() == (vtkIdType)cells.size() &&
-            pd->GetNumberOfCells() == (vtkIdType)cells.size()) {
+            pd->GetNumberOfCells() == (vtkIdType)cells.size() && finite_ids(cid) &&
+            finite_ids(tid)) {
             std::vector<size_t> order(cells.size());
             for (size_t i = 0; i < order.size(); i++)
                 order[i] = i;
