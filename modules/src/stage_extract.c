@@ -13,9 +13,9 @@ static const tt_param_def params[] = {
      "what the volume holds: an image to track the vessels in, a label image (a vessel "
      "segmentation: centerlines on its medial axis) or a level set (negative inside); auto: "
      "integer voxels with at most 256 values, 0 among them, are a label image", "Input kind", 0,
-     0},
+     0, NULL, NULL},
     {"label", TT_PARAM_INT, "0", 0, 1000000, NULL,
-     "the label of a label image to use (0: every non-zero voxel)", "Label", 0, 0},
+     "the label of a label image to use (0: every non-zero voxel)", "Label", 0, 0, NULL, NULL},
     {"seed", TT_PARAM_POINT, NULL, 0, 0, NULL,
      "a point inside the vessel to start from, x,y,z in LPS mm (default: the largest bright "
      "tubular structure)", "Seed point", 0, 0, NULL, NULL},
