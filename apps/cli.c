@@ -259,6 +259,30 @@ tt_status cli_write_tree(tt_context *ctx, const tt_tree *tree, const char *path,
                     path, dot);
 }
 
+/* Preparation's removals and the pairs it left (main vessels are kept). */
+static void summary_prepare(FILE *f, const tt_job *job)
+{
+    double removed = 0, leaves = 0, left = 0, kept = 0;
+    int any = 0;
+    for (size_t i = 0; i < tt_job_fact_count(job); i++) {
+        const char *stage, *key, *text;
+        double v;
+        tt_job_fact_get(job, i, &stage, &key, &v, &text);
+        if (text || strcmp(stage, "prepare"))
+            continue;
+        any = 1;
+        if (!strcmp(key, "branches_removed")) removed = v;
+        else if (!strcmp(key, "short_leaves_removed")) leaves = v;
+        else if (!strcmp(key, "self_intersections_left")) left = v;
+        else if (!strcmp(key, "branches_kept")) kept = v;
+    }
+    if (any)
+        fprintf(f, "prepare: %.0f branch%s and %.0f short lea%s removed, %.0f face pair%s left "
+                "(%.0f main vessel%s kept with pairs)\n", removed, removed == 1 ? "" : "es",
+                leaves, leaves == 1 ? "f" : "ves", left, left == 1 ? "" : "s", kept,
+                kept == 1 ? "" : "s");
+}
+
 void cli_summary(FILE *f, const tt_job *job, const char *outdir, double seconds)
 {
     const tt_tile_stats *ts = tt_job_tile_stats(job);
@@ -290,6 +314,7 @@ void cli_summary(FILE *f, const tt_job *job, const char *outdir, double seconds)
                     r->self_intersections == 1 ? "" : "s");
         fputc('\n', f);
     }
+    summary_prepare(f, job);
     if (tt_job_warning_count(job))
         fprintf(f, "warnings: %zu (see report.json)\n", tt_job_warning_count(job));
 }

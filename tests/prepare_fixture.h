@@ -40,6 +40,17 @@ static inline tt_tree *with_radius_jumps(tt_context *ctx, const tt_tree *t)
  * children per joint, branch angles up to 150 degrees, 25 degrees of bend
  * per slab; every other one with radius jumps.  Only trees that meet the
  * preconditions (tt_prepare_precondition_violations == 0) are used. */
+/* The clean-by-removal policy of the guarantee tests: no branch is a main
+ * vessel by its radius (only roots are never removed), so the verification
+ * may remove any other branch to end the pairs.  The default keeps every
+ * branch of >= 2 mm or >= 0.5 x its parent and reports the pairs left
+ * (test_prepare_keep.c). */
+static inline void removal_policy(tt_prepare_options *o)
+{
+    o->keep_radius_mm = 0;
+    o->keep_ratio = 0;
+}
+
 static inline tt_tree *guarantee_tree(tt_context *ctx, uint64_t seed)
 {
     tt_random_tree_options ro;

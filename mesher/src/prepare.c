@@ -30,6 +30,9 @@ void tt_prepare_options_default(tt_prepare_options *o)
     o->bend_tolerance = 0.02;
     o->parallel_deg = 15.0;
     o->verify_rounds = 16;
+    o->keep_radius_mm = 2.0;
+    o->keep_ratio = 0.5;
+    o->keep_radius_tolerance = 0.15;
     o->ring_scale = 1.0;
 }
 
@@ -51,6 +54,19 @@ static tt_status check_options(tt_context *ctx, const tt_prepare_options *o)
     if (o->verify_rounds < 0 || o->verify_rounds > 100)
         return tt_error(ctx, TT_ERR_INVALID, "prepare: verify_rounds %d is outside [0, 100]",
                         o->verify_rounds);
+    if (!(o->keep_radius_mm >= 0 && o->keep_radius_mm <= 1e6))
+        return tt_error(ctx, TT_ERR_INVALID, "prepare: keep_radius_mm %g is outside [0, 1e6]",
+                        o->keep_radius_mm);
+    if (!(o->keep_ratio >= 0 && o->keep_ratio <= 10))
+        return tt_error(ctx, TT_ERR_INVALID, "prepare: keep_ratio %g is outside [0, 10]",
+                        o->keep_ratio);
+    if (!(o->keep_radius_tolerance >= 0 && o->keep_radius_tolerance <= 0.5))
+        return tt_error(ctx, TT_ERR_INVALID,
+                        "prepare: keep_radius_tolerance %g is outside [0, 0.5]",
+                        o->keep_radius_tolerance);
+    if (o->has_keep_point && !(isfinite(o->keep_point[0]) && isfinite(o->keep_point[1]) &&
+                               isfinite(o->keep_point[2])))
+        return tt_error(ctx, TT_ERR_INVALID, "prepare: keep_point is not finite");
     if (!(o->parallel_deg >= 0 && o->parallel_deg <= 90))
         return tt_error(ctx, TT_ERR_INVALID, "prepare: parallel_deg %g is outside [0, 90]",
                         o->parallel_deg);
@@ -68,6 +84,8 @@ static void work_free(pp_work *w)
     tt_free(w->ctx, w->first_child);
     tt_free(w->ctx, w->next_sib);
     tt_free(w->ctx, w->wmap);
+    tt_free(w->ctx, w->keep);
+    tt_free(w->ctx, w->kept_bad);
 }
 
 static tt_status load(pp_work *w, const tt_tree *t)
@@ -155,10 +173,12 @@ static tt_status join_chains(pp_work *w)
 static tt_status merge_and_drop(pp_work *w, int *changed)
 {
     *changed = 0;
+    tt_status st = pp_mark_keep(w);
+    if (st)
+        return st;
     char *touched = tt_calloc(w->ctx, w->n ? w->n : 1, 1);
     if (!touched)
         return tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory");
-    tt_status st = TT_OK;
     for (size_t s = 0; s < w->n && !st; s++) {
         pp_seg *g = &w->s[s];
         if (!g->alive || g->parent < 0 || touched[g->parent] || touched[s])
@@ -166,7 +186,13 @@ static tt_status merge_and_drop(pp_work *w, int *changed)
         double L = pp_length(g->p, g->n);
         int leaf = w->first_child[s] < 0;
         if (leaf) {
-            if (isinf(g->t0)) {
+            /* a main vessel stays (resampled below) unless it is a stub
+             * inside its parent's tube (no longer than the joint's radius) */
+            if (isinf(g->t0) && (!w->keep[s] || L <= g->p[0].r)) {
+                tt_warn(w->ctx,
+                        "prepare: removed the short leaf leaving (%.1f, %.1f, %.1f) mm, radius "
+                        "%.2f mm, %.1f mm long (inside its joint's clearance)",
+                        g->p[0].c[0], g->p[0].c[1], g->p[0].c[2], pp_branch_radius(g), L);
                 g->alive = 0;
                 w->st->short_leaves_removed++;
                 touched[s] = 1;
@@ -200,6 +226,21 @@ static tt_status merge_and_drop(pp_work *w, int *changed)
     if (*changed)
         pp_children(w);
     return st;
+}
+
+/* A kept branch's first sections thinned by g->shrink (pp_verify), fading
+ * out over two of its radii of arc length from the joint. */
+static void thin_start(pp_seg *g)
+{
+    double r = g->nq > 1 ? g->q[1].r : g->q[0].r, acc = 0;
+    for (size_t k = 1; k < g->nq; k++) {
+        const double *a = g->q[k - 1].c, *b = g->q[k].c;
+        acc += sqrt((b[0] - a[0]) * (b[0] - a[0]) + (b[1] - a[1]) * (b[1] - a[1]) +
+                    (b[2] - a[2]) * (b[2] - a[2]));
+        if (acc >= 2.0 * r)
+            break;
+        g->q[k].r *= 1.0 - g->shrink * (1.0 - acc / (2.0 * r));
+    }
 }
 
 /* The tree of the alive working segments, parents first (breadth-first from
@@ -241,6 +282,8 @@ static tt_status build(pp_work *w, int dense, tt_tree **out)
                     g->q[0] = w->s[g->parent].q[w->s[g->parent].nq - 1];
                 w->st->radius_jumps +=
                     pp_clamp_radius(g->q, g->nq, w->opt->max_radius_slope, g->parent >= 0);
+                if (g->parent >= 0 && g->shrink > 0)
+                    thin_start(g);
             }
             if (dense && nq < 2) {
                 st = tt_error(w->ctx, TT_ERR_INTERNAL, "prepare: segment %d has %zu sections",
@@ -273,6 +316,23 @@ done:
     }
     *out = t;
     return TT_OK;
+}
+
+/* One warning per main vessel left with face pairs it takes part in. */
+static void warn_kept(pp_work *w)
+{
+    for (size_t s = 0; s < w->n && s < w->nkeep; s++) {
+        const pp_seg *g = &w->s[s];
+        if (!w->kept_bad[s] || !g->alive)
+            continue;
+        w->st->branches_kept++;
+        tt_warn(w->ctx,
+                "prepare: kept the %s at (%.1f, %.1f, %.1f) mm, radius %.2f mm, although its "
+                "surface still intersects itself there (a main vessel is never removed: "
+                "--keep-radius, --keep-ratio)",
+                g->parent < 0 ? "root vessel starting" : "branch leaving", g->p[0].c[0],
+                g->p[0].c[1], g->p[0].c[2], pp_branch_radius(g));
+    }
 }
 
 static size_t points_before(const tt_section *p, size_t n, double t)
@@ -357,6 +417,7 @@ tt_status tt_prepare_with_target(tt_context *ctx, const tt_tree *in,
      * joints they sit at) and redo 3-6 until clean or verify_rounds ran */
     const tt_prepare_stats before = local;
     int warned_short_root = 0;
+
     for (int round = 0;; round++) {
         local.child_sections_skipped = before.child_sections_skipped;
         local.bend_sections_added = before.bend_sections_added;
@@ -391,6 +452,8 @@ tt_status tt_prepare_with_target(tt_context *ctx, const tt_tree *in,
                     tt_warn(ctx, "prepare: root segment %zu is shorter than its joint's clearance",
                             i);
             }
+            if (isinf(g->t0)) /* a main vessel's leaf inside its joint's clearance, kept */
+                g->t0 = 0.5 * pp_length(g->p, g->n);
             if ((st = pp_resample(&w, g)))
                 goto done;
         }
@@ -408,8 +471,8 @@ tt_status tt_prepare_with_target(tt_context *ctx, const tt_tree *in,
             tree_collapses(*out))
             break;
         /* 7: verify */
-        size_t pairs = 0, marked = 0, foreign = 0;
-        if ((st = pp_verify(&w, *out, drop_only, &pairs, &marked, &foreign))) {
+        size_t pairs = 0, marked = 0, foreign = 0, kept = 0;
+        if ((st = pp_verify(&w, *out, drop_only, &pairs, &marked, &foreign, &kept))) {
             tt_tree_destroy(*out);
             *out = NULL;
             goto done;
@@ -417,6 +480,7 @@ tt_status tt_prepare_with_target(tt_context *ctx, const tt_tree *in,
         local.verify_rounds = (size_t)round + 1;
         local.self_intersections_left = pairs;
         local.self_intersections_foreign = foreign;
+        local.kept_pairs_left = kept;
         if (!pairs || !marked)
             break;
         if (!drop_only)
@@ -440,6 +504,7 @@ tt_status tt_prepare_with_target(tt_context *ctx, const tt_tree *in,
             goto done;
         }
     }
+    warn_kept(&w);
     local.segments_out = tt_tree_segment_count(*out);
     local.sections_out = tt_tree_section_count(*out);
     {
@@ -455,7 +520,9 @@ tt_status tt_prepare_with_target(tt_context *ctx, const tt_tree *in,
             {"slabs whose cross-sections still cross", local.crossing_unresolved},
             {"joints widened against self-intersections", local.joints_widened},
             {"branches removed against self-intersections", local.branches_removed},
+            {"thinning steps on kept branches' first sections", local.radii_lowered},
             {"self-intersecting face pairs left", local.self_intersections_left},
+            {"of them between main vessels, kept rather than removed", local.kept_pairs_left},
             {"of them between branches that meet at no joint there (crossing or touching "
              "vessels: not repaired)", local.self_intersections_foreign},
         };

@@ -20,6 +20,8 @@ typedef struct pp_seg {
     int widened;      /* times pp_verify widened its end joint */
     int force_merge;  /* pp_verify: merge it into its start joint even if pinned */
     int no_reattach;  /* a child of a force-merged joint: pp_reattach_parallel leaves it */
+    double shrink;    /* pp_verify: its first sections thinned by this share (kept branch) */
+    int keep_tries;   /* pp_verify: repairs spent on its joint beyond MAX_WIDEN (kept branch) */
     double t0, t1;  /* clear arc length after the start joint / before the end joint */
     tt_section *q;  /* resampled sections */
     size_t nq, capq;
@@ -34,6 +36,9 @@ typedef struct pp_work {
     int32_t *first_child, *next_sib; /* of alive segments, rebuilt by pp_children */
     int32_t *wmap; /* segment of the built tree -> working segment (set by build) */
     size_t nwmap;
+    char *keep; /* pp_mark_keep: 1 = never removed (a main vessel, see tt_prepare_options) */
+    char *kept_bad; /* pp_verify: main vessels taking part in pairs between main vessels */
+    size_t nkeep;   /* size of keep and kept_bad (w->n grows when branches are re-attached) */
 } pp_work;
 
 /* prepare_poly.c: one polyline at a time */
@@ -64,8 +69,18 @@ tt_status pp_uncross(pp_work *w);
  * drop_only: no widening or merging; of every pair the branch that is not
  * the root (the smaller subtree when neither is) is removed — the finish
  * once the verification rounds are spent, which ends clean because every
- * round removes at least one branch or stops (*marked = 0). */
+ * round removes at least one branch or stops (*marked = 0).  Main vessels
+ * (pp_mark_keep) are never removed: their joints are widened further and
+ * their first sections thinned (keep_repair); *kept = pairs between two
+ * main vessels, whose branches are flagged in w->kept_bad. */
+/* prepare_verify.c: w->keep[s] = 1 for the main vessels (roots, the segment
+ * nearest opt->keep_point, branches at least keep_radius_mm or keep_ratio x
+ * their parent wide) and their ancestors. */
+tt_status pp_mark_keep(pp_work *w);
+/* A branch's radius: the mean of its own sections (p[1..n-1]). */
+double pp_branch_radius(const pp_seg *g);
+
 tt_status pp_verify(pp_work *w, const tt_tree *built, int drop_only, size_t *pairs,
-                    size_t *marked, size_t *foreign);
+                    size_t *marked, size_t *foreign, size_t *kept);
 
 #endif

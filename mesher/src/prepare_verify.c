@@ -28,6 +28,81 @@
  * charged to a joint. */
 #define JOINT_REACH 8.0
 #define MAX_WIDEN 3
+/* A joint whose folding children are all main vessels (pp_mark_keep) is
+ * widened up to this many times, then those children's first sections are
+ * thinned in KEEP_THIN_STEPS steps up to keep_radius_tolerance. */
+#define MAX_WIDEN_KEEP 6
+#define KEEP_THIN_STEPS 3
+
+double pp_branch_radius(const pp_seg *g)
+{
+    double sum = 0;
+    for (size_t k = 1; k < g->n; k++)
+        sum += g->p[k].r;
+    return g->n > 1 ? sum / (double)(g->n - 1) : g->p[0].r;
+}
+
+/* Distance from x to the tube of slab a-b (centre line minus radius). */
+static double slab_dist(const double x[3], const tt_section *a, const tt_section *b)
+{
+    double ab[3], ax[3];
+    v3_sub(b->c, a->c, ab);
+    v3_sub(x, a->c, ax);
+    double L2 = v3_norm2(ab), t = L2 > 0 ? v3_dot(ax, ab) / L2 : 0;
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
+    double d[3] = {ax[0] - t * ab[0], ax[1] - t * ab[1], ax[2] - t * ab[2]};
+    return sqrt(v3_norm2(d)) - (a->r + t * (b->r - a->r));
+}
+
+tt_status pp_mark_keep(pp_work *w)
+{
+    if (w->nkeep < w->n || !w->keep) {
+        size_t n = w->n ? w->n : 1;
+        char *k = tt_realloc(w->ctx, w->keep, n), *b = k ? tt_realloc(w->ctx, w->kept_bad, n) : NULL;
+        if (k)
+            w->keep = k;
+        if (b) {
+            memset(b + w->nkeep, 0, n - w->nkeep);
+            w->kept_bad = b;
+            w->nkeep = n;
+        }
+        if (!k || !b)
+            return tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory");
+    }
+    memset(w->keep, 0, w->nkeep);
+    const tt_prepare_options *o = w->opt;
+    int32_t near = -1;
+    double best = INFINITY;
+    for (size_t s = 0; s < w->n; s++) {
+        const pp_seg *g = &w->s[s];
+        if (!g->alive)
+            continue;
+        if (o->has_keep_point)
+            for (size_t k = 0; k + 1 < g->n; k++) {
+                double d = slab_dist(o->keep_point, &g->p[k], &g->p[k + 1]);
+                if (d < best) {
+                    best = d;
+                    near = (int32_t)s;
+                }
+            }
+        if (g->parent < 0) {
+            w->keep[s] = 1;
+            continue;
+        }
+        double r = pp_branch_radius(g);
+        if ((o->keep_radius_mm > 0 && r >= o->keep_radius_mm) ||
+            (o->keep_ratio > 0 && r >= o->keep_ratio * g->p[0].r))
+            w->keep[s] = 1;
+    }
+    if (near >= 0)
+        w->keep[near] = 1;
+    /* ancestors: removing one removes the main vessel with it (parents
+     * have smaller indices, so one pass from the end sees children first) */
+    for (size_t s = w->n; s-- > 0;)
+        if (w->keep[s] && w->s[s].alive && w->s[s].parent >= 0)
+            w->keep[w->s[s].parent] = 1;
+    return TT_OK;
+}
 
 static void face_centroid(const tt_mesh *m, size_t f, double c[3])
 {
@@ -122,17 +197,20 @@ static size_t subtree_size(const pp_work *w, int32_t c, int32_t *stack)
 }
 
 /* The child of joint s to drop: the smallest subtree among the children
- * taking part in its pairs (bad & 2), else among all. */
-static int32_t drop_choice(pp_work *w, int32_t s, const char *bad)
+ * taking part in its pairs (bad & 2), else (passes 2) among all; never a
+ * main vessel (-1: none). */
+static int32_t drop_choice(pp_work *w, int32_t s, const char *bad, int passes)
 {
     int32_t *stack = tt_alloc(w->ctx, (w->n ? w->n : 1) * sizeof *stack);
     if (!stack)
         return -1;
     int32_t best = -1;
     size_t bsize = SIZE_MAX;
-    for (int pass = 0; pass < 2 && best < 0; pass++)
+    /* only a child taking part (pass 0) or, when none does, any (pass 1);
+     * never a main vessel */
+    for (int pass = 0; pass < passes && best < 0; pass++)
         for (int32_t c = w->first_child[s]; c >= 0; c = w->next_sib[c]) {
-            if (pass == 0 && !(bad[c] & 2))
+            if ((pass == 0 && !(bad[c] & 2)) || w->keep[c])
                 continue;
             size_t z = subtree_size(w, c, stack);
             if (z < bsize) {
@@ -172,11 +250,11 @@ static tt_status drop_subtree(pp_work *w, int32_t c)
 }
 
 /* Of working segments wa and wb, the one whose subtree is smaller, never a
- * root (-1: both are roots). */
+ * main vessel (w->keep: roots among them; -1: both are). */
 static int32_t smaller_branch(pp_work *w, int32_t wa, int32_t wb, int32_t *stack)
 {
-    size_t za = w->s[wa].parent >= 0 ? subtree_size(w, wa, stack) : SIZE_MAX;
-    size_t zb = w->s[wb].parent >= 0 ? subtree_size(w, wb, stack) : SIZE_MAX;
+    size_t za = !w->keep[wa] ? subtree_size(w, wa, stack) : SIZE_MAX;
+    size_t zb = !w->keep[wb] ? subtree_size(w, wb, stack) : SIZE_MAX;
     if (za == SIZE_MAX && zb == SIZE_MAX)
         return -1;
     return za <= zb ? wa : wb;
@@ -194,18 +272,71 @@ static int32_t pair_victim(pp_work *w, const tt_tree *built, int32_t a, int32_t 
         return -1;
     const tt_segment *sg = tt_tree_segments(built);
     if (wa == wb)
-        return w->s[wa].parent >= 0 ? wa : -1;
+        return !w->keep[wa] ? wa : -1;
     if (sg[a].parent == b)
-        return wa;
+        return !w->keep[wa] ? wa : -1;
     if (sg[b].parent == a)
-        return wb;
+        return !w->keep[wb] ? wb : -1;
     return smaller_branch(w, wa, wb, stack);
 }
 
-tt_status pp_verify(pp_work *w, const tt_tree *built, int drop_only, size_t *pairs,
-                    size_t *marked, size_t *foreign)
+/* Joint s folds and every child taking part is a main vessel: widen it
+ * again (up to MAX_WIDEN_KEEP), then thin those children's first sections
+ * a step more (up to keep_radius_tolerance).  0: nothing left to try. */
+static int keep_repair(pp_work *w, int32_t s, const char *bad)
 {
-    *pairs = *marked = *foreign = 0;
+    pp_seg *g = &w->s[s];
+    if (g->widened < MAX_WIDEN_KEEP) {
+        g->clear_mul = (g->clear_mul > 0 ? g->clear_mul : 1.0) * 1.5;
+        g->widened++;
+        return 1;
+    }
+    const double tol = w->opt->keep_radius_tolerance, step = tol / KEEP_THIN_STEPS;
+    int any = 0, changed = 0;
+    for (int pass = 0; pass < 2 && !any; pass++)
+        for (int32_t c = w->first_child[s]; c >= 0; c = w->next_sib[c]) {
+            if (pass == 0 && !(bad[c] & 2))
+                continue;
+            any = 1;
+            pp_seg *h = &w->s[c];
+            if (step > 0 && h->shrink < tol - 1e-12) {
+                h->shrink = fmin(tol, h->shrink + step);
+                w->st->radii_lowered++;
+                changed = 1;
+            }
+        }
+    return changed;
+}
+
+/* Mark (kept_bad) the main vessels taking part in pairs no removal may end
+ * (both faces' branches are main vessels); returns the number of such pairs. */
+static size_t kept_pairs(pp_work *w, const tt_mesh *m, const uint32_t *pr, size_t n,
+                         char *kept_bad)
+{
+    size_t k = 0;
+    for (size_t i = 0; i < n; i++) {
+        int32_t a = m->face_segment[pr[2 * i]], b = m->face_segment[pr[2 * i + 1]];
+        if (a < 0 || b < 0 || (size_t)a >= w->nwmap || (size_t)b >= w->nwmap)
+            continue;
+        int32_t wa = w->wmap[a], wb = w->wmap[b];
+        if (!w->keep[wa] || !w->keep[wb])
+            continue;
+        k++;
+        kept_bad[w->s[wa].parent >= 0 ? wa : wb] = 1;
+        if (w->s[wb].parent >= 0)
+            kept_bad[wb] = 1;
+    }
+    return k;
+}
+
+tt_status pp_verify(pp_work *w, const tt_tree *built, int drop_only, size_t *pairs,
+                    size_t *marked, size_t *foreign, size_t *kept)
+{
+    *pairs = *marked = *foreign = *kept = 0;
+    tt_status st0 = pp_mark_keep(w);
+    if (st0)
+        return st0;
+    memset(w->kept_bad, 0, w->nkeep);
     tt_mesh m;
     tt_mesh_init(&m);
     tt_status st = make_surface(w, built, &m);
@@ -236,6 +367,7 @@ tt_status pp_verify(pp_work *w, const tt_tree *built, int drop_only, size_t *pai
         goto done;
     }
     *pairs = n;
+    *kept = kept_pairs(w, &m, pr, n < maxp ? n : maxp, w->kept_bad);
     const tt_segment *sg = tt_tree_segments(built);
     if (drop_only) {
         for (size_t i = 0; i < n && i < maxp && !st; i++) {
@@ -280,7 +412,16 @@ tt_status pp_verify(pp_work *w, const tt_tree *built, int drop_only, size_t *pai
             g->widened++;
             (*marked)++;
         } else {
-            int32_t c = drop_choice(w, (int32_t)s, bad);
+            /* a thin child taking part goes; where only main vessels take
+             * part they are repaired further, and only when nothing is left
+             * to try there does a thin child not taking part go */
+            int32_t c = drop_choice(w, (int32_t)s, bad, 1);
+            if (c < 0 && keep_repair(w, (int32_t)s, bad)) {
+                (*marked)++;
+                continue;
+            }
+            if (c < 0)
+                c = drop_choice(w, (int32_t)s, bad, 2);
             if (c >= 0 && (st = drop_subtree(w, c)))
                 goto done;
             if (c >= 0)

@@ -25,6 +25,17 @@ static const tt_param_def params[] = {
      "rounds of verification: make the surface, find intersecting face pairs, widen (or "
      "merge, or as a last resort drop a branch at) the joints they sit at, prepare again "
      "(0: the geometric rules only)", "Verification rounds", 0, TT_PARAM_ADVANCED, NULL, NULL},
+    {"keep-radius", TT_PARAM_DOUBLE, "2", 0, 1e6, NULL,
+     "a branch at least this wide (mm, mean radius) is a main vessel: never removed against "
+     "self-intersections, its joint repaired or its pairs left and reported (0: off)",
+     "Main vessel radius", 0, TT_PARAM_ADVANCED, NULL, NULL},
+    {"keep-ratio", TT_PARAM_DOUBLE, "0.5", 0, 10, NULL,
+     "a branch at least this share of its parent's radius is a main vessel (0: off); roots "
+     "and the seed's segment always are", "Main vessel ratio", 0, TT_PARAM_ADVANCED, NULL, NULL},
+    {"keep-tolerance", TT_PARAM_DOUBLE, "0.15", 0, 0.5, NULL,
+     "a main vessel's first sections (two radii from its joint) may be thinned by up to this "
+     "share of the radius to end self-intersections there", "Main vessel thinning", 0,
+     TT_PARAM_ADVANCED, NULL, NULL},
     {"units", TT_PARAM_ENUM, "mm", 0, 0, "mm|cm|m",
      "units of a centerline file's coordinates and radii (converted to mm)", "Units", 0,
      TT_PARAM_NO_SLICER, NULL, NULL},
@@ -36,6 +47,24 @@ static const tt_param_def params[] = {
      "Path tolerance", 0, TT_PARAM_NO_SLICER, NULL, NULL},
     {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0, NULL, NULL},
 };
+
+/* The extraction's seed (its facts seed_l/p/s, LPS mm): 1 when the job has it. */
+static int extraction_seed(const tt_job *job, double seed[3])
+{
+    static const char *keys[3] = {"seed_l", "seed_p", "seed_s"};
+    int found = 0;
+    for (size_t i = 0; i < tt_job_fact_count(job); i++) {
+        const char *stage, *key, *text;
+        double v;
+        tt_job_fact_get(job, i, &stage, &key, &v, &text);
+        for (int k = 0; k < 3; k++)
+            if (!text && !strcmp(stage, "extract") && !strcmp(key, keys[k])) {
+                seed[k] = v;
+                found |= 1 << k;
+            }
+    }
+    return found == 7;
+}
 
 static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
 {
@@ -50,6 +79,10 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
     tt_opt_bool_(p, "smooth", &opt.smoothing);
     tt_opt_bool_(p, "merge-joints", &opt.merge_joints);
     tt_opt_int_(p, "verify-rounds", &opt.verify_rounds);
+    tt_opt_double_(p, "keep-radius", &opt.keep_radius_mm);
+    tt_opt_double_(p, "keep-ratio", &opt.keep_ratio);
+    tt_opt_double_(p, "keep-tolerance", &opt.keep_radius_tolerance);
+    opt.has_keep_point = extraction_seed(job, opt.keep_point); /* its segment stays */
     /* verify the surface the pipeline outputs: subdivided when level > 0
      * (the subdivide stage's level and limit), else the base mesh */
     tt_subdivide_options so;
@@ -86,6 +119,9 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
     tt_job_fact(job, "joints_widened", (double)s.joints_widened);
     tt_job_fact(job, "branches_removed", (double)s.branches_removed);
     tt_job_fact(job, "self_intersections_left", (double)s.self_intersections_left);
+    tt_job_fact(job, "branches_kept", (double)s.branches_kept);
+    tt_job_fact(job, "kept_pairs_left", (double)s.kept_pairs_left);
+    tt_job_fact(job, "radii_lowered", (double)s.radii_lowered);
     return TT_OK;
 }
 

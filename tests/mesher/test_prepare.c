@@ -328,7 +328,10 @@ TEST(prepare_random_trees_fewer_self_intersections)
         raw_total += tile_selfint(ctx, t, &ok);
         CHECK(ok);
         tt_prepare_stats st;
-        CHECK_OK(ctx, tt_prepare(ctx, t, NULL, &p, &st));
+        tt_prepare_options ro;
+        tt_prepare_options_default(&ro);
+        removal_policy(&ro);
+        CHECK_OK(ctx, tt_prepare(ctx, t, &ro, &p, &st));
         tt_mesh m;
         tt_mesh_init(&m);
         tt_tile_options to;
@@ -403,7 +406,10 @@ TEST(prepare_random_trees_clean_at_level0)
             continue;
         used++;
         tt_prepare_stats st, st0;
-        CHECK_OK(ctx, tt_prepare(ctx, t, NULL, &p, &st));
+        tt_prepare_options ro;
+        tt_prepare_options_default(&ro);
+        removal_policy(&ro);
+        CHECK_OK(ctx, tt_prepare(ctx, t, &ro, &p, &st));
         int ok;
         size_t n = tile_selfint(ctx, p, &ok);
         CHECK(ok);
@@ -447,6 +453,7 @@ TEST(prepare_spent_rounds_finish_clean)
         CHECK_OK(ctx, stress_tree(ctx, seed, &t));
         tt_prepare_options o;
         tt_prepare_options_default(&o);
+        removal_policy(&o);
         o.verify_rounds = 1;
         tt_prepare_stats st;
         CHECK_OK(ctx, tt_prepare(ctx, t, &o, &p, &st));

@@ -134,7 +134,10 @@ TEST(fit_target_random_trees_clean_at_level2)
             continue;
         used++;
         tt_prepare_stats ps;
-        CHECK_OK(ctx, tt_prepare_for_surface(ctx, t, NULL, &so, &pt, &fit, &ps));
+        tt_prepare_options ro;
+        tt_prepare_options_default(&ro);
+        removal_policy(&ro);
+        CHECK_OK(ctx, tt_prepare_for_surface(ctx, t, &ro, &so, &pt, &fit, &ps));
         CHECK_EQ(ps.self_intersections_left, 0);
         tt_mesh base, m;
         tt_mesh_init(&base);
@@ -203,7 +206,14 @@ TEST(fit_target_crowded_random_trees_tube_mean)
         ro.target_slabs = 300;
         tt_tree *t = NULL, *pt = NULL, *fit = NULL;
         CHECK_OK(ctx, tt_tree_random(ctx, &ro, &t));
-        CHECK_OK(ctx, tt_prepare_for_surface(ctx, t, NULL, &so, &pt, &fit, NULL));
+        /* these trees' vessels cross each other (no precondition met): kept,
+         * as the default keeps every vessel of >= 2 mm, seed 1 leaves 9002
+         * pairs and the fit's guard holds the crossings back (tube mean
+         * 10.8 %); removal ends them */
+        tt_prepare_options ko;
+        tt_prepare_options_default(&ko);
+        removal_policy(&ko);
+        CHECK_OK(ctx, tt_prepare_for_surface(ctx, t, &ko, &so, &pt, &fit, NULL));
         tt_mesh base, m;
         tt_mesh_init(&base);
         tt_mesh_init(&m);

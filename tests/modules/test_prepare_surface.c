@@ -27,6 +27,7 @@ TEST(prepare_random_trees_clean_at_level2)
         for (int mode = 0; mode < 3; mode++) {
             tt_prepare_options o;
             tt_prepare_options_default(&o);
+            removal_policy(&o);
             if (mode == 2)
                 o.verify_rounds = 0;
             tt_tree *p;

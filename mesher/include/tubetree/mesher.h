@@ -350,8 +350,23 @@ typedef struct tt_prepare_options {
      * verify_rounds times (default 16, 0 = off: the geometric rules only).
      * Pairs still left then: up to 8 more rounds that remove, of each pair,
      * the branch that is not the root (the smaller subtree), each counted in
-     * branches_removed. */
+     * branches_removed — never a main vessel (below). */
     int verify_rounds;
+    /* Main vessels are never removed, by verification or by the short-leaf
+     * rule: a root segment, the segment nearest keep_point (the
+     * extraction's seed; has_keep_point), and every branch whose radius
+     * (the mean of its own sections) is at least keep_radius_mm (default 2;
+     * 0 = off) or keep_ratio x its parent's at the joint (default 0.5; 0 = off),
+     * with their ancestors.  Their joints are widened further (up to 6
+     * times) and then the kept branch's first sections are thinned, over
+     * two radii of arc length from the joint, by up to keep_radius_tolerance
+     * (default 0.15 = 15 % of the radius); pairs still left there stay and
+     * are reported (kept_pairs_left, a warning naming the branch). */
+    double keep_radius_mm;
+    double keep_ratio;
+    double keep_radius_tolerance;
+    int has_keep_point;
+    double keep_point[3];
     double ring_scale;       /* the tiler's ring_scale to verify with (default 1) */
     /* Optional: the surface to verify instead of tt_tile at ring_scale (e.g.
      * tile + subdivide); it must set surface->face_segment.  NULL = tt_tile. */
@@ -384,6 +399,11 @@ typedef struct tt_prepare_stats {
     size_t self_intersections_left;     /* face pairs the last verification found          */
     size_t self_intersections_foreign;  /* of them between branches meeting at no joint    */
                                         /* there (a precondition broken: not repaired)     */
+    size_t branches_kept;               /* main vessels kept where removing them would have */
+                                        /* ended pairs (keep_radius_mm, keep_ratio, seed)  */
+    size_t kept_pairs_left;             /* of self_intersections_left, pairs at joints of  */
+                                        /* kept main vessels (nothing else repaired them)  */
+    size_t radii_lowered;               /* thinning steps on kept branches' first sections */
 } tt_prepare_stats;
 
 /* Slab pairs of `tree` (a tt_prepare input) that break the first           */
