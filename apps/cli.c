@@ -36,8 +36,9 @@ static const tt_param_def limit_opts[] = {
      "refuse volumes of more voxels (4 bytes each in memory)", "Max voxels", 0, TT_PARAM_NO_SLICER, NULL, NULL},
     {"max-nodes", TT_PARAM_INT, "50000000", 1, 1e15, NULL,
      "refuse trees of more cross-sections", "Max tree nodes", 0, TT_PARAM_NO_SLICER, NULL, NULL},
-    {"max-faces", TT_PARAM_INT, "400000000", 1, 1e15, NULL,
-     "refuse meshes of more faces", "Max faces", 0, TT_PARAM_NO_SLICER, NULL, NULL},
+    {"max-faces", TT_PARAM_INT, "0", 0, 1e15, NULL,
+     "refuse meshes of more faces, checked before subdividing (0: half this machine's "
+     "memory at 512 bytes per face)", "Max faces", 0, TT_PARAM_NO_SLICER, NULL, NULL},
     {"max-output-mb", TT_PARAM_INT, "16000", 1, 1e12, NULL,
      "refuse to write an output file larger than this many MB", "Max output MB", 0,
      TT_PARAM_NO_SLICER, NULL, NULL},
@@ -48,7 +49,8 @@ static void apply_limits(cli *c)
 {
     tt_context_set_limit(c->ctx, TT_LIMIT_VOXELS, (uint64_t)tt_params_int(c->params, "max-voxels"));
     tt_context_set_limit(c->ctx, TT_LIMIT_TREE_NODES, (uint64_t)tt_params_int(c->params, "max-nodes"));
-    tt_context_set_limit(c->ctx, TT_LIMIT_MESH_FACES, (uint64_t)tt_params_int(c->params, "max-faces"));
+    uint64_t faces = (uint64_t)tt_params_int(c->params, "max-faces");
+    tt_context_set_limit(c->ctx, TT_LIMIT_MESH_FACES, faces ? faces : tt_machine_max_faces());
     tt_context_set_limit(c->ctx, TT_LIMIT_OUTPUT_BYTES,
                          (uint64_t)tt_params_int(c->params, "max-output-mb") * 1000000u);
 }

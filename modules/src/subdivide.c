@@ -9,6 +9,7 @@
 #include <math.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 
 static double now_seconds(void)
 {
@@ -197,6 +198,30 @@ static tt_status fit_checked(tt_context *ctx, tt_mesh *m, const tt_tree *tree,
     return st;
 }
 
+uint64_t tt_machine_max_faces(void)
+{
+    long pages = sysconf(_SC_PHYS_PAGES), size = sysconf(_SC_PAGESIZE);
+    if (pages <= 0 || size <= 0)
+        return 400000000ull;
+    return (uint64_t)((double)pages * (double)size / 2.0 / TT_BYTES_PER_FACE);
+}
+
+tt_status tt_subdivide_guard(tt_context *ctx, size_t base_faces, unsigned face_size, int level)
+{
+    /* quads x4 per level, triangles x3 then x4 */
+    double faces = (double)base_faces * (face_size == 3 && level > 0 ? 0.75 : 1.0) *
+                   pow(4.0, level);
+    const uint64_t limit = tt_context_limit(ctx, TT_LIMIT_MESH_FACES);
+    if (faces <= (double)limit)
+        return TT_OK;
+    return tt_error(ctx, TT_ERR_LIMIT,
+                    "subdivision level %d of %zu base faces would make %.3g faces (about %.1f GB "
+                    "at %d bytes per face), over the limit of %llu faces (--max-faces; a lower "
+                    "--level fits)", level, base_faces, faces,
+                    faces * TT_BYTES_PER_FACE / 1e9, TT_BYTES_PER_FACE,
+                    (unsigned long long)limit);
+}
+
 tt_status tt_subdivide(tt_context *ctx, const tt_mesh *base, const tt_tree *tree,
                        const tt_subdivide_options *opt_in, tt_mesh *out, tt_subdivide_stats *stats)
 {
@@ -224,7 +249,10 @@ tt_status tt_subdivide(tt_context *ctx, const tt_mesh *base, const tt_tree *tree
     s->base_faces = base->face_count;
 
     double t0 = now_seconds();
-    tt_status st = tt_osd_refine(ctx, base, opt.level, opt.limit, out);
+    tt_status st = tt_subdivide_guard(ctx, base->face_count, base->face_size, opt.level);
+    if (st)
+        return st;
+    st = tt_osd_refine(ctx, base, opt.level, opt.limit, out);
     if (st)
         return st;
     st = carry_face_segment(ctx, base, opt.level, out);

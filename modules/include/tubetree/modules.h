@@ -105,6 +105,20 @@ typedef struct tt_subdivide_stats {
 tt_status tt_subdivide(tt_context *ctx, const tt_mesh *base, const tt_tree *tree,
                        const tt_subdivide_options *opt, tt_mesh *out, tt_subdivide_stats *stats);
 
+/* The memory guard of subdivision (issue 15): peak bytes per output face of
+ * a run (tile, subdivide, fit, check, export), measured on the chest CTA's
+ * tree at levels 4 and 5 (peak RSS 77 -> 193 MB for 92672 -> 370688
+ * faces: 426 bytes per face), rounded up. */
+#define TT_BYTES_PER_FACE 512
+/* The default face limit for this machine: half its physical memory at
+ * TT_BYTES_PER_FACE (sysconf; 4e8 when unknown). */
+uint64_t tt_machine_max_faces(void);
+/* TT_ERR_LIMIT (naming the level, the faces and bytes estimated and the
+ * limit) when subdividing base_faces faces of face_size `level` times would
+ * make more faces than the context's TT_LIMIT_MESH_FACES.  tt_subdivide and
+ * preparation's verification call it before they allocate. */
+tt_status tt_subdivide_guard(tt_context *ctx, size_t base_faces, unsigned face_size, int level);
+
 /* For tt_prepare_options.surface (user = const tt_subdivide_options *): tile
  * the prepared tree (at tt_ring_scale_for_limit() when level > 0) and
  * subdivide it, so preparation verifies the surface the pipeline outputs.
