@@ -59,6 +59,82 @@ static tt_status write_mesh(tt_context *ctx, tt_job *job, const tt_mesh *m, cons
     return st ? st : tt_job_add_file(job, path);
 }
 
+/* Branches of the fit target preparation removed: the end of such a segment
+ * lies outside the prepared tree's round cones by more than a quarter of its
+ * radius.  Listed (end point, radius) into buf, counted in *n. */
+static tt_status removed_branches(tt_context *ctx, const tt_tree *fit, const tt_tree *prepared,
+                                  char *buf, size_t size, size_t *n)
+{
+    *n = 0;
+    buf[0] = '\0';
+    tt_ideal *id = NULL;
+    tt_status st = tt_ideal_create(ctx, prepared, &id);
+    if (st)
+        return st;
+    size_t used = 0;
+    for (size_t i = 0; i < tt_tree_segment_count(fit); i++) {
+        const tt_segment *g = &tt_tree_segments(fit)[i];
+        const tt_section *e = &tt_tree_sections(fit)[g->first + g->count - 1];
+        if (g->parent < 0 || tt_ideal_distance(id, e->c, NULL) <= 0.25 * e->r)
+            continue;
+        (*n)++;
+        int k = snprintf(buf + used, size - used, "%s(%.1f %.1f %.1f r %.2f)", *n > 1 ? " " : "",
+                         e->c[0], e->c[1], e->c[2], e->r);
+        if (k < 0 || (size_t)k >= size - used) { /* the list is cut; the count is not */
+            buf[used] = '\0';
+            used = size;
+            break;
+        }
+        used += (size_t)k;
+    }
+    tt_ideal_destroy(id);
+    return TT_OK;
+}
+
+/* centerlines.swc/.vtp: the tree the surface is fitted to (the fit target:
+ * the cleaned input), so that its round cones are the surface's shape;
+ * branches preparation removed (no tube on the surface) are named in the
+ * SWC header and counted in report.json.  centerlines-prepared.swc: the
+ * prepared tree the surface was tiled from (when it differs). */
+static tt_status write_centerlines(tt_context *ctx, tt_job *job, const tt_volume *vol,
+                                   const tt_export_options *opt, const char *dir)
+{
+    const tt_tree *tree = tt_job_tree(job), *fit = tt_job_fit_tree(job);
+    char path[4096], header[4096], list[3072];
+    size_t removed = 0;
+    tt_status st = fit != tree ? removed_branches(ctx, fit, tree, list, sizeof list, &removed)
+                               : TT_OK;
+    if (st)
+        return st;
+    snprintf(header, sizeof header,
+             "tubetree %s centerlines; space LPS; units mm%s%s\n%s%s%s%s",
+             TT_VERSION_STRING, vol->meta && vol->meta->series_uid[0] ? "; source series " : "",
+             vol->meta ? vol->meta->series_uid : "",
+             fit != tree ? "the tree the surface is fitted to; the tiled tree is "
+                           TT_OUT_PREPARED_SWC : "the tree as tiled",
+             removed ? "\nbranches preparation removed (not on the surface; end point mm, "
+                       "radius): " : "", removed ? list : "", "");
+    tt_job_fact(job, "centerlines_removed_branches", (double)removed);
+    if ((st = join(ctx, path, sizeof path, dir, TT_OUT_CENTERLINES_SWC)) ||
+        (st = tt_swc_write(ctx, fit, path, header)) || (st = tt_job_add_file(job, path)))
+        return st;
+    if ((st = join(ctx, path, sizeof path, dir, TT_OUT_CENTERLINES_VTP)) ||
+        (st = tt_vmtk_write_space(ctx, fit, path, opt->space)) || (st = tt_job_add_file(job, path)))
+        return st;
+    if ((st = join(ctx, path, sizeof path, dir, TT_OUT_CENTERLINES_MRK)) ||
+        (st = tt_markups_write_curves(ctx, fit, path, opt->space)) ||
+        (st = tt_job_add_file(job, path)))
+        return st;
+    if (fit != tree) {
+        snprintf(header, sizeof header, "tubetree %s prepared centerlines (the tree tiled); "
+                 "space LPS; units mm", TT_VERSION_STRING);
+        if ((st = join(ctx, path, sizeof path, dir, TT_OUT_PREPARED_SWC)) ||
+            (st = tt_swc_write(ctx, tree, path, header)) || (st = tt_job_add_file(job, path)))
+            return st;
+    }
+    return TT_OK;
+}
+
 /* The standard set of a run, into the job's output directory. */
 static tt_status write_outdir(tt_context *ctx, const tt_params *p, tt_job *job, const tt_mesh *m,
                               const tt_export_options *opt, const char *dir)
@@ -72,25 +148,8 @@ static tt_status write_outdir(tt_context *ctx, const tt_params *p, tt_job *job, 
         (st = write_mesh(ctx, job, m, path, opt)) || (st = tt_job_progress(ctx, job, 0.6)))
         return st;
     tt_volume *vol = tt_job_volume(job);
-    const tt_tree *tree = tt_job_tree(job);
-    if (tree) {
-        char header[512];
-        snprintf(header, sizeof header,
-                 "tubetree %s centerlines; space LPS; units mm%s%s", TT_VERSION_STRING,
-                 vol->meta && vol->meta->series_uid[0] ? "; source series " : "",
-                 vol->meta ? vol->meta->series_uid : "");
-        if ((st = join(ctx, path, sizeof path, dir, TT_OUT_CENTERLINES_SWC)) ||
-            (st = tt_swc_write(ctx, tree, path, header)) || (st = tt_job_add_file(job, path)))
-            return st;
-        if ((st = join(ctx, path, sizeof path, dir, TT_OUT_CENTERLINES_VTP)) ||
-            (st = tt_vmtk_write_space(ctx, tree, path, opt->space)) ||
-            (st = tt_job_add_file(job, path)))
-            return st;
-        if ((st = join(ctx, path, sizeof path, dir, TT_OUT_CENTERLINES_MRK)) ||
-            (st = tt_markups_write_curves(ctx, tree, path, opt->space)) ||
-            (st = tt_job_add_file(job, path)))
-            return st;
-    }
+    if (tt_job_tree(job) && (st = write_centerlines(ctx, job, vol, opt, dir)))
+        return st;
     if ((st = tt_job_progress(ctx, job, 0.7)))
         return st;
     if (tt_params_bool(p, "seg")) {

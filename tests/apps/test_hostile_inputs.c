@@ -92,7 +92,8 @@ TEST(cli_hostile_third_party_inputs)
     snprintf(from, sizeof from, "%.*s", (int)(strchr(at + 15, '"') - at + 1), at);
     free(s);
     CHECK(rewrite(tt_test_tmp("s.vtp"), tt_test_tmp("bad.vtp"), from, "NumberOfPolys=\"300000000\""));
-    snprintf(args, sizeof args, "check %s", tt_test_tmp("bad.vtp"));
+    /* (a cap above the count declared: the default is sized to the machine) */
+    snprintf(args, sizeof args, "check %s --max-faces 400000000", tt_test_tmp("bad.vtp"));
     CHECK_EQ(tt_test_tubetree(args), 3);
     CHECK(tt_test_stderr_has("bad.vtp: declares"));
     return 0;

@@ -32,7 +32,8 @@ extern "C" {
 #define TT_OUT_SURFACE_VTP "surface.vtp"          /* VTK XML, normals, SPACE field data */
 #define TT_OUT_SURFACE_STL "surface.stl"          /* binary STL, "SPACE=..." header      */
 #define TT_OUT_CENTERLINES_VTP "centerlines.vtp"  /* VMTK-style polylines with radii    */
-#define TT_OUT_CENTERLINES_SWC "centerlines.swc"  /* the prepared tree as SWC           */
+#define TT_OUT_CENTERLINES_SWC "centerlines.swc"  /* the tree the surface is fitted to  */
+#define TT_OUT_PREPARED_SWC "centerlines-prepared.swc" /* the prepared (tiled) tree     */
 #define TT_OUT_CENTERLINES_MRK "centerlines.mrk.json" /* 3D Slicer markups curves      */
 #define TT_OUT_SEGMENTATION "surface-seg.dcm"     /* DICOM Surface Segmentation         */
 #define TT_OUT_REPORT "report.json"               /* see tt_write_report                */
