@@ -10,6 +10,7 @@
 #include "tubetree/modules.h"
 #include "../prepare_fixture.h"
 
+#include <stdlib.h>
 #include <string.h>
 
 static int measure(const char *dir, const char *swc, tt_fidelity *f)
@@ -65,5 +66,15 @@ TEST(cli_written_centerlines_describe_the_surface)
     snprintf(args, sizeof args, "run %s -o %s -q", tt_test_tmp("random.swc"), tt_test_tmp("rnd"));
     CHECK_EQ(tt_test_tubetree(args), 0);
     CHECK_EQ(check_dir("random tree", tt_test_tmp("rnd")), 0);
+    /* TT_MEASURE_RUN=OUTDIR: also print the figures of an earlier run
+     * (e.g. the chest CTA's), not checked */
+    const char *extra = getenv("TT_MEASURE_RUN");
+    if (extra && *extra) {
+        tt_fidelity w, p;
+        if (!measure(extra, "centerlines.swc", &w) && !measure(extra, "centerlines-prepared.swc", &p))
+            printf("%s: against centerlines.swc tube p95 %.2f %%, joint p95 %.2f %%; against "
+                   "centerlines-prepared.swc tube p95 %.2f %%, joint p95 %.2f %%\n", extra,
+                   100 * w.tube_p95, 100 * w.joint_p95, 100 * p.tube_p95, 100 * p.joint_p95);
+    }
     return 0;
 }
