@@ -23,7 +23,13 @@ TEST(fit_held_moves_grow_back)
     tt_subdivide_options so;
     tt_subdivide_options_default(&so);
     so.level = 2;
-    CHECK_OK(ctx, tt_prepare_for_surface(ctx, t, NULL, &so, &pt, &fit, NULL));
+    /* a clean prepared surface, as by the clean-by-removal policy: with its
+     * main vessels kept, the tree keeps pairs the guard then holds broadly
+     * (joint p95 44 %, tube p95 21 %) */
+    tt_prepare_options po;
+    tt_prepare_options_default(&po);
+    removal_policy(&po);
+    CHECK_OK(ctx, tt_prepare_for_surface(ctx, t, &po, &so, &pt, &fit, NULL));
     tt_tile_options to;
     tt_tile_options_default(&to);
     to.ring_scale = tt_ring_scale_for_limit();
