@@ -4,6 +4,7 @@
 #include "cli.h"
 
 #include <errno.h>
+#include <math.h>
 #include <ftw.h>
 #include <stdlib.h>
 #include <string.h>
@@ -206,10 +207,37 @@ tt_status cli_run_stages(cli *c, const char *meta, int set_output, const char *f
     return st;
 }
 
+/* What the extraction took the study for (the extract stage's facts). */
+static void print_intensity(const cli *c, const tt_job *job)
+{
+    const char *mod = NULL, *why = "";
+    double lo = NAN, hi = NAN, vessel = NAN, around = NAN;
+    for (size_t i = 0; i < tt_job_fact_count(job); i++) {
+        const char *stage, *key, *text;
+        double v;
+        tt_job_fact_get(job, i, &stage, &key, &v, &text);
+        if (!stage || strcmp(stage, "extract"))
+            continue;
+        if (!strcmp(key, "modality")) mod = text;
+        else if (!strcmp(key, "modality_evidence")) why = text ? text : "";
+        else if (!strcmp(key, "low_hu")) lo = v;
+        else if (!strcmp(key, "high_hu")) hi = v;
+        else if (!strcmp(key, "vessel_value")) vessel = v;
+        else if (!strcmp(key, "surroundings_value")) around = v;
+    }
+    if (!mod)
+        return;
+    int ct = !strcmp(mod, "ct");
+    fprintf(stderr, "tubetree %s: %s, from %s; lumen %.4g..%.4g%s, vessel %.4g, surroundings %.4g\n",
+            c->command, ct ? "CT (values in HU)" : "MR or other units (band learnt from the data)",
+            why, lo, hi, ct ? " HU" : "", vessel, around);
+}
+
 void cli_print_warnings(const cli *c, const tt_job *job)
 {
     if (c->quiet || !job)
         return;
+    print_intensity(c, job);
     for (size_t i = 0; i < tt_job_warning_count(job); i++)
         fprintf(stderr, "tubetree %s: warning: %s\n", c->command, tt_job_warning(job, i));
 }

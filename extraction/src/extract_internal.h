@@ -171,4 +171,60 @@ tt_status tt_lumen_fill_holes_(tt_context *ctx, const tt_grid_ *g, uint8_t *lume
 /* Otsu threshold of the values in [lo, hi] (256 bins). */
 float tt_otsu_(const float *f, size_t n, float lo, float hi);
 
+/* intensity.c: what the volume is and the statistics the band is learnt from. */
+typedef struct tt_intensity_ {
+    int modality;          /* TT_MODALITY_CT or TT_MODALITY_MR (other units)     */
+    char why[160];         /* the evidence, for the message and the report        */
+    float p001, p01, p50, p99, p999; /* quantiles of the (sampled) volume         */
+    double air_share, fat_share, water_share, negative_share;
+    float body_median, body_spread; /* above the dark background: median, 1.48 MAD */
+    float tube_floor;      /* other units: where the bright-tube population starts */
+    float tube_median;     /* ... and its median                                  */
+    double tube_share;     /* ... and its share of the volume                     */
+    double gamma;          /* vesselness gamma in the volume's units              */
+} tt_intensity_;
+/* forced: TT_MODALITY_CT/MR, else decided from dicom_modality (may be NULL or
+ * "") and the values. */
+tt_status tt_intensity_classify_(tt_context *ctx, const float *f, size_t n,
+                                 const char *dicom_modality, int forced, tt_intensity_ *m);
+/* Median of the 3x3x3 box around voxel i. */
+float tt_neighbourhood_median_(const tt_grid_ *g, const float *f, size_t i);
+/* The box of half-size half_mm around seed: Otsu's level of its values in
+ * [lo, hi] and the median of those below the level (the surroundings). */
+tt_status tt_surroundings_(tt_context *ctx, const tt_grid_ *g, const float *f, size_t seed,
+                           double half_mm, float lo, float hi, float *level, float *below);
+/* Median of the values in [lo, hi); NAN if none. */
+float tt_median_in_(const float *f, size_t n, float lo, float hi);
+/* The lumen's quartiles (q[1] the median), and the share of its outer shell
+ * next to a voxel above top (bone; 0 when top is not finite). */
+void tt_lumen_values_(const tt_grid_ *g, const float *f, const uint8_t *lumen, float top,
+                      float q[3], double *shell_bone);
+/* "air", "fat" or "soft tissue or unenhanced blood" for a CT value below the floor. */
+const char *tt_tissue_name_(float hu);
+
+/* seed.c: the automatic seed (see there); SIZE_MAX when there is none.
+ * exclude (g-sized or NULL): voxels of refused candidates. */
+size_t tt_seed_tubular_(tt_context *ctx, const tt_grid_ *g, const float *f, float low,
+                        float high, double gamma, const uint8_t *exclude,
+                        const tt_extract_options *o, tt_extract_stats *stats, tt_status *st);
+size_t tt_seed_largest_component_(tt_context *ctx, const tt_grid_ *g, const float *f, float low,
+                                  float high, size_t *size);
+
+/* lumen_band.c: the seed, the band and the grown lumen (g-sized), or a
+ * refusal (TT_ERR_NOT_FOUND with the message). */
+typedef struct tt_band_ {
+    size_t seed;        /* voxel of g growth started from                  */
+    int tube_root;      /* the automatic seed in the widest tube             */
+    float low, grow_low, high; /* boundary level, growth level, bone above   */
+} tt_band_;
+tt_status tt_lumen_find_(tt_context *ctx, const tt_grid_ *g, const float *f,
+                         const tt_extract_options *o, const tt_intensity_ *im, uint8_t *lumen,
+                         size_t *core, tt_band_ *b, tt_extract_stats *stats);
+
+/* plausible.c: warnings (tt_warn, counted in stats->warnings) for a result
+ * that is not plausible. */
+void tt_extract_plausibility_(tt_context *ctx, const tt_grid_ *g, const tt_tree *tree,
+                              const tt_extract_options *o, double volume_voxels,
+                              tt_extract_stats *stats);
+
 #endif

@@ -8,6 +8,10 @@
 #include <math.h>
 #include <string.h>
 
+/* phantom_kinds.c */
+void tt_phantom_kind_voxels_(const tt_phantom_options *o, tt_volume *v);
+tt_status tt_phantom_kind_finish_(tt_context *ctx, const tt_phantom_options *o, tt_volume *v);
+
 #define PI 3.14159265358979323846
 
 void tt_phantom_options_default(tt_phantom_options *o)
@@ -28,6 +32,8 @@ void tt_phantom_options_default(tt_phantom_options *o)
     o->r_max = 8.0;
     o->r_min = 0.5;
     o->max_segments = 80;
+    o->kind = TT_PHANTOM_CTA;
+    o->bias = 0.3;
 }
 
 void tt_phantom_oblique_direction(double rx_deg, double ry_deg, double rz_deg,
@@ -725,6 +731,8 @@ tt_status tt_phantom_volume(tt_context *ctx, const tt_phantom_options *o, const 
             return st;
         }
     }
+    /* MR: the bias field and bright fat (phantom_kinds.c) */
+    tt_phantom_kind_voxels_(o, &v);
     /* pass 4: noise (table of normal quantiles, four per random word) */
     if (o->noise_sigma > 0) {
         enum { NT = 65536 };
@@ -750,6 +758,11 @@ tt_status tt_phantom_volume(tt_context *ctx, const tt_phantom_options *o, const 
         for (; i < nvox; ++i, u >>= 16)
             v.data[i] += tab[u & 0xFFFF];
         tt_free(ctx, tab);
+    }
+    st = tt_phantom_kind_finish_(ctx, o, &v);
+    if (st) {
+        tt_volume_free(&v);
+        return st;
     }
     tt_volume_free(out);
     *out = v;

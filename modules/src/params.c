@@ -259,25 +259,46 @@ static tt_status parse_value(tt_context *ctx, const tt_param_def *d, const char 
         out->i = k;
         break;
     }
-    case TT_PARAM_POINT:
-        if (is_markups(t)) {
-            tt_status st = point_from_markups(ctx, who, t, out->p);
-            if (st)
-                return st;
-        } else if (!parse_point(t, out->p)) {
-            return tt_error(ctx, TT_ERR_USAGE,
-                            "--%s: '%s' is not a point x,y,z (three numbers, LPS mm) nor a "
-                            "Slicer markups file (.mrk.json)", who, t);
+    case TT_PARAM_POINT: {
+        /* one point (x,y,z, or a Slicer markups file: its first control
+         * point), or (TT_PARAM_REPEAT) several joined by ';' */
+        size_t n = 0, count = 0;
+        const char *s = t;
+        for (;;) {
+            const char *semi = (d->flags & TT_PARAM_REPEAT) ? strchr(s, ';') : NULL;
+            char one[4096];
+            size_t len = semi ? (size_t)(semi - s) : strlen(s);
+            double q[3];
+            if (len >= sizeof one)
+                len = sizeof one - 1;
+            memcpy(one, s, len);
+            one[len] = 0;
+            if (is_markups(one)) {
+                tt_status st = point_from_markups(ctx, who, one, q);
+                if (st)
+                    return st;
+            } else if (!parse_point(one, q)) {
+                return tt_error(ctx, TT_ERR_USAGE,
+                                "--%s: '%s' is not a point x,y,z (three numbers, LPS mm) nor a "
+                                "Slicer markups file (.mrk.json)", who, one);
+            }
+            if (count++ == 0)
+                memcpy(out->p, q, sizeof q);
+            if (n && n + 1 < sizeof canon)
+                canon[n++] = ';';
+            for (int k = 0; k < 3 && n + 40 < sizeof canon; k++) {
+                if (k)
+                    canon[n++] = ',';
+                n += (size_t)shortest(canon + n, sizeof canon - n, q[k]);
+            }
+            if (n + 40 >= sizeof canon)
+                return tt_error(ctx, TT_ERR_USAGE, "--%s: too many points", who);
+            if (!semi)
+                break;
+            s = semi + 1;
         }
-    {
-        size_t n = 0;
-        for (int k = 0; k < 3; k++) {
-            if (k)
-                canon[n++] = ',';
-            n += (size_t)shortest(canon + n, sizeof canon - n, out->p[k]);
-        }
-    }
         break;
+    }
     case TT_PARAM_PATH:
         if (!*t)
             return tt_error(ctx, TT_ERR_USAGE, "--%s: the file name is empty", who);
@@ -437,6 +458,21 @@ tt_status tt_params_parse_args(tt_context *ctx, tt_params *params, int argc, cha
                 val = argv[++i];
             }
         }
+        if ((v->def->flags & TT_PARAM_REPEAT) && v->set && v->text) {
+            /* --seed a --seed b: the list a;b */
+            size_t la = strlen(v->text), lb = strlen(val);
+            char *joined = tt_alloc(ctx, la + lb + 2);
+            if (!joined)
+                return tt_error(ctx, TT_ERR_NOMEM, "out of memory");
+            memcpy(joined, v->text, la);
+            joined[la] = ';';
+            memcpy(joined + la + 1, val, lb + 1);
+            tt_status st = tt_params_set(ctx, params, name, joined);
+            tt_free(ctx, joined);
+            if (st)
+                return st;
+            continue;
+        }
         tt_status st = tt_params_set(ctx, params, name, val);
         if (st)
             return st;
@@ -528,6 +564,28 @@ int tt_params_point(const tt_params *params, const char *name, double xyz[3])
         return 0;
     memcpy(xyz, v->p, sizeof v->p);
     return 1;
+}
+
+size_t tt_params_points(const tt_params *params, const char *name, double (*xyz)[3], size_t max)
+{
+    value tmp;
+    const value *v = get(params, name, &tmp);
+    if (!v || !v->has || !v->text)
+        return 0;
+    size_t k = 0;
+    for (const char *s = v->text; s && *s && k < max;) {
+        const char *semi = strchr(s, ';');
+        char one[256];
+        size_t len = semi ? (size_t)(semi - s) : strlen(s);
+        if (len >= sizeof one)
+            break;
+        memcpy(one, s, len);
+        one[len] = 0;
+        if (parse_point(one, xyz[k]))
+            k++;
+        s = semi ? semi + 1 : NULL;
+    }
+    return k;
 }
 
 const char *tt_params_text(const tt_params *params, const char *name)

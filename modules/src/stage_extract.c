@@ -18,15 +18,19 @@ static const tt_param_def params[] = {
      "the label of a label image to use (0: every non-zero voxel)", "Label", 0, 0, NULL, NULL},
     {"seed", TT_PARAM_POINT, NULL, 0, 0, NULL,
      "a point inside the vessel to start from, x,y,z in LPS mm (default: the largest bright "
-     "tubular structure)", "Seed point", 0, 0, NULL, NULL},
+     "tubular structure); repeat it for several vessels, one tree per seed; a seed whose "
+     "neighbourhood reads below the vessel population (air, fat, soft tissue) is refused",
+     "Seed point", 0, TT_PARAM_REPEAT, NULL, NULL},
     {"radius-min", TT_PARAM_DOUBLE, "0.5", 0.05, 100, NULL,
      "smallest vessel radius searched, mm", "Minimum radius (mm)", 0, 0, NULL, NULL},
     {"radius-max", TT_PARAM_DOUBLE, "20", 0.1, 200, NULL,
      "largest vessel radius searched, mm", "Maximum radius (mm)", 0, 0, NULL, NULL},
-    {"lumen-low", TT_PARAM_DOUBLE, NULL, -2000, 5000, NULL,
-     "lower HU bound of the lumen (default: automatic)", "Lumen low (HU)", 0, TT_PARAM_ADVANCED, NULL, NULL},
-    {"lumen-high", TT_PARAM_DOUBLE, NULL, -2000, 5000, NULL,
-     "upper HU bound of the lumen; brighter voxels are bone (default: automatic)",
+    {"lumen-low", TT_PARAM_DOUBLE, NULL, -2000, 1e9, NULL,
+     "lower bound of the lumen, HU or the volume's units (default: learnt from the study); "
+     "forces a run where the study is refused as without contrast", "Lumen low (HU)", 0,
+     TT_PARAM_ADVANCED, NULL, NULL},
+    {"lumen-high", TT_PARAM_DOUBLE, NULL, -2000, 1e9, NULL,
+     "upper bound of the lumen; brighter voxels are bone (default: automatic)",
      "Lumen high (HU)", 0, TT_PARAM_ADVANCED, NULL, NULL},
     {"vesselness", TT_PARAM_BOOL, "true", 0, 0, NULL,
      "use the Hessian vesselness for the automatic seed and the leak guard", "Use vesselness", 0,
@@ -56,6 +60,64 @@ static const tt_param_def params[] = {
     {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0, NULL, NULL},
 };
 
+#define MAX_SEEDS 64
+
+/* Append the segments of src to dst as further trees. */
+static tt_status append_tree(tt_context *ctx, tt_tree *dst, const tt_tree *src)
+{
+    const tt_segment *seg = tt_tree_segments(src);
+    const tt_section *sec = tt_tree_sections(src);
+    size_t ns = tt_tree_segment_count(src);
+    int32_t *map = tt_alloc(ctx, (ns ? ns : 1) * sizeof *map);
+    if (!map)
+        return tt_error(ctx, TT_ERR_NOMEM, "out of memory joining the trees");
+    tt_status st = TT_OK;
+    for (size_t s = 0; s < ns && st == TT_OK; ++s) {
+        int root = seg[s].parent < 0;
+        st = tt_tree_add_segment(ctx, dst, root ? -1 : map[seg[s].parent],
+                                 seg[s].count - (root ? 0 : 1),
+                                 sec + seg[s].first + (root ? 0 : 1), &map[s]);
+    }
+    tt_free(ctx, map);
+    return st;
+}
+
+/* One tt_extract per seed (or one automatic run), each tree appended as its
+ * own component; stats are the first run's, counts summed. */
+static tt_status extract_seeds(tt_context *ctx, const tt_volume *vol, tt_extract_options *opt,
+                               double (*seeds)[3], size_t nseed, tt_tree **tree,
+                               tt_extract_stats *stats)
+{
+    tt_status st = TT_OK;
+    *tree = NULL;
+    for (size_t k = 0; k < (nseed ? nseed : 1) && st == TT_OK; ++k) {
+        tt_extract_stats one;
+        memset(&one, 0, sizeof one);
+        tt_tree *t = NULL;
+        if (nseed)
+            memcpy(opt->seed, seeds[k], sizeof opt->seed);
+        st = tt_extract(ctx, vol, opt, &t, &one);
+        if (st == TT_OK && !*tree) {
+            *tree = t;
+            *stats = one;
+        } else if (st == TT_OK) {
+            st = append_tree(ctx, *tree, t);
+            tt_tree_destroy(t);
+            stats->branches += one.branches;
+            stats->trees += one.trees;
+            stats->lumen_voxels += one.lumen_voxels;
+            stats->warnings += one.warnings;
+        }
+    }
+    if (st) {
+        tt_tree_destroy(*tree);
+        *tree = NULL;
+    }
+    return st;
+}
+
+static const char *modality_name(int m) { return m == TT_MODALITY_MR ? "mr" : "ct"; }
+
 static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
 {
     tt_extract_options opt;
@@ -65,7 +127,11 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
     if (opt.radius_min_mm >= opt.radius_max_mm)
         return tt_error(ctx, TT_ERR_USAGE, "--radius-min (%g) must be below --radius-max (%g)",
                         opt.radius_min_mm, opt.radius_max_mm);
-    opt.has_seed = tt_params_point(p, "seed", opt.seed);
+    double seeds[MAX_SEEDS][3];
+    size_t nseed = tt_params_points(p, "seed", seeds, MAX_SEEDS);
+    opt.has_seed = nseed > 0;
+    int mod = tt_params_enum(p, "modality"); /* the read stage's: auto|ct|mr|any */
+    opt.modality = mod == 1 ? TT_MODALITY_CT : mod == 2 ? TT_MODALITY_MR : TT_MODALITY_AUTO;
     if (tt_params_string(p, "lumen-low"))
         opt.lumen_low_hu = tt_params_double(p, "lumen-low");
     if (tt_params_string(p, "lumen-high"))
@@ -96,6 +162,8 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
         if (!tt_params_is_set(p, "max-trees"))
             opt.max_trees = SEGMENTATION_TREES;
         int label = tt_params_int(p, "label");
+        if (nseed) /* the first seed picks the tree to root first */
+            memcpy(opt.seed, seeds[0], sizeof opt.seed);
         uint8_t *mask = NULL;
         size_t inside = 0;
         st = tt_volume_mask(ctx, vol, kind, label, &mask, &inside);
@@ -107,7 +175,7 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
             return st;
         tt_job_fact(job, "label", label);
         tt_job_fact(job, "mask_voxels", (double)inside);
-    } else if ((st = tt_extract(ctx, vol, &opt, &tree, &stats)))
+    } else if ((st = extract_seeds(ctx, vol, &opt, seeds, nseed, &tree, &stats)))
         return st;
     tt_job_set_raw_tree(job, tree);
     tt_job_fact(job, "branches", (double)stats.branches);
@@ -120,6 +188,19 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
     tt_job_fact(job, "outer_wall_sections", (double)stats.outer_wall_sections);
     tt_job_fact(job, "leaves_swallowed", (double)stats.leaves_swallowed);
     tt_job_fact(job, "roots_remeasured", (double)stats.roots_remeasured);
+    if (kind != TT_INPUT_LABELMAP && kind != TT_INPUT_LEVELSET) { /* intensities read */
+        tt_job_fact_text(job, "modality", modality_name(stats.modality));
+        tt_job_fact_text(job, "modality_evidence", stats.modality_why);
+    }
+    tt_job_fact(job, "vessel_value", stats.vessel_value);
+    tt_job_fact(job, "surroundings_value", stats.tissue_value);
+    tt_job_fact(job, "bone_shell", stats.bone_shell);
+    tt_job_fact(job, "candidates_refused", (double)stats.candidates_refused);
+    tt_job_fact(job, "plausibility_warnings", (double)stats.warnings);
+    tt_job_fact(job, "seeds", (double)nseed);
+    tt_job_fact(job, "widening_pruned", (double)stats.widening_pruned);
+    tt_job_fact(job, "wide_removed", (double)stats.wide_removed);
+    tt_job_fact(job, "leak_stopped", (double)stats.leak_stopped);
     tt_job_fact(job, "low_hu", stats.low_hu);
     tt_job_fact(job, "high_hu", stats.high_hu);
     tt_job_fact(job, "seed_l", stats.seed_used[0]);

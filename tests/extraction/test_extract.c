@@ -197,6 +197,7 @@ static size_t sections_in_ball(tt_context *ctx, const tt_volume *vol, double wid
 {
     tt_extract_options eo;
     tt_extract_options_default(&eo);
+    eo.modality = TT_MODALITY_CT; /* HU without air or fat: not recognisable from the values */
     eo.has_seed = 1;
     eo.seed[0] = 20;
     eo.seed[1] = 20;

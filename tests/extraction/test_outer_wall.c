@@ -33,6 +33,7 @@ static double extract_radius(tt_context *ctx, const tt_volume *v, int outer, dou
 {
     tt_extract_options eo;
     tt_extract_options_default(&eo);
+    eo.modality = TT_MODALITY_CT; /* HU without air: not recognisable from the values */
     eo.outer_wall = outer;
     eo.lumen_low_hu = 300; /* the lumen alone (an automatic level may take in a bright layer) */
     eo.has_seed = 1;

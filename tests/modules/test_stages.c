@@ -487,7 +487,7 @@ TEST(stage_defaults_match_library)
     CHECK_EQ(tt_params_enum(p, "fit") == 0 ? TT_FIT_IDEAL : TT_FIT_NONE, s.fit);
     tt_read_options r;
     tt_read_options_default(&r);
-    CHECK_EQ(tt_params_enum(p, "modality"), r.any_modality);
+    CHECK_EQ(tt_params_enum(p, "modality") >= 2, r.any_modality);
     CHECK_EQ(tt_params_enum(p, "irregular"), r.refuse_irregular);
     tt_params_destroy(p);
     tt_context_destroy(ctx);

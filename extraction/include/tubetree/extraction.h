@@ -156,8 +156,24 @@ typedef struct tt_phantom_options {
     double bone_hu;          /* default 1000 */
     double r_max, r_min;     /* root and smallest radii, mm (default 8 and 0.5) */
     size_t max_segments;     /* cap on segments (default 80) */
+    int kind;                /* tt_phantom_kind (default TT_PHANTOM_CTA); set it
+                                with tt_phantom_options_kind */
+    double bias;             /* MR: amplitude of the smooth bias field (0.3) */
+    double fat_value;        /* MR: bright (TOF-like) fat outside the tree's
+                                ball (0 = none) */
 } tt_phantom_options;
 void tt_phantom_options_default(tt_phantom_options *opt);
+/* What the phantom's voxels are like. */
+typedef enum tt_phantom_kind {
+    TT_PHANTOM_CTA = 0,     /* contrast CT: vessels 350 HU in tissue 60, bone 1000 */
+    TT_PHANTOM_CT_PLAIN = 1, /* CT without contrast: vessels 40 HU in tissue 55   */
+    TT_PHANTOM_MR = 2       /* MR angiogram: arbitrary units, nothing negative, no
+                               air; lumen 900 in tissue 200, dark bone, a smooth
+                               bias field (+-30 %), bright fat (TOF) at 700 in the
+                               corners outside the tree's ball */
+} tt_phantom_kind;
+/* Set opt's kind and its intensities (vessel, tissue, bone, noise scaled). */
+void tt_phantom_options_kind(tt_phantom_options *opt, int kind);
 /* An oblique direction matrix: rotation by the angles (degrees) about L, P, S. */
 void tt_phantom_oblique_direction(double rx_deg, double ry_deg, double rz_deg,
                                   double direction[9]);
@@ -185,6 +201,15 @@ int tt_phantom_bone_box(const tt_phantom_options *opt, double center[3], double 
 /* joints joined.  The tree is in LPS mm; its root is at the seed, or at    */
 /* the widest end.                                                           */
 /* ------------------------------------------------------------------------ */
+/* What the voxel values are: HU (CT) or arbitrary units (MR and other). */
+typedef enum tt_modality {
+    TT_MODALITY_AUTO = 0, /* from the DICOM modality, else from the values */
+    TT_MODALITY_CT = 1,
+    TT_MODALITY_MR = 2
+} tt_modality;
+/* Default floor of a CT vessel's enhancement (median HU of its lumen). */
+#define TT_ENHANCEMENT_FLOOR_HU 150.0
+
 typedef struct tt_extract_options {
     double radius_min_mm, radius_max_mm; /* vessel radii (default 0.5, 20 mm):
                                             the vesselness scales; lumen deeper
@@ -232,6 +257,12 @@ typedef struct tt_extract_options {
                                  diameter); 0: the lumen's.  Thrombus at soft
                                  tissue's HU is not told from its
                                  neighbours: the lumen's radius stays      */
+    int modality;             /* tt_modality (default AUTO): CT gets the HU rules
+                                 (bone blocked, enhancement floor); MR and
+                                 other units a band learnt from the data   */
+    double enhancement_floor_hu; /* CT without a given band: a vessel whose
+                                 lumen's median is below this (default 150
+                                 HU) is refused: no arterial contrast       */
 } tt_extract_options;
 
 void tt_extract_options_default(tt_extract_options *opt);
@@ -253,7 +284,15 @@ typedef struct tt_extract_stats {
     size_t roots_remeasured;  /* side branches' root sections inside their
                                  parent's tubes, given the branch's own radius */
     double seed_used[3];      /* LPS mm                                        */
-    double low_hu, high_hu;   /* the lumen window used                         */
+    double low_hu, high_hu;   /* the lumen window used (volume units)          */
+    int modality;             /* TT_MODALITY_CT or _MR: as decided             */
+    char modality_why[160];   /* the evidence ("the DICOM modality CT", ...)   */
+    double vessel_value;      /* median of the lumen (HU for CT): enhancement  */
+    double vessel_spread;     /* interquartile range of the lumen's values     */
+    double tissue_value;      /* median of the vessel's surroundings           */
+    double bone_shell;        /* share of the lumen's shell next to bone       */
+    size_t candidates_refused; /* automatic candidates refused (bone, no contrast) */
+    size_t warnings;          /* implausible results warned about (tt_warn)    */
 } tt_extract_stats;
 
 /* Extract the vessel tree of `vol`.  opt NULL = defaults; stats may be NULL.

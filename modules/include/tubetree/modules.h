@@ -230,7 +230,9 @@ enum {
     TT_PARAM_OUTPUT = 1u << 3,    /* PATH: a file the program writes (Slicer channel output) */
     TT_PARAM_MODEL = 1u << 4,     /* PATH: Slicer passes a model node (geometry type=model)  */
     TT_PARAM_IMAGE = 1u << 5,     /* PATH: Slicer passes an image node (a volume, as NRRD)   */
-    TT_PARAM_POSITIONAL = 1u << 6 /* PATH: the command's positional argument (Slicer index)  */
+    TT_PARAM_POSITIONAL = 1u << 6, /* PATH: the command's positional argument (Slicer index) */
+    TT_PARAM_REPEAT = 1u << 7     /* POINT: may be given several times on the command line
+                                     (or "x,y,z;x,y,z"): a list                              */
 };
 
 /* One parameter.  Tables are static arrays terminated by an entry whose name
@@ -316,6 +318,8 @@ double tt_params_double(const tt_params *params, const char *name);
 const char *tt_params_string(const tt_params *params, const char *name);
 int tt_params_enum(const tt_params *params, const char *name); /* index in choices, -1 unset */
 int tt_params_point(const tt_params *params, const char *name, double xyz[3]); /* 1 when set */
+/* A TT_PARAM_REPEAT point list: writes up to max points, returns how many are set. */
+size_t tt_params_points(const tt_params *params, const char *name, double (*xyz)[3], size_t max);
 /* The value as canonical text ("2", "true", "1.5,0,-3"); NULL when unset. */
 const char *tt_params_text(const tt_params *params, const char *name);
 
