@@ -39,10 +39,24 @@ static void body_stats(const float *s, size_t n, float lo, float hi, float *medi
     size_t k0 = 0;
     while (k0 < n && s[k0] < cut)
         ++k0;
-    /* a background split off by Otsu is dark and large; when the "dark"
-     * part is small the whole volume is body */
+    /* a background split off by Otsu is large and noise-like (MR noise
+     * outside the body: its median within a few robust spreads of zero);
+     * a darker tissue with its own level (the bias field spreads it) is body */
     if (k0 < n / 10)
         k0 = 0;
+    if (k0) {
+        float lmed = quantile(s, k0, 0.5);
+        float *ld = malloc(k0 * sizeof *ld);
+        if (ld) {
+            for (size_t i = 0; i < k0; ++i)
+                ld[i] = fabsf(s[i] - lmed);
+            qsort(ld, k0, sizeof *ld, cmp_float);
+            float lspread = 1.4826f * quantile(ld, k0, 0.5);
+            free(ld);
+            if (fabsf(lmed) > 3.5f * lspread)
+                k0 = 0;
+        }
+    }
     size_t m = n - k0;
     *median = m ? quantile(s + k0, m, 0.5) : NAN;
     float *dev = m ? malloc(m * sizeof *dev) : NULL;

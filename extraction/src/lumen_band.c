@@ -316,11 +316,13 @@ tt_status tt_lumen_find_(tt_context *ctx, const tt_grid_ *g, const float *f,
     if (b->seed == SIZE_MAX) {
         if (stats->candidates_refused)
             return tt_error(ctx, TT_ERR_NOT_FOUND,
-                            "extract.c: no arterial contrast: the bright tubular structures of the "
-                            "study are bone (%zu refused, their lumen reading up to %.0f HU) and "
-                            "no other tube reaches %.0f HU; the study has no contrast-enhanced "
-                            "vessel (--lumen-low/--lumen-high force a run)",
-                            stats->candidates_refused, (double)worst, (double)low_auto);
+                            "extract.c: no arterial contrast: the %zu most tubular structures "
+                            "above %.0f HU are bone (reading up to %.0f HU, not a homogeneous "
+                            "lumen) and the soft tissue and blood around them read %.0f HU; the "
+                            "study has no contrast-enhanced vessel (--lumen-low/--lumen-high "
+                            "force a run)",
+                            stats->candidates_refused, (double)low_auto, (double)worst,
+                            stats->tissue_value);
         return tt_error(ctx, TT_ERR_NOT_FOUND,
                         ct ? "extract.c: no voxel between %.0f and %.0f HU: no contrast-filled vessel"
                            : "extract.c: no voxel between %.4g and %.4g: no bright vessel",

@@ -33,8 +33,8 @@ void tt_phantom_options_kind(tt_phantom_options *o, int kind)
 }
 
 /* MR, before the noise: multiply by a smooth bias field across the volume
- * and put bright fat where a voxel lies more than 2 mm outside the ball that
- * holds the tree (the volume's corners, like subcutaneous fat in TOF). */
+ * and put bright fat in a 3 mm shell 2 mm outside the ball that holds the
+ * tree (like subcutaneous fat in TOF). */
 void tt_phantom_kind_voxels_(const tt_phantom_options *o, tt_volume *v)
 {
     if (o->kind != TT_PHANTOM_MR)
@@ -52,7 +52,7 @@ void tt_phantom_kind_voxels_(const tt_phantom_options *o, tt_volume *v)
                                (double)z * v->spacing[2] - half[2]};
                 double r = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
                 float *q = &TT_VOXEL(v, x, y, z);
-                if (o->fat_value > 0 && r > R + 2.0)
+                if (o->fat_value > 0 && r > R + 2.0 && r < R + 5.0)
                     *q = (float)o->fat_value;
                 double b = 1.0 + o->bias * (0.6 * sin(0.5 * M_PI * u[0] / fmax(half[0], 1e-9)) +
                                             0.4 * u[2] / fmax(half[2], 1e-9));

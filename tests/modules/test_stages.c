@@ -173,6 +173,21 @@ TEST(params_parse_args_forms)
     CHECK(!strcmp(tt_params_string(p, "output"), "out.ply"));
     CHECK_EQ(tt_params_bool(p, "quiet"), 1);
 
+    /* a repeatable point (--seed): a list, in order */
+    tt_params *q;
+    CHECK_OK(ctx, tt_params_create(ctx, &q));
+    CHECK_OK(ctx, tt_params_add_stages(ctx, q, "extract", "extract"));
+    char *seeds[] = {"--seed", "1,2,3", "--seed=4,5,6.5"};
+    CHECK_OK(ctx, tt_params_parse_args(ctx, q, 3, seeds, pos, 4, &npos));
+    double pts[4][3];
+    CHECK_EQ(tt_params_points(q, "seed", pts, 4), (size_t)2);
+    CHECK(pts[0][0] == 1 && pts[0][2] == 3 && pts[1][0] == 4 && pts[1][2] == 6.5);
+    double one[3];
+    CHECK(tt_params_point(q, "seed", one) && one[1] == 2);
+    char *badseed[] = {"--seed", "1,2,3", "--seed", "4,5"};
+    CHECK_EQ(tt_params_parse_args(ctx, q, 4, badseed, pos, 4, &npos), TT_ERR_USAGE);
+    tt_params_destroy(q);
+
     char *bad1[] = {"--level"};
     CHECK_EQ(tt_params_parse_args(ctx, p, 1, bad1, pos, 4, &npos), TT_ERR_USAGE);
     CHECK(message_has(ctx, "--level") && message_has(ctx, "value"));

@@ -169,8 +169,8 @@ typedef enum tt_phantom_kind {
     TT_PHANTOM_CT_PLAIN = 1, /* CT without contrast: vessels 40 HU in tissue 55   */
     TT_PHANTOM_MR = 2       /* MR angiogram: arbitrary units, nothing negative, no
                                air; lumen 900 in tissue 200, dark bone, a smooth
-                               bias field (+-30 %), bright fat (TOF) at 700 in the
-                               corners outside the tree's ball */
+                               bias field (+-30 %), bright fat (TOF) at 700 in a
+                               3 mm shell outside the tree's ball */
 } tt_phantom_kind;
 /* Set opt's kind and its intensities (vessel, tissue, bone, noise scaled). */
 void tt_phantom_options_kind(tt_phantom_options *opt, int kind);
