@@ -53,6 +53,14 @@ TEST(cli_slicer_call_every_default)
     tt_volume vol;
     tt_volume_init(&vol);
     CHECK_OK(ctx, tt_volume_read(ctx, tt_test_tmp("ph/dicom"), NULL, &vol));
+    /* A CT that Slicer hands over has air around the patient, which is how
+     * tubetree tells HU from other units in a file without a modality (the
+     * phantom has none: a 4-voxel rim of air in every slice gives it some) */
+    for (size_t k = 0; k < vol.dim[2]; k++)
+        for (size_t j = 0; j < vol.dim[1]; j++)
+            for (size_t i = 0; i < vol.dim[0]; i++)
+                if (i < 4 || j < 4 || i + 4 >= vol.dim[0] || j + 4 >= vol.dim[1])
+                    TT_VOXEL(&vol, i, j, k) = -1000.0f;
     const char *nrrd = tt_test_tmp("volume.nrrd");
     CHECK_OK(ctx, tt_volume_write(ctx, &vol, nrrd));
     tt_volume_free(&vol);
