@@ -188,9 +188,9 @@ static tt_status read_header(ply *p)
     tt_status st = TT_OK;
     char shown[48];
     int got = tt_lines_next_(&p->lr, &line, &len, &st);
-    if (got < 0)
-        return tt_error(ctx, TT_ERR_PARSE, "%s: not a PLY file (it does not start with \"ply\")", path);
-    if (got == 0 || strcmp(line, "ply"))
+    if (got < 0 && (st == TT_ERR_NOMEM || st == TT_ERR_IO))
+        return st; /* out of memory or a read error, not a verdict on the file */
+    if (got <= 0 || strcmp(line, "ply"))
         return tt_error(ctx, TT_ERR_PARSE, "%s: not a PLY file (it does not start with \"ply\")", path);
     int have_format = 0;
     for (;;) {
