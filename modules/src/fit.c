@@ -157,24 +157,25 @@ static void bins_finish(bins *b, tt_fidelity *f)
     b->tube_signed = b->tube_max = b->joint_max = 0;
 }
 
+static void bins_free(tt_context *ctx, bins *b)
+{
+    tt_free(ctx, b->tube);
+    tt_free(ctx, b->joint);
+    b->tube = b->joint = NULL;
+}
+
 static tt_status bins_init(tt_context *ctx, bins *b, size_t n)
 {
     memset(b, 0, sizeof *b);
     b->tube = tt_calloc(ctx, n ? n : 1, sizeof(float));
     b->joint = tt_calloc(ctx, n ? n : 1, sizeof(float));
     if (!b->tube || !b->joint) {
-        tt_free(ctx, b->tube);
-        tt_free(ctx, b->joint);
+        bins_free(ctx, b); /* leaves b empty: the caller frees it again */
         return tt_error(ctx, TT_ERR_NOMEM, "fit.c: out of memory for %zu distances", n);
     }
     return TT_OK;
 }
 
-static void bins_free(tt_context *ctx, bins *b)
-{
-    tt_free(ctx, b->tube);
-    tt_free(ctx, b->joint);
-}
 
 tt_status tt_measure_fidelity(tt_context *ctx, const tt_mesh *mesh, const tt_tree *tree,
                               double joint_zone, tt_fidelity *out)
@@ -1045,7 +1046,7 @@ static tt_status span_new_pairs(tt_context *ctx, moves *mv, relax *rx, size_t *f
             if (a == 1 || a == 2)
                 dirty[f] = 1;
         }
-    for (size_t f = 0; f < nf; f++)
+    for (size_t f = 0; !st && f < nf; f++)
         any += dirty[f];
     if (!st && any)
         st = tt_selfint_delta_create(ctx, m, mv->p0, &idx);
