@@ -35,23 +35,29 @@ static int replaceable(const char *dir)
     return rmdir(dir) == 0 ? (mkdir(dir, 0777), 1) : 0;
 }
 
-static char *make_sibling(tt_context *ctx, const char *outdir, const char *tag)
+/* A new directory "<outdir>.<tag>-XXXXXX" in *out; the error (NOMEM or IO,
+ * with `what` in the message) otherwise. */
+static tt_status make_sibling(tt_context *ctx, const char *outdir, const char *tag,
+                              const char *what, char **out)
 {
+    *out = NULL;
     size_t n = strlen(outdir);
     while (n > 1 && outdir[n - 1] == '/')
         n--;
     char *t = tt_alloc(ctx, n + 32);
     if (!t)
-        return NULL;
+        return tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", outdir);
     snprintf(t, n + 32, "%.*s.%s-XXXXXX", (int)n, outdir, tag);
     if (!mkdtemp(t)) {
+        int e = errno;
         tt_free(ctx, t);
-        return NULL;
+        return tt_error(ctx, TT_ERR_IO, "%s: %s: %s", outdir, what, strerror(e));
     }
     mode_t um = umask(0); /* mkdtemp makes 0700; the output gets the usual mode */
     umask(um);
     chmod(t, 0777 & ~um);
-    return t;
+    *out = t;
+    return TT_OK;
 }
 
 tt_status tt_run(tt_context *ctx, const tt_params *params, const char *input,
@@ -79,10 +85,10 @@ tt_status tt_run(tt_context *ctx, const tt_params *params, const char *input,
     tt_status st = tt_job_set_input(job, input);
     if (st)
         return st;
-    char *tmp = make_sibling(ctx, outdir, "tmp");
-    if (!tmp)
-        return tt_error(ctx, TT_ERR_IO, "%s: cannot create a temporary directory beside it: %s",
-                        outdir, strerror(errno));
+    char *tmp = NULL;
+    st = make_sibling(ctx, outdir, "tmp", "cannot create a temporary directory beside it", &tmp);
+    if (st)
+        return st;
     st = tt_job_set_outdir(job, tmp);
     if (!st)
         st = tt_pipeline_run(ctx, params, NULL, NULL, job);
@@ -100,8 +106,8 @@ tt_status tt_run(tt_context *ctx, const tt_params *params, const char *input,
     }
     char *old = NULL;
     if (!st && exists) { /* move the old output aside, then the new one in */
-        old = make_sibling(ctx, outdir, "old");
-        if (!old || rename(outdir, old) != 0)
+        st = make_sibling(ctx, outdir, "old", "cannot move the old output aside", &old);
+        if (!st && rename(outdir, old) != 0)
             st = tt_error(ctx, TT_ERR_IO, "%s: cannot move the old output aside: %s", outdir,
                           strerror(errno));
     }
