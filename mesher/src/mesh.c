@@ -79,8 +79,10 @@ tt_status tt_mesh_triangulate(tt_context *ctx, const tt_mesh *in, tt_mesh *out)
     tt_mesh_free(out);
     tt_status st = tt_mesh_reserve(ctx, out, in->point_count, nf, 3, in->normals != NULL,
                                    in->face_segment != NULL);
-    if (st)
+    if (st) {
+        tt_mesh_free(out); /* what was reserved before the failure */
         return st;
+    }
     if (in->point_count) {
         memcpy(out->points, in->points, in->point_count * 3 * sizeof(double));
         if (in->normals)

@@ -195,7 +195,8 @@ void tt_mesh_free(tt_mesh *mesh);
  * with_normals / with_face_segment allocate those arrays too. */
 tt_status tt_mesh_reserve(tt_context *ctx, tt_mesh *mesh, size_t points, size_t faces,
                           unsigned face_size, int with_normals, int with_face_segment);
-/* Split every quad (a,b,c,d) into (a,b,c),(a,c,d) along its shorter diagonal. */
+/* Split every quad (a,b,c,d) into (a,b,c),(a,c,d) along its shorter diagonal.
+ * `out` is replaced; on failure it is left empty (nothing to free). */
 tt_status tt_mesh_triangulate(tt_context *ctx, const tt_mesh *in, tt_mesh *out);
 
 /* ------------------------------------------------------------------------ */
