@@ -204,8 +204,11 @@ static tt_status read_itk_volume(tt_context *ctx, const char *path, tt_volume *o
     tt_volume v;
     tt_volume_init(&v);
     tt_status st = tt_volume_alloc(ctx, &v, dim, origin, spacing, dir);
-    if (st)
-        return tt_error(ctx, st, "%s: %s", path, tt_context_message(ctx));
+    if (st) { /* the message is the context's own buffer: copy it first */
+        char why[512];
+        snprintf(why, sizeof why, "%s", tt_context_message(ctx));
+        return tt_error(ctx, st, "%s: %s", path, why);
+    }
     if (tt_itk_image_read(path, dim, v.data, err, sizeof err)) {
         tt_volume_free(&v);
         return tt_error(ctx, TT_ERR_PARSE, "%s: %s", path, err);

@@ -319,9 +319,14 @@ static tt_status set_default(tt_context *ctx, value *v)
     value nv = {.def = d, .group = v->group};
     if (d->default_value) {
         tt_status st = parse_value(ctx, d, d->default_value, &nv);
-        if (st)
+        if (st == TT_ERR_NOMEM)
+            return st; /* not a fault of the table */
+        if (st) { /* the message is the context's own buffer: copy it first */
+            char why[512];
+            snprintf(why, sizeof why, "%s", tt_context_message(ctx));
             return tt_error(ctx, TT_ERR_INTERNAL, "parameter table: default of %s: %s", d->name,
-                            tt_context_message(ctx));
+                            why);
+        }
         nv.has = 1;
     } else if (d->type == TT_PARAM_ENUM) {
         nv.i = -1;
