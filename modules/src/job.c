@@ -25,6 +25,7 @@ struct tt_job {
     int has_check;
     fact *facts;
     size_t nfacts, capfacts;
+    int facts_lost; /* a fact could not be stored (out of memory) */
     char **files;
     size_t nfiles, capfiles;
     char **warnings;
@@ -204,14 +205,17 @@ const tt_mesh_report *tt_job_check(const tt_job *job) { return job->has_check ? 
 static tt_status add_fact(tt_job *job, const char *key, double value, const char *text)
 {
     tt_context *ctx = job->ctx;
-    if (!grow(ctx, (void **)&job->facts, &job->capfacts, job->nfacts, sizeof *job->facts))
+    if (!grow(ctx, (void **)&job->facts, &job->capfacts, job->nfacts, sizeof *job->facts)) {
+        job->facts_lost = 1;
         return tt_error(ctx, TT_ERR_NOMEM, "out of memory");
+    }
     fact f = {job->stage ? job->stage->name : "job", dup_str(ctx, key), value, NULL};
     if (text)
         f.text = dup_str(ctx, text);
     if (!f.key || (text && !f.text)) {
         tt_free(ctx, f.key);
         tt_free(ctx, f.text);
+        job->facts_lost = 1;
         return tt_error(ctx, TT_ERR_NOMEM, "out of memory");
     }
     job->facts[job->nfacts++] = f;
@@ -229,6 +233,13 @@ tt_status tt_job_fact_text(tt_job *job, const char *key, const char *value)
 }
 
 size_t tt_job_fact_count(const tt_job *job) { return job->nfacts; }
+
+int tt_job_facts_lost_(tt_job *job)
+{
+    int lost = job->facts_lost;
+    job->facts_lost = 0;
+    return lost;
+}
 
 void tt_job_fact_get(const tt_job *job, size_t i, const char **stage, const char **key,
                      double *value, const char **text)

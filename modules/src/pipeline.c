@@ -140,6 +140,8 @@ tt_status tt_pipeline_run(tt_context *ctx, const tt_params *params, const char *
             st = supply_input(ctx, params, s, job);
         if (!st)
             st = s->run(ctx, params, job);
+        if (tt_job_facts_lost_(job) && !st)
+            st = tt_error(ctx, TT_ERR_NOMEM, "out of memory for the facts of stage %s", s->name);
         if (!st)
             st = tt_job_progress(ctx, job, 1.0);
         tt_stage_record rec = {s->name, st, now_seconds() - t0, cpu_seconds() - c0,

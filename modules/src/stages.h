@@ -40,5 +40,9 @@ void tt_job_begin_stage_(tt_job *job, const tt_stage *stage, int index, int coun
 tt_status tt_job_rebase_files_(tt_job *job, const char *old_dir, const char *new_dir);
 /* Append a stage record and move the context's warnings into the job. */
 tt_status tt_job_record_(tt_job *job, const tt_stage_record *rec);
+/* 1 when a fact could not be stored since the last call (stages do not check
+ * each tt_job_fact; the pipeline fails the stage instead of writing a report
+ * that lacks it). */
+int tt_job_facts_lost_(tt_job *job);
 
 #endif
