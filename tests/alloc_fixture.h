@@ -12,6 +12,7 @@
 #include "tt_test.h"
 #include "tubetree/mesher.h"
 
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -31,6 +32,8 @@ static int fa_should_fail(fail_alloc *f)
     f->count++;
     if (f->fail_at && f->count == f->fail_at) {
         f->failed++;
+        if (getenv("TT_ALLOC_TRAP")) /* under a debugger: stop where it fails */
+            raise(SIGTRAP);
         return 1;
     }
     return 0;
@@ -85,7 +88,8 @@ static long alloc_next_n(long n, long linear)
 static int alloc_failure_loop(const char *what, alloc_op op, void *user, long linear)
 {
     long runs = 0, total = -1, nomem = 0, swallowed = 0;
-    for (long n = 1;; n = alloc_next_n(n, linear)) {
+    long first = getenv("TT_ALLOC_TRAP") ? atol(getenv("TT_ALLOC_TRAP")) : 1;
+    for (long n = first > 0 ? first : 1;; n = alloc_next_n(n, linear)) {
         fail_alloc f = {0, 0, 0, 0, 0};
         tt_allocator a = {fa_alloc, fa_realloc, fa_free, &f};
         tt_context *ctx = tt_context_create(&a);
@@ -95,6 +99,8 @@ static int alloc_failure_loop(const char *what, alloc_op op, void *user, long li
         }
         f.fail_at = n;
         f.armed = 1;
+        if (getenv("TT_ALLOC_TRACE")) /* which N a crash happened at */
+            fprintf(stderr, "%s: failing allocation %ld\n", what, n);
         int bad = 0;
         tt_status st = op(ctx, user, &bad);
         f.armed = 0;
@@ -129,6 +135,8 @@ static int alloc_failure_loop(const char *what, alloc_op op, void *user, long li
             }
         } else if (st == TT_OK) {
             swallowed++; /* e.g. a warning lost, a cache not built: allowed */
+            if (getenv("TT_ALLOC_TRACE"))
+                fprintf(stderr, "%s: allocation %ld failed, the operation succeeded\n", what, n);
         } else {
             fprintf(stderr, "%s: allocation %ld failed, but the status is %s (%s), not "
                             "TT_ERR_NOMEM\n",
