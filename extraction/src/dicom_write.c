@@ -287,9 +287,11 @@ tt_status tt_volume_write_dicom(tt_context *ctx, const tt_volume *vol, const cha
         snprintf(path, dlen + 64, "%s/IM%04zu.dcm", dir, k + 1);
         snprintf(tmp, dlen + 96, "%s/.IM%04zu.dcm.tmp-%ld", dir, k + 1, (long)getpid());
         char err[512] = "";
-        if (tt_itk_dicom_write_slice(tmp, &s, err, sizeof err)) {
+        int rc = tt_itk_dicom_write_slice(tmp, &s, err, sizeof err);
+        if (rc) {
             remove(tmp);
-            st = tt_error(ctx, TT_ERR_IO, "%s: %s", path, err);
+            st = tt_error(ctx, rc == TT_ADAPTER_NOMEM ? TT_ERR_NOMEM : TT_ERR_IO, "%s: %s", path,
+                          err);
             goto done;
         }
         if ((st = tt_rename_into_place(ctx, tmp, path)) != TT_OK)

@@ -269,8 +269,10 @@ static tt_status centerlines(tt_context *ctx, const tt_grid_ *g0, const uint8_t 
     crop(g0, f0, sizeof *f, lo, dim, f);
     double t = tt_now_();
     char err[512];
-    if (tt_itk_signed_distance(lumen, g.dim, g.spacing, o->threads, dist, err, sizeof err) != 0) {
-        st = tt_error(ctx, TT_ERR_INTERNAL, "extract.c: ITK signed Maurer distance failed: %s", err);
+    int r_ = tt_itk_signed_distance(lumen, g.dim, g.spacing, o->threads, dist, err, sizeof err);
+    if (r_ != 0) {
+        st = tt_error(ctx, r_ == TT_ADAPTER_NOMEM ? TT_ERR_NOMEM : TT_ERR_INTERNAL,
+                      "ITK signed Maurer distance failed: %s", err);
         goto done;
     }
     stats->seconds_distance += tt_now_() - t;
@@ -422,8 +424,10 @@ static tt_status cut_wide(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen, do
         st = tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for the wide-blob cut");
         goto done;
     }
-    if (tt_itk_signed_distance(lumen, g->dim, g->spacing, threads, d, err, sizeof err) != 0) {
-        st = tt_error(ctx, TT_ERR_INTERNAL, "extract.c: ITK signed Maurer distance failed: %s", err);
+    int r_ = tt_itk_signed_distance(lumen, g->dim, g->spacing, threads, d, err, sizeof err);
+    if (r_ != 0) {
+        st = tt_error(ctx, r_ == TT_ADAPTER_NOMEM ? TT_ERR_NOMEM : TT_ERR_INTERNAL,
+                      "ITK signed Maurer distance failed: %s", err);
         goto done;
     }
     size_t ncore = 0;
@@ -433,8 +437,10 @@ static tt_status cut_wide(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen, do
     }
     if (!ncore)
         goto done;
-    if (tt_itk_signed_distance(keep, g->dim, g->spacing, threads, d, err, sizeof err) != 0) {
-        st = tt_error(ctx, TT_ERR_INTERNAL, "extract.c: ITK signed Maurer distance failed: %s", err);
+    r_ = tt_itk_signed_distance(keep, g->dim, g->spacing, threads, d, err, sizeof err);
+    if (r_ != 0) {
+        st = tt_error(ctx, r_ == TT_ADAPTER_NOMEM ? TT_ERR_NOMEM : TT_ERR_INTERNAL,
+                      "ITK signed Maurer distance failed: %s", err);
         goto done;
     }
     double reach = r_max + 1.5 * hmin_of(g->spacing);
@@ -470,11 +476,13 @@ static tt_status close_lumen(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen,
         goto done;
     }
     double h = hmin_of(g->spacing);
-    if (tt_itk_signed_distance(lumen, g->dim, g->spacing, threads, d, err, sizeof err) != 0)
+    int rc = tt_itk_signed_distance(lumen, g->dim, g->spacing, threads, d, err, sizeof err);
+    if (rc != 0)
         goto itk;
     for (size_t i = 0; i < n; ++i)
         m[i] = lumen[i] || d[i] >= -(float)r; /* dilation */
-    if (tt_itk_signed_distance(m, g->dim, g->spacing, threads, d, err, sizeof err) != 0)
+    rc = tt_itk_signed_distance(m, g->dim, g->spacing, threads, d, err, sizeof err);
+    if (rc != 0)
         goto itk;
     for (size_t i = 0; i < n; ++i) {
         int in = lumen[i] || (m[i] && d[i] >= (float)(r - 0.5 * h)); /* erosion */
@@ -484,7 +492,8 @@ static tt_status close_lumen(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen,
     }
     goto done;
 itk:
-    st = tt_error(ctx, TT_ERR_INTERNAL, "extract.c: ITK signed Maurer distance failed: %s", err);
+    st = tt_error(ctx, rc == TT_ADAPTER_NOMEM ? TT_ERR_NOMEM : TT_ERR_INTERNAL,
+                  "ITK signed Maurer distance failed: %s", err);
 done:
     tt_free(ctx, d);
     tt_free(ctx, m);

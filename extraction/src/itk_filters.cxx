@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstring>
 #include <exception>
+#include <new>
 
 #include "itkHessianToObjectnessMeasureImageFilter.h"
 #include "itkImage.h"
@@ -109,6 +110,12 @@ extern "C" int tt_itk_vesselness(const float *image, const size_t dim[3],
         if (best_sigma)
             copy_out(ms->GetScalesOutput(), best_sigma, n);
         return 0;
+    } catch (const std::bad_alloc &) {
+        message("out of memory", err, errlen);
+        return TT_ADAPTER_NOMEM;
+    } catch (const itk::MemoryAllocationError &) {
+        message("out of memory", err, errlen);
+        return TT_ADAPTER_NOMEM;
     } catch (const std::exception &e) {
         message(e.what(), err, errlen);
         return -1;
@@ -132,6 +139,12 @@ extern "C" int tt_itk_signed_distance(const unsigned char *mask, const size_t di
         f->Update();
         copy_out(f->GetOutput(), dist, dim[0] * dim[1] * dim[2]);
         return 0;
+    } catch (const std::bad_alloc &) {
+        message("out of memory", err, errlen);
+        return TT_ADAPTER_NOMEM;
+    } catch (const itk::MemoryAllocationError &) {
+        message("out of memory", err, errlen);
+        return TT_ADAPTER_NOMEM;
     } catch (const std::exception &e) {
         message(e.what(), err, errlen);
         return -1;
@@ -152,6 +165,12 @@ extern "C" int tt_itk_gaussian(const float *in, const size_t dim[3], const doubl
         f->Update();
         copy_out(f->GetOutput(), out, dim[0] * dim[1] * dim[2]);
         return 0;
+    } catch (const std::bad_alloc &) {
+        message("out of memory", err, errlen);
+        return TT_ADAPTER_NOMEM;
+    } catch (const itk::MemoryAllocationError &) {
+        message("out of memory", err, errlen);
+        return TT_ADAPTER_NOMEM;
     } catch (const std::exception &e) {
         message(e.what(), err, errlen);
         return -1;

@@ -13,6 +13,12 @@
 
 #include <stddef.h>
 
+/* Returned instead of -1 when the library ran out of memory (std::bad_alloc):
+ * the caller reports TT_ERR_NOMEM. */
+#ifndef TT_ADAPTER_NOMEM
+#define TT_ADAPTER_NOMEM (-2)
+#endif
+
 #ifdef __cplusplus
 extern "C" {
 #endif

@@ -105,8 +105,10 @@ size_t tt_seed_tubular_(tt_context *ctx, const tt_grid_ *g, const float *f, floa
                          hundreds); other units: scaled to the study's contrast */
     vp.threads = o->threads;
     char err[512];
-    if (tt_itk_vesselness(v, d, sp, &vp, ves, sig, err, sizeof err) != 0) {
-        *st = tt_error(ctx, TT_ERR_INTERNAL, "seed.c: ITK vesselness failed: %s", err);
+    int r_ = tt_itk_vesselness(v, d, sp, &vp, ves, sig, err, sizeof err);
+    if (r_ != 0) {
+        *st = tt_error(ctx, r_ == TT_ADAPTER_NOMEM ? TT_ERR_NOMEM : TT_ERR_INTERNAL,
+                       "vesselness filter failed: %s", err);
         goto done;
     }
     stats->seconds_vesselness += tt_now_() - t;

@@ -3,6 +3,8 @@
 // from surface_seg.c.
 #include "gdcm_seg.h"
 
+#include <new>
+
 #include <gdcmAttribute.h>
 #include <gdcmDataElement.h>
 #include <gdcmFileMetaInformation.h>
@@ -359,6 +361,9 @@ extern "C" int tt_gdcm_write_surface_seg(const tt_gdcm_seg_input *in, const char
 {
     try {
         return write_impl(in, path, err, errlen);
+    } catch (const std::bad_alloc &) {
+        fail(err, errlen, "out of memory");
+        return TT_ADAPTER_NOMEM;
     } catch (const std::exception &e) {
         fail(err, errlen, std::string("GDCM: ") + e.what());
     } catch (...) {
@@ -372,6 +377,9 @@ extern "C" int tt_gdcm_read_surface_seg(tt_context *ctx, const char *path, tt_gd
 {
     try {
         return read_impl(ctx, path, out, err, errlen);
+    } catch (const std::bad_alloc &) {
+        fail(err, errlen, "out of memory");
+        return TT_ADAPTER_NOMEM;
     } catch (const std::exception &e) {
         fail(err, errlen, std::string("GDCM: ") + e.what());
     } catch (...) {

@@ -12,6 +12,12 @@
 #define TT_GDCM_SEG_H
 
 #include <stddef.h>
+
+/* Returned instead of -1 when the library ran out of memory (std::bad_alloc):
+ * the caller reports TT_ERR_NOMEM. */
+#ifndef TT_ADAPTER_NOMEM
+#define TT_ADAPTER_NOMEM (-2)
+#endif
 #include <stdint.h>
 
 #include "tubetree/mesher.h"

@@ -261,9 +261,11 @@ tt_status tt_write_surface_segmentation(tt_context *ctx, const tt_mesh *surface,
     if (st)
         goto done;
     char err[512] = "";
-    if (tt_gdcm_write_surface_seg(&in, tmp, err, sizeof err) != 0) {
+    int rc = tt_gdcm_write_surface_seg(&in, tmp, err, sizeof err);
+    if (rc != 0) {
         remove(tmp);
-        st = tt_error(ctx, TT_ERR_IO, "%s: %s", path, err[0] ? err : "GDCM failed");
+        st = tt_error(ctx, rc == TT_ADAPTER_NOMEM ? TT_ERR_NOMEM : TT_ERR_IO, "%s: %s", path,
+                      err[0] ? err : "GDCM failed");
         goto done;
     }
     st = tt_rename_into_place(ctx, tmp, path);
@@ -283,8 +285,10 @@ tt_status tt_read_surface_segmentation(tt_context *ctx, const char *path, tt_mes
         return tt_error(ctx, TT_ERR_USAGE, "tt_read_surface_segmentation: no path or mesh");
     tt_gdcm_seg_read r;
     char err[512] = "";
-    if (tt_gdcm_read_surface_seg(ctx, path, &r, err, sizeof err) != 0)
-        return tt_error(ctx, TT_ERR_PARSE, "%s: %s", path, err);
+    int rc = tt_gdcm_read_surface_seg(ctx, path, &r, err, sizeof err);
+    if (rc != 0)
+        return tt_error(ctx, rc == TT_ADAPTER_NOMEM ? TT_ERR_NOMEM : TT_ERR_PARSE, "%s: %s", path,
+                        err);
     tt_status st = TT_OK;
     for (size_t i = 0; i < 3 * r.triangle_count; i++)
         if (r.triangles[i] < 1 || r.triangles[i] > r.point_count) {
