@@ -362,8 +362,10 @@ static tt_status scan_sound_files(tt_context *ctx, const char *label, const char
     if (corrupt > 10)
         tt_warn(ctx, "%s: skipped %zu more corrupt DICOM files", label, corrupt - 10);
     char err[512] = "";
-    if (ns && tt_itk_dicom_scan(sound, ns, h, err, sizeof err) != 0) {
-        st = tt_error(ctx, TT_ERR_IO, "%s: cannot scan the DICOM headers: %s", label, err);
+    int rc = ns ? tt_itk_dicom_scan(sound, ns, h, err, sizeof err) : 0;
+    if (rc != 0) {
+        st = tt_error(ctx, rc == TT_ADAPTER_NOMEM ? TT_ERR_NOMEM : TT_ERR_IO,
+                      "%s: cannot scan the DICOM headers: %s", label, err);
         goto done;
     }
     for (size_t k = 0; k < ns; ++k)
@@ -626,8 +628,10 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
     for (size_t k = 0; k < ns; ++k) {
         const tt_itk_dicom_header *h = &hdr[sl[k].file];
         float *dst = stack + k * plane;
-        if (tt_itk_dicom_read_pixels(paths[sl[k].file], h->cols, h->rows, dst, err, sizeof err)) {
-            st = tt_error(ctx, TT_ERR_PARSE, "%s: %s", paths[sl[k].file], err);
+        int rc = tt_itk_dicom_read_pixels(paths[sl[k].file], h->cols, h->rows, dst, err, sizeof err);
+        if (rc) {
+            st = tt_error(ctx, rc == TT_ADAPTER_NOMEM ? TT_ERR_NOMEM : TT_ERR_PARSE, "%s: %s",
+                          paths[sl[k].file], err);
             goto done;
         }
         for (size_t p = 0; p < plane; ++p) {

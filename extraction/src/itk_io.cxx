@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <new>
 #include <fstream>
 #include <set>
 #include <string>
@@ -191,6 +192,12 @@ extern "C" int tt_itk_dicom_scan(const char *const *paths, size_t n, tt_itk_dico
             h.echo_number = to_long(s.GetValue(f, T_ECHO));
         }
         return 0;
+    } catch (const std::bad_alloc &) {
+        message(err, errlen, "out of memory");
+        return TT_ADAPTER_NOMEM;
+    } catch (const itk::MemoryAllocationError &) {
+        message(err, errlen, "out of memory");
+        return TT_ADAPTER_NOMEM;
     } catch (const std::exception &e) {
         message(err, errlen, e.what());
     } catch (...) {
@@ -339,6 +346,12 @@ extern "C" int tt_itk_dicom_read_pixels(const char *path, unsigned cols, unsigne
             return -1;
         }
         return 0;
+    } catch (const std::bad_alloc &) {
+        message(err, errlen, "out of memory");
+        return TT_ADAPTER_NOMEM;
+    } catch (const itk::MemoryAllocationError &) {
+        message(err, errlen, "out of memory");
+        return TT_ADAPTER_NOMEM;
     } catch (const std::exception &e) {
         message(err, errlen, e.what());
     } catch (...) {
@@ -441,6 +454,12 @@ extern "C" int tt_itk_dicom_write_slice(const char *path, const tt_itk_dicom_sli
             return -1;
         }
         return 0;
+    } catch (const std::bad_alloc &) {
+        message(err, errlen, "out of memory");
+        return TT_ADAPTER_NOMEM;
+    } catch (const itk::MemoryAllocationError &) {
+        message(err, errlen, "out of memory");
+        return TT_ADAPTER_NOMEM;
     } catch (const std::exception &e) {
         message(err, errlen, e.what());
     } catch (...) {
@@ -483,7 +502,7 @@ itk::ImageIOBase::Pointer io_for(const std::string &path)
 
 extern "C" int tt_itk_image_info(const char *path, size_t dim[3], double origin[3],
                                  double spacing[3], double direction[9], unsigned *components,
-                                 char *err, size_t errlen)
+                                 uint64_t *data_bytes, char *err, size_t errlen)
 {
     quiet();
     try {
@@ -520,7 +539,14 @@ extern "C" int tt_itk_image_info(const char *path, size_t dim[3], double origin[
                 direction[3 * r + c] = v;
             }
         *components = io->GetNumberOfComponents();
+        *data_bytes = (uint64_t)io->GetImageSizeInBytes();
         return 0;
+    } catch (const std::bad_alloc &) {
+        message(err, errlen, "out of memory");
+        return TT_ADAPTER_NOMEM;
+    } catch (const itk::MemoryAllocationError &) {
+        message(err, errlen, "out of memory");
+        return TT_ADAPTER_NOMEM;
     } catch (const std::exception &e) {
         message(err, errlen, e.what());
     } catch (...) {
@@ -547,6 +573,12 @@ extern "C" int tt_itk_image_read(const char *path, const size_t dim[3], float *o
         }
         std::memcpy(out, img->GetBufferPointer(), dim[0] * dim[1] * dim[2] * sizeof(float));
         return 0;
+    } catch (const std::bad_alloc &) {
+        message(err, errlen, "out of memory");
+        return TT_ADAPTER_NOMEM;
+    } catch (const itk::MemoryAllocationError &) {
+        message(err, errlen, "out of memory");
+        return TT_ADAPTER_NOMEM;
     } catch (const std::exception &e) {
         message(err, errlen, e.what());
     } catch (...) {
@@ -596,6 +628,12 @@ extern "C" int tt_itk_image_write(const char *path, const float *data, const siz
         w->SetUseCompression(true);
         w->Update();
         return 0;
+    } catch (const std::bad_alloc &) {
+        message(err, errlen, "out of memory");
+        return TT_ADAPTER_NOMEM;
+    } catch (const itk::MemoryAllocationError &) {
+        message(err, errlen, "out of memory");
+        return TT_ADAPTER_NOMEM;
     } catch (const std::exception &e) {
         message(err, errlen, e.what());
     } catch (...) {

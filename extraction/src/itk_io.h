@@ -11,6 +11,12 @@
 #define TT_ITK_IO_H
 
 #include <stddef.h>
+
+/* Returned instead of -1 when the library ran out of memory (std::bad_alloc):
+ * the caller reports TT_ERR_NOMEM. */
+#ifndef TT_ADAPTER_NOMEM
+#define TT_ADAPTER_NOMEM (-2)
+#endif
 #include <stdint.h>
 
 #ifdef __cplusplus
@@ -69,7 +75,9 @@ int tt_itk_dicom_write_slice(const char *path, const tt_itk_dicom_slice *s, char
 /* A NIfTI/NRRD/MHA/... file's geometry (LPS, ITK's physical space) without
  * reading the voxels; components = values per voxel. */
 int tt_itk_image_info(const char *path, size_t dim[3], double origin[3], double spacing[3],
-                      double direction[9], unsigned *components, char *err, size_t errlen);
+                      double direction[9], unsigned *components, uint64_t *data_bytes,
+                      char *err, size_t errlen);
+/* (data_bytes: the size of the voxel data as stored, uncompressed.) */
 /* Read the voxels as float into out[dim[0]*dim[1]*dim[2]] (dims must match). */
 int tt_itk_image_read(const char *path, const size_t dim[3], float *out, char *err,
                       size_t errlen);

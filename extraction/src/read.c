@@ -6,6 +6,7 @@
 
 #include "dicom_series.h"
 #include "itk_io.h"
+#include "volume_check.h"
 
 #include <ctype.h>
 #include <dirent.h>
@@ -182,14 +183,30 @@ static tt_status read_dicom_dir(tt_context *ctx, const char *dir, const char *on
     return st;
 }
 
+/* ITK's failure as a plain message naming the file and the formats read. */
+static tt_status itk_failed(tt_context *ctx, const char *path, int rc, const char *err)
+{
+    if (rc == TT_ADAPTER_NOMEM)
+        return tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory reading it", path);
+    char plain[512];
+    tt_plain_library_message_(err, plain, sizeof plain);
+    return tt_error(ctx, TT_ERR_PARSE, "%s: cannot read it: %s (%s)", path, plain,
+                    TT_VOLUME_FORMATS);
+}
+
 static tt_status read_itk_volume(tt_context *ctx, const char *path, tt_volume *out)
 {
     char err[512] = "";
     size_t dim[3];
     double origin[3], spacing[3], dir[9];
     unsigned comps = 0;
-    if (tt_itk_image_info(path, dim, origin, spacing, dir, &comps, err, sizeof err))
-        return tt_error(ctx, TT_ERR_PARSE, "%s: %s", path, err);
+    uint64_t bytes = 0;
+    tt_status st = tt_volume_file_sniff_(ctx, path);
+    if (st)
+        return st;
+    int rc = tt_itk_image_info(path, dim, origin, spacing, dir, &comps, &bytes, err, sizeof err);
+    if (rc)
+        return itk_failed(ctx, path, rc, err);
     if (comps != 1)
         return tt_error(ctx, TT_ERR_UNSUPPORTED, "%s: %u values per voxel; a CT volume has one",
                         path, comps);
@@ -201,17 +218,21 @@ static tt_status read_itk_volume(tt_context *ctx, const char *path, tt_volume *o
     if ((uint64_t)dim[0] * dim[1] > limit || (uint64_t)dim[0] * dim[1] * dim[2] > limit)
         return tt_error(ctx, TT_ERR_LIMIT, "%s: %zu x %zu x %zu voxels exceed the voxel limit %llu",
                         path, dim[0], dim[1], dim[2], (unsigned long long)limit);
+    /* a header without (all of) its data: refused before allocating */
+    if ((st = tt_volume_file_data_check_(ctx, path, bytes)) != TT_OK)
+        return st;
     tt_volume v;
     tt_volume_init(&v);
-    tt_status st = tt_volume_alloc(ctx, &v, dim, origin, spacing, dir);
+    st = tt_volume_alloc(ctx, &v, dim, origin, spacing, dir);
     if (st) { /* the message is the context's own buffer: copy it first */
         char why[512];
         snprintf(why, sizeof why, "%s", tt_context_message(ctx));
         return tt_error(ctx, st, "%s: %s", path, why);
     }
-    if (tt_itk_image_read(path, dim, v.data, err, sizeof err)) {
+    rc = tt_itk_image_read(path, dim, v.data, err, sizeof err);
+    if (rc) {
         tt_volume_free(&v);
-        return tt_error(ctx, TT_ERR_PARSE, "%s: %s", path, err);
+        return itk_failed(ctx, path, rc, err);
     }
     if ((st = tt_volume_meta_create(ctx, &v.meta)) != TT_OK) {
         tt_volume_free(&v);
@@ -321,11 +342,13 @@ tt_status tt_volume_write(tt_context *ctx, const tt_volume *vol, const char *pat
     if (st)
         return st;
     char err[512] = "";
-    if (tt_itk_image_write(tmp, vol->data, vol->dim, vol->origin, vol->spacing, vol->direction,
-                           err, sizeof err)) {
+    int rc = tt_itk_image_write(tmp, vol->data, vol->dim, vol->origin, vol->spacing,
+                                vol->direction, err, sizeof err);
+    if (rc) {
         remove(tmp);
         tt_free(ctx, tmp);
-        return tt_error(ctx, TT_ERR_IO, "%s: %s", path, err);
+        return tt_error(ctx, rc == TT_ADAPTER_NOMEM ? TT_ERR_NOMEM : TT_ERR_IO, "%s: %s", path,
+                        err);
     }
     st = tt_rename_into_place(ctx, tmp, path);
     tt_free(ctx, tmp);
