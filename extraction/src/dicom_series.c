@@ -17,9 +17,11 @@
 #include <sys/stat.h>
 
 #define KEY_MAX 640
-/* Largest step resampled across: GAP_FACTOR x the median step, and at least GAP_MIN_MM. */
-#define GAP_FACTOR 4.0
-#define GAP_MIN_MM 5.0
+/* The gap rule, against the series' own typical step (the median step along
+ * the normal): a gap of up to GAP_FACTOR typical steps — one missing slice
+ * (2 steps) with room for uneven steps — is resampled; a wider one means
+ * slices are missing and is refused rather than invented. */
+#define GAP_FACTOR 2.5
 
 typedef struct group {
     uint64_t hash; /* of its key (group_key of its first file) */
@@ -724,15 +726,17 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
         step = steps[(ns - 1) / 2];
         uneven = smax - smin > fmax(1e-3, 0.01 * step);
         /* a gap of several missing slices would be invented anatomy, not resampling */
-        if (smax > GAP_FACTOR * step && smax > GAP_MIN_MM) {
+        if (smax > GAP_FACTOR * step) {
             size_t k = 0;
             while (k + 1 < ns && d[k + 1] - d[k] < smax)
                 ++k;
             st = tt_error(ctx, TT_ERR_INVALID,
-                          "%s: a gap of %.2f mm between %s and %s (the usual step is %.2f mm): "
-                          "slices are missing; refusing to interpolate across it",
+                          "%s: a gap of %.2f mm between %s and %s (%.1f times the usual step "
+                          "of %.2f mm; up to %.1f is resampled): slices are missing; refusing "
+                          "to interpolate across it",
                           label, smax, base_name(paths[sl[k].file]),
-                          base_name(paths[sl[k + 1 < ns ? k + 1 : k].file]), step);
+                          base_name(paths[sl[k + 1 < ns ? k + 1 : k].file]), smax / step, step,
+                          GAP_FACTOR);
             goto done;
         }
     } else {

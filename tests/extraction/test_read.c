@@ -680,3 +680,64 @@ TEST(phantom_dicom_round_trip)
     tt_context_destroy(ctx);
     return 0;
 }
+
+/* A series keeping slices `keep` (1-based file numbers) of a regular 48-slice
+ * 1.5 mm series in tmp/<name>, and a duplicate of the first. */
+static int sparse_series(tt_context *ctx, const char *name, const int *keep, size_t nkeep,
+                         char *dir, size_t cap)
+{
+    snprintf(dir, cap, "%.3900s/%.150s", tt_test_tmpdir(), name);
+    tt_volume v;
+    tt_volume_init(&v);
+    if (pattern_volume(ctx, &v, 48, 0) || write_series(ctx, &v, dir, 9, "CT"))
+        return 1;
+    tt_volume_free(&v);
+    for (int k = 1; k <= 48; ++k) {
+        int kept = 0;
+        for (size_t i = 0; i < nkeep; ++i)
+            kept |= keep[i] == k;
+        char file[32];
+        snprintf(file, sizeof file, "IM%04d.dcm", k);
+        if (!kept && remove(path2(dir, file)) != 0)
+            return 1;
+    }
+    char first[32];
+    snprintf(first, sizeof first, "IM%04d.dcm", keep[0]);
+    return copy_file(path2(dir, first), path2(dir, "copy.dcm"), (size_t)-1) != 0;
+}
+
+/* The gap rule against the series' own typical (median) step: a gap of up
+ * to 2.5 typical steps (one missing slice) is resampled, a wider one is
+ * refused naming the gap and the files around it.  The shape of the study
+ * that was interpolated before: few slices far apart (the median step itself
+ * large), gaps of 3 of those steps, a duplicate dropped. */
+TEST(read_sparse_series_gap_rule)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    char dir[4096];
+    tt_volume v;
+    tt_volume_init(&v);
+    /* steps 4.5 mm (every third slice), gaps of 13.5 mm = 3 typical steps
+     * (two missing slices; the study in the issue: 115 mm gaps, 3.4 steps) */
+    static const int wide[] = {1, 4, 7, 10, 19, 22, 25, 34, 37, 40};
+    CHECK(!sparse_series(ctx, "wide", wide, 10, dir, sizeof dir));
+    tt_status st = tt_volume_read(ctx, dir, NULL, &v);
+    printf("%s\n", tt_context_message(ctx));
+    CHECK_EQ(st, TT_ERR_INVALID);
+    CHECK_MSG((strstr(tt_context_message(ctx), "gap of 13.50 mm between IM0010.dcm and IM0019.dcm") ||
+               strstr(tt_context_message(ctx), "gap of 13.50 mm between IM0025.dcm and IM0034.dcm")) &&
+                  strstr(tt_context_message(ctx), "3.0 times the usual step of 4.50 mm"),
+              "%s", tt_context_message(ctx));
+    CHECK(v.data == NULL);
+    /* one missing slice at that step (a 9 mm gap = 2 typical steps): resampled */
+    static const int one[] = {1, 4, 7, 10, 16, 19, 22, 25, 28, 31};
+    CHECK(!sparse_series(ctx, "one", one, 10, dir, sizeof dir));
+    tt_clear_warnings(ctx);
+    CHECK_OK(ctx, tt_volume_read(ctx, dir, NULL, &v));
+    CHECK(v.meta->resampled);
+    CHECK(has_warning(ctx, "uneven"));
+    CHECK_NEAR(v.spacing[2], 4.5, 1e-6);
+    tt_volume_free(&v);
+    tt_context_destroy(ctx);
+    return 0;
+}
