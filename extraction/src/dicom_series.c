@@ -379,46 +379,18 @@ done:
     return st;
 }
 
-tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *paths, size_t n,
-                         const char *only_file, const tt_read_options *opt, tt_volume *out)
-{
-    char err[512] = "";
-    tt_status st = TT_OK;
-    tt_itk_dicom_header *hdr = NULL;
-    size_t *file_group = NULL;
-    group *groups = NULL;
-    size_t *table = NULL;
-    slice *sl = NULL;
-    double *geo = NULL;
-    float *stack = NULL;
-    tt_volume vol;
-    tt_volume_init(&vol);
-    tt_volume_meta *meta = NULL;
-    unsigned char *named = NULL; /* corrupt files already named in a warning */
-    size_t ng = 0;
+/* Files that GDCM could not use, and those not named in a warning yet. */
+typedef struct file_tally {
+    size_t unparsed, nonimage, first_unparsed, unnamed, first_unnamed;
+} file_tally;
 
-    if (n == 0)
-        return tt_error(ctx, TT_ERR_NOT_FOUND, "%s: no files", label);
-    hdr = tt_calloc(ctx, n, sizeof *hdr);
-    file_group = tt_calloc(ctx, n, sizeof *file_group);
-    groups = tt_calloc(ctx, n, sizeof *groups);
-    size_t table_size = 16;
-    while (table_size < 2 * n)
-        table_size *= 2;
-    table = tt_calloc(ctx, table_size, sizeof *table);
-    if (!hdr || !file_group || !groups || !table) {
-        st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", label);
-        goto done;
-    }
-    named = tt_calloc(ctx, n, 1);
-    if (!named) {
-        st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", label);
-        goto done;
-    }
-    st = scan_sound_files(ctx, label, paths, n, only_file, hdr, named);
-    if (st)
-        goto done;
-    /* group the image files */
+/* Group the image files by series key (a hash table: linear in the number of
+ * files, however many series); *ng = the number of groups. */
+static void group_files(const tt_itk_dicom_header *hdr, size_t n, const unsigned char *named,
+                        group *groups, size_t *table, size_t table_size, size_t *file_group,
+                        size_t *ng_out, file_tally *t)
+{
+    size_t ng = 0;
     /* unparsed: all files GDCM cannot use; unnamed: those not named yet */
     size_t unparsed = 0, nonimage = 0, first_unparsed = n, unnamed = 0, first_unnamed = n;
     for (size_t i = 0; i < n; ++i) {
@@ -456,58 +428,16 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
         groups[g].count++;
         file_group[i] = g;
     }
-    char reason[REASON_MAX];
-    if (unnamed && !only_file)
-        tt_warn(ctx, "%s: skipped %zu file%s that are not readable DICOM (e.g. %s: %s)", label,
-                unnamed, unnamed > 1 ? "s" : "", base_name(paths[first_unnamed]),
-                unparsed_reason(paths[first_unnamed], reason));
-    size_t chosen = 0;
-    st = choose_group(ctx, label, paths, hdr, groups, ng, file_group, n, only_file, opt, &chosen);
-    if (st == TT_ERR_NOT_FOUND && ng == 0) {
-        if (unparsed)
-            st = tt_error(ctx, TT_ERR_PARSE, "%s: no DICOM images: %zu file%s unreadable (e.g. %s: %s)",
-                          label, unparsed, unparsed > 1 ? "s" : "",
-                          base_name(paths[first_unparsed]), unparsed_reason(paths[first_unparsed], reason));
-        else
-            st = tt_error(ctx, TT_ERR_NOT_FOUND, "%s: no DICOM images (%zu DICOM files without "
-                                                 "pixels)", label, nonimage);
-    }
-    if (st)
-        goto done;
-    const tt_itk_dicom_header *h0 = &hdr[groups[chosen].first];
-    if (!opt->any_modality && !same_text_ci(h0->modality, "CT")) {
-        st = tt_error(ctx, TT_ERR_UNSUPPORTED,
-                      "%s: series %s has modality '%s', not CT; pass modality 'any' "
-                      "(--modality any) to read it anyway",
-                      label, series_label(h0), h0->modality);
-        goto done;
-    }
-    /* the slices of the chosen series, localizers dropped */
-    sl = tt_calloc(ctx, groups[chosen].count, sizeof *sl);
-    if (!sl) {
-        st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", label);
-        goto done;
-    }
-    size_t ns = 0, localizers = 0;
-    for (size_t i = 0; i < n; ++i) {
-        if (!is_image(&hdr[i]) || file_group[i] != chosen)
-            continue;
-        if (strstr(hdr[i].image_type, "LOCALIZER") && groups[chosen].count > 1) {
-            ++localizers;
-            continue;
-        }
-        sl[ns++].file = i;
-    }
-    if (ns == 0) {
-        st = tt_error(ctx, TT_ERR_NOT_FOUND, "%s: series %s holds only localizer images", label,
-                      series_label(h0));
-        goto done;
-    }
-    if (localizers)
-        tt_warn(ctx, "%s: dropped %zu localizer image%s from series %s", label, localizers,
-                localizers > 1 ? "s" : "", series_label(h0));
-    h0 = &hdr[sl[0].file];
-    /* one geometry and one pixel format for all slices */
+    *ng_out = ng;
+    *t = (file_tally){unparsed, nonimage, first_unparsed, unnamed, first_unnamed};
+}
+
+/* One geometry and one pixel format for all slices of the series. */
+static tt_status check_slices(tt_context *ctx, const char *const *paths,
+                              const tt_itk_dicom_header *hdr, const slice *sl, size_t ns)
+{
+    const tt_itk_dicom_header *h0 = &hdr[sl[0].file];
+    tt_status st = TT_OK;
     for (size_t k = 0; k < ns; ++k) {
         const tt_itk_dicom_header *h = &hdr[sl[k].file];
         const char *f = paths[sl[k].file];
@@ -515,18 +445,18 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
             st = tt_error(ctx, TT_ERR_UNSUPPORTED, "%s: multi-frame DICOM (%u frames) is not "
                                                    "supported; export the series as single-frame "
                                                    "slices", f, h->frames);
-            goto done;
+            return st;
         }
         if (h->samples != 1) {
             st = tt_error(ctx, TT_ERR_UNSUPPORTED, "%s: %u samples per pixel (colour) is not a CT "
                                                    "image", f, h->samples);
-            goto done;
+            return st;
         }
         if (h->rows != h0->rows || h->cols != h0->cols) {
             st = tt_error(ctx, TT_ERR_INVALID,
                           "%s: mixed series: %u x %u pixels, but %s has %u x %u", f, h->cols,
                           h->rows, base_name(paths[sl[0].file]), h0->cols, h0->rows);
-            goto done;
+            return st;
         }
         int bad_iop = h->has_iop != h0->has_iop;
         for (int c = 0; c < 6 && !bad_iop && h->has_iop; ++c)
@@ -535,7 +465,7 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
             st = tt_error(ctx, TT_ERR_INVALID,
                           "%s: mixed series: its Image Orientation differs from %s's", f,
                           base_name(paths[sl[0].file]));
-            goto done;
+            return st;
         }
         int bad_sp = h->has_spacing != h0->has_spacing;
         for (int c = 0; c < 2 && !bad_sp && h->has_spacing; ++c)
@@ -545,13 +475,13 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
             st = tt_error(ctx, TT_ERR_INVALID,
                           "%s: mixed series: its Pixel Spacing differs from %s's", f,
                           base_name(paths[sl[0].file]));
-            goto done;
+            return st;
         }
         if (h->frame_uid[0] && h0->frame_uid[0] && strcmp(h->frame_uid, h0->frame_uid) != 0) {
             st = tt_error(ctx, TT_ERR_INVALID,
                           "%s: mixed series: its Frame of Reference differs from %s's", f,
                           base_name(paths[sl[0].file]));
-            goto done;
+            return st;
         }
         int finite = 1;
         for (int c = 0; c < 3; ++c)
@@ -565,86 +495,26 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
             st = tt_error(ctx, TT_ERR_INVALID,
                           "%s: invalid Image Position/Orientation, Pixel Spacing or Rescale values",
                           f);
-            goto done;
+            return st;
         }
         if (ns > 1 && (!h->has_ipp || !h->has_iop)) {
             st = tt_error(ctx, TT_ERR_INVALID,
                           "%s: no Image Position/Orientation (Patient): the slices cannot be "
                           "placed in space", f);
-            goto done;
+            return st;
         }
     }
-    if (ns == 1 && !opt->allow_single_slice) {
-        st = tt_error(ctx, TT_ERR_INVALID,
-                      "%s: series %s has a single slice (%s); a volume needs at least 2 slices",
-                      label, series_label(h0), base_name(paths[sl[0].file]));
-        goto done;
-    }
-    /* slice axes */
-    double row[3] = {1, 0, 0}, col[3] = {0, 1, 0}, nrm[3] = {0, 0, 1};
-    if (h0->has_iop) {
-        memcpy(row, h0->iop, sizeof row);
-        memcpy(col, h0->iop + 3, sizeof col);
-        if (!normalize3(row) || !normalize3(col) || fabs(dot3(row, col)) > 1e-3) {
-            st = tt_error(ctx, TT_ERR_INVALID,
-                          "%s: Image Orientation (Patient) is not two orthogonal unit vectors",
-                          paths[sl[0].file]);
-            goto done;
-        }
-        nrm[0] = row[1] * col[2] - row[2] * col[1];
-        nrm[1] = row[2] * col[0] - row[0] * col[2];
-        nrm[2] = row[0] * col[1] - row[1] * col[0];
-        normalize3(nrm);
-    } else {
-        tt_warn(ctx, "%s: no Image Orientation (Patient): assuming axial", paths[sl[0].file]);
-    }
-    double sx = 1.0, sy = 1.0;
-    if (h0->has_spacing && h0->pixel_spacing[0] > 0 && h0->pixel_spacing[1] > 0) {
-        sx = h0->pixel_spacing[1];
-        sy = h0->pixel_spacing[0];
-    } else {
-        tt_warn(ctx, "%s: no valid Pixel Spacing: assuming 1 mm", paths[sl[0].file]);
-    }
-    for (size_t k = 0; k < ns; ++k) {
-        sl[k].d = hdr[sl[k].file].has_ipp ? dot3(hdr[sl[k].file].ipp, nrm) : 0.0;
-        sl[k].inst = hdr[sl[k].file].instance_number;
-    }
-    qsort(sl, ns, sizeof *sl, slice_cmp);
+    return st;
+}
 
-    /* read the pixels in slice order (HU: per-slice rescale) */
-    size_t plane = (size_t)h0->cols * h0->rows;
-    uint64_t limit = tt_context_limit(ctx, TT_LIMIT_VOXELS);
-    if ((uint64_t)h0->cols * h0->rows > limit || (uint64_t)plane * ns > limit) {
-        st = tt_error(ctx, TT_ERR_LIMIT,
-                      "%s: %u x %u x %zu voxels exceed the voxel limit %llu", label, h0->cols,
-                      h0->rows, ns, (unsigned long long)limit);
-        goto done;
-    }
-    stack = tt_alloc(ctx, plane * ns * sizeof(float)); /* every voxel is written below */
-    if (!stack) {
-        st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory for %u x %u x %zu voxels", label,
-                      h0->cols, h0->rows, ns);
-        goto done;
-    }
-    float vmin = INFINITY;
-    for (size_t k = 0; k < ns; ++k) {
-        const tt_itk_dicom_header *h = &hdr[sl[k].file];
-        float *dst = stack + k * plane;
-        int rc = tt_itk_dicom_read_pixels(paths[sl[k].file], h->cols, h->rows, dst, err, sizeof err);
-        if (rc) {
-            st = tt_error(ctx, rc == TT_ADAPTER_NOMEM ? TT_ERR_NOMEM : TT_ERR_PARSE, "%s: %s",
-                          paths[sl[k].file], err);
-            goto done;
-        }
-        for (size_t p = 0; p < plane; ++p) {
-            dst[p] = (float)(dst[p] * h->slope + h->intercept);
-            if (dst[p] < vmin)
-                vmin = dst[p];
-        }
-    }
-    /* duplicate positions: identical copies are dropped, different ones refused */
-    double tol_dup = 0.05 * (sx < sy ? sx : sy);
-    size_t dropped = 0, first_drop = 0;
+/* Duplicate positions: identical copies are dropped (*dropped of them, the
+ * first *first_drop), different ones refused. */
+static tt_status drop_duplicates(tt_context *ctx, const char *label, const char *const *paths,
+                                 slice *sl, size_t *ns_io, float *stack, size_t plane,
+                                 double tol_dup, size_t *dropped_out, size_t *first_drop_out)
+{
+    tt_status st = TT_OK;
+    size_t ns = *ns_io, dropped = 0, first_drop = 0;
     {
         size_t w = 1;
         for (size_t k = 1; k < ns; ++k) {
@@ -658,7 +528,7 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
                                   "split it or choose another series",
                                   label, base_name(paths[sl[w - 1].file]),
                                   base_name(paths[sl[k].file]), sl[k].d);
-                    goto done;
+                    return st;
                 }
                 if (dropped++ == 0)
                     first_drop = sl[k].file;
@@ -672,31 +542,26 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
         }
         ns = w;
     }
-    if (dropped)
-        tt_warn(ctx, "%s: dropped %zu duplicate slice%s (identical pixels at the same position, "
-                     "e.g. %s)", label, dropped, dropped > 1 ? "s" : "",
-                base_name(paths[first_drop]));
-    if (ns == 1 && !opt->allow_single_slice) {
-        st = tt_error(ctx, TT_ERR_INVALID, "%s: series %s has a single distinct slice position; a "
-                                           "volume needs at least 2", label, series_label(h0));
-        goto done;
-    }
-    if ((st = fill_meta(ctx, label, h0, hdr, sl, ns, &meta)) != TT_OK)
-        goto done;
-    if (ng > 1 && !only_file) {
-        char note[512];
-        snprintf(note, sizeof note, "%s holds %zu series; took %s (%s, %zu slices, the %s)", label,
-                 ng, series_label(h0), h0->modality, ns,
-                 opt->series_uid && opt->series_uid[0] ? "one asked for"
-                                                       : "CT series with the most slices");
-        tt_warn(ctx, "%s", note);
-        tt_volume_meta_note(meta, "%s", note);
-    }
-    if (dropped)
-        tt_volume_meta_note(meta, "dropped %zu duplicate slices", dropped);
+    *ns_io = ns;
+    *dropped_out = dropped;
+    *first_drop_out = first_drop;
+    return st;
+}
 
+/* The slices in space: their steps along the normal and in-plane shifts; the
+ * gap rule; a regular stack becomes the volume as it is (*stack taken),
+ * gantry tilt and uneven steps are resampled (with a warning, noted in
+ * meta) unless opt refuses irregular series. */
+static tt_status place_on_grid(tt_context *ctx, const char *label, const char *const *paths,
+                               const tt_itk_dicom_header *hdr, const slice *sl, size_t ns,
+                               const tt_itk_dicom_header *h0, const double row[3],
+                               const double col[3], const double nrm[3], double sx, double sy,
+                               float **stack, float vmin, const tt_read_options *opt,
+                               tt_volume_meta *meta, tt_volume *vol)
+{
+    tt_status st = TT_OK;
     /* geometry: steps along the normal and in-plane shifts of each slice */
-    geo = tt_calloc(ctx, 4 * ns, sizeof *geo);
+    double *geo = tt_calloc(ctx, 4 * ns, sizeof *geo);
     if (!geo) {
         st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", label);
         goto done;
@@ -753,14 +618,14 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
         }
         /* the stack is the volume: no second copy */
         for (int a = 0; a < 3; ++a) {
-            vol.dim[a] = dim[a];
-            vol.origin[a] = ipp0[a];
-            vol.spacing[a] = sp[a];
+            vol->dim[a] = dim[a];
+            vol->origin[a] = ipp0[a];
+            vol->spacing[a] = sp[a];
         }
-        memcpy(vol.direction, dir, sizeof dir);
-        vol.data = stack;
-        vol.ctx_ = ctx;
-        stack = NULL;
+        memcpy(vol->direction, dir, sizeof dir);
+        vol->data = *stack;
+        vol->ctx_ = ctx;
+        *stack = NULL;
     } else {
         char why[384];
         int len = 0;
@@ -785,18 +650,250 @@ tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *
         float pad = vmin;
         if (same_text_ci(h0->modality, "CT") && pad < -1024.0f)
             pad = -1024.0f;
-        if ((st = resample(ctx, label, stack, &g, step, pad, &vol)) != TT_OK)
+        if ((st = resample(ctx, label, *stack, &g, step, pad, vol)) != TT_OK)
             goto done;
         char note[640];
         snprintf(note, sizeof note,
                  "%s: %s: resampled in physical space onto a regular %zu x %zu x %zu grid "
                  "(%.3f x %.3f x %.3f mm, axes orthogonal to the slices)",
-                 label, why, vol.dim[0], vol.dim[1], vol.dim[2], vol.spacing[0], vol.spacing[1],
-                 vol.spacing[2]);
+                 label, why, vol->dim[0], vol->dim[1], vol->dim[2], vol->spacing[0], vol->spacing[1],
+                 vol->spacing[2]);
         tt_warn(ctx, "%s", note);
         tt_volume_meta_note(meta, "%s", note);
         meta->resampled = 1;
     }
+done:
+    tt_free(ctx, geo);
+    return st;
+}
+
+/* The slice axes (row, column, normal) and pixel spacing of the series (from
+ * its first slice), and the slices sorted along the normal. */
+static tt_status slice_axes(tt_context *ctx, const char *const *paths,
+                            const tt_itk_dicom_header *hdr, slice *sl, size_t ns, double row[3],
+                            double col[3], double nrm[3], double *sx, double *sy)
+{
+    const tt_itk_dicom_header *h0 = &hdr[sl[0].file];
+    tt_status st = TT_OK;
+    if (h0->has_iop) {
+        memcpy(row, h0->iop, 3 * sizeof *row);
+        memcpy(col, h0->iop + 3, 3 * sizeof *col);
+        if (!normalize3(row) || !normalize3(col) || fabs(dot3(row, col)) > 1e-3) {
+            st = tt_error(ctx, TT_ERR_INVALID,
+                          "%s: Image Orientation (Patient) is not two orthogonal unit vectors",
+                          paths[sl[0].file]);
+            return st;
+        }
+        nrm[0] = row[1] * col[2] - row[2] * col[1];
+        nrm[1] = row[2] * col[0] - row[0] * col[2];
+        nrm[2] = row[0] * col[1] - row[1] * col[0];
+        normalize3(nrm);
+    } else {
+        tt_warn(ctx, "%s: no Image Orientation (Patient): assuming axial", paths[sl[0].file]);
+    }
+    *sx = 1.0, *sy = 1.0;
+    if (h0->has_spacing && h0->pixel_spacing[0] > 0 && h0->pixel_spacing[1] > 0) {
+        *sx = h0->pixel_spacing[1];
+        *sy = h0->pixel_spacing[0];
+    } else {
+        tt_warn(ctx, "%s: no valid Pixel Spacing: assuming 1 mm", paths[sl[0].file]);
+    }
+    for (size_t k = 0; k < ns; ++k) {
+        sl[k].d = hdr[sl[k].file].has_ipp ? dot3(hdr[sl[k].file].ipp, nrm) : 0.0;
+        sl[k].inst = hdr[sl[k].file].instance_number;
+    }
+    qsort(sl, ns, sizeof *sl, slice_cmp);
+    return st;
+}
+
+/* Read the pixels in slice order into *stack_out (HU: per-slice rescale),
+ * after checking the voxel limit; *vmin_out = the lowest value. */
+static tt_status read_stack(tt_context *ctx, const char *label, const char *const *paths,
+                            const tt_itk_dicom_header *hdr, const slice *sl, size_t ns,
+                            size_t plane, float **stack_out, float *vmin_out)
+{
+    const tt_itk_dicom_header *h0 = &hdr[sl[0].file];
+    tt_status st = TT_OK;
+    char err[512] = "";
+    uint64_t limit = tt_context_limit(ctx, TT_LIMIT_VOXELS);
+    if ((uint64_t)h0->cols * h0->rows > limit || (uint64_t)plane * ns > limit) {
+        st = tt_error(ctx, TT_ERR_LIMIT,
+                      "%s: %u x %u x %zu voxels exceed the voxel limit %llu", label, h0->cols,
+                      h0->rows, ns, (unsigned long long)limit);
+        return st;
+    }
+    float *stack = tt_alloc(ctx, plane * ns * sizeof(float)); /* every voxel is written below */
+    if (!stack) {
+        st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory for %u x %u x %zu voxels", label,
+                      h0->cols, h0->rows, ns);
+        return st;
+    }
+    float vmin = INFINITY;
+    *stack_out = stack; /* freed by the caller, also on failure */
+    for (size_t k = 0; k < ns; ++k) {
+        const tt_itk_dicom_header *h = &hdr[sl[k].file];
+        float *dst = stack + k * plane;
+        int rc = tt_itk_dicom_read_pixels(paths[sl[k].file], h->cols, h->rows, dst, err, sizeof err);
+        if (rc) {
+            st = tt_error(ctx, rc == TT_ADAPTER_NOMEM ? TT_ERR_NOMEM : TT_ERR_PARSE, "%s: %s",
+                          paths[sl[k].file], err);
+            return st;
+        }
+        for (size_t p = 0; p < plane; ++p) {
+            dst[p] = (float)(dst[p] * h->slope + h->intercept);
+            if (dst[p] < vmin)
+                vmin = dst[p];
+        }
+    }
+    *vmin_out = vmin;
+    return st;
+}
+
+tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *paths, size_t n,
+                         const char *only_file, const tt_read_options *opt, tt_volume *out)
+{
+    tt_status st = TT_OK;
+    tt_itk_dicom_header *hdr = NULL;
+    size_t *file_group = NULL;
+    group *groups = NULL;
+    size_t *table = NULL;
+    slice *sl = NULL;
+    float *stack = NULL;
+    tt_volume vol;
+    tt_volume_init(&vol);
+    tt_volume_meta *meta = NULL;
+    unsigned char *named = NULL; /* corrupt files already named in a warning */
+    size_t ng = 0;
+
+    if (n == 0)
+        return tt_error(ctx, TT_ERR_NOT_FOUND, "%s: no files", label);
+    hdr = tt_calloc(ctx, n, sizeof *hdr);
+    file_group = tt_calloc(ctx, n, sizeof *file_group);
+    groups = tt_calloc(ctx, n, sizeof *groups);
+    size_t table_size = 16;
+    while (table_size < 2 * n)
+        table_size *= 2;
+    table = tt_calloc(ctx, table_size, sizeof *table);
+    if (!hdr || !file_group || !groups || !table) {
+        st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", label);
+        goto done;
+    }
+    named = tt_calloc(ctx, n, 1);
+    if (!named) {
+        st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", label);
+        goto done;
+    }
+    st = scan_sound_files(ctx, label, paths, n, only_file, hdr, named);
+    if (st)
+        goto done;
+    /* group the image files */
+    file_tally t;
+    group_files(hdr, n, named, groups, table, table_size, file_group, &ng, &t);
+    size_t unparsed = t.unparsed, nonimage = t.nonimage, first_unparsed = t.first_unparsed,
+           unnamed = t.unnamed, first_unnamed = t.first_unnamed;
+    char reason[REASON_MAX];
+    if (unnamed && !only_file)
+        tt_warn(ctx, "%s: skipped %zu file%s that are not readable DICOM (e.g. %s: %s)", label,
+                unnamed, unnamed > 1 ? "s" : "", base_name(paths[first_unnamed]),
+                unparsed_reason(paths[first_unnamed], reason));
+    size_t chosen = 0;
+    st = choose_group(ctx, label, paths, hdr, groups, ng, file_group, n, only_file, opt, &chosen);
+    if (st == TT_ERR_NOT_FOUND && ng == 0) {
+        if (unparsed)
+            st = tt_error(ctx, TT_ERR_PARSE, "%s: no DICOM images: %zu file%s unreadable (e.g. %s: %s)",
+                          label, unparsed, unparsed > 1 ? "s" : "",
+                          base_name(paths[first_unparsed]), unparsed_reason(paths[first_unparsed], reason));
+        else
+            st = tt_error(ctx, TT_ERR_NOT_FOUND, "%s: no DICOM images (%zu DICOM files without "
+                                                 "pixels)", label, nonimage);
+    }
+    if (st)
+        goto done;
+    const tt_itk_dicom_header *h0 = &hdr[groups[chosen].first];
+    if (!opt->any_modality && !same_text_ci(h0->modality, "CT")) {
+        st = tt_error(ctx, TT_ERR_UNSUPPORTED,
+                      "%s: series %s has modality '%s', not CT; pass modality 'any' "
+                      "(--modality any) to read it anyway",
+                      label, series_label(h0), h0->modality);
+        goto done;
+    }
+    /* the slices of the chosen series, localizers dropped */
+    sl = tt_calloc(ctx, groups[chosen].count, sizeof *sl);
+    if (!sl) {
+        st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", label);
+        goto done;
+    }
+    size_t ns = 0, localizers = 0;
+    for (size_t i = 0; i < n; ++i) {
+        if (!is_image(&hdr[i]) || file_group[i] != chosen)
+            continue;
+        if (strstr(hdr[i].image_type, "LOCALIZER") && groups[chosen].count > 1) {
+            ++localizers;
+            continue;
+        }
+        sl[ns++].file = i;
+    }
+    if (ns == 0) {
+        st = tt_error(ctx, TT_ERR_NOT_FOUND, "%s: series %s holds only localizer images", label,
+                      series_label(h0));
+        goto done;
+    }
+    if (localizers)
+        tt_warn(ctx, "%s: dropped %zu localizer image%s from series %s", label, localizers,
+                localizers > 1 ? "s" : "", series_label(h0));
+    h0 = &hdr[sl[0].file];
+    /* one geometry and one pixel format for all slices */
+    if ((st = check_slices(ctx, paths, hdr, sl, ns)) != TT_OK)
+        goto done;
+    if (ns == 1 && !opt->allow_single_slice) {
+        st = tt_error(ctx, TT_ERR_INVALID,
+                      "%s: series %s has a single slice (%s); a volume needs at least 2 slices",
+                      label, series_label(h0), base_name(paths[sl[0].file]));
+        goto done;
+    }
+    /* slice axes */
+    double row[3] = {1, 0, 0}, col[3] = {0, 1, 0}, nrm[3] = {0, 0, 1}, sx = 1.0, sy = 1.0;
+    if ((st = slice_axes(ctx, paths, hdr, sl, ns, row, col, nrm, &sx, &sy)) != TT_OK)
+        goto done;
+
+    /* read the pixels in slice order (HU: per-slice rescale) */
+    size_t plane = (size_t)h0->cols * h0->rows;
+    float vmin = INFINITY;
+    if ((st = read_stack(ctx, label, paths, hdr, sl, ns, plane, &stack, &vmin)) != TT_OK)
+        goto done;
+    /* duplicate positions: identical copies are dropped, different ones refused */
+    double tol_dup = 0.05 * (sx < sy ? sx : sy);
+    size_t dropped = 0, first_drop = 0;
+    st = drop_duplicates(ctx, label, paths, sl, &ns, stack, plane, tol_dup, &dropped, &first_drop);
+    if (st)
+        goto done;
+    if (dropped)
+        tt_warn(ctx, "%s: dropped %zu duplicate slice%s (identical pixels at the same position, "
+                     "e.g. %s)", label, dropped, dropped > 1 ? "s" : "",
+                base_name(paths[first_drop]));
+    if (ns == 1 && !opt->allow_single_slice) {
+        st = tt_error(ctx, TT_ERR_INVALID, "%s: series %s has a single distinct slice position; a "
+                                           "volume needs at least 2", label, series_label(h0));
+        goto done;
+    }
+    if ((st = fill_meta(ctx, label, h0, hdr, sl, ns, &meta)) != TT_OK)
+        goto done;
+    if (ng > 1 && !only_file) {
+        char note[512];
+        snprintf(note, sizeof note, "%s holds %zu series; took %s (%s, %zu slices, the %s)", label,
+                 ng, series_label(h0), h0->modality, ns,
+                 opt->series_uid && opt->series_uid[0] ? "one asked for"
+                                                       : "CT series with the most slices");
+        tt_warn(ctx, "%s", note);
+        tt_volume_meta_note(meta, "%s", note);
+    }
+    if (dropped)
+        tt_volume_meta_note(meta, "dropped %zu duplicate slices", dropped);
+
+    st = place_on_grid(ctx, label, paths, hdr, sl, ns, h0, row, col, nrm, sx, sy, &stack, vmin,
+                       opt, meta, &vol);
+    if (st)
+        goto done;
     vol.meta = meta;
     meta = NULL;
     tt_volume_free(out);
@@ -806,7 +903,6 @@ done:
     tt_volume_free(&vol);
     tt_volume_meta_free(meta);
     tt_free(ctx, stack);
-    tt_free(ctx, geo);
     tt_free(ctx, sl);
     tt_free(ctx, groups);
     tt_free(ctx, table);
