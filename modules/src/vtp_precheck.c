@@ -24,6 +24,9 @@ typedef struct scan {
     int raw, base64;        /* <AppendedData encoding="raw"> or "base64" */
     size_t appended;        /* DataArrays with format="appended" ... */
     uint64_t offset[APPENDED_MAX]; /* ... and their offsets */
+    size_t inlined;         /* DataArrays with format="binary" (inline base64) ... */
+    uint64_t inl_at[APPENDED_MAX], inl_end[APPENDED_MAX]; /* ... their text's file range */
+    int inl_state;          /* 1: such a tag just ended, 2: inside its text */
 } scan;
 
 /* The value of attribute `name` in tag text t (out[len]); 0 when absent. */
@@ -156,6 +159,15 @@ static tt_status tag(tt_context *ctx, const char *path, scan *s, const char *t, 
                                 path);
             if (s->appended < APPENDED_MAX)
                 s->offset[s->appended++] = off;
+            else
+                return tt_error(ctx, TT_ERR_PARSE, "%s: more than %d appended DataArrays", path,
+                                APPENDED_MAX);
+        } else if (attribute(t, "format", fmt, sizeof fmt) && strcmp(fmt, "binary") == 0 &&
+                   t[strlen(t) - 1] != '/') {
+            if (s->inlined >= APPENDED_MAX)
+                return tt_error(ctx, TT_ERR_PARSE, "%s: more than %d binary DataArrays", path,
+                                APPENDED_MAX);
+            s->inl_state = 1; /* the scanner records where its text starts and ends */
         }
     }
     if (strcmp(name, "DataArray") == 0 && s->in_points) {
@@ -220,59 +232,97 @@ static int header_int(FILE *f, uint64_t start, uint64_t index, int wide, int b64
     return 1;
 }
 
-/* The headers in front of each appended array, raw or base64 (VTK reads its sizes, and
- * allocates from them, before the data): a byte count, or for compressed
- * data the block count, block sizes and compressed sizes.  They must fit the
- * file, and compressed blocks may expand at most by the compressor's ratio. */
-static tt_status check_appended(tt_context *ctx, const char *path, const scan *s, FILE *f,
-                                uint64_t data, uint64_t size)
+/* Slack on a compressed block's expansion: a block this small may be
+ * stored with its compressor's framing larger than the data. */
+#define BLOCK_SLACK 1024
+
+/* The header in front of one binary array, raw or base64, whose header
+ * starts at file offset `at` and whose bytes must end by `end` (the file's
+ * end for appended data, the element's end for inline data).  VTK reads its
+ * sizes, and allocates from them, before the data: a byte count, or for
+ * compressed data the block count, the block size, the last block's size
+ * and each block's compressed size.  Every block must lie inside the
+ * region (its offset is the sum of the sizes before it), and each block may
+ * expand at most by the compressor's ratio.  `what` names the array. */
+static tt_status check_array(tt_context *ctx, const char *path, const scan *s, FILE *f,
+                             uint64_t at, uint64_t end, int b64, const char *what)
 {
     const int w = s->header64;
     const uint64_t hs = w ? 8 : 4;
-    for (size_t a = 0; a < s->appended; ++a) {
-        uint64_t at = sat_add(data, s->offset[a]), v = 0;
-        const int b64 = s->base64;
-        /* file bytes taken by k bytes of header or data */
+    uint64_t v = 0;
+    /* file bytes taken by k bytes of header or data */
 #define ENCODED(k) (b64 ? sat_mul(((k) + 2) / 3, 4) : (k))
-        if (!header_int(f, at, 0, w, b64, s->big, &v))
-            return tt_error(ctx, TT_ERR_PARSE,
-                            "%s: appended DataArray %zu (offset %llu) starts past the end of the file",
-                            path, a, (unsigned long long)s->offset[a]);
-        if (s->ratio == 1) {
-            if (sat_add(ENCODED(hs), ENCODED(v)) > size - at)
-                return tt_error(ctx, TT_ERR_PARSE,
-                                "%s: appended DataArray %zu (offset %llu) declares %llu bytes, past "
-                                "the end of the file", path, a, (unsigned long long)s->offset[a],
-                                (unsigned long long)v);
-            continue;
-        }
-        uint64_t blocks = v, block = 0, last = 0, packed = 0;
-        if (blocks > (size - at) / hs || !header_int(f, at, 1, w, b64, s->big, &block) ||
-            !header_int(f, at, 2, w, b64, s->big, &last))
-            return tt_error(ctx, TT_ERR_PARSE,
-                            "%s: appended DataArray %zu (offset %llu) declares %llu compressed blocks, "
-                            "more than the file holds", path, a, (unsigned long long)s->offset[a],
-                            (unsigned long long)blocks);
-        for (uint64_t b = 0; b < blocks; ++b) {
-            uint64_t c = 0;
-            if (!header_int(f, at, 3 + b, w, b64, s->big, &c))
-                return tt_error(ctx, TT_ERR_PARSE,
-                                "%s: appended DataArray %zu: its block sizes run past the end of "
-                                "the file", path, a);
-            packed = sat_add(packed, c);
-        }
-        uint64_t start = sat_add(at, ENCODED((3 + blocks) * hs));
-        uint64_t unpacked = sat_add(sat_mul(blocks ? blocks - 1 : 0, block), last ? last : block);
-        if (start > size || ENCODED(packed) > size - start ||
-            unpacked > sat_add(sat_mul(packed, s->ratio), 65536) || last > block ||
-            (blocks && block == 0) /* VTK divides by it */)
-            return tt_error(ctx, TT_ERR_PARSE,
-                            "%s: appended DataArray %zu (offset %llu) declares %llu bytes in %llu "
-                            "compressed blocks of %llu bytes, which the file cannot hold (corrupt "
-                            "header or offset)", path, a, (unsigned long long)s->offset[a],
-                            (unsigned long long)unpacked, (unsigned long long)blocks,
-                            (unsigned long long)packed);
+    if (at > end || !header_int(f, at, 0, w, b64, s->big, &v))
+        return tt_error(ctx, TT_ERR_PARSE, "%s: %s starts past the end of its data", path, what);
+    if (s->ratio == 1) {
+        if (ENCODED(sat_add(hs, v)) > end - at)
+            return tt_error(ctx, TT_ERR_PARSE, "%s: %s declares %llu bytes, past the end of its "
+                            "data", path, what, (unsigned long long)v);
+        return TT_OK;
+    }
+    uint64_t blocks = v, block = 0, last = 0, packed = 0;
+    if (blocks > (end - at) / hs || !header_int(f, at, 1, w, b64, s->big, &block) ||
+        !header_int(f, at, 2, w, b64, s->big, &last))
+        return tt_error(ctx, TT_ERR_PARSE, "%s: %s declares %llu compressed blocks, more than its "
+                        "data holds", path, what, (unsigned long long)blocks);
+    /* VTK divides by the block size, and with no blocks it takes
+     * 0 - block + last as the size and reads block 0 of an empty table */
+    if ((blocks && block == 0) || last > block || (blocks == 0 && last != 0))
+        return tt_error(ctx, TT_ERR_PARSE, "%s: %s has a corrupt compression header (%llu blocks "
+                        "of %llu bytes, the last of %llu bytes)", path, what,
+                        (unsigned long long)blocks, (unsigned long long)block,
+                        (unsigned long long)last);
+    for (uint64_t b = 0; b < blocks; ++b) {
+        uint64_t c = 0;
+        if (!header_int(f, at, 3 + b, w, b64, s->big, &c))
+            return tt_error(ctx, TT_ERR_PARSE, "%s: %s: its block sizes run past the end of the "
+                            "file", path, what);
+        uint64_t inflated = b + 1 == blocks && last ? last : block;
+        if (inflated > sat_add(sat_mul(c, s->ratio), BLOCK_SLACK))
+            return tt_error(ctx, TT_ERR_PARSE, "%s: %s: compressed block %llu of %llu bytes "
+                            "declares %llu bytes inflated, more than the compressor can produce "
+                            "(corrupt header)", path, what, (unsigned long long)b,
+                            (unsigned long long)c, (unsigned long long)inflated);
+        packed = sat_add(packed, c);
+    }
+    uint64_t start = sat_add(at, ENCODED((3 + blocks) * hs));
+    if (start > end || ENCODED(packed) > end - start)
+        return tt_error(ctx, TT_ERR_PARSE, "%s: %s declares %llu compressed blocks of %llu bytes "
+                        "in all, past the end of its data (corrupt header or offset)", path, what,
+                        (unsigned long long)blocks, (unsigned long long)packed);
 #undef ENCODED
+    return TT_OK;
+}
+
+/* Every appended array (data: the file offset after the '_') and every
+ * inline binary array (base64 text after leading white space). */
+static tt_status check_arrays(tt_context *ctx, const char *path, const scan *s, FILE *f,
+                              uint64_t data, uint64_t size)
+{
+    char what[96];
+    for (size_t a = 0; a < s->appended; ++a) {
+        snprintf(what, sizeof what, "appended DataArray %zu (offset %llu)", a,
+                 (unsigned long long)s->offset[a]);
+        tt_status st = check_array(ctx, path, s, f, sat_add(data, s->offset[a]), size, s->base64,
+                                   what);
+        if (st)
+            return st;
+    }
+    for (size_t a = 0; a < s->inlined; ++a) {
+        uint64_t at = s->inl_at[a];
+        int c = 0;
+        if (fseeko(f, (off_t)at, SEEK_SET) != 0)
+            return tt_error(ctx, TT_ERR_IO, "%s: cannot read", path);
+        while (at < s->inl_end[a] && (c = fgetc(f)) != EOF &&
+               (c == ' ' || c == '\t' || c == '\n' || c == '\r'))
+            ++at;
+        if (at == s->inl_end[a])
+            continue; /* no data: VTK reports the array as unreadable */
+        snprintf(what, sizeof what, "binary DataArray %zu (at byte %llu)", a,
+                 (unsigned long long)at);
+        tt_status st = check_array(ctx, path, s, f, at, s->inl_end[a], 1, what);
+        if (st)
+            return st;
     }
     return TT_OK;
 }
@@ -302,6 +352,10 @@ tt_status tt_vtp_precheck_(tt_context *ctx, const char *path, uint64_t max_point
         for (size_t i = 0; i < got && !stop && !st; ++i) {
             char c = buf[i];
             if (!inside) {
+                if (c == '<' && s.inl_state == 2) {
+                    s.inl_end[s.inlined++] = base + i;
+                    s.inl_state = 0;
+                }
                 if (c == '<') {
                     inside = 1;
                     tl = 0;
@@ -323,11 +377,19 @@ tt_status tt_vtp_precheck_(tt_context *ctx, const char *path, uint64_t max_point
                     s.in_points = 0;
                 continue;
             }
+            s.inl_state = 0; /* an inline array's text ends at the next tag */
             st = tag(ctx, path, &s, t, &stop);
             tag_end = base + i + 1;
+            if (s.inl_state == 1) {
+                s.inl_at[s.inlined] = tag_end;
+                s.inl_state = 2;
+            }
         }
         base += got;
     }
+    if (s.inl_state == 2) /* text up to the end of the file */
+        s.inl_end[s.inlined++] = size;
+    uint64_t data = size; /* appended arrays without <AppendedData>: VTK fails to read them */
     if (!st && stop && (s.raw || s.base64) && s.appended) {
         /* the raw data starts after the '_' that follows <AppendedData ...> */
         char pad[256];
@@ -336,8 +398,12 @@ tt_status tt_vtp_precheck_(tt_context *ctx, const char *path, uint64_t max_point
         if (!u)
             st = tt_error(ctx, TT_ERR_PARSE, "%s: no '_' at the start of the appended data", path);
         else
-            st = check_appended(ctx, path, &s, f, tag_end + (uint64_t)(u - pad) + 1, size);
+            data = tag_end + (uint64_t)(u - pad) + 1;
     }
+    if (!st && !(stop && (s.raw || s.base64)))
+        s.appended = 0;
+    if (!st)
+        st = check_arrays(ctx, path, &s, f, data, size);
     fclose(f);
     if (st)
         return st;

@@ -73,7 +73,8 @@ TEST(vmtk_read_refuses_declared_sizes_beyond_the_file)
                                         "vtk_reader_fpe_zero_block_size.vtp")),
              TT_ERR_PARSE);
     CHECK_MSG(strstr(tt_context_message(ctx), "vtk_reader_fpe_zero_block_size.vtp: appended "
-                                              "DataArray 4 (offset 376) declares 128 bytes in 0"),
+                                              "DataArray 4 (offset 376) has a corrupt "
+                                              "compression header (0 blocks of 0 bytes"),
               "%s", tt_context_message(ctx));
 
     /* ascii: 40 million points cannot be in 1.5 kB (under the node limit) */
@@ -105,6 +106,45 @@ TEST(vmtk_read_refuses_declared_sizes_beyond_the_file)
     tt_context_set_limit(ctx, TT_LIMIT_TREE_NODES, 5);
     CHECK_EQ(read_tree(ctx, a), TT_ERR_LIMIT);
     CHECK(strstr(tt_context_message(ctx), "--max-nodes"));
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+/* The compression headers VTK trusts (issue 16): each read through
+ * tt_vmtk_read (the in-process library call) must end on TT_ERR_PARSE with
+ * the file and the array named.  Without the header checks the first two
+ * crash the test (SIGSEGV: 0 blocks with a partial last block make VTK read
+ * block 0 of an empty size table, in ReadCompressedData/ReadBlock) and the
+ * other two ask VTK for 2-12 GB. */
+TEST(vmtk_read_refuses_corrupt_compression_headers)
+{
+    static const struct {
+        const char *file, *msg;
+    } cases[] = {
+        {"vtk_reader_segv_zero_blocks_partial_last.vtp",
+         "appended DataArray 0 (offset 0) has a corrupt compression header (0 blocks of 32768 "
+         "bytes, the last of 50 bytes)"},
+        {"vtk_reader_segv_inline_zero_blocks.vtp",
+         "binary DataArray 0 (at byte 525) has a corrupt compression header (0 blocks"},
+        {"vtk_reader_huge_alloc_inline_block_count.vtp",
+         "binary DataArray 0 (at byte 525) declares 1540000000 compressed blocks, more than its "
+         "data holds"},
+        {"vtk_reader_huge_block_size.vtp",
+         "appended DataArray 0 (offset 0): compressed block 0 of 46 bytes declares 2147483632 "
+         "bytes inflated"},
+    };
+    tt_context *ctx = tt_context_create(NULL);
+    /* the sound inline zlib seed reads */
+    CHECK_OK(ctx, read_tree(ctx, tt_test_src("tests/fuzz/corpus/vtp_read/y_inline_binary_zlib.vtp")));
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; ++i) {
+        char path[4096], want[512];
+        snprintf(path, sizeof path, "%s",
+                 tt_test_src("tests/fuzz/regressions/vtp_read/"));
+        snprintf(path + strlen(path), sizeof path - strlen(path), "%s", cases[i].file);
+        snprintf(want, sizeof want, "%s: %s", cases[i].file, cases[i].msg);
+        CHECK_EQ(read_tree(ctx, path), TT_ERR_PARSE);
+        CHECK_MSG(strstr(tt_context_message(ctx), want), "%s", tt_context_message(ctx));
+    }
     tt_context_destroy(ctx);
     return 0;
 }
