@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The test command (README, .ci/run): installs what it needs, builds, and runs
 # the whole suite: release build, then everything under ASan+UBSan+LSan, then
-# each fuzz target for TT_FUZZ_SECONDS (default 30) and the replay of its corpus.
+# each fuzz target for a fixed seed and number of runs, and the replay of its corpus.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash apps/install-deps.sh
@@ -19,12 +19,10 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
   LSAN_OPTIONS=suppressions="$PWD/tests/lsan.supp":print_suppressions=0 \
   ctest --preset sanitize -j"$jobs"
 
-echo "== fuzz targets, ${TT_FUZZ_SECONDS:-30} s each (clang, libFuzzer), then their replay" >&2
-# Strict (TT_FUZZ_STRICT=1): a new finding fails the run and is copied into
-# tests/fuzz/regressions/ to become a replayed input.  The third-party
-# findings that made this report-only (GDCM's assertions and allocations,
-# VTK's XML reader) are refused before those readers run now, and every
-# target ran clean for 5-10 min after the fixes.  TT_FUZZ_STRICT=0 reports only.
-TT_FUZZ_STRICT="${TT_FUZZ_STRICT:-1}" TT_FUZZ_BUILD="$PWD/build-fuzz" \
-  bash tests/fuzz/run.sh "${TT_FUZZ_SECONDS:-30}"
+echo "== fuzz targets: fixed seed, fixed runs (clang, libFuzzer), then their replay" >&2
+# Deterministic: every target runs from the same seed for the same number of
+# runs over the committed corpus and regressions, in a fresh temporary
+# directory, so a commit always passes or always fails; any finding fails.
+# Long campaigns with fresh seeds: tests/fuzz/campaign.sh (not CI).
+TT_FUZZ_BUILD="$PWD/build-fuzz" bash tests/fuzz/run.sh
 ctest --test-dir build-fuzz -R '^fuzz_replay_' -j"$jobs" --output-on-failure

@@ -1,71 +1,62 @@
 #!/usr/bin/env bash
-# Run every libFuzzer target for a bounded time and keep what it finds.
-#   tests/fuzz/run.sh [SECONDS_PER_TARGET=60] [TARGET...]
+# CI fuzzing, deterministic: every libFuzzer target runs from a fixed seed
+# for a fixed number of runs over the committed corpus and regression inputs
+# only, in a fresh temporary work directory, so a given commit always passes
+# or always fails.  Any finding (crash, leak, timeout, out-of-memory) fails.
+#   tests/fuzz/run.sh [TARGET...]
+# Long campaigns with fresh seeds are tests/fuzz/campaign.sh (not CI).
 # Builds the clang fuzz build in $TT_FUZZ_BUILD (default build-fuzz beside
-# the sources) unless TT_FUZZ_NO_BUILD=1.  New corpus entries go to a work
-# directory (the committed seeds stay small); any crash, leak or timeout is
-# copied into tests/fuzz/regressions/<target>/ (replayed by ctest) and the
-# script exits 1.
-# TT_FUZZ_STRICT=0 (report only; tests/run.sh, i.e. CI, is strict unless told): findings are printed and
-# kept under $TT_FUZZ_FINDINGS (default <build>/findings) instead of the source
-# tree, and the exit status is 0: a fuzzer that happens to find something new in
-# 30 s must not make CI fail at random; the committed corpora and regressions
-# are replayed deterministically by ctest, and a developer turns each finding
-# into a regression input (or a tests/fuzz/known/ entry for third-party code).
+# the sources) unless TT_FUZZ_NO_BUILD=1.  TT_FUZZ_SEED overrides the seed
+# (default 1) and TT_FUZZ_RUNS_SCALE multiplies every target's runs, both
+# for experiments only: CI uses the defaults.
 set -uo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 src="$(cd "$here/../.." && pwd)"
-secs="${1:-60}"
-shift || true
 build="${TT_FUZZ_BUILD:-$src/build-fuzz}"
-work="${TT_FUZZ_WORK:-$build/fuzz-work}"
+seed="${TT_FUZZ_SEED:-1}"
+scale="${TT_FUZZ_RUNS_SCALE:-1}"
+# Runs per target: each takes roughly 15-40 s of CPU on the 2-core CI box
+# (measured figures in the fuzzci notes; the slow targets run the real
+# third-party readers).
+declare -A runs=([swc]=1100000 [tre]=1000000 [vtp_paths]=550000 [mesh_read]=75000
+                 [tree_mesh]=400 [dicom]=3000 [vtp_read]=18000)
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
   targets=(swc tre vtp_paths mesh_read tree_mesh dicom vtp_read)
 fi
-if [ "${TT_FUZZ_NO_BUILD:-0}" != 1 ]; then
-  # Debian's ITK headers refuse clang: the ITK adapters come from a GCC build
-  # (the release preset's, built here if absent).
-  itk="${TT_FUZZ_ITK_LIB:-$src/build/lib/libtt_extraction_itk.a}"
-  if [ ! -f "$itk" ]; then
-    cmake --preset release >/dev/null && cmake --build --preset release --target tt_extraction_itk \
-      >/dev/null || exit 2
-  fi
-  CC=clang-14 CXX=clang++-14 cmake -S "$src" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-    -DTT_FUZZ=ON -DTT_FUZZ_ITK_LIB="$itk" >/dev/null || exit 2
-  cmake --build "$build" -j"$(nproc 2>/dev/null || echo 2)" \
-    --target $(printf 'fuzz_%s ' "${targets[@]}") >/dev/null || exit 2
-fi
-export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=1}"
-export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
-export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$src/tests/lsan.supp:print_suppressions=0}"
-strict="${TT_FUZZ_STRICT:-1}"
-if [ "$strict" = 1 ]; then keep="$here/regressions"; else keep="${TT_FUZZ_FINDINGS:-$build/findings}"; fi
+source "$here/build.sh"
+tt_fuzz_build "${targets[@]}" || exit 2
+work="$(mktemp -d "${TMPDIR:-/tmp}/tt-fuzz-ci-XXXXXX")"
+trap 'rm -rf "$work"' EXIT
 found=0
 for t in "${targets[@]}"; do
   exe="$build/bin/fuzz_$t"
-  [ -x "$exe" ] || { echo "fuzz: $exe missing" >&2; found=1; continue; }
+  n="${runs[$t]:-}"
+  [ -x "$exe" ] && [ -n "$n" ] || { echo "fuzz: $exe missing or no run count" >&2; found=1; continue; }
+  n=$((n * scale))
   mkdir -p "$work/$t/corpus" "$work/$t/artifacts"
-  echo "== fuzz_$t for ${secs}s" >&2
-  (cd "$work/$t" && "$exe" -max_total_time="$secs" -timeout=20 -rss_limit_mb=2048 \
-      -max_len=65536 -artifact_prefix="$work/$t/artifacts/" \
-      "$work/$t/corpus" "$here/corpus/$t" >"$work/$t/log" 2>&1)
-  rc=$?
-  grep -E '^(#[0-9]+ *DONE|Done)|stat::number_of_executed_units' "$work/$t/log" | tail -1 >&2
+  echo "== fuzz_$t: seed $seed, $n runs" >&2
+  # -seed and -runs fix the sequence of inputs; the new corpus entries go to
+  # the empty work corpus (first directory), never into the source tree.
+  TIMEFORMAT='%R s wall, %U s user + %S s sys'
+  { time (cd "$work/$t" && "$exe" -seed="$seed" -runs="$n" -timeout=30 -rss_limit_mb=2048 \
+      -max_len=65536 -artifact_prefix="$work/$t/artifacts/" -print_final_stats=1 \
+      "$work/$t/corpus" "$here/corpus/$t" "$here/regressions/$t" >"$work/$t/log" 2>&1
+      echo $? >"$work/$t/rc"); } 2>"$work/$t/time"
+  rc=$(cat "$work/$t/rc")
+  echo "   $(grep -E '^stat::number_of_executed_units' "$work/$t/log" | tail -1 | tr -s ' '), $(cat "$work/$t/time")" >&2
   shopt -s nullglob
   arts=("$work/$t/artifacts/"*)
   shopt -u nullglob
   if [ $rc -ne 0 ] || [ ${#arts[@]} -gt 0 ]; then
     found=1
-    mkdir -p "$keep/$t"
-    for a in "${arts[@]}"; do cp "$a" "$keep/$t/"; done
-    echo "fuzz_$t: FOUND a problem (exit $rc): see $work/$t/log; inputs copied to" \
-         "$keep/$t/" >&2
-    grep -m3 -E 'ERROR|FUZZ_ASSERT|runtime error' "$work/$t/log" >&2
+    keep="$build/findings/$t"
+    mkdir -p "$keep"
+    cp "$work/$t/log" "$keep/log"
+    for a in "${arts[@]}"; do cp "$a" "$keep/"; done
+    echo "fuzz_$t: FOUND a problem (exit $rc) with seed $seed; log and inputs in $keep/" \
+         "(fix it and add the minimised input to tests/fuzz/regressions/$t/)" >&2
+    grep -m5 -E 'ERROR|FUZZ_ASSERT|runtime error|^    #[0-9] ' "$work/$t/log" >&2
   fi
 done
-if [ "$strict" != 1 ] && [ $found -ne 0 ]; then
-  echo "fuzz: findings above are kept in $keep (report only: TT_FUZZ_STRICT=0)" >&2
-  exit 0
-fi
 exit $found
