@@ -376,7 +376,8 @@ tt_status cli_replace_dir(tt_context *ctx, const char *tmp, const char *dir)
     struct stat sb;
     if (stat(dir, &sb) == 0) { /* --force: the old one goes only after the new one is complete */
         char old[4096];
-        if ((size_t)snprintf(old, sizeof old, "%s.old-XXXXXX", dir) >= sizeof old || !mkdtemp(old))
+        if ((size_t)snprintf(old, sizeof old, "%s.old-%ld-XXXXXX", dir, (long)getpid()) >=
+                sizeof old || !mkdtemp(old))
             return tt_error(ctx, TT_ERR_IO, "%s: cannot move the old one aside", dir);
         if (rename(dir, old) != 0) {
             int e = errno;

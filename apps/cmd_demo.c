@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 static const tt_param_def own[] = {
     {"example", TT_PARAM_BOOL, "false", 0, 0, NULL,
@@ -75,10 +76,13 @@ static tt_status write_phantom(cli *c, const char *dir, char *input, size_t size
 {
     char pdir[4096], tmp[4096];
     tt_status st = cli_join(c->ctx, pdir, sizeof pdir, dir, "phantom");
+    char name[64];
+    snprintf(name, sizeof name, ".phantom.tmp-%ld-XXXXXX", (long)getpid());
     if (!st)
-        st = cli_join(c->ctx, tmp, sizeof tmp, dir, ".phantom.tmp-XXXXXX");
+        st = cli_join(c->ctx, tmp, sizeof tmp, dir, name);
     if (st)
         return st;
+    tt_remove_stale_temps(pdir); /* what a killed run left beside it */
     if (!mkdtemp(tmp))
         return tt_error(c->ctx, TT_ERR_IO, "%s: cannot create: %s", tmp, strerror(errno));
     tt_phantom_options o;

@@ -125,7 +125,10 @@ int cmd_phantom(int argc, char **argv)
     struct stat sb;
     if (!st && stat(dir, &sb) == 0 && !tt_params_bool(c.params, "force"))
         st = tt_error(c.ctx, TT_ERR_EXISTS, "%s: exists (use --force to replace it)", dir);
-    if (!st && (size_t)snprintf(tmp, sizeof tmp, "%s.tmp-XXXXXX", dir) >= sizeof tmp)
+    if (!st)
+        tt_remove_stale_temps(dir); /* what a killed run left beside it */
+    if (!st && (size_t)snprintf(tmp, sizeof tmp, "%s.tmp-%ld-XXXXXX", dir, (long)getpid()) >=
+                   sizeof tmp)
         st = tt_error(c.ctx, TT_ERR_USAGE, "%s: path too long", dir);
     int made = 0;
     if (!st) {

@@ -4,6 +4,7 @@ add_library(tt_mesher
   src/tree.c
   src/mesh.c
   src/output.c
+  src/stale.c
   src/line_reader.c
   src/swc.c
   src/mesh_io.c

@@ -12,6 +12,7 @@
 tt_status tt_temp_path(tt_context *ctx, const char *path, char **tmp_path)
 {
     *tmp_path = NULL;
+    tt_remove_stale_temps(path);
     size_t len = strlen(path);
     /* keep the extension last: writers that dispatch on it (VTK) still work */
     const char *slash = strrchr(path, '/');

@@ -47,7 +47,8 @@ static tt_status make_sibling(tt_context *ctx, const char *outdir, const char *t
     char *t = tt_alloc(ctx, n + 32);
     if (!t)
         return tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", outdir);
-    snprintf(t, n + 32, "%.*s.%s-XXXXXX", (int)n, outdir, tag);
+    /* the pid lets a later run clear it if this process dies (tt_remove_stale_temps) */
+    snprintf(t, n + 32, "%.*s.%s-%ld-XXXXXX", (int)n, outdir, tag, (long)getpid());
     if (!mkdtemp(t)) {
         int e = errno;
         tt_free(ctx, t);
@@ -70,6 +71,7 @@ tt_status tt_run(tt_context *ctx, const tt_params *params, const char *input,
         return tt_error(ctx, TT_ERR_USAGE, "no output directory given");
     if (stat(input, &sb) != 0)
         return tt_error(ctx, TT_ERR_IO, "%s: cannot open: %s", input, strerror(errno));
+    tt_remove_stale_temps(outdir); /* what a killed run left beside it */
     int exists = stat(outdir, &sb) == 0;
     if (exists && !S_ISDIR(sb.st_mode))
         return tt_error(ctx, TT_ERR_EXISTS, "%s: exists and is not a directory", outdir);

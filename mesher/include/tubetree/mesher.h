@@ -583,6 +583,15 @@ void tt_output_abort(tt_output *out);
  * beside `path` (caller frees with tt_free) and a rename that reports errors. */
 tt_status tt_temp_path(tt_context *ctx, const char *path, char **tmp_path);
 tt_status tt_rename_into_place(tt_context *ctx, const char *tmp_path, const char *path);
+/* Temporaries of dead runs: every output is built under a name that carries
+ * its process id, "<path>.tmp-<pid>-XXXXXX" (directories, also ".<name>.tmp-"
+ * and an old output moved aside, "<path>.old-<pid>-XXXXXX") or
+ * "<stem>.tmp-<pid>-<n><ext>" (files).  A process killed by a signal or for
+ * memory leaves its own behind; this removes those beside `path` whose
+ * process is gone (an old output whose replacement never arrived is put
+ * back at path instead).  tt_temp_path and tt_run call it for their target.
+ * Returns the number of entries removed or restored. */
+size_t tt_remove_stale_temps(const char *path);
 
 /* ------------------------------------------------------------------------ */
 /* Example tree (mesher/src/example_tree.c): a small liver-portal-like tree  */
