@@ -3,6 +3,7 @@
 #include "tubetree/modules.h"
 
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* Add a command: declare it here, add a row to the table. */
@@ -32,8 +33,28 @@ static void usage(FILE *f)
                "oriented 2-manifold)\n");
 }
 
+/* The third-party readers (ITK/GDCM, VTK) run in a child process: a file
+ * that crashes or hangs one ends with exit 3 and a message naming it
+ * (README, "Damaged files").  TUBETREE_IN_PROCESS=1 reads in this process
+ * (debuggers); TUBETREE_READ_TIMEOUT sets the time limit of one read. */
+static void isolate_readers(void)
+{
+    tt_isolation iso = {1, 900.0, 0};
+    const char *in = getenv("TUBETREE_IN_PROCESS"), *limit = getenv("TUBETREE_READ_TIMEOUT");
+    if (in && *in && strcmp(in, "0") != 0)
+        iso.enabled = 0;
+    if (limit && *limit) {
+        char *end;
+        double s = strtod(limit, &end);
+        if (*end == 0 && s >= 0)
+            iso.seconds = s;
+    }
+    tt_isolation_set(&iso);
+}
+
 int main(int argc, char **argv)
 {
+    isolate_readers();
     if (argc < 2) {
         usage(stderr);
         return TT_ERR_USAGE;

@@ -36,7 +36,7 @@ vtk_module_autoinit(TARGETS tt_modules MODULES VTK::CommonCore VTK::CommonDataMo
 
 # prep: centerline files (VMTK .vtp through VTK's XML reader/writer).
 target_sources(tt_modules PRIVATE src/centerlines.c src/vtk_centerlines.cxx src/vtp_precheck.c
-  src/markups.c)
+  src/markups.c src/vtk_isolated.c)
 
 # The VTK / ParaView filter (owner: seg): its own shared library, so VTK and
 # ParaView users link one library and include vtkTubeTreeSurfaceFilter.h.

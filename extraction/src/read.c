@@ -251,8 +251,9 @@ static tt_status read_itk_volume(tt_context *ctx, const char *path, tt_volume *o
     return TT_OK;
 }
 
-tt_status tt_volume_read(tt_context *ctx, const char *path, const tt_read_options *opt,
-                         tt_volume *out)
+/* In this process (tt_volume_read in volume_isolated.c may run it in a child). */
+tt_status tt_volume_read_here_(tt_context *ctx, const char *path, const tt_read_options *opt,
+                               tt_volume *out)
 {
     tt_read_options defaults;
     if (!opt) {

@@ -4,6 +4,7 @@
  * MaximumInscribedSphereRadius).  Units are kept as given. */
 #include "tubetree/modules.h"
 #include "vtk_centerlines.h"
+#include "vtk_isolated.h"
 
 #include <math.h>
 #include <string.h>
@@ -20,7 +21,7 @@ tt_status tt_vmtk_read(tt_context *ctx, const char *path, const char *radius_arr
     *out = NULL;
     size_t n = 0, *off = NULL;
     double *xyz = NULL, *r = NULL;
-    tt_status st = tt_vtk_read_lines(ctx, path, radius_array, &n, &off, &xyz, &r);
+    tt_status st = tt_vtk_read_lines_guarded_(ctx, path, radius_array, &n, &off, &xyz, &r);
     if (!st)
         st = tt_tree_from_paths(ctx, path, n, off, xyz, r, tolerance, out);
     tt_free(ctx, off);

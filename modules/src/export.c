@@ -8,6 +8,7 @@
 #include "gltf.h"
 #include "stl.h"
 #include "vtk_io.h"
+#include "vtk_isolated.h"
 
 #include <ctype.h>
 #include <stdio.h>
@@ -176,13 +177,13 @@ tt_status tt_import_mesh(tt_context *ctx, const char *path, tt_mesh *out, char *
     tt_status st;
     switch (format_of(path)) {
     case FMT_VTP:
-        st = tt_vtk_read(ctx, path, TT_VTK_XML, out, found);
+        st = tt_vtk_read_guarded_(ctx, path, TT_VTK_XML, out, found);
         break;
     case FMT_VTK:
-        st = tt_vtk_read(ctx, path, TT_VTK_LEGACY, out, found);
+        st = tt_vtk_read_guarded_(ctx, path, TT_VTK_LEGACY, out, found);
         break;
     case FMT_STL:
-        st = tt_vtk_read(ctx, path, TT_VTK_STL, out, found);
+        st = tt_vtk_read_guarded_(ctx, path, TT_VTK_STL, out, found);
         if (!st)
             st = tt_stl_weld(ctx, out);
         break;

@@ -1,6 +1,8 @@
 /* bench_read: reading CT and generating the phantom.
  *   bench_read [SHARED_DATA_DIR]   (default ../shared/data beside the source)
- * Prints wall times (median of 3 for reads), voxel counts and peak RSS. */
+ * Prints wall times (median of 3 for reads), voxel counts and peak RSS; each
+ * read in process and isolated (the reader in a child process, as the
+ * command line reads: tt_isolation_set), CPU of parent and child. */
 #define _POSIX_C_SOURCE 200809L
 #include "tubetree/extraction.h"
 
@@ -18,7 +20,30 @@ static double now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static double cpu(void) { return (double)clock() / CLOCKS_PER_SEC; }
+/* this process and its waited-for children (the isolated reader) */
+static double cpu(void)
+{
+    struct rusage a, b;
+    getrusage(RUSAGE_SELF, &a);
+    getrusage(RUSAGE_CHILDREN, &b);
+    return (double)(a.ru_utime.tv_sec + a.ru_stime.tv_sec + b.ru_utime.tv_sec + b.ru_stime.tv_sec) +
+           1e-6 * (double)(a.ru_utime.tv_usec + a.ru_stime.tv_usec + b.ru_utime.tv_usec +
+                           b.ru_stime.tv_usec);
+}
+
+static double cpu_children(void)
+{
+    struct rusage b;
+    getrusage(RUSAGE_CHILDREN, &b);
+    return (double)(b.ru_utime.tv_sec + b.ru_stime.tv_sec) +
+           1e-6 * (double)(b.ru_utime.tv_usec + b.ru_stime.tv_usec);
+}
+
+static void isolate(int on)
+{
+    tt_isolation iso = {on, 900.0, 0};
+    tt_isolation_set(&iso);
+}
 
 static long peak_rss_mb(void)
 {
@@ -33,7 +58,7 @@ static int cmp_d(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
-static void bench_one(tt_context *ctx, const char *label, const char *path)
+static void bench_mode(tt_context *ctx, const char *label, const char *path)
 {
     struct stat sb;
     if (stat(path, &sb) != 0) {
@@ -58,6 +83,18 @@ static void bench_one(tt_context *ctx, const char *label, const char *path)
            v.dim[1], v.dim[2],
            v.meta && v.meta->resampled ? " (resampled)" : "");
     tt_volume_free(&v);
+}
+
+static void bench_one(tt_context *ctx, const char *label, const char *path)
+{
+    char l[64];
+    isolate(0);
+    snprintf(l, sizeof l, "%s", label);
+    bench_mode(ctx, l, path);
+    isolate(1);
+    snprintf(l, sizeof l, "%s isolated", label);
+    bench_mode(ctx, l, path);
+    isolate(0);
 }
 
 int main(int argc, char **argv)
@@ -111,13 +148,18 @@ int main(int argc, char **argv)
         double t4 = now();
         if (st == TT_OK) {
             printf("phantom DICOM write     %.3f s (300 files)\n", t4 - t3);
-            tt_volume r;
-            tt_volume_init(&r);
-            double t5 = now();
-            st = tt_volume_read(ctx, sub, NULL, &r);
-            printf("phantom DICOM read      %.3f s%s, peak RSS %ld MB\n", now() - t5,
-                   st ? " FAILED" : "", peak_rss_mb());
-            tt_volume_free(&r);
+            for (int iso = 0; iso < 2; ++iso) {
+                tt_volume r;
+                tt_volume_init(&r);
+                isolate(iso);
+                double t5 = now(), c5 = cpu(), k5 = cpu_children();
+                st = tt_volume_read(ctx, sub, NULL, &r);
+                printf("phantom DICOM read%s %.3f s wall %.3f s cpu (child %.3f s)%s, peak RSS "
+                       "%ld MB\n", iso ? " isolated" : "         ", now() - t5, cpu() - c5,
+                       cpu_children() - k5, st ? " FAILED" : "", peak_rss_mb());
+                tt_volume_free(&r);
+            }
+            isolate(0);
             for (int k = 1; k <= 300; ++k) {
                 snprintf(p, sizeof p, "%s/IM%04d.dcm", sub, k);
                 remove(p);

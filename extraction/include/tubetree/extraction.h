@@ -113,6 +113,34 @@ void tt_read_options_default(tt_read_options *opt);
  * file.  `out` must be initialised (left untouched on failure); opt may be NULL. */
 tt_status tt_volume_read(tt_context *ctx, const char *path, const tt_read_options *opt,
                          tt_volume *out);
+/* ---- Third-party readers in a child process (isolate.c) --------------- */
+/* With isolation enabled, tt_volume_read (ITK/GDCM) and the VTK readers of
+ * the modules floor (VMTK centerlines, .vtp/.vtk/.stl meshes) run in a
+ * forked child that hands its result back through an anonymous memory file.
+ * A crash, abort or signal of the reader, a read longer than `seconds` or
+ * one that exhausts `memory_bytes` of address space (RLIMIT_AS in the child)
+ * ends with TT_ERR_PARSE and a message naming the file; the caller's
+ * process and outputs are untouched.  Off by default: hosts that embed the
+ * library read in-process.  The setting is process-wide (fork is a decision
+ * of the whole program, unsafe in a multithreaded host); set it once at
+ * start, before any thread, as the command line does.  NULL = off. */
+typedef struct tt_isolation {
+    int enabled;
+    double seconds;        /* wall-clock limit of one read; 0 = none */
+    uint64_t memory_bytes; /* the child's address-space limit; 0 = the machine's memory */
+} tt_isolation;
+void tt_isolation_set(const tt_isolation *iso);
+void tt_isolation_get(tt_isolation *out);
+/* Private to the library's readers: run(ctx, arg, fd) in the child writes
+ * the result to fd; load(ctx, arg, fd) in the parent reads it back.
+ * reader/format name them in messages ("VTK", "VTK XML"). */
+typedef tt_status (*tt_isolated_fn_)(tt_context *ctx, void *arg, int fd);
+int tt_isolated_enabled_(void);
+tt_status tt_isolated_(tt_context *ctx, const char *path, const char *reader, const char *format,
+                       tt_isolated_fn_ run, tt_isolated_fn_ load, void *arg);
+tt_status tt_fd_write_(tt_context *ctx, int fd, const void *p, size_t n);
+tt_status tt_fd_read_(tt_context *ctx, int fd, void *p, size_t n);
+
 /* Write .nii, .nii.gz, .nrrd, .nhdr, .mha or .mhd (float32), atomically. */
 tt_status tt_volume_write(tt_context *ctx, const tt_volume *vol, const char *path);
 
