@@ -18,10 +18,17 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+/* ASan turns a SIGSEGV into an abort (abort_on_error=1) */
+#if defined(__SANITIZE_ADDRESS__)
+#define SEGV_SAYS "reader crashed on this file (signal "
+#else
+#define SEGV_SAYS "reader crashed on this file (signal 11); the file is damaged or not a supported"
+#endif
+
 static const struct {
     const char *fault, *says;
 } faults[] = {
-    {"segv", "reader crashed on this file (signal 11); the file is damaged or not a supported"},
+    {"segv", SEGV_SAYS},
     {"abort", "reader crashed on this file (signal 6)"},
     {"hang", "reader did not finish within 2 s on this file (it hangs)"},
     {"memory", "reader ran out of its memory limit"},
