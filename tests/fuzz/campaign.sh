@@ -57,14 +57,14 @@ for t in "${targets[@]}"; do
   echo "== fuzz_$t: ${secs} s, fork mode, $jobs job(s), fresh seeds" >&2
   TIMEFORMAT='%U %S'
   { time (cd "$dir" && "$exe" -fork="$jobs" -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1 \
-      -max_total_time="$secs" -timeout=30 -rss_limit_mb=2048 -max_len=65536 \
+      -max_total_time="$secs" -timeout=30 -report_slow_units=100000 -rss_limit_mb=2048 -max_len=65536 \
       -artifact_prefix="$dir/artifacts/" "$dir/corpus" "$here/corpus/$t" "$here/regressions/$t" \
       >"$dir/log" 2>&1); } 2>"$dir/time"
   cpu=$(awk '{ printf "%.0f", $1 + $2 }' "$dir/time")
   execs=$(grep -aoE '^#[0-9]+' "$dir/log" | tail -1 | tr -d '#')
   found=0
   shopt -s nullglob
-  for a in "$dir/artifacts/"*; do
+  for a in "$dir/artifacts/"{crash,leak,timeout,oom}-*; do
     base=$(basename "$a")
     kind=${base%%-*}
     min="$dir/min-$base"

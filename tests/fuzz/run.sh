@@ -38,15 +38,20 @@ for t in "${targets[@]}"; do
   echo "== fuzz_$t: seed $seed, $n runs" >&2
   # -seed and -runs fix the sequence of inputs; the new corpus entries go to
   # the empty work corpus (first directory), never into the source tree.
+  # Only wall-clock limits could vary with the machine's load: the time-out
+  # is generous (a hang, not a slow input: the slowest corpus input takes
+  # ~11 s under ASan alone, 21 s wall on a loaded box) and slow units are not
+  # reported (libFuzzer's slow-unit-* artifacts would depend on the load).
   TIMEFORMAT='%R s wall, %U s user + %S s sys'
-  { time (cd "$work/$t" && "$exe" -seed="$seed" -runs="$n" -timeout=30 -rss_limit_mb=2048 \
+  { time (cd "$work/$t" && "$exe" -seed="$seed" -runs="$n" -timeout=120 \
+      -report_slow_units=100000 -rss_limit_mb=2048 \
       -max_len=65536 -artifact_prefix="$work/$t/artifacts/" -print_final_stats=1 \
       "$work/$t/corpus" "$here/corpus/$t" "$here/regressions/$t" >"$work/$t/log" 2>&1
       echo $? >"$work/$t/rc"); } 2>"$work/$t/time"
   rc=$(cat "$work/$t/rc")
   echo "   $(grep -E '^stat::number_of_executed_units' "$work/$t/log" | tail -1 | tr -s ' '), $(cat "$work/$t/time")" >&2
   shopt -s nullglob
-  arts=("$work/$t/artifacts/"*)
+  arts=("$work/$t/artifacts/"{crash,leak,timeout,oom}-*)
   shopt -u nullglob
   if [ $rc -ne 0 ] || [ ${#arts[@]} -gt 0 ]; then
     found=1
