@@ -153,7 +153,11 @@ static tt_status tag(tt_context *ctx, const char *path, scan *s, const char *t, 
     if (strcmp(name, "DataArray") == 0) {
         char fmt[32];
         uint64_t off;
-        if (attribute(t, "format", fmt, sizeof fmt) && strcmp(fmt, "appended") == 0) {
+        char o[8];
+        int has_fmt = attribute(t, "format", fmt, sizeof fmt);
+        /* VTK reads an array without a format from its offset, as appended */
+        if ((has_fmt && strcmp(fmt, "appended") == 0) ||
+            (!has_fmt && attribute(t, "offset", o, sizeof o))) {
             if (count(t, "offset", &off))
                 return tt_error(ctx, TT_ERR_PARSE, "%s: DataArray attribute offset is not a count",
                                 path);
@@ -162,7 +166,7 @@ static tt_status tag(tt_context *ctx, const char *path, scan *s, const char *t, 
             else
                 return tt_error(ctx, TT_ERR_PARSE, "%s: more than %d appended DataArrays", path,
                                 APPENDED_MAX);
-        } else if (attribute(t, "format", fmt, sizeof fmt) && strcmp(fmt, "binary") == 0 &&
+        } else if (has_fmt && strcmp(fmt, "binary") == 0 &&
                    t[strlen(t) - 1] != '/') {
             if (s->inlined >= APPENDED_MAX)
                 return tt_error(ctx, TT_ERR_PARSE, "%s: more than %d binary DataArrays", path,

@@ -124,6 +124,10 @@ TEST(vmtk_read_refuses_corrupt_compression_headers)
         {"vtk_reader_segv_zero_blocks_partial_last.vtp",
          "appended DataArray 0 (offset 0) has a corrupt compression header (0 blocks of 32768 "
          "bytes, the last of 50 bytes)"},
+        /* the fixed-seed CI run's finding: no format attribute, VTK reads
+         * the array from its offset as appended */
+        {"vtk_reader_segv_zero_blocks_no_format.vtp",
+         "appended DataArray 0 (offset 0) has a corrupt compression header (0 blocks"},
         {"vtk_reader_segv_inline_zero_blocks.vtp",
          "binary DataArray 0 (at byte 525) has a corrupt compression header (0 blocks"},
         {"vtk_reader_huge_alloc_inline_block_count.vtp",
