@@ -19,7 +19,7 @@ scale="${TT_FUZZ_RUNS_SCALE:-1}"
 # (measured figures in the fuzzci notes; the slow targets run the real
 # third-party readers).
 declare -A runs=([swc]=1100000 [tre]=1000000 [vtp_paths]=550000 [mesh_read]=75000
-                 [tree_mesh]=400 [dicom]=3000 [vtp_read]=18000)
+                 [tree_mesh]=400 [dicom]=3000 [vtp_read]=36000)
 targets=("$@")
 if [ ${#targets[@]} -eq 0 ]; then
   targets=(swc tre vtp_paths mesh_read tree_mesh dicom vtp_read)
