@@ -8,6 +8,7 @@ pkgs=(
   libcjson-dev libspng-dev zlib1g-dev
   dicom3tools dcmtk
   assimp-utils
+  python3 python3-numpy groff-base
   clang-14 libclang-rt-14-dev valgrind
   snakemake slurm-wlm munge orthanc orthanc-dev curl iproute2
 )

@@ -38,12 +38,68 @@ vtk_module_autoinit(TARGETS tt_modules MODULES VTK::CommonCore VTK::CommonDataMo
 target_sources(tt_modules PRIVATE src/centerlines.c src/vtk_centerlines.cxx src/vtp_precheck.c
   src/markups.c src/vtk_isolated.c)
 
+
+# libtubetree.so.0 (owner: install): the whole C API of every floor in one
+# shared library for users outside this tree (the Python package, C
+# programs through find_package or pkg-config).  The static libraries above
+# stay what the CLI and the tests link.  Only the functions the public
+# headers declare are exported (a version script generated from them);
+# private helpers (names ending in '_') and the C++ adapters stay local.
+set(TT_PUBLIC_HEADERS
+  ${PROJECT_SOURCE_DIR}/mesher/include/tubetree/mesher.h
+  ${PROJECT_SOURCE_DIR}/extraction/include/tubetree/extraction.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/tubetree/modules.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/tubetree/pipeline.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/tubetree/tubetree.h)
+set(TT_PUBLIC_HEADERS ${TT_PUBLIC_HEADERS} PARENT_SCOPE)
+if(NOT TT_FUZZ)
+  set(tt_map ${CMAKE_CURRENT_BINARY_DIR}/libtubetree.map)
+  add_custom_command(OUTPUT ${tt_map}
+    COMMAND ${CMAKE_COMMAND} -DOUT=${tt_map} "-DHEADERS=${TT_PUBLIC_HEADERS}"
+            -P ${PROJECT_SOURCE_DIR}/cmake/tt_exports.cmake
+    DEPENDS ${TT_PUBLIC_HEADERS} ${PROJECT_SOURCE_DIR}/cmake/tt_exports.cmake
+    COMMENT "libtubetree: export list from the public headers" VERBATIM)
+  add_custom_target(tt_shared_map DEPENDS ${tt_map})
+  # An empty source: every object comes whole from the static libraries.
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/tt_shared_empty.c "/* objects come from the static libraries */\n")
+  add_library(tt_shared SHARED ${CMAKE_CURRENT_BINARY_DIR}/tt_shared_empty.c)
+  add_dependencies(tt_shared tt_shared_map)
+  set_target_properties(tt_shared PROPERTIES OUTPUT_NAME tubetree EXPORT_NAME tubetree
+    VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+    LINK_DEPENDS ${tt_map} LINKER_LANGUAGE CXX)
+  set(tt_whole "")
+  foreach(lib tt_modules tt_preview tt_surface_seg tt_extraction tt_mesher)
+    list(APPEND tt_whole $<TARGET_FILE:${lib}>)
+    add_dependencies(tt_shared ${lib})
+  endforeach()
+  target_link_options(tt_shared PRIVATE -Wl,--version-script=${tt_map}
+    $<$<NOT:$<BOOL:${TT_SANITIZE}>>:-Wl,--no-undefined>)
+  # The archives whole, then as ordinary libraries for their own dependencies
+  # (ITK, VTK, GDCM, OpenSubdiv, libspng, cJSON: shared system libraries).
+  target_link_libraries(tt_shared PRIVATE -Wl,--whole-archive ${tt_whole} -Wl,--no-whole-archive
+                        tt_modules tt_extraction tt_mesher)
+  target_include_directories(tt_shared INTERFACE
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/mesher/include>
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/extraction/include>
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:include>)
+endif()
+
 # The VTK / ParaView filter (owner: seg): its own shared library, so VTK and
 # ParaView users link one library and include vtkTubeTreeSurfaceFilter.h.
+# It reaches tubetree through libtubetree.so (only the public API), so it
+# exports nothing but its class.
 add_library(tt_vtkfilter SHARED src/vtkTubeTreeSurfaceFilter.cxx)
+set_target_properties(tt_vtkfilter PROPERTIES VERSION ${PROJECT_VERSION}
+                      SOVERSION ${PROJECT_VERSION_MAJOR})
 target_include_directories(tt_vtkfilter PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
 target_link_libraries(tt_vtkfilter PUBLIC VTK::CommonCore VTK::CommonDataModel
-                      VTK::CommonExecutionModel PRIVATE tt_modules)
+                      VTK::CommonExecutionModel)
+if(TARGET tt_shared)
+  target_link_libraries(tt_vtkfilter PRIVATE tt_shared)
+else()
+  target_link_libraries(tt_vtkfilter PRIVATE tt_modules)
+endif()
 tt_strict(tt_vtkfilter)
 vtk_module_autoinit(TARGETS tt_vtkfilter MODULES VTK::CommonCore VTK::CommonDataModel
                     VTK::CommonExecutionModel)

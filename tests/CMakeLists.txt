@@ -54,3 +54,8 @@ if(NOT TT_MESHER_ONLY)
 endif()
 # Cohorts on Snakemake and Slurm, the Orthanc plugin (owner: cohort).
 add_subdirectory(cohort)
+
+# The installed prefix: C consumers and the Python package (owner: install).
+if(NOT TT_MESHER_ONLY AND NOT TT_SANITIZE AND NOT TT_FUZZ)
+  add_subdirectory(install)
+endif()

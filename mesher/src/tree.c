@@ -367,3 +367,47 @@ done:
     *out = t;
     return TT_OK;
 }
+
+tt_status tt_tree_to_points(tt_context *ctx, const tt_tree *t, size_t *n, double **xyz,
+                            double **radius, int64_t **parent)
+{
+    *n = 0;
+    *xyz = *radius = NULL;
+    *parent = NULL;
+    size_t npts = t->nsec - (t->nseg - t->ncomp);
+    if (t->nseg == 0)
+        return TT_OK;
+    double *p = tt_calloc(ctx, 3 * npts, sizeof *p);
+    double *r = tt_calloc(ctx, npts, sizeof *r);
+    int64_t *par = tt_calloc(ctx, npts, sizeof *par);
+    int64_t *last = tt_calloc(ctx, t->nseg, sizeof *last); /* point of each segment's end */
+    if (!p || !r || !par || !last) {
+        tt_free(ctx, p);
+        tt_free(ctx, r);
+        tt_free(ctx, par);
+        tt_free(ctx, last);
+        return tt_error(ctx, TT_ERR_NOMEM, "tree to points: out of memory");
+    }
+    size_t next = 0;
+    for (size_t s = 0; s < t->nseg; s++) {
+        const tt_segment *g = &t->seg[s];
+        /* segments follow their parents (tt_tree_add_segment); a child's
+         * first section is its parent's last point */
+        int64_t up = g->parent < 0 ? -1 : last[g->parent];
+        for (uint32_t k = g->parent < 0 ? 0 : 1; k < g->count; k++) {
+            const tt_section *x = &t->sec[g->first + k];
+            for (int j = 0; j < 3; j++)
+                p[3 * next + j] = x->c[j];
+            r[next] = x->r;
+            par[next] = up;
+            up = (int64_t)next++;
+        }
+        last[s] = up;
+    }
+    tt_free(ctx, last);
+    *n = next;
+    *xyz = p;
+    *radius = r;
+    *parent = par;
+    return TT_OK;
+}

@@ -160,6 +160,16 @@ tt_status tt_tree_from_points(tt_context *ctx, size_t n, const double *xyz,
                               const double *radius, const int64_t *parent,
                               const int64_t *ids, tt_tree **out);
 
+/* The inverse of tt_tree_from_points, for bindings and exchange: one point
+ * per cross-section (a joint's copies are one point), segments in order,
+ * every parent before its children; parent[i] is an index into the same
+ * arrays, -1 for a root.  *n = sections - (segments - components).  The
+ * arrays xyz[3n], radius[n] and parent[n] are tt_alloc'ed (tt_free each);
+ * all NULL and *n = 0 for an empty tree.  tt_tree_from_points of them gives
+ * the same tree (single-child joints aside, as with SWC). */
+tt_status tt_tree_to_points(tt_context *ctx, const tt_tree *tree, size_t *n, double **xyz,
+                            double **radius, int64_t **parent);
+
 size_t tt_tree_segment_count(const tt_tree *tree);
 size_t tt_tree_section_count(const tt_tree *tree); /* including joint copies */
 size_t tt_tree_component_count(const tt_tree *tree);
