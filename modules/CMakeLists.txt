@@ -14,6 +14,8 @@ target_sources(tt_modules PRIVATE src/params.c src/job.c src/pipeline.c
   src/stage_read.c src/stage_extract.c src/stage_prepare.c src/stage_tile.c
   src/stage_subdivide.c src/stage_export.c src/run.c src/report.c src/slicer_xml.c
   src/prepare_surface.c)
+# install: the surface voxelised on the CT's grid (pure C).
+target_sources(tt_modules PRIVATE src/labelmap.c)
 target_link_libraries(tt_modules PRIVATE cjson)
 
 # Output pieces (owner: seg), each in its own target so only it sees its
@@ -24,7 +26,7 @@ target_include_directories(tt_preview PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 target_link_libraries(tt_preview PUBLIC tt_extraction tt_mesher PRIVATE tt_spng m)
 tt_strict(tt_preview)
 target_link_libraries(tt_modules PUBLIC tt_preview)
-add_library(tt_surface_seg STATIC src/surface_seg.c src/gdcm_seg.cxx)
+add_library(tt_surface_seg STATIC src/surface_seg.c src/gdcm_seg.cxx src/labelmap_seg.c)
 target_include_directories(tt_surface_seg PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(tt_surface_seg PUBLIC tt_extraction tt_mesher PRIVATE gdcmMSFF m)
 tt_strict(tt_surface_seg)

@@ -587,9 +587,11 @@ extern "C" int tt_itk_image_read(const char *path, const size_t dim[3], float *o
     return -1;
 }
 
-extern "C" int tt_itk_image_write(const char *path, const float *data, const size_t dim[3],
-                                  const double origin[3], const double spacing[3],
-                                  const double direction[9], char *err, size_t errlen)
+namespace {
+// One writer for float volumes and uint8 label maps.
+template <typename T>
+int write_image(const char *path, const T *data, const size_t dim[3], const double origin[3],
+                const double spacing[3], const double direction[9], char *err, size_t errlen)
 {
     quiet();
     try {
@@ -598,12 +600,12 @@ extern "C" int tt_itk_image_write(const char *path, const float *data, const siz
             message(err, errlen, "unknown volume format (expected .nii, .nii.gz, .nrrd or .mha)");
             return -1;
         }
-        using Import = itk::ImportImageFilter<float, 3>;
-        Import::Pointer imp = Import::New();
-        Import::SizeType size;
-        Import::IndexType start;
+        using Import = itk::ImportImageFilter<T, 3>;
+        typename Import::Pointer imp = Import::New();
+        typename Import::SizeType size;
+        typename Import::IndexType start;
         double org[3], sp[3];
-        Import::DirectionType dir;
+        typename Import::DirectionType dir;
         for (int a = 0; a < 3; ++a) {
             size[a] = dim[a];
             start[a] = 0;
@@ -612,16 +614,16 @@ extern "C" int tt_itk_image_write(const char *path, const float *data, const siz
             for (int c = 0; c < 3; ++c)
                 dir(a, c) = direction[3 * a + c];
         }
-        Import::RegionType region;
+        typename Import::RegionType region;
         region.SetIndex(start);
         region.SetSize(size);
         imp->SetRegion(region);
         imp->SetOrigin(org);
         imp->SetSpacing(sp);
         imp->SetDirection(dir);
-        imp->SetImportPointer(const_cast<float *>(data), dim[0] * dim[1] * dim[2], false);
-        using Writer = itk::ImageFileWriter<FloatImage>;
-        Writer::Pointer w = Writer::New();
+        imp->SetImportPointer(const_cast<T *>(data), dim[0] * dim[1] * dim[2], false);
+        using Writer = itk::ImageFileWriter<itk::Image<T, 3>>;
+        typename Writer::Pointer w = Writer::New();
         w->SetImageIO(io);
         w->SetFileName(path);
         w->SetInput(imp->GetOutput());
@@ -640,4 +642,19 @@ extern "C" int tt_itk_image_write(const char *path, const float *data, const siz
         message(err, errlen, "unknown ITK error");
     }
     return -1;
+}
+} // namespace
+
+extern "C" int tt_itk_image_write(const char *path, const float *data, const size_t dim[3],
+                                  const double origin[3], const double spacing[3],
+                                  const double direction[9], char *err, size_t errlen)
+{
+    return write_image<float>(path, data, dim, origin, spacing, direction, err, errlen);
+}
+
+extern "C" int tt_itk_label_write(const char *path, const uint8_t *data, const size_t dim[3],
+                                  const double origin[3], const double spacing[3],
+                                  const double direction[9], char *err, size_t errlen)
+{
+    return write_image<uint8_t>(path, data, dim, origin, spacing, direction, err, errlen);
 }

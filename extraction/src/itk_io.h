@@ -85,6 +85,10 @@ int tt_itk_image_read(const char *path, const size_t dim[3], float *out, char *e
 int tt_itk_image_write(const char *path, const float *data, const size_t dim[3],
                        const double origin[3], const double spacing[3],
                        const double direction[9], char *err, size_t errlen);
+/* The same for a uint8 label map. */
+int tt_itk_label_write(const char *path, const uint8_t *data, const size_t dim[3],
+                       const double origin[3], const double spacing[3],
+                       const double direction[9], char *err, size_t errlen);
 
 #ifdef __cplusplus
 }

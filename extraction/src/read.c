@@ -330,11 +330,12 @@ static tt_status temp_name(tt_context *ctx, const char *path, char **out)
     return tt_error(ctx, TT_ERR_IO, "%s: cannot find a free temporary name beside it", path);
 }
 
-tt_status tt_volume_write(tt_context *ctx, const tt_volume *vol, const char *path)
+/* tt_volume_write and tt_labelmap_write: float voxels or uint8 labels
+ * (labels != NULL) on vol's grid, through a temporary name. */
+static tt_status write_volume(tt_context *ctx, const tt_volume *vol, const uint8_t *labels,
+                              const char *path)
 {
-    if (!vol || !vol->data || !path)
-        return tt_error(ctx, TT_ERR_USAGE, "tt_volume_write: empty volume or NULL path");
-    uint64_t bytes = (uint64_t)tt_volume_voxel_count(vol) * sizeof(float);
+    uint64_t bytes = (uint64_t)tt_volume_voxel_count(vol) * (labels ? 1 : sizeof(float));
     if (bytes > tt_context_limit(ctx, TT_LIMIT_OUTPUT_BYTES))
         return tt_error(ctx, TT_ERR_LIMIT, "%s: %llu bytes exceed the output limit", path,
                         (unsigned long long)bytes);
@@ -343,8 +344,10 @@ tt_status tt_volume_write(tt_context *ctx, const tt_volume *vol, const char *pat
     if (st)
         return st;
     char err[512] = "";
-    int rc = tt_itk_image_write(tmp, vol->data, vol->dim, vol->origin, vol->spacing,
-                                vol->direction, err, sizeof err);
+    int rc = labels ? tt_itk_label_write(tmp, labels, vol->dim, vol->origin, vol->spacing,
+                                         vol->direction, err, sizeof err)
+                    : tt_itk_image_write(tmp, vol->data, vol->dim, vol->origin, vol->spacing,
+                                         vol->direction, err, sizeof err);
     if (rc) {
         remove(tmp);
         tt_free(ctx, tmp);
@@ -354,4 +357,19 @@ tt_status tt_volume_write(tt_context *ctx, const tt_volume *vol, const char *pat
     st = tt_rename_into_place(ctx, tmp, path);
     tt_free(ctx, tmp);
     return st;
+}
+
+tt_status tt_volume_write(tt_context *ctx, const tt_volume *vol, const char *path)
+{
+    if (!vol || !vol->data || !path)
+        return tt_error(ctx, TT_ERR_USAGE, "tt_volume_write: empty volume or NULL path");
+    return write_volume(ctx, vol, NULL, path);
+}
+
+tt_status tt_labelmap_write(tt_context *ctx, const tt_volume *grid, const uint8_t *labels,
+                            const char *path)
+{
+    if (!grid || !labels || !path || tt_volume_voxel_count(grid) == 0)
+        return tt_error(ctx, TT_ERR_USAGE, "tt_labelmap_write: empty grid, no labels or NULL path");
+    return write_volume(ctx, grid, labels, path);
 }

@@ -1,6 +1,6 @@
 /*
- * Thin extern "C" adapter to GDCM 3.0 for DICOM Surface Segmentation
- * (gdcm_seg.cxx).  Plain arrays and strings in, a file out; nothing decided
+ * Thin extern "C" adapter to GDCM 3.0 for DICOM Surface Segmentation and
+ * the labelmap (binary) Segmentation (gdcm_seg.cxx).  Plain arrays and strings in, a file out; nothing decided
  * here: the UIDs, dates, codes, triangles and the source's identity all come
  * ready from surface_seg.c.  GDCM traps handled here (see NOTES.md): explicit
  * VR little endian set before writing, the Type 2 sequences GDCM omits
@@ -85,6 +85,48 @@ typedef struct tt_gdcm_seg_read {
  * allocated on failure. */
 int tt_gdcm_read_surface_seg(tt_context *ctx, const char *path, tt_gdcm_seg_read *out, char *err,
                              size_t errlen);
+
+
+/* ---- Labelmap Segmentation (SOP class 1.2.840.10008.5.1.4.1.1.66.4) ---- */
+/* Binary frames: frame f is the plane k = f of the grid, pixel (row r,
+ * column c) its voxel (i = c, j = r); one segment (number 1). */
+typedef struct tt_gdcm_labelseg_input {
+    const tt_gdcm_seg_input *id; /* identity, label, codes, colour (no surface) */
+    const uint8_t *bits;         /* the frames' pixels packed 8 per byte, first pixel in
+                                    the lowest bit, frames back to back */
+    size_t rows, columns, frames;
+    double pixel_spacing[2];     /* between rows, between columns, mm */
+    double slice_thickness;      /* and spacing between slices, mm */
+    double orientation[6];       /* Image Orientation (Patient): row and column directions */
+    const double *positions;     /* [3 * frames] Image Position (Patient) of each frame */
+    const char *dimension_uid;   /* Dimension Organization UID */
+    /* the source instance of each frame (Derivation Image), stride TT_GDCM_UID, or NULL */
+    const char *frame_sources;
+} tt_gdcm_labelseg_input;
+
+int tt_gdcm_write_labelmap_seg(const tt_gdcm_labelseg_input *in, const char *path, char *err,
+                               size_t errlen);
+
+/* What tt_gdcm_read_labelmap_seg returns; bits and positions are tt_alloc'ed
+ * (the caller's). */
+typedef struct tt_gdcm_labelseg_read {
+    uint8_t *bits;          /* Pixel Data as stored */
+    size_t bytes;
+    double *positions;      /* [3 * frames] */
+    size_t rows, columns, frames;
+    unsigned bits_allocated;
+    double pixel_spacing[2], orientation[6];
+    char segmentation_type[17];
+    char sop_class_uid[TT_GDCM_UID], sop_instance_uid[TT_GDCM_UID];
+    char series_uid[TT_GDCM_UID], study_uid[TT_GDCM_UID], frame_of_reference_uid[TT_GDCM_UID];
+    char referenced_series_uid[TT_GDCM_UID];
+    size_t referenced_instances;
+    char label[TT_GDCM_UID];
+    char transfer_syntax[TT_GDCM_UID];
+} tt_gdcm_labelseg_read;
+
+int tt_gdcm_read_labelmap_seg(tt_context *ctx, const char *path, tt_gdcm_labelseg_read *out,
+                              char *err, size_t errlen);
 
 #ifdef __cplusplus
 }

@@ -28,6 +28,13 @@ static const tt_param_def params[] = {
     {"vtk-version", TT_PARAM_ENUM, "4.2", 0, 0, "4.2|5.1",
      "legacy .vtk files: DataFile Version 4.2 (read by most software) or 5.1 (VTK 9's own)",
      "Legacy VTK version", 0, TT_PARAM_NO_SLICER, NULL, NULL},
+    {"labelmap", TT_PARAM_BOOL, "true", 0, 0, NULL,
+     "write labelmap.nii.gz: the surface voxelised on the CT's grid (volume inputs)",
+     "Label map", 0, TT_PARAM_NO_SLICER, "No label map", "do not write labelmap.nii.gz"},
+    {"labelmap-seg", TT_PARAM_BOOL, "true", 0, 0, NULL,
+     "write labelmap-seg.dcm: the voxelised surface as a DICOM Segmentation (labelmap SEG; "
+     "volume inputs)", "DICOM labelmap", 0, TT_PARAM_NO_SLICER, "No DICOM labelmap",
+     "do not write labelmap-seg.dcm"},
     {"reproducible", TT_PARAM_BOOL, "false", 0, 0, NULL,
      "UIDs derived from the input instead of random ones (with SOURCE_DATE_EPOCH set, "
      "byte-identical outputs for the same input and options)", "Reproducible", 0,
@@ -135,6 +142,37 @@ static tt_status write_centerlines(tt_context *ctx, tt_job *job, const tt_volume
     return TT_OK;
 }
 
+/* The surface voxelised on the CT's grid: labelmap.nii.gz and
+ * labelmap-seg.dcm (only with a volume: a centerline input has no grid). */
+static tt_status write_labelmaps(tt_context *ctx, const tt_params *p, tt_job *job,
+                                 const tt_mesh *m, const char *dir)
+{
+    tt_volume *vol = tt_job_volume(job);
+    int nii = tt_params_bool(p, "labelmap"), seg = tt_params_bool(p, "labelmap-seg");
+    if (!vol->data || !(nii || seg))
+        return TT_OK;
+    uint8_t *mask = NULL;
+    size_t inside = 0;
+    char path[4096];
+    tt_status st = tt_surface_labelmap(ctx, m, vol, &mask, &inside);
+    if (!st)
+        st = tt_job_fact(job, "labelmap_voxels", (double)inside);
+    if (!st && nii && !(st = join(ctx, path, sizeof path, dir, TT_OUT_LABELMAP)) &&
+        !(st = tt_labelmap_write(ctx, vol, mask, path)))
+        st = tt_job_add_file(job, path);
+    if (!st && seg && !(st = join(ctx, path, sizeof path, dir, TT_OUT_LABELMAP_SEG))) {
+        tt_seg_options so;
+        tt_seg_options_default(&so);
+        so.reproducible_uids = tt_params_bool(p, "reproducible");
+        so.series_description = "tubetree vessel labelmap";
+        so.series_number = 9002;
+        if (!(st = tt_write_labelmap_segmentation(ctx, vol, mask, vol->meta, &so, path)))
+            st = tt_job_add_file(job, path);
+    }
+    tt_free(ctx, mask);
+    return st;
+}
+
 /* The standard set of a run, into the job's output directory. */
 static tt_status write_outdir(tt_context *ctx, const tt_params *p, tt_job *job, const tt_mesh *m,
                               const tt_export_options *opt, const char *dir)
@@ -161,7 +199,8 @@ static tt_status write_outdir(tt_context *ctx, const tt_params *p, tt_job *job, 
             (st = tt_job_add_file(job, path)))
             return st;
     }
-    if ((st = tt_job_progress(ctx, job, 0.85)))
+    if ((st = tt_job_progress(ctx, job, 0.8)) || (st = write_labelmaps(ctx, p, job, m, dir)) ||
+        (st = tt_job_progress(ctx, job, 0.85)))
         return st;
     if (tt_params_bool(p, "preview")) {
         if ((st = join(ctx, path, sizeof path, dir, TT_OUT_PREVIEW)) ||

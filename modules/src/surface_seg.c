@@ -6,6 +6,7 @@
 #include "tubetree/modules.h"
 
 #include "gdcm_seg.h"
+#include "seg_identity.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -116,6 +117,91 @@ static int usable_source(const tt_volume_meta *s)
     return s && s->study_uid[0] && s->frame_of_reference_uid[0];
 }
 
+int tt_seg_identity_fill_(tt_context *ctx, const tt_volume_meta *source, const tt_seg_options *opt,
+                          const char *kind, const tt_seg_digest_part_ *parts, size_t nparts,
+                          const char *series_description, const char *path,
+                          tt_seg_identity_ *id, tt_gdcm_seg_input *in)
+{
+    /* identity: the source's, or a new Study and Frame of Reference */
+    int joined = usable_source(source);
+    if (!joined)
+        tt_warn(ctx, "%s: %s; the %s gets a new Study and Frame of Reference, so viewers "
+                     "will not overlay it on the CT",
+                path, source ? "the source volume has no DICOM Study/Frame of Reference UID"
+                             : "no source DICOM series given", kind);
+    const char *label = or_default(opt->label, "Vessels");
+    /* UIDs from one seed (tt_dicom_uid): random, or a digest of what makes
+     * this object this object, so the same input gives the same UIDs */
+    uint64_t seed = tt_dicom_uid_seed_random();
+    char what[64];
+    if (opt->reproducible_uids) {
+        snprintf(what, sizeof what, "tubetree %s segmentation", kind);
+        seed = fnv1a(FNV_OFFSET, what, strlen(what) + 1);
+        const char *sid = joined ? source->series_uid : "";
+        seed = fnv1a(seed, sid, strlen(sid) + 1);
+        seed = fnv1a(seed, label, strlen(label) + 1);
+        for (size_t i = 0; i < nparts; i++)
+            seed = fnv1a(seed, parts[i].data, parts[i].size);
+    }
+    snprintf(what, sizeof what, "%s series", kind);
+    tt_dicom_uid(seed, what, 0, id->series_uid);
+    snprintf(what, sizeof what, "%s instance", kind);
+    tt_dicom_uid(seed, what, 0, id->sop_uid);
+    tt_dicom_uid(seed, "study", 0, id->study_uid);
+    tt_dicom_uid(seed, "frame-of-reference", 0, id->for_uid);
+    snprintf(what, sizeof what, "%s dimension organization", kind);
+    tt_dicom_uid(seed, what, 0, id->dimension_uid);
+    content_datetime(id->date, id->time);
+    content_label(label, id->content_label);
+
+    in->patient_name = joined ? source->patient_name : "";
+    in->patient_id = joined ? source->patient_id : "";
+    in->patient_birth_date = joined ? source->patient_birth_date : "";
+    in->patient_sex = joined ? source->patient_sex : "";
+    in->study_uid = joined ? source->study_uid : id->study_uid;
+    in->study_date = joined ? source->study_date : id->date;
+    in->study_time = joined ? source->study_time : id->time;
+    in->study_id = joined ? source->study_id : "";
+    in->study_description = joined ? source->study_description : "";
+    in->frame_of_reference_uid = joined ? source->frame_of_reference_uid : id->for_uid;
+    in->series_uid = id->series_uid;
+    in->sop_instance_uid = id->sop_uid;
+    in->series_description = or_default(opt->series_description, series_description);
+    in->series_number = opt->series_number > 0 ? opt->series_number : 9001;
+    in->content_date = id->date;
+    in->content_time = id->time;
+    in->manufacturer = "tubetree";
+    in->model_name = "tubetree";
+    in->device_serial = "1";
+    in->software_version = TT_VERSION_STRING;
+    in->source_series_uid = joined ? source->series_uid : "";
+    in->source_sop_class_uid =
+        joined ? or_default(source->sop_class_uid, "1.2.840.10008.5.1.4.1.1.2") : "";
+    in->source_instance_uids = joined ? source->sop_instance_uids : NULL;
+    in->source_instance_count =
+        joined && source->sop_instance_uids && source->series_uid[0] ? source->instance_count : 0;
+    in->content_label = id->content_label;
+    in->label = label;
+    in->description = opt->description;
+    in->algorithm_name = or_default(opt->algorithm_name, "tubetree");
+    in->algorithm_version = or_default(opt->algorithm_version, TT_VERSION_STRING);
+    in->type_code = or_default(opt->type_code, "59820001");
+    in->type_scheme = or_default(opt->type_scheme, "SCT");
+    in->type_meaning = or_default(opt->type_meaning, "Blood vessel");
+    memcpy(in->color, opt->color, 3);
+    in->opacity = opt->opacity >= 0 && opt->opacity <= 1 ? opt->opacity : 1.0;
+    const char *texts[] = {in->patient_name, in->study_description, in->series_description,
+                           in->label, in->description, in->algorithm_name, in->type_meaning};
+    in->charset = "";
+    for (size_t i = 0; i < sizeof texts / sizeof texts[0]; i++)
+        if (has_high_bytes(texts[i]))
+            in->charset = "ISO_IR 192"; /* UTF-8 */
+    if (joined && source->instance_count == 0)
+        tt_warn(ctx, "%s: the source lists no instances; the Referenced Series Sequence is "
+                     "left out", path);
+    return joined;
+}
+
 tt_status tt_write_surface_segmentation(tt_context *ctx, const tt_mesh *surface,
                                         const tt_volume_meta *source,
                                         const tt_seg_options *opt, const char *path)
@@ -162,36 +248,6 @@ tt_status tt_write_surface_segmentation(tt_context *ctx, const tt_mesh *surface,
     for (size_t i = 0; i < 3 * nt; i++)
         idx[i] = t->faces[i] + 1;
 
-    /* identity: the source's, or a new Study and Frame of Reference */
-    int joined = usable_source(source);
-    if (!joined)
-        tt_warn(ctx, "%s: %s; the surface gets a new Study and Frame of Reference, so viewers "
-                     "will not overlay it on the CT",
-                path, source ? "the source volume has no DICOM Study/Frame of Reference UID"
-                             : "no source DICOM series given");
-    const char *label = or_default(opt->label, "Vessels");
-    /* UIDs from one seed (tt_dicom_uid): random, or a digest of what makes
-     * this object this object, so the same input gives the same UIDs */
-    uint64_t seed = tt_dicom_uid_seed_random();
-    if (opt->reproducible_uids) {
-        static const char what[] = "tubetree surface segmentation";
-        seed = fnv1a(FNV_OFFSET, what, sizeof what);
-        const char *sid = joined ? source->series_uid : "";
-        seed = fnv1a(seed, sid, strlen(sid) + 1);
-        seed = fnv1a(seed, label, strlen(label) + 1);
-        seed = fnv1a(seed, pts, 3 * np * sizeof(float));
-        seed = fnv1a(seed, idx, 3 * nt * sizeof(uint32_t));
-    }
-    char series_uid[TT_UID_SIZE], sop_uid[TT_UID_SIZE], study_uid[TT_UID_SIZE],
-        for_uid[TT_UID_SIZE];
-    tt_dicom_uid(seed, "surface series", 0, series_uid);
-    tt_dicom_uid(seed, "surface instance", 0, sop_uid);
-    tt_dicom_uid(seed, "study", 0, study_uid);
-    tt_dicom_uid(seed, "frame-of-reference", 0, for_uid);
-    char date[9], tod[7], clabel[17];
-    content_datetime(date, tod);
-    content_label(label, clabel);
-
     tt_gdcm_seg_input in;
     memset(&in, 0, sizeof in);
     in.points = pts;
@@ -199,42 +255,11 @@ tt_status tt_write_surface_segmentation(tt_context *ctx, const tt_mesh *surface,
     in.normals = nrm;
     in.triangles = idx;
     in.triangle_count = nt;
-    in.patient_name = joined ? source->patient_name : "";
-    in.patient_id = joined ? source->patient_id : "";
-    in.patient_birth_date = joined ? source->patient_birth_date : "";
-    in.patient_sex = joined ? source->patient_sex : "";
-    in.study_uid = joined ? source->study_uid : study_uid;
-    in.study_date = joined ? source->study_date : date;
-    in.study_time = joined ? source->study_time : tod;
-    in.study_id = joined ? source->study_id : "";
-    in.study_description = joined ? source->study_description : "";
-    in.frame_of_reference_uid = joined ? source->frame_of_reference_uid : for_uid;
-    in.series_uid = series_uid;
-    in.sop_instance_uid = sop_uid;
-    in.series_description = or_default(opt->series_description, "tubetree vessel surface");
-    in.series_number = opt->series_number > 0 ? opt->series_number : 9001;
-    in.content_date = date;
-    in.content_time = tod;
-    in.manufacturer = "tubetree";
-    in.model_name = "tubetree";
-    in.device_serial = "1";
-    in.software_version = TT_VERSION_STRING;
-    in.source_series_uid = joined ? source->series_uid : "";
-    in.source_sop_class_uid = joined ? or_default(source->sop_class_uid, "1.2.840.10008.5.1.4.1.1.2")
-                                     : "";
-    in.source_instance_uids = joined ? source->sop_instance_uids : NULL;
-    in.source_instance_count =
-        joined && source->sop_instance_uids && source->series_uid[0] ? source->instance_count : 0;
-    in.content_label = clabel;
-    in.label = label;
-    in.description = opt->description;
-    in.algorithm_name = or_default(opt->algorithm_name, "tubetree");
-    in.algorithm_version = or_default(opt->algorithm_version, TT_VERSION_STRING);
-    in.type_code = or_default(opt->type_code, "59820001");
-    in.type_scheme = or_default(opt->type_scheme, "SCT");
-    in.type_meaning = or_default(opt->type_meaning, "Blood vessel");
-    memcpy(in.color, opt->color, 3);
-    in.opacity = opt->opacity >= 0 && opt->opacity <= 1 ? opt->opacity : 1.0;
+    tt_seg_identity_ id;
+    const tt_seg_digest_part_ parts[] = {{pts, 3 * np * sizeof(float)},
+                                         {idx, 3 * nt * sizeof(uint32_t)}};
+    tt_seg_identity_fill_(ctx, source, opt, "surface", parts, 2, "tubetree vessel surface", path,
+                          &id, &in);
     /* Finite Volume and Manifold from the mesh checker, on the surface as
      * given (splitting quads changes neither); no self-intersection test:
      * that is the report's job and too slow to repeat here */
@@ -247,15 +272,6 @@ tt_status tt_write_surface_segmentation(tt_context *ctx, const tt_mesh *surface,
         tt_clear_error(ctx);
         in.finite_volume = in.manifold = -1;
     }
-    const char *texts[] = {in.patient_name, in.study_description, in.series_description, in.label,
-                           in.description, in.algorithm_name, in.type_meaning};
-    in.charset = "";
-    for (size_t i = 0; i < sizeof texts / sizeof texts[0]; i++)
-        if (has_high_bytes(texts[i]))
-            in.charset = "ISO_IR 192"; /* UTF-8 */
-    if (joined && source->instance_count == 0)
-        tt_warn(ctx, "%s: the source lists no instances; the Referenced Series Sequence is "
-                     "left out", path);
 
     st = tt_temp_path(ctx, path, &tmp);
     if (st)

@@ -151,7 +151,8 @@ def test_run_report(tt, work):
     assert isinstance(report, dict)
     files = sorted(os.listdir(out))
     print("files:", files)
-    for f in ("surface.vtp", "surface.stl", "centerlines.swc", "report.json"):
+    for f in ("surface.vtp", "surface.stl", "centerlines.swc", "report.json", "labelmap.nii.gz",
+              "labelmap-seg.dcm"):
         assert f in files, f
     assert "preview.png" not in files
     text = str(report)

@@ -143,6 +143,11 @@ tt_status tt_fd_read_(tt_context *ctx, int fd, void *p, size_t n);
 
 /* Write .nii, .nii.gz, .nrrd, .nhdr, .mha or .mhd (float32), atomically. */
 tt_status tt_volume_write(tt_context *ctx, const tt_volume *vol, const char *path);
+/* Write a label map: labels[dim[0]*dim[1]*dim[2]] (uint8, voxel order as
+ * data) on the grid of `grid` (its geometry; grid->data is not read), as
+ * an unsigned 8-bit .nii, .nii.gz, .nrrd, .nhdr, .mha or .mhd, atomically. */
+tt_status tt_labelmap_write(tt_context *ctx, const tt_volume *grid, const uint8_t *labels,
+                            const char *path);
 
 typedef struct tt_dicom_write_options {
     uint64_t uid_seed;           /* reproducible UIDs from this seed when reproducible */

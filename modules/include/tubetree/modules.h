@@ -521,6 +521,47 @@ tt_status tt_read_surface_segmentation(tt_context *ctx, const char *path, tt_mes
                                        tt_seg_info *info);
 
 /* ======================================================================== */
+/* Label maps (owner: install): the surface voxelised on the CT's grid, for */
+/* viewers that show label maps (3D Slicer, OHIF) rather than surfaces:     */
+/* a NIfTI/NRRD label map (tt_labelmap_write) and a DICOM Segmentation.     */
+/* ======================================================================== */
+
+/* The closed surface voxelised on the grid of `grid` (its geometry;
+ * grid->data is not read): *mask[dim[0]*dim[1]*dim[2]] (tt_alloc'ed, voxel
+ * order as tt_volume data) is 1 where the voxel centre lies inside, else 0.
+ * Inside = an odd number of crossings of the surface below the voxel on a
+ * line along the grid's third index axis (ray parity; the lines are offset
+ * by 1e-4 voxel so they miss vertices and edges).  Quads or triangles, LPS
+ * mm.  *inside (may be NULL) = voxels set.  Cost: faces x the columns
+ * their footprint covers, plus sorting the crossings of each column. */
+tt_status tt_surface_labelmap(tt_context *ctx, const tt_mesh *surface, const tt_volume *grid,
+                              uint8_t **mask, size_t *inside);
+
+/* Write mask (as tt_surface_labelmap's, 0 / nonzero) as a DICOM
+ * Segmentation (SOP class 1.2.840.10008.5.1.4.1.1.66.4, Segmentation Type
+ * BINARY, explicit VR little endian): one 1-bit frame per slice of the grid
+ * (frame k = slice k, rows along index j, columns along index i), one
+ * segment with opt's label, codes and colour (tt_seg_options as for the
+ * Surface Segmentation; opt NULL = defaults, series "tubetree vessel
+ * labelmap").  With a source it joins the CT's Patient, Study and Frame of
+ * Reference and references its series and instances (Common Instance
+ * Reference); when the grid's slices are the source's instances (not
+ * resampled) each frame names its slice (Derivation Image).  source NULL:
+ * a new Study and Frame of Reference, with a warning.  Temporary name,
+ * renamed at the end. */
+tt_status tt_write_labelmap_segmentation(tt_context *ctx, const tt_volume *grid,
+                                         const uint8_t *mask, const tt_volume_meta *source,
+                                         const tt_seg_options *opt, const char *path);
+
+/* Read a BINARY Segmentation whose frames lie on slices of `grid` (same
+ * rows, columns and orientation; each frame's position on a slice) into
+ * *mask (tt_alloc'ed, voxel order; the union of its segments; slices
+ * without a frame are 0).  info may be NULL.  Errors name the file and what
+ * does not match. */
+tt_status tt_read_labelmap_segmentation(tt_context *ctx, const char *path, const tt_volume *grid,
+                                        uint8_t **mask, tt_seg_info *info);
+
+/* ======================================================================== */
 /* Preview picture: the surface over maximum-intensity projections of the  */
 /* volume, made without a display (preview.c, preview_project.c,           */
 /* preview_raster.c; PNG through libspng).  Panels, left to right: the      */

@@ -36,6 +36,8 @@ extern "C" {
 #define TT_OUT_PREPARED_SWC "centerlines-prepared.swc" /* the prepared (tiled) tree     */
 #define TT_OUT_CENTERLINES_MRK "centerlines.mrk.json" /* 3D Slicer markups curves      */
 #define TT_OUT_SEGMENTATION "surface-seg.dcm"     /* DICOM Surface Segmentation         */
+#define TT_OUT_LABELMAP "labelmap.nii.gz"        /* the surface voxelised on the CT grid */
+#define TT_OUT_LABELMAP_SEG "labelmap-seg.dcm"    /* the same as a DICOM Segmentation   */
 #define TT_OUT_REPORT "report.json"               /* see tt_write_report                */
 #define TT_OUT_PREVIEW "preview.png"              /* surface over a MIP of the volume   */
 
