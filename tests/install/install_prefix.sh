@@ -30,16 +30,16 @@ done
 
 # Exports: every public function, nothing else.
 nm -D --defined-only "$lib/libtubetree.so.0" | awk '$2 ~ /^[TWDBRV]$/ {print $3}' \
-  | sed 's/@.*//' | grep -vx 'TUBETREE_0' | sort -u > "$prefix/exports.txt"
-n=$(wc -l < "$prefix/exports.txt")
-bad=$(grep -v '^tt_' "$prefix/exports.txt" || true)
+  | sed 's/@.*//' | grep -vx 'TUBETREE_0' | sort -u > "$prefix.exports.txt"
+n=$(wc -l < "$prefix.exports.txt")
+bad=$(grep -v '^tt_' "$prefix.exports.txt" || true)
 [ -z "$bad" ] || fail "non-tt_ symbols exported: $(echo $bad | head -c 300)"
-bad=$(grep '_$' "$prefix/exports.txt" || true)
+bad=$(grep '_$' "$prefix.exports.txt" || true)
 [ -z "$bad" ] || fail "private symbols (ending in _) exported: $(echo $bad | head -c 300)"
-grep -o 'tt_[a-z0-9_]*;' "$map" | tr -d ';' | sort -u > "$prefix/declared.txt"
-missing=$(comm -23 "$prefix/declared.txt" "$prefix/exports.txt")
+grep -o 'tt_[a-z0-9_]*;' "$map" | tr -d ';' | sort -u > "$prefix.declared.txt"
+missing=$(comm -23 "$prefix.declared.txt" "$prefix.exports.txt")
 [ -z "$missing" ] || fail "declared in the public headers but not exported: $missing"
-extra=$(comm -13 "$prefix/declared.txt" "$prefix/exports.txt")
+extra=$(comm -13 "$prefix.declared.txt" "$prefix.exports.txt")
 [ -z "$extra" ] || fail "exported but not declared in the public headers: $extra"
 [ "$n" -ge 150 ] || fail "only $n functions exported"
 bad=$(nm -D --defined-only "$lib/libtt_vtkfilter.so.0" | awk '{print $3}' | grep -E '^tt_' || true)
