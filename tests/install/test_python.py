@@ -112,6 +112,9 @@ def test_extract_phantom(tt, work):
     assert vol.shape == (96, 96, 80) and vol.dtype == np.float32
     # the phantom's vessels are bright: the volume holds HU, not zeros
     assert vol.max() > 300 and abs(np.median(vol) - 60) < 20, (vol.max(), np.median(vol))
+    # a scanner's CT has air around the patient, which is how tubetree tells HU
+    # from other units in an array without a modality; the phantom has none
+    vol[:3, :, :] = vol[-3:, :, :] = vol[:, :3, :] = vol[:, -3:, :] = -1000.0
     points, radii, parents = tt.extract(vol, spacing, origin, direction)
     print(f"extracted {len(points)} points, {int((parents < 0).sum())} roots; "
           f"truth {len(truth[0])} points")

@@ -43,7 +43,8 @@ class PhantomOptions(Structure):  # tt_phantom_options
                 ("direction", c_double * 9), ("noise_sigma", c_double), ("vessel_hu", c_double),
                 ("tissue_hu", c_double), ("blur_mm", c_double), ("bone", c_int),
                 ("bone_hu", c_double), ("r_max", c_double), ("r_min", c_double),
-                ("max_segments", c_size_t)]
+                ("max_segments", c_size_t), ("kind", c_int), ("bias", c_double),
+                ("fat_value", c_double)]
 
 
 _P = c_void_p  # opaque pointers: tt_context*, tt_params*, tt_job*, tt_tree*
