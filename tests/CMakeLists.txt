@@ -59,3 +59,25 @@ add_subdirectory(cohort)
 if(NOT TT_MESHER_ONLY AND NOT TT_SANITIZE AND NOT TT_FUZZ)
   add_subdirectory(install)
 endif()
+# The independent exact test (CGAL's self_intersections, owner: strict): a
+# C++ tool reading a mesh file, the generator of the sample trees, and one
+# ctest meshing a fixed sample through the CLI and asserting 0 pairs with
+# either quad diagonal (tests/cgal/cgal_sample.sh).
+find_path(TT_CGAL_INCLUDE CGAL/Polygon_mesh_processing/self_intersections.h)
+find_library(TT_GMP gmp)
+find_library(TT_MPFR mpfr)
+add_executable(strict_trees cgal/strict_trees.c)
+target_link_libraries(strict_trees PRIVATE tt_mesher m)
+tt_strict(strict_trees)
+if(NOT TT_MESHER_ONLY AND NOT TT_SANITIZE AND NOT TT_FUZZ AND TT_CGAL_INCLUDE AND TT_GMP AND TT_MPFR)
+  add_executable(cgal_selfint cgal/cgal_selfint.cxx)
+  target_include_directories(cgal_selfint SYSTEM PRIVATE ${TT_CGAL_INCLUDE})
+  target_compile_options(cgal_selfint PRIVATE -O2)
+  target_compile_definitions(cgal_selfint PRIVATE NDEBUG)
+  target_link_libraries(cgal_selfint PRIVATE ${TT_MPFR} ${TT_GMP})
+  add_test(NAME cgal_selfint_sample_clean
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cgal/cgal_sample.sh test
+                   ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${CMAKE_CURRENT_BINARY_DIR}/cgal-work
+                   ${PROJECT_SOURCE_DIR}/../shared/data)
+  set_tests_properties(cgal_selfint_sample_clean PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+endif()

@@ -14,10 +14,12 @@
  *     iff one class remains.
  * Face components: union-find over faces across shared edges.  Boundary
  * loops: components of the graph of boundary edges (union-find over
- * vertices).  Memory for 10^7 quads: about 30 bytes per face. */
+ * vertices).  Folds: manifold edges whose two faces' Newell normals differ
+ * by more than TT_FOLD_ANGLE_DEG.  Memory for 10^7 quads: about 30 bytes per face. */
 #include "selfint.h"
 #include "vec3.h"
 
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -95,6 +97,30 @@ static int face_degenerate(const tt_mesh *m, const uint32_t *f, unsigned fs)
         area2 += sqrt(v3_norm2(c));
     }
     return !(area2 > 1e-12 * l2max);
+}
+
+/* Newell normal of a face (not normalized). */
+static void face_normal(const tt_mesh *m, const uint32_t *f, unsigned fs, double n[3])
+{
+    n[0] = n[1] = n[2] = 0;
+    for (unsigned i = 0; i < fs; i++) {
+        const double *a = &m->points[3 * (size_t)f[i]], *b = &m->points[3 * (size_t)f[(i + 1) % fs]];
+        n[0] += (a[1] - b[1]) * (a[2] + b[2]);
+        n[1] += (a[2] - b[2]) * (a[0] + b[0]);
+        n[2] += (a[0] - b[0]) * (a[1] + b[1]);
+    }
+}
+
+/* Do faces f and g fold: normals more than TT_FOLD_ANGLE_DEG apart? */
+static int faces_fold(const tt_mesh *m, uint32_t f, uint32_t g, unsigned fs)
+{
+    double a[3], b[3];
+    face_normal(m, &m->faces[(size_t)fs * f], fs, a);
+    face_normal(m, &m->faces[(size_t)fs * g], fs, b);
+    double la = sqrt(v3_norm2(a)), lb = sqrt(v3_norm2(b));
+    if (!(la > 0) || !(lb > 0))
+        return 0; /* degenerate: counted as such */
+    return v3_dot(a, b) < cos(TT_FOLD_ANGLE_DEG * 3.14159265358979323846 / 180) * la * lb;
 }
 
 tt_status tt_mesh_check(tt_context *ctx, const tt_mesh *mesh, const tt_check_options *opt,
@@ -199,6 +225,7 @@ tt_status tt_mesh_check(tt_context *ctx, const tt_mesh *mesh, const tt_check_opt
                 } else if (n == 2) {
                     if (nout != 1 || nin != 1)
                         rep->misoriented_edges++;
+                    rep->folds += faces_fold(mesh, ent[i].face, ent[i + 1].face, fs);
                 } else {
                     rep->nonmanifold_edges++;
                 }

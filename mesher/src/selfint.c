@@ -267,34 +267,32 @@ static int tri_tri(const double *pts, const uint32_t *ta, const uint32_t *tb)
 #undef P
 }
 
-static double dist2(const double *a, const double *b)
-{
-    return (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]);
-}
-
-/* The triangles of face f: 1 or 2, into t[2][3]; degenerate ones dropped. */
-static int face_tris(const tt_mesh *m, size_t f, uint32_t t[2][3])
+/* The triangles of face f into t[4][3]: a triangle, or both splits of a
+ * quad (0-1-2 + 0-2-3 along the 0-2 diagonal, then 0-1-3 + 1-2-3 along
+ * 1-3), so that a quad is clean only when either split of it is: readers
+ * split quads along a diagonal of their own choosing.  Degenerate (zero
+ * area) triangles dropped (the checker counts those faces as degenerate);
+ * *split02 (may be NULL) receives how many of the returned ones come from
+ * the 0-2 split. */
+static int face_tris(const tt_mesh *m, size_t f, uint32_t t[4][3], int *split02)
 {
     const uint32_t *v = m->faces + (size_t)m->face_size * f;
-    uint32_t raw[2][3];
+    uint32_t raw[4][3];
     int n;
     if (m->face_size == 3) {
         memcpy(raw[0], v, sizeof raw[0]);
         n = 1;
     } else {
-        /* shorter diagonal, like tt_mesh_triangulate */
-        const double *p = m->points;
-        if (dist2(p + 3 * (size_t)v[0], p + 3 * (size_t)v[2]) <= dist2(p + 3 * (size_t)v[1], p + 3 * (size_t)v[3])) {
-            raw[0][0] = v[0]; raw[0][1] = v[1]; raw[0][2] = v[2];
-            raw[1][0] = v[0]; raw[1][1] = v[2]; raw[1][2] = v[3];
-        } else {
-            raw[0][0] = v[0]; raw[0][1] = v[1]; raw[0][2] = v[3];
-            raw[1][0] = v[1]; raw[1][1] = v[2]; raw[1][2] = v[3];
-        }
-        n = 2;
+        raw[0][0] = v[0]; raw[0][1] = v[1]; raw[0][2] = v[2];
+        raw[1][0] = v[0]; raw[1][1] = v[2]; raw[1][2] = v[3];
+        raw[2][0] = v[0]; raw[2][1] = v[1]; raw[2][2] = v[3];
+        raw[3][0] = v[1]; raw[3][1] = v[2]; raw[3][2] = v[3];
+        n = 4;
     }
     int k = 0;
     for (int i = 0; i < n; i++) {
+        if (i == 2 && split02)
+            *split02 = k;
         uint32_t *r = raw[i];
         if (r[0] == r[1] || r[1] == r[2] || r[0] == r[2])
             continue;
@@ -308,13 +306,30 @@ static int face_tris(const tt_mesh *m, size_t f, uint32_t t[2][3])
             continue; /* zero area: the checker counts it as degenerate */
         memcpy(t[k++], r, sizeof t[0]);
     }
+    if (n == 1 && split02)
+        *split02 = k;
     return k;
+}
+
+/* A quad whose two triangles of one split fold onto each other (coplanar,
+ * on the same side of the diagonal: a dart split along its outer
+ * diagonal): the face meets itself, counted as the pair (f, f). */
+static int face_self_folds(const tt_mesh *m, size_t f)
+{
+    if (m->face_size != 4)
+        return 0;
+    uint32_t t[4][3];
+    int s02 = 0, n = face_tris(m, f, t, &s02);
+    return (s02 == 2 && tri_tri(m->points, t[0], t[1])) ||
+           (n - s02 == 2 && tri_tri(m->points, t[s02], t[s02 + 1]));
 }
 
 static int faces_meet(const tt_mesh *m, size_t f, size_t g)
 {
-    uint32_t tf[2][3], tg[2][3];
-    int nf = face_tris(m, f, tf), ng = face_tris(m, g, tg);
+    uint32_t tf[4][3], tg[4][3];
+    if (f == g)
+        return face_self_folds(m, f);
+    int nf = face_tris(m, f, tf, NULL), ng = face_tris(m, g, tg, NULL);
     for (int i = 0; i < nf; i++)
         for (int j = 0; j < ng; j++)
             if (tri_tri(m->points, tf[i], tg[j]))
@@ -424,16 +439,41 @@ static tt_status face_boxes(tt_context *ctx, const tt_mesh *m, const double *fro
     return TT_OK;
 }
 
+/* One more pair (f, g): counted, and kept in *found (when not NULL). */
+static tt_status add_pair(tt_context *ctx, uint64_t **found, size_t *nfound, size_t *capfound,
+                          uint32_t f, uint32_t g, size_t *count)
+{
+    (*count)++;
+    if (!found)
+        return TT_OK;
+    if (*nfound == *capfound) {
+        size_t nc = *capfound ? 2 * *capfound : 64;
+        uint64_t *t = tt_realloc(ctx, *found, nc * sizeof *t);
+        if (!t)
+            return tt_error(ctx, TT_ERR_NOMEM, "self-intersections: out of memory for %zu pairs", nc);
+        *found = t;
+        *capfound = nc;
+    }
+    (*found)[(*nfound)++] = (uint64_t)f << 32 | g;
+    return TT_OK;
+}
+
 tt_status tt_mesh_self_intersection_pairs_(tt_context *ctx, const tt_mesh *m, size_t *count,
                                            uint32_t *pairs, size_t max_pairs)
 {
     *count = 0;
     size_t nf = m->face_count;
-    if (nf < 2)
+    if (nf == 0)
         return TT_OK;
     tt_status st = check_faces(ctx, m);
     if (st)
         return st;
+    if (nf == 1) { /* no pair of faces: the face against itself */
+        *count = (size_t)face_self_folds(m, 0);
+        if (pairs && *count && max_pairs)
+            pairs[0] = pairs[1] = 0;
+        return TT_OK;
+    }
     double *box = tt_calloc(ctx, 6 * nf, sizeof(double)), *ext = tt_calloc(ctx, nf, sizeof(double));
     uint32_t *cl = NULL, *slot = NULL, *ent = NULL, *cellf = NULL, *tri = NULL;
     uint8_t *ntri = NULL;
@@ -477,7 +517,7 @@ tt_status tt_mesh_self_intersection_pairs_(tt_context *ctx, const tt_mesh *m, si
     }
 #define CELL(k, x) ((uint32_t)fmin((double)(dim[k] - 1), fmax(0.0, floor(((x) - glo[k]) / h))))
     cl = tt_calloc(ctx, 6 * nf, sizeof *cl);
-    tri = tt_alloc(ctx, 6 * nf * sizeof *tri); /* each face's triangles, once */
+    tri = tt_alloc(ctx, 12 * nf * sizeof *tri); /* each face's triangles, once */
     ntri = tt_alloc(ctx, nf);
     ent = tt_calloc(ctx, total + 1, sizeof *ent);
     int bits = 4;
@@ -492,7 +532,7 @@ tt_status tt_mesh_self_intersection_pairs_(tt_context *ctx, const tt_mesh *m, si
     }
     memset(slot, 0xff, cap * sizeof *slot);
     for (size_t f = 0; f < nf; f++)
-        ntri[f] = (uint8_t)face_tris(m, f, (uint32_t(*)[3])(tri + 6 * f));
+        ntri[f] = (uint8_t)face_tris(m, f, (uint32_t(*)[3])(tri + 12 * f), NULL);
     size_t ncell = 0, ne = 0;
     for (size_t f = 0; f < nf; f++) {
         uint32_t *c = cl + 6 * f;
@@ -556,27 +596,18 @@ tt_status tt_mesh_self_intersection_pairs_(tt_context *ctx, const tt_mesh *m, si
                 int meet = 0;
                 for (int a = 0; a < ntri[f] && !meet; a++)
                     for (int b = 0; b < ntri[g] && !meet; b++)
-                        meet = tri_tri(m->points, tri + 6 * (size_t)f + 3 * a, tri + 6 * (size_t)g + 3 * b);
-                if (!meet)
-                    continue;
-                if (pairs) {
-                    if (nfound == capfound) {
-                        size_t nc = capfound ? 2 * capfound : 64;
-                        uint64_t *t = tt_realloc(ctx, found, nc * sizeof *found);
-                        if (!t) {
-                            st = tt_error(ctx, TT_ERR_NOMEM, "self-intersections: out of memory for %zu pairs", nc);
-                            goto done;
-                        }
-                        found = t;
-                        capfound = nc;
-                    }
-                    found[nfound++] = (uint64_t)f << 32 | g; /* f < g: cells list faces in order */
-                }
-                (*count)++;
+                        meet = tri_tri(m->points, tri + 12 * (size_t)f + 3 * a, tri + 12 * (size_t)g + 3 * b);
+                /* f < g: cells list faces in order */
+                if (meet && (st = add_pair(ctx, pairs ? &found : NULL, &nfound, &capfound, f, g, count)))
+                    goto done;
             }
         }
     }
 #undef CELL
+    for (size_t f = 0; f < nf; f++)
+        if (face_self_folds(m, f) &&
+            (st = add_pair(ctx, pairs ? &found : NULL, &nfound, &capfound, (uint32_t)f, (uint32_t)f, count)))
+            goto done;
     if (pairs && nfound) {
         qsort(found, nfound, sizeof *found, cmp_pair);
         for (size_t i = 0; i < nfound && i < max_pairs; i++) {
@@ -721,8 +752,13 @@ tt_status tt_selfint_delta_new_pairs(tt_context *ctx, const tt_selfint_delta *d,
     for (size_t f = 0; f < d->nf; f++) {
         if (dirty && !dirty[f])
             continue;
-        uint32_t tf[2][3]; /* f's triangles now, once for all its candidates */
-        int ntf = face_tris(m, f, tf);
+        if (face_self_folds(m, f) && !face_self_folds(&before, f)) {
+            if (pairs && *count < max_pairs)
+                pairs[2 * *count] = pairs[2 * *count + 1] = (uint32_t)f;
+            (*count)++;
+        }
+        uint32_t tf[4][3]; /* f's triangles now, once for all its candidates */
+        int ntf = face_tris(m, f, tf, NULL);
         const double *bf = d->box + 6 * f;
         size_t l[3], u[3];
         for (int k = 0; k < 3; k++)
@@ -744,8 +780,8 @@ tt_status tt_selfint_delta_new_pairs(tt_context *ctx, const tt_selfint_delta *d,
                             delta_cell(d, 1, bf[1] > bg[1] ? bf[1] : bg[1]) != y ||
                             delta_cell(d, 2, bf[2] > bg[2] ? bf[2] : bg[2]) != z)
                             continue;
-                        uint32_t tg[2][3];
-                        int ntg = face_tris(m, g, tg), meet = 0;
+                        uint32_t tg[4][3];
+                        int ntg = face_tris(m, g, tg, NULL), meet = 0;
                         for (int a = 0; a < ntf && !meet; a++)
                             for (int b = 0; b < ntg && !meet; b++)
                                 meet = tri_tri(m->points, tf[a], tg[b]);

@@ -187,6 +187,7 @@ static cJSON *check_json(const tt_mesh_report *r)
         add_size(o, "self_intersections", r->self_intersections);
     else
         cJSON_AddNullToObject(o, "self_intersections");
+    add_size(o, "folds", r->folds);
     cJSON_AddBoolToObject(o, "manifold", r->manifold);
     cJSON_AddBoolToObject(o, "oriented", r->oriented);
     cJSON_AddBoolToObject(o, "closed", r->closed);

@@ -3,6 +3,7 @@
 #include "tubetree/mesher.h"
 #include "../../mesher/src/selfint.h"
 
+#include <math.h>
 #include <string.h>
 
 static int build(tt_context *ctx, tt_mesh *m, size_t np, const double *p, size_t nf, unsigned fs,
@@ -130,6 +131,93 @@ TEST(selfint_folded_and_shared_vertex_crossing)
     CHECK_OK(ctx, tt_mesh_self_intersections_(ctx, &m, &n));
     CHECK_EQ(n, 1); /* faces 0 and 2 are the same triangle */
     tt_mesh_free(&m);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+/* A warped quad whose 0-2 split is a roof (ridge at height 1) and whose 1-3
+ * split a valley (at height 0), and a small upright quad under the ridge
+ * that only the valley cuts; the two diagonals have the same length, so the
+ * shorter-diagonal split of the old test took the roof and counted 0. */
+static const double roof_valley[24] = {-1, -1, 1,  1,  -1,   0,    1, 1,   1,   -1, 1,   0,
+                                       0,  -0.1, -0.2, 0, 0.1, -0.2, 0, 0.1, 0.4, 0,  -0.1, 0.4};
+static const uint32_t roof_valley_f[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+
+TEST(selfint_quad_counts_either_diagonal)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_mesh m;
+    size_t n = 0;
+    CHECK(!build(ctx, &m, 8, roof_valley, 2, 4, roof_valley_f));
+    CHECK_OK(ctx, tt_mesh_self_intersections_(ctx, &m, &n));
+    CHECK_EQ(n, 1);
+    /* the warp flattened (both splits in the plane z = 1, above it): clean */
+    for (int k = 0; k < 4; k++)
+        m.points[3 * k + 2] = 1;
+    CHECK_OK(ctx, tt_mesh_self_intersections_(ctx, &m, &n));
+    CHECK_EQ(n, 0);
+    tt_mesh_free(&m);
+    /* a planar dart (reflex corner 2) whose 1-3 diagonal is the shorter and
+     * lies outside it: split along it, its two triangles fold onto each
+     * other; the face meets itself, the pair (0, 0) */
+    double pd[12] = {-1, 0, 0, 2, -1, 0, 1.5, 0, 0, 2, 1, 0};
+    uint32_t fd[4] = {0, 1, 2, 3}, pr[2] = {9, 9};
+    CHECK(!build(ctx, &m, 4, pd, 1, 4, fd));
+    CHECK_OK(ctx, tt_mesh_self_intersection_pairs_(ctx, &m, &n, pr, 1));
+    CHECK_EQ(n, 1);
+    CHECK(pr[0] == 0 && pr[1] == 0);
+    /* convex (corner 2 moved out): clean */
+    m.points[6] = 2.5;
+    CHECK_OK(ctx, tt_mesh_self_intersections_(ctx, &m, &n));
+    CHECK_EQ(n, 0);
+    tt_mesh_free(&m);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+/* The fit's guard (tt_selfint_delta) uses the same definition: warping the
+ * flat quad into the roof/valley is a new pair. */
+TEST(selfint_delta_sees_either_diagonal)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_mesh m;
+    CHECK(!build(ctx, &m, 8, roof_valley, 2, 4, roof_valley_f));
+    double from[24];
+    memcpy(from, roof_valley, sizeof from);
+    for (int k = 0; k < 4; k++)
+        from[3 * k + 2] = 1; /* flat at height 1, above the upright quad */
+    tt_selfint_delta *d = NULL;
+    CHECK_OK(ctx, tt_selfint_delta_create(ctx, &m, from, &d));
+    uint8_t dirty[2] = {1, 0};
+    size_t n = 0;
+    CHECK_OK(ctx, tt_selfint_delta_new_pairs(ctx, d, &m, dirty, &n, NULL, 0));
+    CHECK_EQ(n, 1);
+    tt_selfint_delta_destroy(d);
+    tt_mesh_free(&m);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+/* tt_mesh_check counts folds apart: neighbours whose normals differ by more
+ * than TT_FOLD_ANGLE_DEG. */
+TEST(check_counts_folds)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_mesh m;
+    tt_mesh_report r;
+    /* quad 1 on the edge 1-2 of quad 0, opened to 60, 100 and 170 degrees
+     * between the normals */
+    static const double deg[3] = {60, 100, 170};
+    static const size_t want[3] = {0, 1, 1};
+    for (int c = 0; c < 3; c++) {
+        double a = deg[c] * 3.14159265358979323846 / 180;
+        double p[18] = {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0, 1 + cos(a), 0, sin(a), 1 + cos(a), 1, sin(a)};
+        uint32_t f[8] = {0, 1, 2, 3, 1, 4, 5, 2};
+        CHECK(!build(ctx, &m, 6, p, 2, 4, f));
+        CHECK_OK(ctx, tt_mesh_check(ctx, &m, NULL, &r));
+        CHECK_EQ(r.folds, want[c]);
+        tt_mesh_free(&m);
+    }
     tt_context_destroy(ctx);
     return 0;
 }

@@ -475,6 +475,10 @@ tt_status tt_tre_parse(tt_context *ctx, const char *name, const char *data, size
 /* ------------------------------------------------------------------------ */
 /* Mesh checker.                                                             */
 /* ------------------------------------------------------------------------ */
+/* The normal angle between two faces sharing an edge beyond which
+ * tt_mesh_check counts the edge as a fold (tt_mesh_report.folds). */
+#define TT_FOLD_ANGLE_DEG 90.0
+
 typedef struct tt_check_options {
     int self_intersections; /* also run the triangle-triangle test (slower) */
 } tt_check_options;
@@ -490,8 +494,16 @@ typedef struct tt_mesh_report {
     size_t boundary_loops;
     size_t components;           /* face-connected components               */
     long euler;                  /* V - E + F over used vertices             */
-    size_t self_intersections;   /* intersecting face pairs (if requested), */
+    size_t self_intersections;   /* intersecting face pairs (if requested): two
+                                    faces meeting anywhere but at the vertices
+                                    and edges they share (a fold of neighbours
+                                    counts); a quad is tested with both of its
+                                    splits into triangles, so the count holds
+                                    for either diagonal a reader chooses */
     int self_intersections_checked;
+    size_t folds;                /* edges whose two faces' normals (Newell)
+                                    differ by more than TT_FOLD_ANGLE_DEG: a
+                                    crease, reported apart (not an intersection) */
     int manifold;                /* no nonmanifold edge/vertex, no degenerate */
     int oriented;                /* manifold and no misoriented edge          */
     int closed;                  /* oriented and no boundary edge             */
