@@ -11,6 +11,7 @@ pkgs=(
   python3 python3-numpy groff-base
   clang-14 libclang-rt-14-dev valgrind
   snakemake slurm-wlm munge orthanc orthanc-dev curl iproute2
+  libcgal-dev libgmp-dev libmpfr-dev
 )
 missing=()
 for p in "${pkgs[@]}"; do
