@@ -1,5 +1,6 @@
 /* Self-intersections of a mesh: exact-in-sign triangle-triangle tests over
- * the triangulated faces, with a uniform grid on the face bounding boxes.
+ * the triangulated faces (a quad: the triangles of both of its splits, see
+ * face_tris), with a uniform grid on the face bounding boxes.
  *
  * Predicates: orient3d / orient2d in double with a forward error bound
  * (Shewchuk's static filter); an uncertain sign is recomputed exactly with

@@ -4,11 +4,12 @@
 
 #include "tubetree/mesher.h"
 
-/* Number of intersecting face pairs of the mesh (quads split in two along
- * the shorter diagonal, like tt_mesh_triangulate; the two triangles of one
- * face are never tested against each other).  Faces that share a vertex or
- * an edge and meet only there are not counted; if they also cross elsewhere
- * they are. */
+/* Number of intersecting face pairs of the mesh: two faces meeting
+ * anywhere other than at the vertices and edges they share (faces sharing a
+ * vertex or an edge included: a fold of neighbours counts).  A quad is
+ * tested with both of its splits into triangles (0-2 and 1-3), so the count
+ * is 0 only when every choice of diagonals is clean; a quad whose two
+ * triangles of one split fold onto each other is the pair (f, f). */
 tt_status tt_mesh_self_intersections_(tt_context *ctx, const tt_mesh *mesh, size_t *count);
 
 /* The same, also returning up to max_pairs pairs (2 face indices each, the
