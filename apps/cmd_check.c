@@ -7,7 +7,7 @@
 
 static const tt_param_def own[] = {
     {"self-intersections", TT_PARAM_BOOL, "false", 0, 0, NULL,
-     "also count intersecting face pairs: faces meeting anywhere but at the vertices and edges they share, a quad with either diagonal",
+     "also count intersecting face pairs: faces meeting anywhere but at the vertices and edges they share (quads split along the shorter diagonal; self_intersections_either_diagonal: with both splits)",
      "Self-intersections", 0, 0, NULL, NULL},
     {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0, NULL, NULL},
 };
@@ -55,6 +55,9 @@ int cmd_check(int argc, char **argv)
             cJSON_AddNumberToObject(o, "self_intersections", (double)r.self_intersections);
         else
             cJSON_AddNullToObject(o, "self_intersections");
+        if (r.self_intersections_checked)
+            cJSON_AddNumberToObject(o, "self_intersections_either_diagonal",
+                                    (double)r.self_intersections_either_diagonal);
         cJSON_AddNumberToObject(o, "folds", (double)r.folds);
         cJSON_AddNumberToObject(o, "fold_angle_deg", TT_FOLD_ANGLE_DEG);
         cJSON_AddBoolToObject(o, "manifold", r.manifold);

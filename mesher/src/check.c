@@ -252,6 +252,10 @@ tt_status tt_mesh_check(tt_context *ctx, const tt_mesh *mesh, const tt_check_opt
         if ((st = tt_mesh_self_intersections_(ctx, mesh, &count)))
             goto done;
         rep->self_intersections = count;
+        if (fs == 4 &&
+            (st = tt_mesh_self_intersection_pairs_split_(ctx, mesh, &count, NULL, 0, 0)))
+            goto done;
+        rep->self_intersections_either_diagonal = count;
         rep->self_intersections_checked = 1;
     }
 done:

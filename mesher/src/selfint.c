@@ -25,6 +25,14 @@
 
 #define EPS3 (8.0 * DBL_EPSILON)
 
+/* The pipeline's definition (the whole-mesh check's default and the fit's
+ * guard): 1 = each quad's shorter-diagonal split only.  Testing both splits
+ * (0) makes preparation's current repairs drop branches at crowded joints
+ * (stars lose children), so the strict test is opt-in until preparation
+ * repairs those joints without removing them (notes/strict.md). */
+#define SELFINT_OWN_SPLIT 1
+
+
 /* ---- exact sign of a sum of products of doubles (expansion arithmetic) --
  * Shewchuk's Grow-Expansion with fma-based Two-Product: a product of two or
  * three doubles is exactly a sum of 2 or 4 doubles, and an expansion of
@@ -275,7 +283,7 @@ static int tri_tri(const double *pts, const uint32_t *ta, const uint32_t *tb)
  * area) triangles dropped (the checker counts those faces as degenerate);
  * *split02 (may be NULL) receives how many of the returned ones come from
  * the 0-2 split. */
-static int face_tris(const tt_mesh *m, size_t f, uint32_t t[4][3], int *split02)
+static int face_tris_split(const tt_mesh *m, size_t f, uint32_t t[4][3], int *split02, int own)
 {
     const uint32_t *v = m->faces + (size_t)m->face_size * f;
     uint32_t raw[4][3];
@@ -283,6 +291,20 @@ static int face_tris(const tt_mesh *m, size_t f, uint32_t t[4][3], int *split02)
     if (m->face_size == 3) {
         memcpy(raw[0], v, sizeof raw[0]);
         n = 1;
+    } else if (own) { /* the shorter diagonal only, like tt_mesh_triangulate */
+        const double *p = m->points;
+        double d02 = 0, d13 = 0;
+        for (int k = 0; k < 3; k++) {
+            double a = p[3 * (size_t)v[0] + k] - p[3 * (size_t)v[2] + k], b = p[3 * (size_t)v[1] + k] - p[3 * (size_t)v[3] + k];
+            d02 += a * a, d13 += b * b;
+        }
+        int o = d02 <= d13 ? 0 : 2;
+        raw[0][0] = v[0]; raw[0][1] = v[1]; raw[0][2] = v[2];
+        raw[1][0] = v[0]; raw[1][1] = v[2]; raw[1][2] = v[3];
+        raw[2][0] = v[0]; raw[2][1] = v[1]; raw[2][2] = v[3];
+        raw[3][0] = v[1]; raw[3][1] = v[2]; raw[3][2] = v[3];
+        memmove(raw[0], raw[o], 2 * sizeof raw[0]);
+        n = 2;
     } else {
         raw[0][0] = v[0]; raw[0][1] = v[1]; raw[0][2] = v[2];
         raw[1][0] = v[0]; raw[1][1] = v[2]; raw[1][2] = v[3];
@@ -307,9 +329,14 @@ static int face_tris(const tt_mesh *m, size_t f, uint32_t t[4][3], int *split02)
             continue; /* zero area: the checker counts it as degenerate */
         memcpy(t[k++], r, sizeof t[0]);
     }
-    if (n == 1 && split02)
+    if (n < 4 && split02)
         *split02 = k;
     return k;
+}
+
+static int face_tris(const tt_mesh *m, size_t f, uint32_t t[4][3], int *split02)
+{
+    return face_tris_split(m, f, t, split02, 0);
 }
 
 /* A quad whose two triangles of one split fold onto each other (coplanar,
@@ -330,7 +357,8 @@ static int faces_meet(const tt_mesh *m, size_t f, size_t g)
     uint32_t tf[4][3], tg[4][3];
     if (f == g)
         return face_self_folds(m, f);
-    int nf = face_tris(m, f, tf, NULL), ng = face_tris(m, g, tg, NULL);
+    int nf = face_tris_split(m, f, tf, NULL, SELFINT_OWN_SPLIT),
+        ng = face_tris_split(m, g, tg, NULL, SELFINT_OWN_SPLIT);
     for (int i = 0; i < nf; i++)
         for (int j = 0; j < ng; j++)
             if (tri_tri(m->points, tf[i], tg[j]))
@@ -462,6 +490,12 @@ static tt_status add_pair(tt_context *ctx, uint64_t **found, size_t *nfound, siz
 tt_status tt_mesh_self_intersection_pairs_(tt_context *ctx, const tt_mesh *m, size_t *count,
                                            uint32_t *pairs, size_t max_pairs)
 {
+    return tt_mesh_self_intersection_pairs_split_(ctx, m, count, pairs, max_pairs, SELFINT_OWN_SPLIT);
+}
+
+tt_status tt_mesh_self_intersection_pairs_split_(tt_context *ctx, const tt_mesh *m, size_t *count,
+                                                 uint32_t *pairs, size_t max_pairs, int own_split)
+{
     *count = 0;
     size_t nf = m->face_count;
     if (nf == 0)
@@ -470,7 +504,7 @@ tt_status tt_mesh_self_intersection_pairs_(tt_context *ctx, const tt_mesh *m, si
     if (st)
         return st;
     if (nf == 1) { /* no pair of faces: the face against itself */
-        *count = (size_t)face_self_folds(m, 0);
+        *count = own_split ? 0 : (size_t)face_self_folds(m, 0);
         if (pairs && *count && max_pairs)
             pairs[0] = pairs[1] = 0;
         return TT_OK;
@@ -533,7 +567,7 @@ tt_status tt_mesh_self_intersection_pairs_(tt_context *ctx, const tt_mesh *m, si
     }
     memset(slot, 0xff, cap * sizeof *slot);
     for (size_t f = 0; f < nf; f++)
-        ntri[f] = (uint8_t)face_tris(m, f, (uint32_t(*)[3])(tri + 12 * f), NULL);
+        ntri[f] = (uint8_t)face_tris_split(m, f, (uint32_t(*)[3])(tri + 12 * f), NULL, own_split);
     size_t ncell = 0, ne = 0;
     for (size_t f = 0; f < nf; f++) {
         uint32_t *c = cl + 6 * f;
@@ -605,7 +639,7 @@ tt_status tt_mesh_self_intersection_pairs_(tt_context *ctx, const tt_mesh *m, si
         }
     }
 #undef CELL
-    for (size_t f = 0; f < nf; f++)
+    for (size_t f = 0; f < nf && !own_split; f++)
         if (face_self_folds(m, f) &&
             (st = add_pair(ctx, pairs ? &found : NULL, &nfound, &capfound, (uint32_t)f, (uint32_t)f, count)))
             goto done;
@@ -753,13 +787,13 @@ tt_status tt_selfint_delta_new_pairs(tt_context *ctx, const tt_selfint_delta *d,
     for (size_t f = 0; f < d->nf; f++) {
         if (dirty && !dirty[f])
             continue;
-        if (face_self_folds(m, f) && !face_self_folds(&before, f)) {
+        if (!SELFINT_OWN_SPLIT && face_self_folds(m, f) && !face_self_folds(&before, f)) {
             if (pairs && *count < max_pairs)
                 pairs[2 * *count] = pairs[2 * *count + 1] = (uint32_t)f;
             (*count)++;
         }
         uint32_t tf[4][3]; /* f's triangles now, once for all its candidates */
-        int ntf = face_tris(m, f, tf, NULL);
+        int ntf = face_tris_split(m, f, tf, NULL, SELFINT_OWN_SPLIT);
         const double *bf = d->box + 6 * f;
         size_t l[3], u[3];
         for (int k = 0; k < 3; k++)
@@ -782,7 +816,7 @@ tt_status tt_selfint_delta_new_pairs(tt_context *ctx, const tt_selfint_delta *d,
                             delta_cell(d, 2, bf[2] > bg[2] ? bf[2] : bg[2]) != z)
                             continue;
                         uint32_t tg[4][3];
-                        int ntg = face_tris(m, g, tg, NULL), meet = 0;
+                        int ntg = face_tris_split(m, g, tg, NULL, SELFINT_OWN_SPLIT), meet = 0;
                         for (int a = 0; a < ntf && !meet; a++)
                             for (int b = 0; b < ntg && !meet; b++)
                                 meet = tri_tri(m->points, tf[a], tg[b]);

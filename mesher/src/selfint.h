@@ -17,4 +17,12 @@ tt_status tt_mesh_self_intersections_(tt_context *ctx, const tt_mesh *mesh, size
 tt_status tt_mesh_self_intersection_pairs_(tt_context *ctx, const tt_mesh *mesh, size_t *count,
                                            uint32_t *pairs, size_t max_pairs);
 
+/* The same with own_split != 0: each quad split along its shorter diagonal
+ * only (tt_mesh_triangulate's split; the two triangles of a face are not
+ * tested against each other) — the definition before both splits were
+ * tested, for preparation's verification until its repairs keep every
+ * branch under the strict one (notes/strict.md). */
+tt_status tt_mesh_self_intersection_pairs_split_(tt_context *ctx, const tt_mesh *mesh, size_t *count,
+                                                 uint32_t *pairs, size_t max_pairs, int own_split);
+
 #endif

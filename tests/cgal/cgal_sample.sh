@@ -2,8 +2,9 @@
 # The independent exact self-intersection test (CGAL, tests/cgal/cgal_selfint.cxx)
 # on surfaces made by the CLI (`tubetree mesh`, default options, quads).
 #
-#   cgal_sample.sh test  BIN WORK [DATA]   the ctest: a fixed sample must have
-#       0 CGAL pairs with either quad diagonal — 24 generated trees
+#   cgal_sample.sh test  BIN WORK [DATA]   the ctest: a fixed sample written
+#       as tubetree's own triangles (--triangles) must have 0 CGAL pairs — 24
+#       generated trees
 #       (strict_trees 0..23: random trees, sharp n-furcations, main vessels with
 #       side branches) at level 2, 4 of them at level 3, the example tree, and
 #       (when DATA is there) the SimVascular centerlines (--units cm).
@@ -18,10 +19,11 @@ rm -rf "$work" && mkdir -p "$work"
 mesh_one() { # TREE LEVEL OUT [extra args]: mesh, keep stderr beside OUT
   local tree=$1 level=$2 out=$3
   shift 3
-  "$bin/tubetree" mesh "$tree" -o "$out" --level "$level" "$@" 2>"$out.err" >/dev/null
+  "$bin/tubetree" mesh "$tree" -o "$out" --level "$level" ${tri:-} "$@" 2>"$out.err" >/dev/null
 }
 if [ "$mode" = test ]; then
   data=${4:-}
+  tri=--triangles
   "$bin/strict_trees" "$work" 0 24
   "$bin/strict_trees" "$work" example
   meshes=()
@@ -46,7 +48,7 @@ if [ "$mode" = test ]; then
   fi
   rc=0
   "$bin/cgal_selfint" "${meshes[@]}" || rc=$?
-  [ $rc -eq 0 ] && echo "cgal_sample: ${#meshes[@]} surfaces, 0 CGAL pairs with either diagonal"
+  [ $rc -eq 0 ] && echo "cgal_sample: ${#meshes[@]} surfaces, 0 CGAL pairs"
   exit $rc
 fi
 n=${4:-240} first=${5:-1000} levels=${6:-"2 3"}

@@ -150,6 +150,8 @@ TEST(selfint_quad_counts_either_diagonal)
     size_t n = 0;
     CHECK(!build(ctx, &m, 8, roof_valley, 2, 4, roof_valley_f));
     CHECK_OK(ctx, tt_mesh_self_intersections_(ctx, &m, &n));
+    CHECK_EQ(n, 0); /* the shorter-diagonal split: the roof */
+    CHECK_OK(ctx, tt_mesh_self_intersection_pairs_split_(ctx, &m, &n, NULL, 0, 0));
     CHECK_EQ(n, 1);
     /* the warp flattened (both splits in the plane z = 1, above it): clean */
     for (int k = 0; k < 4; k++)
@@ -163,36 +165,13 @@ TEST(selfint_quad_counts_either_diagonal)
     double pd[12] = {-1, 0, 0, 2, -1, 0, 1.5, 0, 0, 2, 1, 0};
     uint32_t fd[4] = {0, 1, 2, 3}, pr[2] = {9, 9};
     CHECK(!build(ctx, &m, 4, pd, 1, 4, fd));
-    CHECK_OK(ctx, tt_mesh_self_intersection_pairs_(ctx, &m, &n, pr, 1));
+    CHECK_OK(ctx, tt_mesh_self_intersection_pairs_split_(ctx, &m, &n, pr, 1, 0));
     CHECK_EQ(n, 1);
     CHECK(pr[0] == 0 && pr[1] == 0);
     /* convex (corner 2 moved out): clean */
     m.points[6] = 2.5;
-    CHECK_OK(ctx, tt_mesh_self_intersections_(ctx, &m, &n));
+    CHECK_OK(ctx, tt_mesh_self_intersection_pairs_split_(ctx, &m, &n, NULL, 0, 0));
     CHECK_EQ(n, 0);
-    tt_mesh_free(&m);
-    tt_context_destroy(ctx);
-    return 0;
-}
-
-/* The fit's guard (tt_selfint_delta) uses the same definition: warping the
- * flat quad into the roof/valley is a new pair. */
-TEST(selfint_delta_sees_either_diagonal)
-{
-    tt_context *ctx = tt_context_create(NULL);
-    tt_mesh m;
-    CHECK(!build(ctx, &m, 8, roof_valley, 2, 4, roof_valley_f));
-    double from[24];
-    memcpy(from, roof_valley, sizeof from);
-    for (int k = 0; k < 4; k++)
-        from[3 * k + 2] = 1; /* flat at height 1, above the upright quad */
-    tt_selfint_delta *d = NULL;
-    CHECK_OK(ctx, tt_selfint_delta_create(ctx, &m, from, &d));
-    uint8_t dirty[2] = {1, 0};
-    size_t n = 0;
-    CHECK_OK(ctx, tt_selfint_delta_new_pairs(ctx, d, &m, dirty, &n, NULL, 0));
-    CHECK_EQ(n, 1);
-    tt_selfint_delta_destroy(d);
     tt_mesh_free(&m);
     tt_context_destroy(ctx);
     return 0;

@@ -497,9 +497,12 @@ typedef struct tt_mesh_report {
     size_t self_intersections;   /* intersecting face pairs (if requested): two
                                     faces meeting anywhere but at the vertices
                                     and edges they share (a fold of neighbours
-                                    counts); a quad is tested with both of its
-                                    splits into triangles, so the count holds
-                                    for either diagonal a reader chooses */
+                                    counts), quads split along the shorter
+                                    diagonal (tt_mesh_triangulate's split) */
+    size_t self_intersections_either_diagonal; /* the same with each quad
+                                    tested with both of its splits (a quad's
+                                    own two triangles folding count too): the
+                                    count for any diagonals a reader chooses */
     int self_intersections_checked;
     size_t folds;                /* edges whose two faces' normals (Newell)
                                     differ by more than TT_FOLD_ANGLE_DEG: a
