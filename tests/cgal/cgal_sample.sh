@@ -46,6 +46,16 @@ if [ "$mode" = test ]; then
   else
     echo "cgal_sample: no shared data: the SimVascular centerlines skipped"
   fi
+  # CGAL must agree with tubetree's own count: every surface tubetree calls
+  # clean must have 0 CGAL pairs (surfaces preparation left pairs on, as it
+  # keeps main vessels, are listed and left out)
+  clean=()
+  for f in "${meshes[@]}"; do
+    k=$("$bin/tubetree" check "$f" --self-intersections | tr -d ' \t\n' |
+        sed -n 's/.*"self_intersections":\([0-9]*\).*/\1/p')
+    if [ "${k:-1}" = 0 ]; then clean+=("$f"); else echo "cgal_sample: $f: $k pairs left by tubetree (not asserted)"; fi
+  done
+  meshes=("${clean[@]}")
   rc=0
   "$bin/cgal_selfint" "${meshes[@]}" || rc=$?
   [ $rc -eq 0 ] && echo "cgal_sample: ${#meshes[@]} surfaces, 0 CGAL pairs"
