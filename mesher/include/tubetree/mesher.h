@@ -337,15 +337,13 @@ double tt_ideal_distance_among(const tt_ideal *ideal, const uint32_t *ids, size_
 /*  - at most 63 children per joint (more is refused).                      */
 /* Radius jumps, duplicates, spikes, nearly parallel siblings, joints closer */
 /* than their radii and children re-attached inside siblings need no       */
-/* precondition: they are repaired.  Verified (tests): >= 200 seeded random */
-/* trees meeting the preconditions (60 slabs, up to 6 children, branch      */
-/* angles up to 150 deg, 25 deg of bend per slab, radius jumps) tile with 0 */
-/* intersecting face pairs at level 0, and a smaller set at level 2 (tests/ */
-/* modules); without verification 75 of the 200 self-intersect.  The cost: */
-/* joints widened (wider joint bulges), 4 % of their leaf ends lost (1252 of */
-/* 1385 kept, 1309 unverified), and per round one preparation, one surface  */
-/* and one self-intersection test (demo 1.7 s at level 2; a 10^4-slab       */
-/* random tree full of crossings: 16 rounds, 28 s, and pairs still left).   */
+/* precondition: they are repaired.  The tests check seeded random trees    */
+/* meeting the preconditions (up to 6 children, branch angles up to 150     */
+/* deg, bends, radius jumps) for intersecting face pairs.  The cost of      */
+/* verification: joints may be widened (wider joint bulges), some leaf ends */
+/* may be lost, and each round costs one preparation, one surface and one   */
+/* self-intersection test; a tree full of crossings can use every round    */
+/* and still keep pairs.                                                    */
 /* ------------------------------------------------------------------------ */
 typedef struct tt_prepare_options {
     double spacing_factor;   /* cross-section spacing = factor x local diameter (default 1) */
@@ -444,12 +442,8 @@ tt_status tt_prepare(tt_context *ctx, const tt_tree *in, const tt_prepare_option
 /* a branch, the fitted wall takes the input's shape there (a leaf inside   */
 /* its joint's clearance is a bump on the parent; a removed branch leaves  */
 /* its mouth), within the fit's step limits and its guard against new      */
-/* self-intersections; restricting the target to the kept branches buried  */
-/* the wall in the missing cones instead (joint p95 19 % against the input  */
-/* on the guarantee family, 3.5 % with every segment).  Radii are not      */
-/* averaged beyond the light smoothing (averaging over a diameter cost      */
-/* clean VMTK centerlines 3-4 % of tube p95 and gained noisy tracker output */
-/* little).  On failure both are NULL. */
+/* self-intersections.  Radii are not averaged beyond the light smoothing.  */
+/* On failure both are NULL. */
 tt_status tt_prepare_with_target(tt_context *ctx, const tt_tree *in,
                                  const tt_prepare_options *opt, tt_tree **out,
                                  tt_tree **fit_target, tt_prepare_stats *stats);

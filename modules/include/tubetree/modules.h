@@ -13,7 +13,7 @@ extern "C" {
 #endif
 
 /* ======================================================================== */
-/* Subdivision (owner: osd).  Catmull–Clark with OpenSubdiv (Far layer),     */
+/* Subdivision.  Catmull–Clark with OpenSubdiv (Far layer),     */
 /* radius-true rings and the radius-exact fit to the ideal surface.          */
 /* ======================================================================== */
 
@@ -146,7 +146,7 @@ tt_status tt_prepare_for_surface(tt_context *ctx, const tt_tree *in, const tt_pr
 tt_status tt_mesh_compute_normals(tt_context *ctx, tt_mesh *mesh);
 
 /* ======================================================================== */
-/* Mesh export (owner: osd).  Coordinates are LPS mm inside tubetree; the    */
+/* Mesh export.  Coordinates are LPS mm inside tubetree; the    */
 /* space option converts at the file.  Every file names its space.          */
 /*   .vtp  VTK XML PolyData (vtkXMLPolyDataWriter, binary), point normals,  */
 /*         field-data string array SPACE = "LPS"/"RAS"                      */
@@ -180,7 +180,7 @@ tt_status tt_export_mesh(tt_context *ctx, const tt_mesh *mesh, const char *path,
 tt_status tt_import_mesh(tt_context *ctx, const char *path, tt_mesh *out, char *space);
 
 /* ======================================================================== */
-/* Stages (owner: pipeline).  The pipeline as a list of replaceable stages:  */
+/* Stages.  The pipeline as a list of replaceable stages:  */
 /*                                                                          */
 /*   read      path   -> volume   DICOM series / NIfTI / NRRD / MHA          */
 /*   extract   volume -> tree     vessel tracking: the raw centerline tree   */
@@ -421,7 +421,7 @@ tt_status tt_job_progress(tt_context *ctx, tt_job *job, double fraction);
  * of the failing stage and the job keeps what earlier stages produced. */
 tt_status tt_pipeline_run(tt_context *ctx, const tt_params *params, const char *first,
                           const char *last, tt_job *job);
-/* VMTK centerlines (owner: prep).  Read: every line of the .vtp is an
+/* VMTK centerlines.  Read: every line of the .vtp is an
  * inlet -> outlet path; radius from the point array radius_array (NULL =
  * "MaximumInscribedSphereRadius"); paths are split where they part (points
  * within tolerance x radius follow the tree, tolerance <= 0 = 0.5), see
@@ -466,7 +466,7 @@ tt_status tt_tree_read_any(tt_context *ctx, const tt_params *params, const char 
                            tt_tree **out);
 
 /* ======================================================================== */
-/* DICOM Surface Segmentation (owner: seg).  GDCM writes it (gdcm_seg.cxx); */
+/* DICOM Surface Segmentation.  GDCM writes it (gdcm_seg.cxx); */
 /* everything else — UIDs, triangles, the source's identity — is C.         */
 /* ======================================================================== */
 typedef struct tt_seg_options {
