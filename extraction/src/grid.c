@@ -2,7 +2,6 @@
 #include "extract_internal.h"
 
 #include <math.h>
-#include <time.h>
 
 void tt_grid_to_lps_(const tt_grid_ *g, const double ijk[3], double lps[3])
 {
@@ -64,7 +63,5 @@ float tt_grid_sample_(const tt_grid_ *g, const float *f, const double ijk[3], fl
 
 double tt_now_(void)
 {
-    struct timespec ts;
-    timespec_get(&ts, TIME_UTC);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+    return tt_clock_seconds();
 }

@@ -7,6 +7,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 tt_status tt_temp_path(tt_context *ctx, const char *path, char **tmp_path)
@@ -106,4 +107,17 @@ void tt_output_abort(tt_output *out)
     tt_free(out->ctx, out->tmp_path);
     tt_free(out->ctx, out->path);
     out->tmp_path = out->path = NULL;
+}
+
+/* The one clock of the library (see mesher.h).  It lives here, among the
+ * other POSIX-facing helpers, until it can have a file of its own. */
+double tt_clock_seconds(void)
+{
+    struct timespec ts;
+#ifdef CLOCK_MONOTONIC
+    if (clock_gettime(CLOCK_MONOTONIC, &ts) == 0)
+        return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+#endif
+    timespec_get(&ts, TIME_UTC);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }

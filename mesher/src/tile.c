@@ -86,7 +86,6 @@
 #include "vec3.h"
 
 #include <string.h>
-#include <time.h>
 
 #define NONE UINT32_MAX
 #define FROM_NONE 4u
@@ -834,17 +833,10 @@ tt_status tt_tile_bound(tt_context *ctx, const tt_tree *tree, const tt_tile_opti
     return TT_OK;
 }
 
-static double now_seconds(void)
-{
-    struct timespec ts;
-    timespec_get(&ts, TIME_UTC);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 tt_status tt_tile(tt_context *ctx, const tt_tree *tree, const tt_tile_options *opt_in,
                   tt_mesh *mesh, tt_tile_stats *stats)
 {
-    double t0 = now_seconds();
+    double t0 = tt_clock_seconds();
     tt_tile_options opt;
     if (opt_in)
         opt = *opt_in;
@@ -959,7 +951,7 @@ done:
         mesh->point_count = mesh->face_count = 0;
         return st;
     }
-    T.st.seconds = now_seconds() - t0;
+    T.st.seconds = tt_clock_seconds() - t0;
     if (stats)
         *stats = T.st;
     return TT_OK;

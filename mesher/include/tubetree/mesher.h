@@ -612,10 +612,14 @@ tt_status tt_rename_into_place(tt_context *ctx, const char *tmp_path, const char
  * Returns the number of entries removed or restored. */
 size_t tt_remove_stale_temps(const char *path);
 
+/* Seconds on a monotonic clock (wall-clock time where none exists), for
+ * durations only: subtract two readings.  The one clock of every floor. */
+double tt_clock_seconds(void);
+
 /* ------------------------------------------------------------------------ */
 /* Example tree (mesher/src/example_tree.c): a small liver-portal-like tree  */
 /* in LPS mm — 13 segments, a bifurcation, two trifurcations, radii 1–8 mm — */
-/* the embedded default input until the phantom exists.                      */
+/* for tests, examples and benchmarks.                                        */
 /* ------------------------------------------------------------------------ */
 tt_status tt_tree_example(tt_context *ctx, tt_tree **out);
 
