@@ -192,8 +192,6 @@ TEST(cli_run_centerlines_end_to_end)
     snprintf(args, sizeof args, "run %s -o %s --level 1 --quiet", tt_test_tmp("y.swc"),
              tt_test_tmp("out"));
     int rc = tt_test_tubetree(args);
-    if (rc == 8)
-        SKIP("a stage is not in this build yet");
     CHECK_EQ(rc, 0);
     static const char *const files[] = {"surface.vtp", "surface.stl", "centerlines.swc",
                                         "report.json", "surface-seg.dcm", "preview.png"};

@@ -180,8 +180,6 @@ TEST(check_self_intersection_hook)
     CHECK(!make(ctx, &m, 8, p, 2, f));
     tt_check_options o = {1};
     tt_status st = tt_mesh_check(ctx, &m, &o, &r);
-    if (st == TT_ERR_UNSUPPORTED)
-        SKIP("self-intersection test not built: %s", tt_context_message(ctx));
     CHECK_OK(ctx, st);
     CHECK(r.self_intersections_checked);
     CHECK(r.self_intersections >= 1);

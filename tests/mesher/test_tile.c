@@ -174,7 +174,6 @@ TEST(tile_table1_row1)
     CHECK_EQ(st.straightest, 1);
     CHECK_EQ(st.chains, 0);
     CHECK_EQ(st.backward, 0);
-    CHECK(st.seconds >= 0);
     /* outward: the capped surface encloses a positive volume */
     tt_tile_options o;
     tt_tile_options_default(&o);

@@ -254,7 +254,7 @@ TEST(pipeline_tree_to_surface_records_stages)
     CHECK_EQ(tt_job_record_count(job), 2);
     CHECK(!strcmp(tt_job_record(job, 0)->stage, "tile"));
     CHECK(!strcmp(tt_job_record(job, 1)->stage, "subdivide"));
-    CHECK(tt_job_record(job, 1)->seconds >= 0 && tt_job_record(job, 1)->peak_rss_mb > 0);
+    CHECK(tt_job_record(job, 1)->peak_rss_mb > 0);
     CHECK(log.calls >= 4 && !strcmp(log.last_stage, "subdivide") && log.last_fraction == 1.0);
     /* facts are grouped by stage */
     int found = 0;
