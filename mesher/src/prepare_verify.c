@@ -54,6 +54,21 @@ static double slab_dist(const double x[3], const tt_section *a, const tt_section
     return sqrt(v3_norm2(d)) - (a->r + t * (b->r - a->r));
 }
 
+/* 1 when every section centre of leaf g lies inside its parent's tubes: a
+ * path that retraces its parent (a duplicate), not a vessel of its own. */
+static int retraces_parent(const pp_work *w, const pp_seg *g)
+{
+    const pp_seg *P = &w->s[g->parent];
+    for (size_t k = 1; k < g->n; k++) {
+        int inside = 0;
+        for (size_t j = 0; j + 1 < P->n && !inside; j++)
+            inside = slab_dist(g->p[k].c, &P->p[j], &P->p[j + 1]) <= 0;
+        if (!inside)
+            return 0;
+    }
+    return g->n > 1;
+}
+
 tt_status pp_mark_keep(pp_work *w)
 {
     if (w->nkeep < w->n || !w->keep) {
@@ -96,6 +111,22 @@ tt_status pp_mark_keep(pp_work *w)
     }
     if (near >= 0)
         w->keep[near] = 1;
+    /* a leaf that only retraces its parent adds no vessel: it is not kept
+     * (kept, it tiles onto its parent's surface; the leaves' marks here are
+     * read before any ancestor is marked, so use a child count) */
+    {
+        char *has_child = tt_calloc(w->ctx, w->n ? w->n : 1, 1);
+        if (!has_child)
+            return tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory");
+        for (size_t s = 0; s < w->n; s++)
+            if (w->s[s].alive && w->s[s].parent >= 0)
+                has_child[w->s[s].parent] = 1;
+        for (size_t s = 0; s < w->n; s++)
+            if (w->keep[s] && w->s[s].alive && w->s[s].parent >= 0 && !has_child[s] &&
+                retraces_parent(w, &w->s[s]))
+                w->keep[s] = 0;
+        tt_free(w->ctx, has_child);
+    }
     /* ancestors: removing one removes the main vessel with it (parents
      * have smaller indices, so one pass from the end sees children first) */
     for (size_t s = w->n; s-- > 0;)
