@@ -54,19 +54,31 @@ static double slab_dist(const double x[3], const tt_section *a, const tt_section
     return sqrt(v3_norm2(d)) - (a->r + t * (b->r - a->r));
 }
 
-/* 1 when every section centre of leaf g lies inside its parent's tubes: a
- * path that retraces its parent (a duplicate), not a vessel of its own. */
-static int retraces_parent(const pp_work *w, const pp_seg *g)
+/* 1 when every section centre of g (after its joint) lies inside the tubes
+ * of segment h. */
+static int inside_of(const pp_seg *g, const pp_seg *h)
 {
-    const pp_seg *P = &w->s[g->parent];
     for (size_t k = 1; k < g->n; k++) {
         int inside = 0;
-        for (size_t j = 0; j + 1 < P->n && !inside; j++)
-            inside = slab_dist(g->p[k].c, &P->p[j], &P->p[j + 1]) <= 0;
+        for (size_t j = 0; j + 1 < h->n && !inside; j++)
+            inside = slab_dist(g->p[k].c, &h->p[j], &h->p[j + 1]) <= 0;
         if (!inside)
             return 0;
     }
     return g->n > 1;
+}
+
+/* 1 when leaf s only retraces its parent or a sibling before it (a
+ * duplicate path): it adds no vessel of its own. */
+static int retraces(const pp_work *w, size_t s)
+{
+    const pp_seg *g = &w->s[s];
+    if (inside_of(g, &w->s[g->parent]))
+        return 1;
+    for (size_t t = 0; t < s; t++)
+        if (w->s[t].alive && w->s[t].parent == g->parent && inside_of(g, &w->s[t]))
+            return 1;
+    return 0;
 }
 
 tt_status pp_mark_keep(pp_work *w)
@@ -111,9 +123,9 @@ tt_status pp_mark_keep(pp_work *w)
     }
     if (near >= 0)
         w->keep[near] = 1;
-    /* a leaf that only retraces its parent adds no vessel: it is not kept
-     * (kept, it tiles onto its parent's surface; the leaves' marks here are
-     * read before any ancestor is marked, so use a child count) */
+    /* a leaf that only retraces its parent or a sibling adds no vessel: it
+     * is not kept (kept, it tiles onto the other's surface: degenerate
+     * faces; leaves are told by a child count, before ancestors are marked) */
     {
         char *has_child = tt_calloc(w->ctx, w->n ? w->n : 1, 1);
         if (!has_child)
@@ -123,7 +135,7 @@ tt_status pp_mark_keep(pp_work *w)
                 has_child[w->s[s].parent] = 1;
         for (size_t s = 0; s < w->n; s++)
             if (w->keep[s] && w->s[s].alive && w->s[s].parent >= 0 && !has_child[s] &&
-                retraces_parent(w, &w->s[s]))
+                retraces(w, s))
                 w->keep[s] = 0;
         tt_free(w->ctx, has_child);
     }
