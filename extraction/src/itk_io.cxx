@@ -52,6 +52,26 @@ void message(char *err, size_t errlen, const std::string &what)
     }
 }
 
+// The status of the exception being handled, for a catch (...) block: out of
+// memory is TT_ADAPTER_NOMEM, anything else -1, with its text (or `unknown`).
+int caught(char *err, size_t errlen, const char *unknown)
+{
+    try {
+        throw;
+    } catch (const std::bad_alloc &) {
+        message(err, errlen, "out of memory");
+        return TT_ADAPTER_NOMEM;
+    } catch (const itk::MemoryAllocationError &) {
+        message(err, errlen, "out of memory");
+        return TT_ADAPTER_NOMEM;
+    } catch (const std::exception &e) {
+        message(err, errlen, e.what());
+    } catch (...) {
+        message(err, errlen, unknown);
+    }
+    return -1;
+}
+
 // ---- DICOM header scan ------------------------------------------------------
 
 const gdcm::Tag T_TS(0x0002, 0x0010), T_IMAGETYPE(0x0008, 0x0008), T_SOPCLASS(0x0008, 0x0016),
@@ -192,18 +212,9 @@ extern "C" int tt_itk_dicom_scan(const char *const *paths, size_t n, tt_itk_dico
             h.echo_number = to_long(s.GetValue(f, T_ECHO));
         }
         return 0;
-    } catch (const std::bad_alloc &) {
-        message(err, errlen, "out of memory");
-        return TT_ADAPTER_NOMEM;
-    } catch (const itk::MemoryAllocationError &) {
-        message(err, errlen, "out of memory");
-        return TT_ADAPTER_NOMEM;
-    } catch (const std::exception &e) {
-        message(err, errlen, e.what());
     } catch (...) {
-        message(err, errlen, "unknown GDCM error");
+        return caught(err, errlen, "unknown GDCM error");
     }
-    return -1;
 }
 
 namespace {
@@ -346,18 +357,9 @@ extern "C" int tt_itk_dicom_read_pixels(const char *path, unsigned cols, unsigne
             return -1;
         }
         return 0;
-    } catch (const std::bad_alloc &) {
-        message(err, errlen, "out of memory");
-        return TT_ADAPTER_NOMEM;
-    } catch (const itk::MemoryAllocationError &) {
-        message(err, errlen, "out of memory");
-        return TT_ADAPTER_NOMEM;
-    } catch (const std::exception &e) {
-        message(err, errlen, e.what());
     } catch (...) {
-        message(err, errlen, "unknown GDCM error");
+        return caught(err, errlen, "unknown GDCM error");
     }
-    return -1;
 }
 
 namespace {
@@ -454,18 +456,9 @@ extern "C" int tt_itk_dicom_write_slice(const char *path, const tt_itk_dicom_sli
             return -1;
         }
         return 0;
-    } catch (const std::bad_alloc &) {
-        message(err, errlen, "out of memory");
-        return TT_ADAPTER_NOMEM;
-    } catch (const itk::MemoryAllocationError &) {
-        message(err, errlen, "out of memory");
-        return TT_ADAPTER_NOMEM;
-    } catch (const std::exception &e) {
-        message(err, errlen, e.what());
     } catch (...) {
-        message(err, errlen, "unknown GDCM error");
+        return caught(err, errlen, "unknown GDCM error");
     }
-    return -1;
 }
 
 // ---- NIfTI / NRRD / MetaImage through ITK ------------------------------------
@@ -541,18 +534,9 @@ extern "C" int tt_itk_image_info(const char *path, size_t dim[3], double origin[
         *components = io->GetNumberOfComponents();
         *data_bytes = (uint64_t)io->GetImageSizeInBytes();
         return 0;
-    } catch (const std::bad_alloc &) {
-        message(err, errlen, "out of memory");
-        return TT_ADAPTER_NOMEM;
-    } catch (const itk::MemoryAllocationError &) {
-        message(err, errlen, "out of memory");
-        return TT_ADAPTER_NOMEM;
-    } catch (const std::exception &e) {
-        message(err, errlen, e.what());
     } catch (...) {
-        message(err, errlen, "unknown ITK error");
+        return caught(err, errlen, "unknown ITK error");
     }
-    return -1;
 }
 
 extern "C" int tt_itk_image_read(const char *path, const size_t dim[3], float *out, char *err,
@@ -573,18 +557,9 @@ extern "C" int tt_itk_image_read(const char *path, const size_t dim[3], float *o
         }
         std::memcpy(out, img->GetBufferPointer(), dim[0] * dim[1] * dim[2] * sizeof(float));
         return 0;
-    } catch (const std::bad_alloc &) {
-        message(err, errlen, "out of memory");
-        return TT_ADAPTER_NOMEM;
-    } catch (const itk::MemoryAllocationError &) {
-        message(err, errlen, "out of memory");
-        return TT_ADAPTER_NOMEM;
-    } catch (const std::exception &e) {
-        message(err, errlen, e.what());
     } catch (...) {
-        message(err, errlen, "unknown ITK error");
+        return caught(err, errlen, "unknown ITK error");
     }
-    return -1;
 }
 
 namespace {
@@ -630,18 +605,9 @@ int write_image(const char *path, const T *data, const size_t dim[3], const doub
         w->SetUseCompression(true);
         w->Update();
         return 0;
-    } catch (const std::bad_alloc &) {
-        message(err, errlen, "out of memory");
-        return TT_ADAPTER_NOMEM;
-    } catch (const itk::MemoryAllocationError &) {
-        message(err, errlen, "out of memory");
-        return TT_ADAPTER_NOMEM;
-    } catch (const std::exception &e) {
-        message(err, errlen, e.what());
     } catch (...) {
-        message(err, errlen, "unknown ITK error");
+        return caught(err, errlen, "unknown ITK error");
     }
-    return -1;
 }
 } // namespace
 
