@@ -4,7 +4,7 @@
 #ifndef TT_INSIDE_FIXTURE_H
 #define TT_INSIDE_FIXTURE_H
 
-#include "tubetree/extraction.h"
+#include "tubetree/modules.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -45,12 +45,11 @@ static inline int cones_inside(tt_context *ctx, const tt_volume *grid, const tt_
     return 0;
 }
 
-/* in[] = inside the closed surface: crossings of lines along the grid's
- * third index axis through each voxel column (x, y), odd count below the
- * voxel = inside.  The lines are offset by a tiny irrational amount so
- * that they miss edges and vertices. */
+/* in[] = inside the closed surface (the library's ray parity,
+ * tt_surface_labelmap, on the surface's own triangles: quads split as
+ * tt_mesh_triangulate splits them). */
 static inline int surface_inside(tt_context *ctx, const tt_volume *grid, const tt_mesh *mesh_in,
-                          uint8_t *in)
+                                 uint8_t *in)
 {
     tt_mesh tri;
     tt_mesh_init(&tri);
@@ -60,70 +59,11 @@ static inline int surface_inside(tt_context *ctx, const tt_volume *grid, const t
             return 1;
         m = &tri;
     }
-    const size_t nx = grid->dim[0], ny = grid->dim[1], nz = grid->dim[2];
-    double *v = malloc(3 * m->point_count * sizeof *v);
-    size_t *cnt = calloc(nx * ny + 1, sizeof *cnt), total = 0;
-    double *hits = NULL;
-    int rc = 1;
-    if (!v || !cnt)
-        goto done;
-    for (size_t i = 0; i < m->point_count; ++i)
-        tt_volume_lps_to_index(grid, m->points + 3 * i, v + 3 * i);
-    const double ox = 1.234567e-4, oy = 2.718281e-4;
-    for (int pass = 0; pass < 2; ++pass) {
-        if (pass == 1) {
-            for (size_t c = 0; c < nx * ny; ++c)
-                cnt[c + 1] += cnt[c];
-            total = cnt[nx * ny];
-            hits = malloc((total + 1) * sizeof *hits);
-            if (!hits)
-                goto done;
-            for (size_t c = nx * ny; c > 0; --c) /* start offsets as fill cursors */
-                cnt[c] = cnt[c - 1];
-            cnt[0] = 0;
-        }
-        for (size_t f = 0; f < m->face_count; ++f) {
-            const double *a = v + 3 * m->faces[3 * f], *b = v + 3 * m->faces[3 * f + 1],
-                         *c = v + 3 * m->faces[3 * f + 2];
-            double x0 = fmin(a[0], fmin(b[0], c[0])), x1 = fmax(a[0], fmax(b[0], c[0]));
-            double y0 = fmin(a[1], fmin(b[1], c[1])), y1 = fmax(a[1], fmax(b[1], c[1]));
-            long xa = (long)ceil(x0 - ox), xb = (long)floor(x1 - ox);
-            long ya = (long)ceil(y0 - oy), yb = (long)floor(y1 - oy);
-            double det = (b[0] - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (b[1] - a[1]);
-            if (det == 0)
-                continue;
-            for (long y = ya < 0 ? 0 : ya; y <= yb && y < (long)ny; ++y)
-                for (long x = xa < 0 ? 0 : xa; x <= xb && x < (long)nx; ++x) {
-                    double px = (double)x + ox, py = (double)y + oy;
-                    double l1 = ((px - a[0]) * (c[1] - a[1]) - (c[0] - a[0]) * (py - a[1])) / det;
-                    double l2 = ((b[0] - a[0]) * (py - a[1]) - (px - a[0]) * (b[1] - a[1])) / det;
-                    if (l1 < 0 || l2 < 0 || l1 + l2 > 1)
-                        continue;
-                    size_t col = (size_t)x + nx * (size_t)y;
-                    if (pass == 0)
-                        cnt[col + 1]++;
-                    else
-                        hits[cnt[col + 1]++] = a[2] + l1 * (b[2] - a[2]) + l2 * (c[2] - a[2]);
-                }
-        }
-    }
-    memset(in, 0, nx * ny * nz);
-    for (size_t col = 0; col < nx * ny; ++col) {
-        size_t h0 = cnt[col], h1 = cnt[col + 1];
-        if (h1 - h0 < 2)
-            continue;
-        qsort(hits + h0, h1 - h0, sizeof *hits, inside_cmp_double_);
-        for (size_t h = h0; h + 1 < h1; h += 2) {
-            long z0 = (long)ceil(hits[h]), z1 = (long)floor(hits[h + 1]);
-            for (long z = z0 < 0 ? 0 : z0; z <= z1 && z < (long)nz; ++z)
-                in[col + nx * ny * (size_t)z] = 1;
-        }
-    }
-    rc = 0;
-done:
-    free(v);
-    free(cnt);
-    free(hits);
+    uint8_t *mask = NULL;
+    int rc = tt_surface_labelmap(ctx, m, grid, &mask, NULL) != TT_OK;
+    if (!rc)
+        memcpy(in, mask, tt_volume_voxel_count(grid));
+    tt_free(ctx, mask);
     tt_mesh_free(&tri);
     return rc;
 }
