@@ -192,7 +192,7 @@ tt_status tt_tree_compare(tt_context *ctx, const tt_tree *ext, const tt_tree *re
     else
         tt_compare_options_default(&o);
     if (!ext || !ref || !res || !(o.step_mm > 0))
-        return tt_error(ctx, TT_ERR_USAGE, "evaluate.c: tt_tree_compare needs two trees, a "
+        return tt_error(ctx, TT_ERR_USAGE, "tt_tree_compare needs two trees, a "
                         "result and step_mm > 0");
     memset(res, 0, sizeof *res);
     samples_ E, R;
@@ -205,7 +205,7 @@ tt_status tt_tree_compare(tt_context *ctx, const tt_tree *ext, const tt_tree *re
     size_t nseg_r = tt_tree_segment_count(ref), nseg_e = tt_tree_segment_count(ext);
     double *seg_stats = NULL; /* per ext segment: points, tpm, length, max dist from joint */
     if (!resample(ctx, ext, o.step_mm, &E) || !resample(ctx, ref, o.step_mm, &R)) {
-        st = tt_error(ctx, TT_ERR_NOMEM, "evaluate.c: out of memory resampling the trees");
+        st = tt_error(ctx, TT_ERR_NOMEM, "tree comparison: out of memory resampling the trees");
         goto done;
     }
     double rmax = 0;
@@ -213,7 +213,7 @@ tt_status tt_tree_compare(tt_context *ctx, const tt_tree *ext, const tt_tree *re
         rmax = fmax(rmax, R.r[i]);
     double cell = fmax(4.0 * o.step_mm, 1.0);
     if (!build_hash(ctx, &E, cell) || !build_hash(ctx, &R, cell)) {
-        st = tt_error(ctx, TT_ERR_NOMEM, "evaluate.c: out of memory for the point hash");
+        st = tt_error(ctx, TT_ERR_NOMEM, "tree comparison: out of memory for the point hash");
         goto done;
     }
     ref_ok = tt_calloc(ctx, R.n ? R.n : 1, 1);
@@ -222,7 +222,7 @@ tt_status tt_tree_compare(tt_context *ctx, const tt_tree *ext, const tt_tree *re
     seg_ok = tt_calloc(ctx, nseg_r ? nseg_r : 1, 1);
     seg_stats = tt_calloc(ctx, (nseg_e ? nseg_e : 1) * 4, sizeof *seg_stats);
     if (!ref_ok || !ext_near || !rel || !seg_ok || !seg_stats) {
-        st = tt_error(ctx, TT_ERR_NOMEM, "evaluate.c: out of memory");
+        st = tt_error(ctx, TT_ERR_NOMEM, "tree comparison: out of memory");
         goto done;
     }
     double dsum = 0, dsum_e = 0;

@@ -310,7 +310,7 @@ tt_status tt_outer_wall_branch_(tt_context *ctx, tt_outer_wall_ *w, const tt_gri
     if (last_shift)
         memset(last_shift, 0, 3 * sizeof *last_shift);
     if (!R || !c || !shift || !buf || !newr || !ok || !take || !sh) {
-        st = tt_error(ctx, TT_ERR_NOMEM, "outer_wall.c: out of memory for %zu sections", n);
+        st = tt_error(ctx, TT_ERR_NOMEM, "outer wall: out of memory for %zu sections", n);
         goto done;
     }
     for (size_t k = 0; k < n; ++k) {

@@ -212,7 +212,7 @@ static int tip_inside(const tt_grid_ *g, const size_t *vox, const float *dist,
     }
 }
 
-#define NOMEM() tt_error(ctx, TT_ERR_NOMEM, "skeleton.c: out of memory (%zu skeleton voxels)", (size_t)n)
+#define NOMEM() tt_error(ctx, TT_ERR_NOMEM, "skeleton: out of memory (%zu skeleton voxels)", (size_t)n)
 
 tt_status tt_skeleton_branches_(tt_context *ctx, const tt_grid_ *g, const uint8_t *skel,
                                 const float *dist, const tt_skeleton_params_ *p,

@@ -13,7 +13,7 @@ tt_status tt_smooth_(tt_context *ctx, const tt_grid_ *g, float *f, double sigma_
     size_t longest = nx > ny ? (nx > nz ? nx : nz) : (ny > nz ? ny : nz);
     float *line = tt_alloc(ctx, (longest + 64) * sizeof *line);
     if (!line)
-        return tt_error(ctx, TT_ERR_NOMEM, "smooth.c: out of memory");
+        return tt_error(ctx, TT_ERR_NOMEM, "centerline smoothing: out of memory");
     for (int a = 0; a < 3; ++a) {
         double s = sigma_mm / g->spacing[a];
         if (s < 0.2 || g->dim[a] < 2)

@@ -114,7 +114,7 @@ static tt_status thin_padded(tt_context *ctx, const size_t dim[3], uint8_t *m, s
         tt_free(ctx, live);
         tt_free(ctx, cand);
         tt_free(ctx, sorted);
-        return tt_error(ctx, TT_ERR_NOMEM, "thinning.c: no memory for %zu voxels", count);
+        return tt_error(ctx, TT_ERR_NOMEM, "thinning: out of memory for %zu voxels", count);
     }
     size_t nl = 0;
     for (size_t i = 0; i < n; ++i)
@@ -178,7 +178,7 @@ static tt_status thin_padded(tt_context *ctx, const size_t dim[3], uint8_t *m, s
 tt_status tt_thin(tt_context *ctx, const size_t dim[3], uint8_t *mask, size_t *remaining)
 {
     if (!dim || !mask)
-        return tt_error(ctx, TT_ERR_USAGE, "thinning.c: tt_thin needs dim and mask");
+        return tt_error(ctx, TT_ERR_USAGE, "tt_thin needs dim and mask");
     size_t lo[3] = {SIZE_MAX, SIZE_MAX, SIZE_MAX}, hi[3] = {0, 0, 0};
     int any = 0;
     for (size_t z = 0; z < dim[2]; ++z)
@@ -205,7 +205,7 @@ tt_status tt_thin(tt_context *ctx, const size_t dim[3], uint8_t *mask, size_t *r
         pd[a] = hi[a] - lo[a] + 3;
     uint8_t *p = tt_calloc(ctx, pd[0] * pd[1], pd[2]);
     if (!p)
-        return tt_error(ctx, TT_ERR_NOMEM, "thinning.c: no memory for a %zux%zux%zu box",
+        return tt_error(ctx, TT_ERR_NOMEM, "thinning: out of memory for a %zux%zux%zu box",
                         pd[0], pd[1], pd[2]);
     for (size_t z = lo[2]; z <= hi[2]; ++z)
         for (size_t y = lo[1]; y <= hi[1]; ++y)

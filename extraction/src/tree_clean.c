@@ -78,7 +78,7 @@ static tt_status join_chains(work_ *w, size_t *joined)
                 size_t cap = 2 * (a->n + b->n);
                 pt_ *q = tt_realloc(w->ctx, a->p, cap * sizeof *q);
                 if (!q)
-                    return tt_error(w->ctx, TT_ERR_NOMEM, "tree_clean.c: out of memory");
+                    return tt_error(w->ctx, TT_ERR_NOMEM, "tree cleaning: out of memory");
                 a->p = q;
                 a->cap = cap;
             }
@@ -175,7 +175,7 @@ static tt_status chain_room(work_ *w, size_t need)
     if (b)
         w->buf = b;
     if (!c || !a || !b)
-        return tt_error(w->ctx, TT_ERR_NOMEM, "tree_clean.c: out of memory");
+        return tt_error(w->ctx, TT_ERR_NOMEM, "tree cleaning: out of memory");
     w->chain_cap = cap;
     return TT_OK;
 }
@@ -368,7 +368,7 @@ static tt_status grow(work_ *w, size_t need)
     if (l)
         w->leaves = l;
     if (!s || !a || !b || !m || !l)
-        return tt_error(w->ctx, TT_ERR_NOMEM, "tree_clean.c: out of memory for %zu segments", cap);
+        return tt_error(w->ctx, TT_ERR_NOMEM, "tree cleaning: out of memory for %zu segments", cap);
     w->cap = cap;
     return chain_room(w, cap);
 }
@@ -399,7 +399,7 @@ static tt_status split(work_ *w, size_t t, size_t k)
     b->n = b->cap = a->n - k - 1;
     b->p = tt_alloc(w->ctx, b->cap * sizeof *b->p);
     if (!b->p)
-        return tt_error(w->ctx, TT_ERR_NOMEM, "tree_clean.c: out of memory");
+        return tt_error(w->ctx, TT_ERR_NOMEM, "tree cleaning: out of memory");
     memcpy(b->p, a->p + k + 1, b->n * sizeof *b->p);
     a->n = k + 1;
     b->alive = 1;
@@ -542,7 +542,7 @@ tt_status tt_tree_clean_(tt_context *ctx, const tt_tree *in, double hmin, tt_tre
         s->n = s->cap = sg[i].count - k0;
         s->p = tt_alloc(ctx, s->cap * sizeof *s->p);
         if (!s->p) {
-            st = tt_error(ctx, TT_ERR_NOMEM, "tree_clean.c: out of memory");
+            st = tt_error(ctx, TT_ERR_NOMEM, "tree cleaning: out of memory");
             goto done;
         }
         for (size_t k = 0; k < s->n; ++k) {
@@ -576,7 +576,7 @@ tt_status tt_tree_clean_(tt_context *ctx, const tt_tree *in, double hmin, tt_tre
     map = tt_alloc(ctx, w.ns * sizeof *map);
     order = tt_alloc(ctx, w.ns * sizeof *order);
     if (!sec || !map || !order) {
-        st = tt_error(ctx, TT_ERR_NOMEM, "tree_clean.c: out of memory");
+        st = tt_error(ctx, TT_ERR_NOMEM, "tree cleaning: out of memory");
         goto done;
     }
     for (size_t i = 0; i < w.ns; ++i)

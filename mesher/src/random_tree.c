@@ -169,7 +169,7 @@ static tt_status enqueue(gen *G, int32_t seg, const double dir[3])
         size_t c = G->capq ? 2 * G->capq : 64;
         open_end *nq = tt_realloc(G->ctx, G->q, c * sizeof *nq);
         if (!nq)
-            return tt_error(G->ctx, TT_ERR_NOMEM, "random_tree.c: out of memory");
+            return tt_error(G->ctx, TT_ERR_NOMEM, "random tree: out of memory");
         G->q = nq;
         G->capq = c;
     }
@@ -318,7 +318,7 @@ tt_status tt_tree_random(tt_context *ctx, const tt_random_tree_options *opt, tt_
         return st;
     G.buf = tt_alloc(ctx, ((size_t)o->max_segment_slabs + 2) * sizeof *G.buf);
     if (!G.buf)
-        st = tt_error(ctx, TT_ERR_NOMEM, "random_tree.c: out of memory");
+        st = tt_error(ctx, TT_ERR_NOMEM, "random tree: out of memory");
     if (!st) {
         size_t est = o->target_slabs + o->target_slabs / 2 + 16;
         st = tt_tree_reserve_(G.t, est, o->target_slabs / 2 + 16);

@@ -129,18 +129,18 @@ static char *build_json(size_t nv, size_t nt, int normals, const float lo[3], co
 tt_status tt_gltf_write(tt_context *ctx, const tt_mesh *mesh, const char *path, const char *comment)
 {
     if (mesh->face_size != 3)
-        return tt_error(ctx, TT_ERR_USAGE, "gltf.c: %s: glTF export needs triangles", path);
+        return tt_error(ctx, TT_ERR_USAGE, "%s: glTF export needs triangles", path);
     if (mesh->point_count == 0 || mesh->face_count == 0)
-        return tt_error(ctx, TT_ERR_INVALID, "gltf.c: %s: the mesh is empty", path);
+        return tt_error(ctx, TT_ERR_INVALID, "%s: the mesh is empty", path);
     size_t nv = mesh->point_count, nt = mesh->face_count;
     int normals = mesh->normals != NULL;
     size_t bin_len = 12 * nv * (normals ? 2 : 1) + 12 * nt; /* all multiples of 4 */
     if (bin_len > 0xFFFFFFF0u / 2)
-        return tt_error(ctx, TT_ERR_LIMIT, "gltf.c: %s: %zu bytes of geometry exceed GLB's 4 GiB",
+        return tt_error(ctx, TT_ERR_LIMIT, "%s: %zu bytes of geometry exceed GLB's 4 GiB",
                         path, bin_len);
     unsigned char *bin = tt_alloc(ctx, bin_len);
     if (!bin)
-        return tt_error(ctx, TT_ERR_NOMEM, "gltf.c: %s: out of memory for %zu bytes", path, bin_len);
+        return tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory for %zu bytes", path, bin_len);
     float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     float *pos = (float *)bin, *nrm = normals ? pos + 3 * nv : NULL;
     for (size_t i = 0; i < nv; i++) {
@@ -166,7 +166,7 @@ tt_status tt_gltf_write(tt_context *ctx, const tt_mesh *mesh, const char *path, 
     char *json = build_json(nv, nt, normals, lo, hi, bin_len, comment);
     if (!json) {
         tt_free(ctx, bin);
-        return tt_error(ctx, TT_ERR_NOMEM, "gltf.c: %s: out of memory for the JSON", path);
+        return tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory for the JSON", path);
     }
     size_t jlen = strlen(json), jpad = (4 - jlen % 4) % 4;
     size_t total = 12 + 8 + jlen + jpad + 8 + bin_len;
@@ -190,7 +190,7 @@ tt_status tt_gltf_write(tt_context *ctx, const tt_mesh *mesh, const char *path, 
             st = tt_output_commit(&o);
         } else {
             tt_output_abort(&o);
-            st = tt_error(ctx, TT_ERR_IO, "gltf.c: %s: write failed (disk full?)", path);
+            st = tt_error(ctx, TT_ERR_IO, "%s: write failed (disk full?)", path);
         }
     }
     cJSON_free(json);
@@ -241,30 +241,30 @@ tt_status tt_gltf_read(tt_context *ctx, const char *path, tt_mesh *out)
 {
     FILE *f = fopen(path, "rb");
     if (!f)
-        return tt_error(ctx, TT_ERR_IO, "gltf.c: %s: cannot open for reading", path);
+        return tt_error(ctx, TT_ERR_IO, "%s: cannot open for reading", path);
     unsigned char head[20];
     if (fread(head, 1, 20, f) != 20 || get_u32(head) != GLB_MAGIC || get_u32(head + 4) != 2 ||
         get_u32(head + 16) != CHUNK_JSON) {
         fclose(f);
-        return tt_error(ctx, TT_ERR_PARSE, "gltf.c: %s: not a glTF 2.0 binary file", path);
+        return tt_error(ctx, TT_ERR_PARSE, "%s: not a glTF 2.0 binary file", path);
     }
     uint32_t total = get_u32(head + 8), jlen = get_u32(head + 12);
     if (total < 28 || jlen > total - 28) {
         fclose(f);
-        return tt_error(ctx, TT_ERR_PARSE, "gltf.c: %s: chunk lengths exceed the file length", path);
+        return tt_error(ctx, TT_ERR_PARSE, "%s: chunk lengths exceed the file length", path);
     }
     size_t rest = total - 20;
     unsigned char *data = tt_alloc(ctx, rest + 1);
     if (!data) {
         fclose(f);
-        return tt_error(ctx, TT_ERR_NOMEM, "gltf.c: %s: out of memory", path);
+        return tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", path);
     }
     size_t got = fread(data, 1, rest, f);
     fclose(f);
     tt_status st = TT_OK;
     cJSON *doc = NULL;
     if (got != rest) {
-        st = tt_error(ctx, TT_ERR_PARSE, "gltf.c: %s: truncated (%zu of %zu bytes)", path, got + 20,
+        st = tt_error(ctx, TT_ERR_PARSE, "%s: truncated (%zu of %zu bytes)", path, got + 20,
                       (size_t)total);
         goto done;
     }
@@ -272,7 +272,7 @@ tt_status tt_gltf_read(tt_context *ctx, const char *path, tt_mesh *out)
     const unsigned char *binh = data + jlen;
     if (!doc || rest - jlen < 8 || get_u32(binh + 4) != CHUNK_BIN ||
         get_u32(binh) > rest - jlen - 8) {
-        st = tt_error(ctx, TT_ERR_PARSE, "gltf.c: %s: bad JSON or BIN chunk", path);
+        st = tt_error(ctx, TT_ERR_PARSE, "%s: bad JSON or BIN chunk", path);
         goto done;
     }
     const unsigned char *bin = binh + 8;
@@ -292,13 +292,13 @@ tt_status tt_gltf_read(tt_context *ctx, const char *path, tt_mesh *out)
     if (mode != 4 || !P || ctp != GL_FLOAT || (an >= 0 && (!N || ctn != GL_FLOAT || nn != nv)) ||
         (ai >= 0 && (!I || cti == GL_FLOAT))) {
         st = tt_error(ctx, TT_ERR_UNSUPPORTED,
-                      "gltf.c: %s: mesh 0 primitive 0 is not float triangles with valid accessors", path);
+                      "%s: mesh 0 primitive 0 is not float triangles with valid accessors", path);
         goto done;
     }
     if (ai < 0)
         ni = nv;
     if (ni % 3 != 0 || nv == 0) {
-        st = tt_error(ctx, TT_ERR_PARSE, "gltf.c: %s: %zu indices do not make triangles", path, ni);
+        st = tt_error(ctx, TT_ERR_PARSE, "%s: %zu indices do not make triangles", path, ni);
         goto done;
     }
     tt_mesh_free(out);
@@ -326,7 +326,7 @@ tt_status tt_gltf_read(tt_context *ctx, const char *path, tt_mesh *out)
         }
         if (v >= nv) {
             tt_mesh_free(out);
-            st = tt_error(ctx, TT_ERR_PARSE, "gltf.c: %s: index %u out of range (%zu points)", path, v, nv);
+            st = tt_error(ctx, TT_ERR_PARSE, "%s: index %u out of range (%zu points)", path, v, nv);
             goto done;
         }
         out->faces[i] = v;

@@ -19,9 +19,9 @@ static unsigned char *put_f32(unsigned char *b, double v)
 tt_status tt_stl_write(tt_context *ctx, const tt_mesh *mesh, const char *path, const char *header)
 {
     if (mesh->face_size != 3)
-        return tt_error(ctx, TT_ERR_USAGE, "stl.c: %s: STL needs triangles", path);
+        return tt_error(ctx, TT_ERR_USAGE, "%s: STL needs triangles", path);
     if (mesh->face_count > UINT32_MAX)
-        return tt_error(ctx, TT_ERR_LIMIT, "stl.c: %s: %zu triangles exceed STL's 32-bit count",
+        return tt_error(ctx, TT_ERR_LIMIT, "%s: %zu triangles exceed STL's 32-bit count",
                         path, mesh->face_count);
     tt_output o;
     tt_status st = tt_output_open(ctx, path, &o);
@@ -63,7 +63,7 @@ tt_status tt_stl_write(tt_context *ctx, const tt_mesh *mesh, const char *path, c
     }
     if (!ok) {
         tt_output_abort(&o);
-        return tt_error(ctx, TT_ERR_IO, "stl.c: %s: write failed (disk full?)", path);
+        return tt_error(ctx, TT_ERR_IO, "%s: write failed (disk full?)", path);
     }
     return tt_output_commit(&o);
 }
