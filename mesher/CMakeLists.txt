@@ -25,6 +25,11 @@ add_library(tt_mesher
   src/tile.c
   src/check.c
   src/random_tree.c
+  src/normals.c
+  src/fidelity.c
+  src/fit.c
+  src/fit_hold.c
+  src/fit_project.c
 )
 target_include_directories(tt_mesher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

@@ -2,7 +2,7 @@
 # OpenSubdiv, VTK and GDCM (each one .cxx behind one C header).
 add_library(tt_modules STATIC
   src/registry.c
-  src/osd_adapter.cxx src/subdivide.c src/fit.c
+  src/osd_adapter.cxx src/subdivide.c
 )
 target_include_directories(tt_modules PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
@@ -49,6 +49,7 @@ target_sources(tt_modules PRIVATE src/centerlines.c src/vtk_centerlines.cxx src/
 # private helpers (names ending in '_') and the C++ adapters stay local.
 set(TT_PUBLIC_HEADERS
   ${PROJECT_SOURCE_DIR}/mesher/include/tubetree/mesher.h
+  ${PROJECT_SOURCE_DIR}/mesher/include/tubetree/fit.h
   ${PROJECT_SOURCE_DIR}/extraction/include/tubetree/extraction.h
   ${CMAKE_CURRENT_SOURCE_DIR}/include/tubetree/modules.h
   ${CMAKE_CURRENT_SOURCE_DIR}/include/tubetree/pipeline.h

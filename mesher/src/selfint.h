@@ -25,4 +25,21 @@ tt_status tt_mesh_self_intersection_pairs_(tt_context *ctx, const tt_mesh *mesh,
 tt_status tt_mesh_self_intersection_pairs_split_(tt_context *ctx, const tt_mesh *mesh, size_t *count,
                                                  uint32_t *pairs, size_t max_pairs, int own_split);
 
+/* Self-intersections that moving the points creates (the fit guards
+ * itself with it), with the same exact test as tt_mesh_check.  The
+ * index holds the faces' boxes swept from `from` (the points before, kept by
+ * pointer: it must outlive the index) to mesh->points at creation; every
+ * later state with each point between its two positions is covered. */
+typedef struct tt_selfint_delta tt_selfint_delta;
+tt_status tt_selfint_delta_create(tt_context *ctx, const tt_mesh *mesh, const double *from,
+                                  tt_selfint_delta **out);
+/* Face pairs with at least one face marked in dirty[face_count] (NULL: all)
+ * that meet with the current mesh->points but did not with `from`: *count
+ * of them, the first max_pairs in pairs[2 * max_pairs] (smaller face first;
+ * pairs may be NULL).  Cost: the dirty faces' neighbourhoods only. */
+tt_status tt_selfint_delta_new_pairs(tt_context *ctx, const tt_selfint_delta *index,
+                                     const tt_mesh *mesh, const uint8_t *dirty, size_t *count,
+                                     uint32_t *pairs, size_t max_pairs);
+void tt_selfint_delta_destroy(tt_selfint_delta *index);
+
 #endif

@@ -2,7 +2,7 @@
  * Thin adapter over OpenSubdiv 3.5's Far layer (C++ inside, C outside).
  * Only OpenSubdiv calls live behind it: uniform Catmull–Clark refinement,
  * primvar interpolation, limit projection.  Everything tubetree-specific
- * (ring scale, fit, normals from faces) is C in subdivide.c / fit.c.
+ * (ring scale, fit, normals from faces) is C in subdivide.c and mesher's fit.
  */
 #ifndef TT_OSD_ADAPTER_H
 #define TT_OSD_ADAPTER_H

@@ -1,5 +1,5 @@
 /* Moves the fit holds back (folds, new intersecting pairs) grow back as far
- * as they can (fit.c's regrow): the held-back walls end where they meet,
+ * as they can (the fit's regrow, mesher/src/fit_hold.c): the held-back walls end where they meet,
  * not where subdivision put them. */
 #include "tt_test.h"
 #include "tubetree/modules.h"

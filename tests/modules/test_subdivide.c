@@ -547,7 +547,7 @@ TEST(subdivide_fit_bifurcation)
  * 90" (a child of 0.4 the parent's radius: the tiler's base mesh around it
  * is distorted, the relaxation ends with folded faces at the crotch) was at
  * 43 % while the end of the fit held folds back by halving the moves, 0 %
- * since it spans and projects them again (repair_folds in fit.c).  "shallow
+ * since it spans and projects them again (fit_repair_folds in mesher/src/fit_project.c).  "shallow
  * side 30" (0.4 the parent's radius at 30 degrees: its crotch lies ~4 joint
  * radii from the joint centre, past the blend zone) had tube p95 8.4 % while
  * those vertices moved with a tube's step limit, 0 % since they are fitted

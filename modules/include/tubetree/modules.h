@@ -7,6 +7,7 @@
 #define TUBETREE_MODULES_H
 
 #include "tubetree/extraction.h"
+#include "tubetree/fit.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -58,23 +59,7 @@ typedef struct tt_subdivide_options {
 
 void tt_subdivide_options_default(tt_subdivide_options *opt);
 
-/* Vertices closer than this many joint radii to a joint centre count as
- * "joint" in the fit statistics (tt_subdivide_stats). */
-#define TT_JOINT_ZONE 2.0
-
-/* Distance of mesh vertices to the ideal surface relative to the local radius
- * (|signed distance| / radius of the closest round cone).  Vertices closer to
- * a joint centre (node with >= 2 children) than joint_zone joint radii are
- * "joint", all others "tube". */
-typedef struct tt_fidelity {
-    size_t tube_vertices, joint_vertices;
-    double tube_mean_signed;  /* mean signed relative distance (+ = outside, too thick) */
-    double tube_p95, tube_max;
-    double joint_p95, joint_max;
-} tt_fidelity;
-
-tt_status tt_measure_fidelity(tt_context *ctx, const tt_mesh *mesh, const tt_tree *tree,
-                              double joint_zone, tt_fidelity *out);
+/* tt_fidelity, tt_measure_fidelity and TT_JOINT_ZONE: tubetree/fit.h. */
 
 typedef struct tt_subdivide_stats {
     int level;
@@ -141,9 +126,6 @@ tt_status tt_prepare_for_surface(tt_context *ctx, const tt_tree *in, const tt_pr
                                  const tt_subdivide_options *so, tt_tree **out,
                                  tt_tree **fit_target, tt_prepare_stats *stats);
 
-/* Area-weighted unit vertex normals of a quad/triangle mesh (allocates
- * mesh->normals if absent). */
-tt_status tt_mesh_compute_normals(tt_context *ctx, tt_mesh *mesh);
 
 /* ======================================================================== */
 /* Mesh export.  Coordinates are LPS mm inside tubetree; the    */
