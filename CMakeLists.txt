@@ -19,6 +19,9 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 option(TT_MESHER_ONLY "Build only the pure-C mesher floor and its tests (no ITK/VTK/GDCM/OpenSubdiv)" OFF)
 option(TT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TT_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+# Warnings fail the build only where we say so (the ci-* presets, which
+# tests/run.sh uses): a user's build on another compiler warns and goes on.
+option(TT_WERROR "Treat warnings in own code as errors (the ci-* presets)" OFF)
 
 if(TT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -32,12 +35,13 @@ if(TT_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# Warnings are errors for own code (never for third-party headers, which are
-# included as SYSTEM by their imported targets).
+# Warnings for own code (never for third-party headers, which are included
+# as SYSTEM by their imported targets); errors with TT_WERROR.
 function(tt_strict target)
   target_compile_options(${target} PRIVATE
-    $<$<COMPILE_LANGUAGE:C>:-Wall -Wextra -Werror -Wshadow -Wstrict-prototypes -Wno-unused-parameter>
-    $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Werror -Wno-unused-parameter>)
+    $<$<COMPILE_LANGUAGE:C>:-Wall -Wextra -Wshadow -Wstrict-prototypes -Wno-unused-parameter>
+    $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wno-unused-parameter>
+    $<$<BOOL:${TT_WERROR}>:-Werror>)
 endfunction()
 
 add_subdirectory(mesher)
@@ -52,7 +56,6 @@ if(NOT TT_MESHER_ONLY)
     FiltersCore FiltersGeneral FiltersSources)
   find_package(GDCM REQUIRED CONFIG)
   find_package(cJSON REQUIRED CONFIG)
-  find_package(PkgConfig REQUIRED)
   # OpenSubdiv's shipped CMake config is broken on bookworm (it names a static
   # libosdCPU.a that is not installed): import the shared library ourselves.
   find_path(OSD_INCLUDE_DIR opensubdiv/far/topologyRefinerFactory.h REQUIRED)

@@ -35,3 +35,6 @@ target_include_directories(tt_mesher PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tt_mesher PUBLIC m)
 tt_strict(tt_mesher)
+# The ground floor is also -Wconversion clean (implicit narrowing and sign
+# changes spelled out).
+target_compile_options(tt_mesher PRIVATE $<$<COMPILE_LANGUAGE:C>:-Wconversion>)

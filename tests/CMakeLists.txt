@@ -32,6 +32,21 @@ foreach(list ${TT_TEST_LISTS})
   endforeach()
 endforeach()
 
+# The ground floor needs only libc and libm: every object of tt_mesher in one
+# shared library linked with -lm and --no-undefined (a symbol from anywhere
+# else fails the link), and a test reading its dependencies (ldd) and its
+# undefined symbols (nm).
+if(TT_MESHER_ONLY AND NOT TT_SANITIZE AND NOT TT_FUZZ)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/mesher_floor_empty.c "/* objects come from tt_mesher */\n")
+  add_library(tt_mesher_floor SHARED ${CMAKE_CURRENT_BINARY_DIR}/mesher_floor_empty.c)
+  add_dependencies(tt_mesher_floor tt_mesher)
+  target_link_libraries(tt_mesher_floor PRIVATE -Wl,--whole-archive $<TARGET_FILE:tt_mesher>
+                        -Wl,--no-whole-archive m)
+  target_link_options(tt_mesher_floor PRIVATE -Wl,--no-undefined)
+  add_test(NAME mesher_floor_needs_only_libc_libm
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mesher_floor.sh $<TARGET_FILE:tt_mesher_floor>)
+endif()
+
 add_subdirectory(bench)
 # Fuzz targets and the replay of their corpora (owner: harden).
 add_subdirectory(fuzz)

@@ -166,7 +166,7 @@ tt_status tt_mesh_check(tt_context *ctx, const tt_mesh *mesh, const tt_check_opt
     off[0] = 0;
     for (size_t f = 0; f < F; f++) {
         fpar[f] = (uint32_t)f;
-        rep->degenerate_faces += face_degenerate(mesh, &mesh->faces[fs * f], fs);
+        rep->degenerate_faces += (size_t)face_degenerate(mesh, &mesh->faces[fs * f], fs);
     }
     for (size_t v = 0; v < V; v++)
         vpar[v] = (uint32_t)v;
@@ -225,7 +225,7 @@ tt_status tt_mesh_check(tt_context *ctx, const tt_mesh *mesh, const tt_check_opt
                 } else if (n == 2) {
                     if (nout != 1 || nin != 1)
                         rep->misoriented_edges++;
-                    rep->folds += faces_fold(mesh, ent[i].face, ent[i + 1].face, fs);
+                    rep->folds += (size_t)faces_fold(mesh, ent[i].face, ent[i + 1].face, fs);
                 } else {
                     rep->nonmanifold_edges++;
                 }

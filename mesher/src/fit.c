@@ -341,9 +341,9 @@ static tt_status hold_back(fit_run *r)
     tt_status st = TT_OK;
     for (size_t i = 0; i < nv; i++)
         for (int k = 0; k < 3; k++) {
-            double a = mv->p0[3 * i + k], b = mesh->points[3 * i + k];
-            mv->p1[3 * i + k] = r->rx.weight[i] == 1.0 ? b : a + r->rx.weight[i] * (b - a);
-            mesh->points[3 * i + k] = mv->p1[3 * i + k];
+            double a = mv->p0[3 * i + (size_t)k], b = mesh->points[3 * i + (size_t)k];
+            mv->p1[3 * i + (size_t)k] = r->rx.weight[i] == 1.0 ? b : a + r->rx.weight[i] * (b - a);
+            mesh->points[3 * i + (size_t)k] = mv->p1[3 * i + (size_t)k];
         }
     fit_refresh(mv, NULL, 0);
     uint8_t *set = tt_alloc(ctx, nv + 1);

@@ -237,7 +237,7 @@ void fit_smooth(const fit_relax *rx, tt_mesh *m, const double *p0, double *tmp)
         double c[3] = {0, 0, 0};
         for (size_t i = b; i < e; i++)
             for (int k = 0; k < 3; k++)
-                c[k] += tmp[3 * (size_t)rx->nb[i] + k];
+                c[k] += tmp[3 * (size_t)rx->nb[i] + (size_t)k];
         const double *p = &tmp[3 * v];
         const float *n = &m->normals[3 * v];
         double D[3];
@@ -249,7 +249,7 @@ void fit_smooth(const fit_relax *rx, tt_mesh *m, const double *p0, double *tmp)
         double q[3], e2 = 0;
         for (int k = 0; k < 3; k++) {
             q[k] = p[k] + (rx->active[v] == 2 ? FIT_SPAN_PULL : 0.5) * (D[k] - dn * n[k]);
-            e2 += (q[k] - p0[3 * v + k]) * (q[k] - p0[3 * v + k]);
+            e2 += (q[k] - p0[3 * v + (size_t)k]) * (q[k] - p0[3 * v + (size_t)k]);
         }
         if (e2 <= rx->limit[v] * rx->limit[v])
             memcpy(&m->points[3 * v], q, sizeof q);
@@ -295,7 +295,7 @@ void fit_local_normals(fit_moves *mv, const fit_relax *rx, const uint32_t *jf, s
         for (unsigned k = 0; k < fs; k++)
             if (rx->active[q[k]] == 1 || rx->active[q[k]] == 2)
                 for (int i = 0; i < 3; i++)
-                    m->normals[3 * (size_t)q[k] + i] += (float)n[i];
+                    m->normals[3 * (size_t)q[k] + (size_t)i] += (float)n[i];
     }
     for (size_t j = 0; j < njf; j++)
         for (unsigned k = 0; k < fs; k++) {
@@ -395,11 +395,11 @@ size_t fit_repair_folds(const tt_ideal *ideal, fit_moves *mv, const fit_relax *r
             double c[3] = {0, 0, 0}, e2 = 0;
             for (size_t i = b; i < e; i++)
                 for (int k = 0; k < 3; k++)
-                    c[k] += m->points[3 * (size_t)rx->nb[i] + k];
+                    c[k] += m->points[3 * (size_t)rx->nb[i] + (size_t)k];
             for (int k = 0; k < 3; k++) {
-                double p = m->points[3 * v + k];
-                tmp[3 * j + k] = p + FIT_REPAIR_PULL * (c[k] / (double)(e - b) - p);
-                e2 += (tmp[3 * j + k] - mv->p0[3 * v + k]) * (tmp[3 * j + k] - mv->p0[3 * v + k]);
+                double p = m->points[3 * v + (size_t)k];
+                tmp[3 * j + (size_t)k] = p + FIT_REPAIR_PULL * (c[k] / (double)(e - b) - p);
+                e2 += (tmp[3 * j + (size_t)k] - mv->p0[3 * v + (size_t)k]) * (tmp[3 * j + (size_t)k] - mv->p0[3 * v + (size_t)k]);
             }
             if (e2 > rx->limit[v] * rx->limit[v])
                 memcpy(&tmp[3 * j], &m->points[3 * v], 3 * sizeof *tmp);
@@ -416,7 +416,7 @@ size_t fit_repair_folds(const tt_ideal *ideal, fit_moves *mv, const fit_relax *r
             if (!isfinite(d))
                 continue;
             for (int k = 0; k < 3; k++)
-                e2 += (info.closest[k] - mv->p0[3 * v + k]) * (info.closest[k] - mv->p0[3 * v + k]);
+                e2 += (info.closest[k] - mv->p0[3 * v + (size_t)k]) * (info.closest[k] - mv->p0[3 * v + (size_t)k]);
             if (e2 > rx->limit[v] * rx->limit[v])
                 continue;
             memcpy(keep, p, sizeof keep);

@@ -96,11 +96,11 @@ static tt_status bvh_build(tt_context *ctx, bvh *h, size_t n, const double *lo, 
         for (uint32_t i = j.b; i < j.e; i++) {
             uint32_t it = h->item[i];
             for (int k = 0; k < 3; k++) {
-                double c = 0.5 * (lo[3 * it + k] + hi[3 * it + k]);
-                if (lo[3 * it + k] < nd->lo[k]) nd->lo[k] = lo[3 * it + k];
-                if (hi[3 * it + k] > nd->hi[k]) nd->hi[k] = hi[3 * it + k];
-                if (alo[3 * it + k] < nd->alo[k]) nd->alo[k] = alo[3 * it + k];
-                if (ahi[3 * it + k] > nd->ahi[k]) nd->ahi[k] = ahi[3 * it + k];
+                double c = 0.5 * (lo[3 * it + (size_t)k] + hi[3 * it + (size_t)k]);
+                if (lo[3 * it + (size_t)k] < nd->lo[k]) nd->lo[k] = lo[3 * it + (size_t)k];
+                if (hi[3 * it + (size_t)k] > nd->hi[k]) nd->hi[k] = hi[3 * it + (size_t)k];
+                if (alo[3 * it + (size_t)k] < nd->alo[k]) nd->alo[k] = alo[3 * it + (size_t)k];
+                if (ahi[3 * it + (size_t)k] > nd->ahi[k]) nd->ahi[k] = ahi[3 * it + (size_t)k];
                 if (c < clo[k]) clo[k] = c;
                 if (c > chi[k]) chi[k] = c;
             }
@@ -120,7 +120,7 @@ static tt_status bvh_build(tt_context *ctx, bvh *h, size_t n, const double *lo, 
         /* nth_element by quickselect on the centroid along ax */
         for (uint32_t i = j.b; i < j.e; i++) {
             uint32_t it = h->item[i];
-            cen[it] = lo[3 * it + ax] + hi[3 * it + ax];
+            cen[it] = lo[3 * it + (size_t)ax] + hi[3 * it + (size_t)ax];
         }
         uint32_t mid = j.b + cnt / 2, l = j.b, r = j.e - 1;
         while (l < r) {
@@ -299,10 +299,10 @@ tt_status tt_ideal_create(tt_context *ctx, const tt_tree *tree, tt_ideal **out)
             for (int k = 0; k < 3; k++) {
                 double l0 = A->c[k] - A->r, l1 = B->c[k] - B->r;
                 double h0 = A->c[k] + A->r, h1 = B->c[k] + B->r;
-                lo[3 * id->ncone + k] = l0 < l1 ? l0 : l1;
-                hi[3 * id->ncone + k] = h0 > h1 ? h0 : h1;
-                alo[3 * id->ncone + k] = fmin(A->c[k], B->c[k]);
-                ahi[3 * id->ncone + k] = fmax(A->c[k], B->c[k]);
+                lo[3 * id->ncone + (size_t)k] = l0 < l1 ? l0 : l1;
+                hi[3 * id->ncone + (size_t)k] = h0 > h1 ? h0 : h1;
+                alo[3 * id->ncone + (size_t)k] = fmin(A->c[k], B->c[k]);
+                ahi[3 * id->ncone + (size_t)k] = fmax(A->c[k], B->c[k]);
             }
             rad[id->ncone] = A->r > B->r ? A->r : B->r;
             id->ncone++;

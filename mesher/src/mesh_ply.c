@@ -71,7 +71,7 @@ tt_status tt_ply_write_(tt_context *ctx, const tt_mesh *m, const char *path,
         float v[6];
         size_t nv = normals ? 6 : 3;
         for (int k = 0; k < 3; k++)
-            v[k] = (float)m->points[3 * i + k];
+            v[k] = (float)m->points[3 * i + (size_t)k];
         if (normals)
             memcpy(v + 3, &m->normals[3 * i], 3 * sizeof(float));
         unsigned char *p = tt_wbuf_room_(&w, 6 * 32);

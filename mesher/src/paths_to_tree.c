@@ -134,9 +134,9 @@ tt_status tt_tree_from_paths(tt_context *ctx, const char *name, size_t npaths, c
     }
     for (size_t i = 0; i < total; i++) {
         for (int c = 0; c < 3; c++)
-            if (!isfinite(xyz[3 * i + c]) || fabs(xyz[3 * i + c]) > TT_COORD_MAX_MM)
+            if (!isfinite(xyz[3 * i + (size_t)c]) || fabs(xyz[3 * i + (size_t)c]) > TT_COORD_MAX_MM)
                 return tt_error(ctx, TT_ERR_INVALID, "%s: point %zu has a coordinate %g that is not finite or beyond %g",
-                                name, i, xyz[3 * i + c], TT_COORD_MAX_MM);
+                                name, i, xyz[3 * i + (size_t)c], TT_COORD_MAX_MM);
         if (!isfinite(radius[i]) || radius[i] < 0 || radius[i] > TT_COORD_MAX_MM)
             return tt_error(ctx, TT_ERR_INVALID, "%s: point %zu has radius %g", name, i, radius[i]);
     }

@@ -424,7 +424,7 @@ tt_status pp_verify(pp_work *w, const tt_tree *built, int drop_only, size_t *pai
     for (size_t i = 0; i < n && i < maxp; i++) {
         int32_t j[2];
         for (int k = 0; k < 2; k++)
-            j[k] = face_joint(built, &m, pr[2 * i + k]);
+            j[k] = face_joint(built, &m, pr[2 * i + (size_t)k]);
         if (!related(built, m.face_segment[pr[2 * i]], m.face_segment[pr[2 * i + 1]]) &&
             !same_joint(built, j[0], j[1])) {
             (*foreign)++; /* branches that meet at no joint here: a precondition */
@@ -434,7 +434,7 @@ tt_status pp_verify(pp_work *w, const tt_tree *built, int drop_only, size_t *pai
             if (j[k] < 0 || (size_t)j[k] >= w->nwmap)
                 continue;
             bad[w->wmap[j[k]]] |= 1;
-            int32_t a = m.face_segment[pr[2 * i + k]];
+            int32_t a = m.face_segment[pr[2 * i + (size_t)k]];
             if (sg[a].parent == j[k])
                 bad[w->wmap[a]] |= 2; /* a child at that joint takes part */
         }

@@ -295,7 +295,7 @@ static int face_tris_split(const tt_mesh *m, size_t f, uint32_t t[4][3], int *sp
         const double *p = m->points;
         double d02 = 0, d13 = 0;
         for (int k = 0; k < 3; k++) {
-            double a = p[3 * (size_t)v[0] + k] - p[3 * (size_t)v[2] + k], b = p[3 * (size_t)v[1] + k] - p[3 * (size_t)v[3] + k];
+            double a = p[3 * (size_t)v[0] + (size_t)k] - p[3 * (size_t)v[2] + (size_t)k], b = p[3 * (size_t)v[1] + (size_t)k] - p[3 * (size_t)v[3] + (size_t)k];
             d02 += a * a, d13 += b * b;
         }
         int o = d02 <= d13 ? 0 : 2;
@@ -572,8 +572,8 @@ tt_status tt_mesh_self_intersection_pairs_split_(tt_context *ctx, const tt_mesh 
     for (size_t f = 0; f < nf; f++) {
         uint32_t *c = cl + 6 * f;
         for (int k = 0; k < 3; k++) {
-            c[k] = CELL(k, box[6 * f + k]);
-            c[3 + k] = CELL(k, box[6 * f + 3 + k]);
+            c[k] = CELL(k, box[6 * f + (size_t)k]);
+            c[3 + (size_t)k] = CELL(k, box[6 * f + 3 + (size_t)k]);
         }
         for (uint64_t z = c[2]; z <= c[5]; z++)
             for (uint64_t y = c[1]; y <= c[4]; y++)

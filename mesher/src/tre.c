@@ -259,8 +259,8 @@ static tt_status assemble(tre *T, tt_tree **out)
             best = pt->first + (size_t)t->parent_point;
             double d0 = 0, d1 = 0;
             for (int i = 0; i < 3; i++) {
-                d0 += pow(xyz[3 * t->first + i] - xyz[3 * best + i], 2);
-                d1 += pow(xyz[3 * (t->first + t->count - 1) + i] - xyz[3 * best + i], 2);
+                d0 += pow(xyz[3 * t->first + (size_t)i] - xyz[3 * best + (size_t)i], 2);
+                d1 += pow(xyz[3 * (t->first + t->count - 1) + (size_t)i] - xyz[3 * best + (size_t)i], 2);
             }
             reverse = d1 < d0;
         } else {
@@ -270,7 +270,7 @@ static tt_status assemble(tre *T, tt_tree **out)
                     size_t ci = e ? t->first + t->count - 1 : t->first, pj = pt->first + j;
                     double d = 0;
                     for (int i = 0; i < 3; i++)
-                        d += pow(xyz[3 * ci + i] - xyz[3 * pj + i], 2);
+                        d += pow(xyz[3 * ci + (size_t)i] - xyz[3 * pj + (size_t)i], 2);
                     if (d < bd) {
                         bd = d;
                         best = pj;

@@ -397,7 +397,7 @@ tt_status tt_tree_to_points(tt_context *ctx, const tt_tree *t, size_t *n, double
         for (uint32_t k = g->parent < 0 ? 0 : 1; k < g->count; k++) {
             const tt_section *x = &t->sec[g->first + k];
             for (int j = 0; j < 3; j++)
-                p[3 * next + j] = x->c[j];
+                p[3 * next + (size_t)j] = x->c[j];
             r[next] = x->r;
             par[next] = up;
             up = (int64_t)next++;
