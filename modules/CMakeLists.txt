@@ -52,6 +52,12 @@ set(TT_PUBLIC_HEADERS
   ${PROJECT_SOURCE_DIR}/mesher/include/tubetree/fit.h
   ${PROJECT_SOURCE_DIR}/extraction/include/tubetree/extraction.h
   ${CMAKE_CURRENT_SOURCE_DIR}/include/tubetree/modules.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/tubetree/subdivide.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/tubetree/export.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/tubetree/stages.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/tubetree/centerlines.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/tubetree/segmentation.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/tubetree/preview.h
   ${CMAKE_CURRENT_SOURCE_DIR}/include/tubetree/pipeline.h
   ${CMAKE_CURRENT_SOURCE_DIR}/include/tubetree/tubetree.h)
 set(TT_PUBLIC_HEADERS ${TT_PUBLIC_HEADERS} PARENT_SCOPE)

@@ -14,8 +14,8 @@
  *     ... tt_job_final_mesh(job), tt_job_file(job, i) ...
  *     tt_job_destroy(job); tt_params_destroy(p); tt_context_destroy(ctx);
  *
- * The stages, parameters and jobs are declared in modules.h (section
- * "Stages"); this header adds the directory run and the report.  One
+ * The stages, parameters and jobs are declared in stages.h (included by
+ * modules.h); this header adds the directory run and the report.  One
  * context and one job per thread; tt_job_cancel() may be called from any
  * thread.
  */
