@@ -9,7 +9,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <time.h>
 #include <unistd.h>
 
 const tt_param_def cli_opt_output_file[] = {
@@ -58,9 +57,7 @@ static void apply_limits(cli *c)
 
 double cli_now(void)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+    return tt_clock_seconds();
 }
 
 static const char *type_hint(const tt_param_def *d)

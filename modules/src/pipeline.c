@@ -7,15 +7,7 @@
 #include <string.h>
 #include <strings.h>
 #include <sys/resource.h>
-#include <time.h>
 #include <unistd.h>
-
-static double now_seconds(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 static double cpu_seconds(void)
 {
@@ -134,7 +126,7 @@ tt_status tt_pipeline_run(tt_context *ctx, const tt_params *params, const char *
     for (int i = ia; i <= ib; i++) {
         const tt_stage *s = tt_stages()[i];
         tt_job_begin_stage_(job, s, i - ia, ib - ia + 1);
-        double t0 = now_seconds(), c0 = cpu_seconds();
+        double t0 = tt_clock_seconds(), c0 = cpu_seconds();
         tt_status st = tt_job_progress(ctx, job, 0.0);
         if (!st)
             st = supply_input(ctx, params, s, job);
@@ -144,7 +136,7 @@ tt_status tt_pipeline_run(tt_context *ctx, const tt_params *params, const char *
             st = tt_error(ctx, TT_ERR_NOMEM, "out of memory for the facts of stage %s", s->name);
         if (!st)
             st = tt_job_progress(ctx, job, 1.0);
-        tt_stage_record rec = {s->name, st, now_seconds() - t0, cpu_seconds() - c0,
+        tt_stage_record rec = {s->name, st, tt_clock_seconds() - t0, cpu_seconds() - c0,
                                peak_rss_mb(), rss_mb(), 0, 0};
         if (tt_job_record_(job, &rec) != TT_OK && !st)
             st = tt_error(ctx, TT_ERR_NOMEM, "out of memory");
