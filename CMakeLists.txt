@@ -21,6 +21,7 @@ option(TT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" 
 option(TT_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 # Warnings fail the build only where we say so (the ci-* presets, which
 # tests/run.sh uses): a user's build on another compiler warns and goes on.
+option(TT_WITH_OSD "Subdivision with OpenSubdiv (OFF: tt_subdivide and --level > 0 report 'not in this build')" ON)
 option(TT_WERROR "Treat warnings in own code as errors (the ci-* presets)" OFF)
 
 if(TT_SANITIZE)
@@ -58,11 +59,13 @@ if(NOT TT_MESHER_ONLY)
   find_package(cJSON REQUIRED CONFIG)
   # OpenSubdiv's shipped CMake config is broken on bookworm (it names a static
   # libosdCPU.a that is not installed): import the shared library ourselves.
-  find_path(OSD_INCLUDE_DIR opensubdiv/far/topologyRefinerFactory.h REQUIRED)
-  find_library(OSD_CPU_LIBRARY osdCPU REQUIRED)
-  add_library(tt_osd SHARED IMPORTED)
-  set_target_properties(tt_osd PROPERTIES IMPORTED_LOCATION ${OSD_CPU_LIBRARY}
-                        INTERFACE_INCLUDE_DIRECTORIES ${OSD_INCLUDE_DIR})
+  if(TT_WITH_OSD)
+    find_path(OSD_INCLUDE_DIR opensubdiv/far/topologyRefinerFactory.h REQUIRED)
+    find_library(OSD_CPU_LIBRARY osdCPU REQUIRED)
+    add_library(tt_osd SHARED IMPORTED)
+    set_target_properties(tt_osd PROPERTIES IMPORTED_LOCATION ${OSD_CPU_LIBRARY}
+                          INTERFACE_INCLUDE_DIRECTORIES ${OSD_INCLUDE_DIR})
+  endif()
   find_library(SPNG_LIBRARY spng REQUIRED)
   find_path(SPNG_INCLUDE_DIR spng.h REQUIRED)
   add_library(tt_spng SHARED IMPORTED)

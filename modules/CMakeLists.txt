@@ -2,12 +2,17 @@
 # OpenSubdiv, VTK and GDCM (each one .cxx behind one C header).
 add_library(tt_modules STATIC
   src/registry.c
-  src/osd_adapter.cxx src/subdivide.c
+  src/subdivide.c
 )
 target_include_directories(tt_modules PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                       PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(tt_modules PUBLIC tt_extraction tt_mesher)
-target_link_libraries(tt_modules PRIVATE tt_osd)
+if(TT_WITH_OSD)
+  target_sources(tt_modules PRIVATE src/osd_adapter.cxx)
+  target_link_libraries(tt_modules PRIVATE tt_osd)
+else()
+  target_sources(tt_modules PRIVATE src/osd_none.c) # subdivision: "not in this build"
+endif()
 tt_strict(tt_modules)
 # Stages, parameters, jobs and the pipeline runner (owner: pipeline).
 target_sources(tt_modules PRIVATE src/params.c src/job.c src/pipeline.c
