@@ -68,7 +68,11 @@
  *    minimal rotation between the ring normals (see tile_segment); along
  *    segments and into a branch's first slab: double reflection.
  *  - Branches near a corner of the joint square: where the forward branches
- *    of a joint (two or more besides the straightest, none backward) have
+ *    of a joint (two or more besides the straightest, none backward) — or
+ *    the children of an all-backward joint (two or more, all on the
+ *    incoming slab; before, children on the square's corners grew out of a
+ *    sibling's transition quad, warped enough that its other diagonal cut
+ *    its neighbours) — have
  *    one within CORNER_DEG of a quadrant boundary or in the quadrant the
  *    straightest leans into, the incoming segment's squares after its first
  *    slab turn about their axes, growing to the turn psi at the joint square
@@ -622,8 +626,9 @@ static void center_branches(tiler *T, const tt_joint_ *J, size_t nk, uint32_t nv
     size_t n = 0;
     v3_cross(J->n_avg, uJ, w);
     for (size_t i = 0; i < nk && n < 64; i++) {
-        if ((long)i == J->straightest || !T->kids[i].forward)
-            continue;
+        if ((long)i == J->straightest || (!T->kids[i].forward && J->straightest >= 0))
+            continue; /* an all-backward joint: its children (all on the
+                       * incoming slab) are centred too */
         double xy[2], a = azimuth_deg(T->kids[i].dir0, uJ, w, xy);
         if (fabs(xy[0]) >= 1e-9 || fabs(xy[1]) >= 1e-9) /* along n_avg: no azimuth */
             az[n++] = a;
@@ -717,7 +722,7 @@ static tt_status tile_segment(tiler *T, int32_t s, const double d0[3])
         walk_end(T, &W);
         jb = W.ring;
         v3_copy(W.u, uJ);
-        if (has_kids && J.backward == 0 && nk >= 3)
+        if (has_kids && ((J.backward == 0 && nk >= 3) || (J.straightest < 0 && nk >= 2)))
             center_branches(T, &J, nk, nv2, m, uJ);
     }
     if (!has_kids) {

@@ -48,7 +48,7 @@ TEST(prepare_keeps_main_vessels_at_crowded_joints)
 {
     static const struct { int nk, a; double rc; uint64_t seed; } cs[] = {
         {4, 90, 2.7, 9094}, {4, 90, 3.0, 9104}, {4, 80, 3.0, 8104},
-        {5, 90, 1.8, 9065}, {6, 90, 1.8, 0},    {6, 90, 1.5, 0},
+        {5, 90, 1.8, 9065}, {6, 90, 1.8, 9002}, {6, 90, 2.0, 9005},
     };
     tt_context *ctx = tt_context_create(NULL);
     for (size_t c = 0; c < sizeof cs / sizeof cs[0]; c++) {

@@ -147,3 +147,42 @@ TEST(prepare_five_and_six_stars_keep_their_children)
     tt_context_destroy(ctx);
     return 0;
 }
+
+/* All-backward joints (every child at 90 degrees or more from the parent, no
+ * straightest): the tiler turns the incoming segment's squares so the
+ * children sit in their quadrants' middles, as it does for forward branches
+ * (tile.c center_branches).  Before, children on the square's corners grew
+ * out of a sibling's transition quad: the 4-star at 90 degrees had 3 pairs
+ * with both quad splits tested, and the 6-star (1.8 mm of a 3 mm parent)
+ * lost a child under the removal policy. */
+TEST(tile_centres_the_children_of_all_backward_joints)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_tree *t = star(ctx, 90, 4, 1, 1), *p;
+    CHECK(t);
+    tt_prepare_stats st;
+    CHECK_OK(ctx, tt_prepare(ctx, t, NULL, &p, &st));
+    CHECK_EQ(tt_tree_segment_count(p), 5);
+    tt_mesh m;
+    tt_mesh_init(&m);
+    CHECK_OK(ctx, tt_tile(ctx, p, NULL, &m, NULL));
+    size_t n = SIZE_MAX;
+    CHECK_OK(ctx, tt_mesh_self_intersection_pairs_split_(ctx, &m, &n, NULL, 0, 0));
+    CHECK_MSG(n == 0, "4-star at 90 deg: %zu pairs with both quad splits", n);
+    tt_mesh_free(&m);
+    tt_tree_destroy(p);
+    tt_tree_destroy(t);
+    t = jittered_star(ctx, 90, 6, 3.0, 1.8, 0);
+    CHECK(t);
+    tt_prepare_options o;
+    tt_prepare_options_default(&o);
+    o.keep_radius_mm = o.keep_ratio = 0; /* removal allowed: none needed */
+    CHECK_OK(ctx, tt_prepare(ctx, t, &o, &p, &st));
+    CHECK_EQ(st.branches_removed, 0);
+    CHECK_EQ(tt_tree_segment_count(p), 7);
+    CHECK_EQ(level0_pairs(ctx, p), 0);
+    tt_tree_destroy(p);
+    tt_tree_destroy(t);
+    tt_context_destroy(ctx);
+    return 0;
+}
