@@ -88,6 +88,11 @@ if(NOT TT_FUZZ)
     $<INSTALL_INTERFACE:include>)
 endif()
 
+# The Slicer description points at the README installed by cmake/tt_install.cmake.
+include(GNUInstallDirs)
+set_property(SOURCE src/slicer_xml.c APPEND PROPERTY COMPILE_DEFINITIONS
+             "TT_DOCUMENTATION_URL=\"file://${CMAKE_INSTALL_FULL_DOCDIR}/README.md\"")
+
 # The VTK / ParaView filter (owner: seg): its own shared library, so VTK and
 # ParaView users link one library and include vtkTubeTreeSurfaceFilter.h.
 # It reaches tubetree through libtubetree.so (only the public API), so it
@@ -95,7 +100,10 @@ endif()
 add_library(tt_vtkfilter SHARED src/vtkTubeTreeSurfaceFilter.cxx)
 set_target_properties(tt_vtkfilter PROPERTIES VERSION ${PROJECT_VERSION}
                       SOVERSION ${PROJECT_VERSION_MAJOR})
-target_include_directories(tt_vtkfilter PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
+target_include_directories(tt_vtkfilter PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>
+                           $<INSTALL_INTERFACE:include/tubetree>)
+# installed beside libtubetree.so.0, which it finds there ($ORIGIN)
+set_target_properties(tt_vtkfilter PROPERTIES EXPORT_NAME vtkfilter INSTALL_RPATH "$ORIGIN")
 target_link_libraries(tt_vtkfilter PUBLIC VTK::CommonCore VTK::CommonDataModel
                       VTK::CommonExecutionModel)
 if(TARGET tt_shared)

@@ -83,11 +83,13 @@ static void put_elem(buf *b, const char *indent, const char *tag, const char *te
     put(b, "</%s>\n", tag);
 }
 
+/* The installed README (modules/CMakeLists.txt sets it from the install prefix:
+ * file://PREFIX/share/doc/tubetree/README.md) and the license (docs/LICENSE.md). */
 #ifndef TT_DOCUMENTATION_URL
 #define TT_DOCUMENTATION_URL "file:///usr/local/share/doc/tubetree/README.md"
 #endif
 #ifndef TT_LICENSE
-#define TT_LICENSE "No license has been chosen for tubetree yet; ask its maintainers before redistributing it."
+#define TT_LICENSE "BSD-3-Clause (the text: share/doc/tubetree/docs/LICENSE.md)"
 #endif
 
 /* The module's own inputs and outputs (group "io"). */

@@ -4,14 +4,18 @@
 set(TT_PREFIX ${PROJECT_BINARY_DIR}/install-test/prefix)
 set(TT_WORK ${PROJECT_BINARY_DIR}/install-test)
 set(here ${CMAKE_CURRENT_SOURCE_DIR})
+include(GNUInstallDirs)
 add_test(NAME install_prefix COMMAND bash ${here}/install_prefix.sh ${PROJECT_BINARY_DIR}
-         ${TT_PREFIX} ${PROJECT_BINARY_DIR}/modules/libtubetree.map)
+         ${TT_PREFIX} ${PROJECT_BINARY_DIR}/modules/libtubetree.map ${CMAKE_INSTALL_FULL_DOCDIR}
+         ${PROJECT_SOURCE_DIR})
 set_tests_properties(install_prefix PROPERTIES FIXTURES_SETUP tt_prefix TIMEOUT 300)
 add_test(NAME install_find_package COMMAND bash ${here}/consumer.sh cmake ${here}/consumer
          ${TT_PREFIX} ${TT_WORK}/consumer-cmake)
 add_test(NAME install_pkg_config COMMAND bash ${here}/consumer.sh pkg-config ${here}/consumer
          ${TT_PREFIX} ${TT_WORK}/consumer-pc)
-set_tests_properties(install_find_package install_pkg_config PROPERTIES
+add_test(NAME install_find_package_vtkfilter COMMAND bash ${here}/consumer.sh vtk
+         ${here}/consumer_vtk ${TT_PREFIX} ${TT_WORK}/consumer-vtk)
+set_tests_properties(install_find_package install_pkg_config install_find_package_vtkfilter PROPERTIES
                      FIXTURES_REQUIRED tt_prefix TIMEOUT 300)
 # Debian's python3 (python3-numpy is installed for it), not one earlier on PATH.
 find_program(TT_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)

@@ -3,9 +3,11 @@
 # directory of the build tree, then what must be there: the program, the
 # versioned shared library exporting exactly the public API, headers, the
 # CMake package, the pkg-config file, the man page and the Python package.
-#   install_prefix.sh BUILD_DIR PREFIX MAP_FILE
+#   install_prefix.sh BUILD_DIR PREFIX MAP_FILE DOCDIR SOURCE_DIR
+# (DOCDIR: the configured CMAKE_INSTALL_FULL_DOCDIR, where the Slicer
+# description's documentation-url points.)
 set -euo pipefail
-build=$1 prefix=$2 map=$3
+build=$1 prefix=$2 map=$3 docdir=$4 src=$5
 fail() { echo "install_prefix: $*" >&2; exit 1; }
 rm -rf "$prefix"
 cmake --install "$build" --prefix "$prefix" >/dev/null
@@ -17,7 +19,9 @@ for f in bin/tubetree lib/libtubetree.so.0 lib/libtubetree.so lib/libtt_vtkfilte
          lib/cmake/tubetree/tubetreeConfig.cmake lib/cmake/tubetree/tubetreeConfigVersion.cmake \
          lib/cmake/tubetree/tubetreeTargets.cmake lib/pkgconfig/tubetree.pc \
          share/man/man1/tubetree.1 lib/python3/dist-packages/tubetree/__init__.py \
-         lib/python3/dist-packages/tubetree/_lib.py lib/python3/dist-packages/tubetree/_build.py; do
+         lib/python3/dist-packages/tubetree/_lib.py lib/python3/dist-packages/tubetree/_build.py \
+         lib/cmake/tubetree/tubetreeVtkTargets.cmake share/doc/tubetree/README.md \
+         share/doc/tubetree/docs/LICENSE.md; do
   [ -e "$prefix/$f" ] || fail "missing $f"
 done
 "$prefix/bin/tubetree" --version >/dev/null || fail "bin/tubetree --version failed"
@@ -58,4 +62,19 @@ opts=$("$prefix/bin/tubetree" run --help | grep -oE '^ +(-[a-z], )?--(\[no-\])?[
 for o in $opts; do
   grep -qE -- "--(\[no-\])?$o\b" <<<"$man" || fail "tubetree.1 does not describe --$o"
 done
+# Documentation: the README and every docs/ page it names; the Slicer module's
+# documentation-url is the README under the configured prefix; one license everywhere.
+doc=$prefix/share/doc/tubetree
+for f in $(grep -o 'docs/[A-Za-z0-9_.-]*\.md' "$src/README.md" | sort -u); do
+  [ -e "$doc/$f" ] || fail "the README names $f, not installed under share/doc/tubetree"
+done
+xml=$("$prefix/bin/tubetree" --xml)
+url=$(sed -n 's:.*<documentation-url>\(.*\)</documentation-url>.*:\1:p' <<<"$xml")
+[ "$url" = "file://$docdir/README.md" ] || fail "documentation-url '$url', not file://$docdir/README.md"
+[ "${docdir#*/share/doc/}" = tubetree ] || fail "DOCDIR $docdir is not .../share/doc/tubetree"
+grep -q '<license>BSD-3-Clause' <<<"$xml" || fail "the Slicer description's license is not BSD-3-Clause"
+grep -q 'BSD 3-Clause License' "$doc/docs/LICENSE.md" || fail "docs/LICENSE.md has no license text"
+grep -qx 'License: BSD-3-Clause' "$lib/pkgconfig/tubetree.pc" || fail "tubetree.pc names no license"
+grep -q 'BSD-3-Clause' "$src/README.md" || fail "the README names no license"
+
 echo "install_prefix: $prefix complete; libtubetree.so.0 exports $n functions"

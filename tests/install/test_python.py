@@ -182,6 +182,10 @@ def main():
     prefix = os.environ.get("TT_PREFIX")
     assert prefix and os.path.realpath(tt.__file__).startswith(os.path.realpath(prefix)), \
         "not the installed package"
+    # the installed distribution's metadata (importlib.metadata, as pip show reads it)
+    from importlib import metadata
+    assert metadata.version("tubetree") == tt.__version__, metadata.version("tubetree")
+    assert metadata.metadata("tubetree")["License"] == tt.__license__ == "BSD-3-Clause"
     shutil.rmtree(work, ignore_errors=True)
     os.makedirs(work)
     globals()["test_" + name](tt, work)

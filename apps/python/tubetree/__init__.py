@@ -28,6 +28,7 @@ import numpy as np
 from . import _lib
 
 __all__ = ["Error", "Warning", "surface", "extract", "run", "phantom", "__version__"]
+__license__ = "BSD-3-Clause"  # docs/LICENSE.md
 
 _LIB, _LIB_PATH = _lib.load()
 
