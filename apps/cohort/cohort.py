@@ -3,6 +3,7 @@ the cohort table and the gallery.  No pipeline logic here: every figure comes
 from `tubetree run` (its exit status, its last message, its report.json).
 
     python3 cohort.py study ID OUTDIR TUBETREE THREADS INPUT SEED OPTIONS
+    python3 cohort.py table OUT CSV HTML ID...
 (SEED and OPTIONS may be empty; OPTIONS is one shell-quoted text, as in
 --config options="--level 2 ...").
 """
@@ -272,6 +273,9 @@ def main(argv):
     if len(argv) == 9 and argv[1] == "study":
         sid, outdir, tubetree, threads, inp, seed, options = argv[2:]
         return run_study(sid, inp, outdir, tubetree, int(threads), seed, shlex.split(options))
+    if len(argv) >= 5 and argv[1] == "table":
+        write_outputs(argv[2], argv[5:], argv[3], argv[4])
+        return 0
     raise SystemExit(__doc__)
 
 

@@ -100,10 +100,10 @@ bash "$here/cohort_test.sh" "$tubetree" "$work/cohort" "$src/apps/cohort/slurm" 
   || { cat "$work"/cohort/run1.log >&2 || true; fail "the cohort through Slurm"; }
 # the studies ran as Slurm jobs: their batch logs are there
 n=$(ls "$work"/cohort/out/.logs/*.log.slurm 2>/dev/null | wc -l)
-[ "$n" -eq 3 ] || fail "expected 3 Slurm batch logs, found $n"
+[ "$n" -eq 4 ] || fail "expected 4 Slurm batch logs, found $n"
 # one job per study, with the study's resources: the CT 2 cores, the tree 1
 jobs=$(scontrol show job -o)
-for id in ct tree broken; do
+for id in ct tree broken plain; do
   line=$(grep "JobName=tubetree-study-$id " <<<"$jobs" | tail -1)
   [ -n "$line" ] || fail "no Slurm job for study $id"
   grep -q 'JobState=COMPLETED' <<<"$line" || fail "study $id: $line"
