@@ -274,7 +274,8 @@ static int store(run *r)
         OrthancPluginFreeMemoryBuffer(r->p->orthanc, &b);
         cJSON *id = cJSON_GetObjectItem(ans, "ID"), *series = cJSON_GetObjectItem(ans, "ParentSeries");
         pthread_mutex_lock(&r->p->lock);
-        if (cJSON_IsString(series))
+        /* OutputSeries: the Surface Segmentation's (whatever order readdir gives) */
+        if (cJSON_IsString(series) && (!r->j->out_series[0] || !strcmp(e->d_name, "surface-seg.dcm")))
             snprintf(r->j->out_series, TTO_ID, "%s", series->valuestring);
         if (cJSON_IsString(id) && r->j->n_out < 4)
             snprintf(r->j->out_instances[r->j->n_out++], TTO_ID, "%s", id->valuestring);

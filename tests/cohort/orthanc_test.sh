@@ -2,9 +2,10 @@
 # Orthanc with libtubetree_orthanc.so (AutoRun) on a free loopback port and a temporary
 # storage folder, in a network namespace of its own (only the loopback interface exists
 # there).  Uploads the phantom CT study through POST /instances, waits for the plugin's
-# job, and checks that the study now holds a Surface Segmentation referencing the CT's
-# Frame of Reference; then a by-hand job on that SEG series and an MR series under AutoRun
-# must fail with their messages while Orthanc keeps serving.  Orthanc is stopped at the end.
+# job, and checks that the study now holds a Surface Segmentation and a labelmap SEG, both
+# referencing the CT's Frame of Reference; then a by-hand job on that SEG series, an MR
+# series under AutoRun and a CT without contrast (its own study) must fail with their
+# messages while Orthanc keeps serving.  Orthanc is stopped at the end.
 #   orthanc_test.sh TUBETREE PLUGIN WORKDIR
 set -euo pipefail
 tubetree=$1 plugin=$2 work=$3
@@ -18,9 +19,11 @@ if [ -z "${TT_IN_NETNS:-}" ]; then
   exec unshare -n bash -c 'ip link set lo up && exec bash "$0" "$@"' "$0" "$@"
 fi
 export PATH=$PATH:/usr/sbin
+# Debian's interpreter: a python3 shim earlier on PATH can take seconds per start
+py=/usr/bin/python3; [ -x "$py" ] || py=python3
 rm -rf "$work" && mkdir -p "$work"/{db,tmp} && cd "$work"
 fail() { echo "FAIL: $*" >&2; tail -30 orthanc.log >&2 || true; exit 1; }
-port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+port=$("$py" -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 url=http://127.0.0.1:$port
 cat > orthanc.json <<CFG
 {
@@ -43,7 +46,7 @@ grep -q 'tubetree: AutoRun on' orthanc.log || fail "the plugin did not load"
 for f in phantom/dicom/*.dcm; do
   curl -sf -X POST "$url/instances" --data-binary @"$f" >/dev/null || fail "POST /instances $f"
 done
-json() { python3 -c "import json,sys; d=json.load(sys.stdin); print(eval(sys.argv[1]))" "$1"; }
+json() { "$py" -c "import json,sys; d=json.load(sys.stdin); print(eval(sys.argv[1]))" "$1"; }
 study=$(curl -sf "$url/studies" | json 'd[0]')
 ct=$(curl -sf "$url/studies/$study" | json 'd["Series"][0]')
 ct_for=$(curl -sf "$url/instances/$(curl -sf "$url/series/$ct" | json 'd["Instances"][0]')/tags?simplify" \
@@ -53,7 +56,7 @@ echo "orthanc: [${SECONDS}s] study $study, CT series $ct, frame of reference $ct
 # wait for the AutoRun job of the CT series
 wait_job() { # series -> the job's JSON once done/failed
   for _ in $(seq 300); do
-    j=$(curl -sf "$url/tubetree/jobs" | python3 -c "
+    j=$(curl -sf "$url/tubetree/jobs" | "$py" -c "
 import json, sys
 js = [j for j in json.load(sys.stdin) if j['Series'] == sys.argv[1] and j['State'] in ('done', 'failed', 'skipped')]
 print(json.dumps(js[-1]) if js else '')" "$1")
@@ -78,6 +81,20 @@ tags=$(curl -sf "$url/instances/$inst/tags?simplify")
 [ "$(json 'd["StudyInstanceUID"]' <<<"$tags")" = "$(json 'd["StudyInstanceUID"]' <<<"$(curl -sf "$url/instances/$(curl -sf "$url/series/$ct" | json 'd["Instances"][0]')/tags?simplify")")" ] \
   || fail "another study"
 echo "orthanc: [${SECONDS}s] Surface Segmentation $inst in series $seg, frame of reference $ct_for"
+# ... and the labelmap SEG beside it: every stored instance, by SOP class
+ct_study_uid=$(json 'd["StudyInstanceUID"]' <<<"$tags")
+classes=""
+for i in $(json '" ".join(d["OutputInstances"])' <<<"$job"); do
+  t=$(curl -sf "$url/instances/$i/tags?simplify") || fail "GET /instances/$i/tags"
+  [ "$(json 'd["FrameOfReferenceUID"]' <<<"$t")" = "$ct_for" ] || fail "instance $i: another frame of reference"
+  [ "$(json 'd["StudyInstanceUID"]' <<<"$t")" = "$ct_study_uid" ] || fail "instance $i: another study"
+  curl -sf "$url/studies/$study" | json 'd["Series"]' | grep -q "$(curl -sf "$url/instances/$i" | json 'd["ParentSeries"]')" \
+    || fail "instance $i is not in the study"
+  classes="$classes $(json 'd["SOPClassUID"]' <<<"$t")"
+done
+[ "$(tr ' ' '\n' <<<"$classes" | sed '/^$/d' | sort | tr '\n' ' ')" = "1.2.840.10008.5.1.4.1.1.66.4 1.2.840.10008.5.1.4.1.1.66.5 " ] \
+  || fail "stored SOP classes:$classes (a labelmap SEG ...66.4 and a Surface Segmentation ...66.5 expected)"
+echo "orthanc: [${SECONDS}s] labelmap SEG stored beside it"
 # the SEG series itself is no image: AutoRun skips it
 sj=$(wait_job "$seg") || fail "no AutoRun entry for the SEG series"
 [ "$(json 'd["State"]' <<<"$sj")" = skipped ] || fail "AutoRun on the SEG series: $sj"
@@ -89,24 +106,38 @@ code=$(curl -s -o /dev/null -w '%{http_code}' -X POST "$url/tubetree/series/nosu
 mkdir mr && cp phantom/dicom/IM000[1-8].dcm mr/
 dcmodify -q -nb -m Modality=MR -m SeriesInstanceUID=2.25.1234567 -m SOPInstanceUID=2.25.99 mr/IM0001.dcm
 for f in mr/IM0001.dcm; do curl -sf -X POST "$url/instances" --data-binary @"$f" >/dev/null; done
-mr=$(curl -sf "$url/studies/$study" | python3 -c "
+mr=$(curl -sf "$url/studies/$study" | "$py" -c "
 import json, sys, urllib.request
 for s in json.load(sys.stdin)['Series']:
     m = json.load(urllib.request.urlopen('$url/series/' + s))['MainDicomTags'].get('Modality')
     if m == 'MR': print(s)")
 [ -n "$mr" ] || fail "the MR series was not stored"
+# a CT without contrast, a study of its own: AutoRun refuses it (tubetree's message)
+"$tubetree" phantom -o plain --kind ct-plain --random-seed 5 --size 120,120,96 -q >/dev/null
+for f in plain/dicom/*.dcm; do
+  curl -sf -X POST "$url/instances" --data-binary @"$f" >/dev/null || fail "POST /instances $f"
+done
+plain_study=$(curl -sf "$url/studies" | "$py" -c "
+import json, sys; print(' '.join(s for s in json.load(sys.stdin) if s != sys.argv[1]))" "$study")
+[ "$(wc -w <<<"$plain_study")" = 1 ] || fail "the non-contrast CT is not a study of its own: $plain_study"
+plain=$(curl -sf "$url/studies/$plain_study" | json 'd["Series"][0]')
 for _ in $(seq 200); do
   jobs=$(curl -sf "$url/tubetree/jobs")
-  python3 -c "
+  "$py" -c "
 import json, sys
 js = json.loads(sys.argv[1])
 done = [j for j in js if j['State'] in ('queued', 'running')]
-sys.exit(1 if done or not any(j['Series'] == sys.argv[2] for j in js) else 0)" "$jobs" "$mr" && break
+sys.exit(1 if done or not all(any(j['Series'] == s for j in js) for s in sys.argv[2:]) else 0)" \
+    "$jobs" "$mr" "$plain" && break
   sleep 0.5
 done
-python3 - "$jobs" "$seg" "$mr" <<'PY' || fail "the failed jobs: $jobs"
+"$py" - "$jobs" "$seg" "$mr" "$plain" <<'PY' || fail "the failed jobs: $jobs"
 import json, sys
-js, seg, mr = json.loads(sys.argv[1]), sys.argv[2], sys.argv[3]
+js, seg, mr, plain = json.loads(sys.argv[1]), sys.argv[2], sys.argv[3], sys.argv[4]
+nc = [j for j in js if j["Series"] == plain][-1]
+assert nc["State"] == "failed" and nc["AutoRun"] and "no arterial contrast" in nc["Message"], nc
+assert not nc.get("OutputInstances"), nc
+print("orthanc: the non-contrast CT failed as expected:", nc["Message"])
 hand = [j for j in js if j["Series"] == seg and not j["AutoRun"]][-1]
 assert hand["State"] == "failed" and hand["Message"], hand
 auto = [j for j in js if j["Series"] == mr][-1]
