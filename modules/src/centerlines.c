@@ -34,13 +34,72 @@ tt_status tt_vmtk_read(tt_context *ctx, const char *path, const char *radius_arr
  * to leaf c; it is cut into one tract (line cell) per tree segment on the way,
  * each with all its cross-sections (a tract starts at the joint where the
  * previous one ended).  GroupIds is the segment index -- the surface's
- * SegmentId -- so tracts of different centerlines running through the same
- * segment share their group.  Blanking is 0 everywhere (joints are points
+ * SegmentId when the surface was tiled from this tree, else groups[] of
+ * tt_tree_group_ids -- so tracts of different centerlines running through the
+ * same segment share their group.  Blanking is 0 everywhere (joints are points
  * here, not bifurcation tracts).  Abscissas: arc length from the root along
  * the centerline.  The reader (tt_vtk_read_lines) joins the tracts again, so
  * tt_vmtk_read gives the same tree back. */
 tt_status tt_vmtk_write_space(tt_context *ctx, const tt_tree *tree, const char *path,
                               const char *space)
+{
+    return tt_vmtk_write_groups(ctx, tree, NULL, path, space);
+}
+
+/* The most common of the tiled segments nearest to the sections of fit
+ * segment i (its joint copy left out), -1 when none of them is on the tiled
+ * tubes.  votes[] is zero on entry and on return. */
+static int32_t group_of(const tt_ideal *id, const tt_tree *fit, size_t i, uint32_t *votes,
+                        size_t ntiled)
+{
+    const tt_segment *g = &tt_tree_segments(fit)[i];
+    const tt_section *s = tt_tree_sections(fit) + g->first;
+    uint32_t from = g->parent >= 0 && g->count > 1 ? 1 : 0, best_votes = 0;
+    int32_t best = -1;
+    for (uint32_t pass = 0; pass < 2; pass++) {
+        for (uint32_t j = from; j < g->count; j++) {
+            tt_ideal_info info;
+            double d = tt_ideal_distance(id, s[j].c, &info);
+            if (d > 0.25 * s[j].r || info.segment < 0 || (size_t)info.segment >= ntiled)
+                continue; /* off the tiled surface (a branch preparation removed) */
+            uint32_t *v = &votes[info.segment];
+            if (pass == 0) {
+                if (++*v > best_votes || (*v == best_votes && info.segment < best)) {
+                    best_votes = *v;
+                    best = info.segment;
+                }
+            } else {
+                *v = 0;
+            }
+        }
+    }
+    return best;
+}
+
+tt_status tt_tree_group_ids(tt_context *ctx, const tt_tree *fit, const tt_tree *tiled,
+                            int32_t **groups)
+{
+    *groups = NULL;
+    size_t n = tt_tree_segment_count(fit), nt = tt_tree_segment_count(tiled);
+    tt_ideal *id = NULL;
+    int32_t *out = tt_calloc(ctx, n ? n : 1, sizeof *out);
+    uint32_t *votes = tt_calloc(ctx, nt ? nt : 1, sizeof *votes);
+    tt_status st = !out || !votes ? tt_error(ctx, TT_ERR_NOMEM, "centerline groups: out of memory "
+                                             "for %zu segments", n)
+                                  : tt_ideal_create(ctx, tiled, &id);
+    for (size_t i = 0; !st && i < n; i++)
+        out[i] = group_of(id, fit, i, votes, nt);
+    tt_ideal_destroy(id);
+    tt_free(ctx, votes);
+    if (st)
+        tt_free(ctx, out);
+    else
+        *groups = out;
+    return st;
+}
+
+tt_status tt_vmtk_write_groups(tt_context *ctx, const tt_tree *tree, const int32_t *groups,
+                               const char *path, const char *space)
 {
     int ras = space && !strcmp(space, "RAS");
     size_t nseg = tt_tree_segment_count(tree);
@@ -82,7 +141,7 @@ tt_status tt_vmtk_write_space(tt_context *ctx, const tt_tree *tree, const char *
             cid[l] = centerline;
             tid[l] = tract;
             blank[l] = 0;
-            gid[l] = chain[depth];
+            gid[l] = groups ? groups[chain[depth]] : chain[depth];
             for (uint32_t j = 0; j < h->count; j++, k++) {
                 const tt_section *x = &s[h->first + j];
                 if (j > 0)

@@ -125,8 +125,14 @@ static tt_status write_centerlines(tt_context *ctx, tt_job *job, const tt_volume
     if ((st = join(ctx, path, sizeof path, dir, TT_OUT_CENTERLINES_SWC)) ||
         (st = tt_swc_write(ctx, fit, path, header)) || (st = tt_job_add_file(job, path)))
         return st;
-    if ((st = join(ctx, path, sizeof path, dir, TT_OUT_CENTERLINES_VTP)) ||
-        (st = tt_vmtk_write_space(ctx, fit, path, opt->space)) || (st = tt_job_add_file(job, path)))
+    /* GroupIds: the surface's SegmentId (a segment of the tiled tree) */
+    int32_t *groups = NULL;
+    if (fit != tree && (st = tt_tree_group_ids(ctx, fit, tree, &groups)))
+        return st;
+    if (!(st = join(ctx, path, sizeof path, dir, TT_OUT_CENTERLINES_VTP)))
+        st = tt_vmtk_write_groups(ctx, fit, groups, path, opt->space);
+    tt_free(ctx, groups);
+    if (st || (st = tt_job_add_file(job, path)))
         return st;
     if ((st = join(ctx, path, sizeof path, dir, TT_OUT_CENTERLINES_MRK)) ||
         (st = tt_markups_write_curves(ctx, fit, path, opt->space)) ||

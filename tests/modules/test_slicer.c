@@ -292,3 +292,129 @@ TEST(markups_curves_and_seed_files)
     tt_context_destroy(ctx);
     return 0;
 }
+
+/* Distance from p to the polyline of a segment's cross-section centres. */
+static double to_polyline(const tt_section *s, uint32_t n, const double p[3])
+{
+    double best = INFINITY;
+    for (uint32_t j = 0; j < n; j++) {
+        const double *a = s[j].c, *b = s[j + (j + 1 < n)].c;
+        double ab[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, ap[3], t = 0, L = 0;
+        for (int k = 0; k < 3; k++) {
+            ap[k] = p[k] - a[k];
+            t += ap[k] * ab[k];
+            L += ab[k] * ab[k];
+        }
+        t = L > 0 ? fmin(1, fmax(0, t / L)) : 0;
+        double d = 0;
+        for (int k = 0; k < 3; k++)
+            d += (ap[k] - t * ab[k]) * (ap[k] - t * ab[k]);
+        best = fmin(best, sqrt(d));
+    }
+    return best;
+}
+
+/* centerlines.vtp's GroupIds name the surface's SegmentId: tubetree run on the
+ * phantom's tree (preparation re-cuts it, so the written fit-target tree and
+ * the tiled tree number their segments differently).  Around every tract lie
+ * faces labelled with its GroupId (within 1.5 of its largest radius + 1 mm of
+ * its centreline), and the faces of each group used lie around the group's
+ * tracts (>= 90 % of them). */
+TEST(centerlines_group_ids_label_the_tract_faces)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    const char *ph = tt_test_tmp("ph"), *out = tt_test_tmp("out");
+    char cmd[4200], path[4200];
+    snprintf(cmd, sizeof cmd, "phantom -q --size 120,120,96 --random-seed 3 -o '%s'", ph);
+    CHECK(tt_test_tubetree(cmd) == 0);
+    snprintf(path, sizeof path, "%s/truth.swc", ph);
+    tt_params *p = NULL;
+    tt_job *job = NULL;
+    CHECK_OK(ctx, tt_params_create(ctx, &p));
+    CHECK_OK(ctx, tt_params_add_stages(ctx, p, NULL, NULL));
+    CHECK_OK(ctx, tt_params_set(ctx, p, "level", "1"));
+    CHECK_OK(ctx, tt_params_set(ctx, p, "preview", "false"));
+    CHECK_OK(ctx, tt_job_create(ctx, &job));
+    CHECK_OK(ctx, tt_run(ctx, p, path, out, 0, job));
+    const tt_tree *fit = tt_job_fit_tree(job);
+    CHECK(fit != tt_job_tree(job)); /* preparation made a tree of its own */
+    snprintf(path, sizeof path, "%s/%s", out, TT_OUT_CENTERLINES_VTP);
+    size_t ng = 0, ns = 0;
+    double *gid = array(ctx, path, "GroupIds", &ng, NULL);
+    snprintf(path, sizeof path, "%s/%s", out, TT_OUT_SURFACE_VTP);
+    double *sid = array(ctx, path, "SegmentId", &ns, NULL);
+    tt_mesh m;
+    tt_mesh_init(&m);
+    CHECK(gid && sid);
+    CHECK_OK(ctx, tt_import_mesh(ctx, path, &m, NULL));
+    CHECK_EQ(ns, m.face_count);
+    double *cen = malloc(3 * m.face_count * sizeof *cen);
+    unsigned char *used = calloc(m.face_count, 2); /* [0, n): group used, [n, 2n): covered */
+    CHECK(cen && used);
+    for (size_t f = 0; f < m.face_count; f++)
+        for (int a = 0; a < 3; a++) {
+            double c = 0;
+            for (unsigned k = 0; k < m.face_size; k++)
+                c += m.points[3 * m.faces[m.face_size * f + k] + a];
+            cen[3 * f + a] = c / m.face_size;
+        }
+    /* the tracts in the writer's order: each leaf's chain root -> leaf */
+    size_t nseg = tt_tree_segment_count(fit), l = 0, lonely = 0, tracts = 0, none = 0;
+    const tt_segment *g = tt_tree_segments(fit);
+    const tt_section *s = tt_tree_sections(fit);
+    int32_t chain[4096];
+    for (size_t i = 0; i < nseg; i++) {
+        if (g[i].first_child >= 0)
+            continue;
+        size_t depth = 0;
+        for (int32_t q = (int32_t)i; q >= 0 && depth < 4096; q = g[q].parent)
+            chain[depth++] = q;
+        while (depth-- > 0) {
+            CHECK(l < ng);
+            const tt_segment *h = &g[chain[depth]];
+            int32_t group = (int32_t)gid[l++];
+            if (group < 0) { /* a branch preparation removed: no faces */
+                none++;
+                continue;
+            }
+            double rmax = 0;
+            for (uint32_t j = 0; j < h->count; j++)
+                rmax = fmax(rmax, s[h->first + j].r);
+            size_t near = 0;
+            for (size_t f = 0; f < m.face_count; f++) {
+                if ((int32_t)sid[f] != group)
+                    continue;
+                used[f] = 1;
+                if (to_polyline(s + h->first, h->count, cen + 3 * f) <= 1.5 * rmax + 1.0) {
+                    near++;
+                    used[m.face_count + f] = 1;
+                }
+            }
+            tracts++;
+            lonely += near == 0;
+        }
+    }
+    size_t in_groups = 0, covered = 0;
+    for (size_t f = 0; f < m.face_count; f++) {
+        in_groups += used[f];
+        covered += used[m.face_count + f];
+    }
+    printf("centerline groups: %zu tracts (%zu fit segments, %zu tiled), %zu without faces of "
+           "their GroupId near, %zu without a group; %zu of %zu faces of the groups used lie "
+           "around their tracts\n", tracts, nseg, tt_tree_segment_count(tt_job_tree(job)), lonely,
+           none, covered, in_groups);
+    CHECK_EQ(l, ng);
+    CHECK(tracts > 10);
+    CHECK_EQ(lonely, 0);
+    CHECK(covered >= 0.9 * (double)in_groups && in_groups > m.face_count / 2);
+    CHECK(none * 4 < tracts + none);
+    free(cen);
+    free(used);
+    tt_mesh_free(&m);
+    tt_free(ctx, gid);
+    tt_free(ctx, sid);
+    tt_job_destroy(job);
+    tt_params_destroy(p);
+    tt_context_destroy(ctx);
+    return 0;
+}

@@ -418,10 +418,26 @@ tt_status tt_vmtk_write(tt_context *ctx, const tt_tree *tree, const char *path);
  * tract (a tree segment on a root -> leaf centerline), point arrays
  * MaximumInscribedSphereRadius and Abscissas, cell arrays CenterlineIds,
  * TractIds, Blanking (0) and GroupIds (the segment index: the surface's
- * SegmentId when the surface was tiled from this tree).  tt_vmtk_read joins
+ * SegmentId when the surface was tiled from this tree; tt_vmtk_write_groups
+ * for another).  tt_vmtk_read joins
  * the tracts again and converts RAS back. */
 tt_status tt_vmtk_write_space(tt_context *ctx, const tt_tree *tree, const char *path,
                               const char *space);
+/* The same with GroupIds from groups[segment of tree] (NULL: the segment
+ * index), e.g. tt_tree_group_ids of the tree the surface was tiled from. */
+tt_status tt_vmtk_write_groups(tt_context *ctx, const tt_tree *tree, const int32_t *groups,
+                               const char *path, const char *space);
+/* Which segment of `tiled` (the prepared tree a surface was tiled from: the
+ * surface's SegmentId) each segment of `fit` (the tree written as
+ * centerlines, e.g. the fit target) runs along: *groups [segment count of
+ * fit], tt_alloc'ed.  Rule: every cross-section of a fit segment but its
+ * joint copy votes for the tiled segment whose round cone is nearest to its
+ * centre (tt_ideal_distance's segment); the most votes win (ties: the lower
+ * index).  Sections whose centre is more than 0.25 radius outside the tiled
+ * tubes do not vote; a segment with no vote (a branch preparation removed:
+ * no faces on the surface) gets -1. */
+tt_status tt_tree_group_ids(tt_context *ctx, const tt_tree *fit, const tt_tree *tiled,
+                            int32_t **groups);
 
 /* 3D Slicer markups (.mrk.json, schema v1.0.3).  Write: one "Curve" per tree
  * segment (its cross-sections as control points, in `space` "LPS" or "RAS"),
