@@ -28,6 +28,27 @@ void tt_extract_options_default(tt_extract_options *o)
 
 static double hmin_of(const double s[3]) { return fmin(s[0], fmin(s[1], s[2])); }
 
+/* ITK's signed distance (mm) of mask on g, computed in units of the smallest
+ * spacing and scaled back: on an isotropic grid the squared distances are
+ * whole numbers, so voxels at equal lattice distance get equal distances
+ * whatever the spacing's last digits (in mm, 25 s^2 and 9 s^2 + 16 s^2 round
+ * apart unless s is a short binary fraction such as 1.5, and those ties
+ * decided spur pruning and branch order: a slice step changed by 2 ppm gave
+ * another tree, bench_twins). */
+static int distance_mm(const uint8_t *mask, const tt_grid_ *g, int threads, float *d, char *err,
+                       size_t errlen)
+{
+    const double h = hmin_of(g->spacing);
+    const double unit[3] = {g->spacing[0] / h, g->spacing[1] / h, g->spacing[2] / h};
+    int rc = tt_itk_signed_distance(mask, g->dim, unit, threads, d, err, errlen);
+    if (rc == 0) {
+        const size_t n = tt_grid_count_(g);
+        for (size_t i = 0; i < n; ++i)
+            d[i] = (float)((double)d[i] * h);
+    }
+    return rc;
+}
+
 /* Sub-box [lo, lo+dim) of a g-sized buffer. */
 static void crop(const tt_grid_ *g, const void *src, size_t elem, const size_t lo[3],
                  const size_t dim[3], void *dst)
@@ -189,7 +210,7 @@ static tt_status prune_widening(tt_context *ctx, const tt_grid_ *g, const float 
         }
         size_t end = count;
         while (k < count) {
-            size_t len = (size_t)ceil(2.0 * (double)dist[v[k]] / h);
+            size_t len = (size_t)tt_ceil_tol_(2.0 * (double)dist[v[k]] / h);
             if (len < 3)
                 len = 3;
             size_t e = k + len < count ? k + len : count, m = 0;
@@ -269,7 +290,7 @@ static tt_status centerlines(tt_context *ctx, const tt_grid_ *g0, const uint8_t 
     crop(g0, f0, sizeof *f, lo, dim, f);
     double t = tt_now_();
     char err[512];
-    int r_ = tt_itk_signed_distance(lumen, g.dim, g.spacing, o->threads, dist, err, sizeof err);
+    int r_ = distance_mm(lumen, &g, o->threads, dist, err, sizeof err);
     if (r_ != 0) {
         st = tt_error(ctx, r_ == TT_ADAPTER_NOMEM ? TT_ERR_NOMEM : TT_ERR_INTERNAL,
                       "ITK signed Maurer distance failed: %s", err);
@@ -351,6 +372,7 @@ static void grid_of(const tt_volume *v, tt_grid_ *g)
     memcpy(g->dim, v->dim, sizeof g->dim);
     memcpy(g->origin, v->origin, sizeof g->origin);
     memcpy(g->spacing, v->spacing, sizeof g->spacing);
+    tt_grid_snap_spacing_(g->spacing);
     memcpy(g->direction, v->direction, sizeof g->direction);
 }
 
@@ -424,7 +446,7 @@ static tt_status cut_wide(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen, do
         st = tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for the wide-blob cut");
         goto done;
     }
-    int r_ = tt_itk_signed_distance(lumen, g->dim, g->spacing, threads, d, err, sizeof err);
+    int r_ = distance_mm(lumen, g, threads, d, err, sizeof err);
     if (r_ != 0) {
         st = tt_error(ctx, r_ == TT_ADAPTER_NOMEM ? TT_ERR_NOMEM : TT_ERR_INTERNAL,
                       "ITK signed Maurer distance failed: %s", err);
@@ -437,7 +459,7 @@ static tt_status cut_wide(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen, do
     }
     if (!ncore)
         goto done;
-    r_ = tt_itk_signed_distance(keep, g->dim, g->spacing, threads, d, err, sizeof err);
+    r_ = distance_mm(keep, g, threads, d, err, sizeof err);
     if (r_ != 0) {
         st = tt_error(ctx, r_ == TT_ADAPTER_NOMEM ? TT_ERR_NOMEM : TT_ERR_INTERNAL,
                       "ITK signed Maurer distance failed: %s", err);
@@ -476,12 +498,12 @@ static tt_status close_lumen(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen,
         goto done;
     }
     double h = hmin_of(g->spacing);
-    int rc = tt_itk_signed_distance(lumen, g->dim, g->spacing, threads, d, err, sizeof err);
+    int rc = distance_mm(lumen, g, threads, d, err, sizeof err);
     if (rc != 0)
         goto itk;
     for (size_t i = 0; i < n; ++i)
         m[i] = lumen[i] || d[i] >= -(float)r; /* dilation */
-    rc = tt_itk_signed_distance(m, g->dim, g->spacing, threads, d, err, sizeof err);
+    rc = distance_mm(m, g, threads, d, err, sizeof err);
     if (rc != 0)
         goto itk;
     for (size_t i = 0; i < n; ++i) {

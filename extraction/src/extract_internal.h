@@ -20,6 +20,21 @@ typedef struct tt_grid_ {
     double origin[3], spacing[3], direction[9];
 } tt_grid_;
 
+/* Geometry equal within TT_GEOMETRY_TOL_ (relative) is equal: the working
+ * grid's spacings that agree to 10 ppm take their common mean (a DICOM series
+ * whose slice step is 1.500003 mm from rounded positions is the isotropic
+ * 1.5 mm grid of its NIfTI twin), and counts derived from a ratio of lengths
+ * (a window of soft_mm in steps of half a voxel, a box of half_mm in voxels)
+ * round as if the ratio were exact when it is within the same tolerance of
+ * a whole number, so a few ppm never flip them. */
+#define TT_GEOMETRY_TOL_ 1e-5
+static inline double tt_ceil_tol_(double x)
+{
+    double r = floor(x + 0.5);
+    return fabs(x - r) <= TT_GEOMETRY_TOL_ * fmax(1.0, fabs(x)) ? r : ceil(x);
+}
+void tt_grid_snap_spacing_(double spacing[3]);
+
 static inline size_t tt_grid_count_(const tt_grid_ *g) { return g->dim[0] * g->dim[1] * g->dim[2]; }
 static inline size_t tt_grid_index_(const tt_grid_ *g, size_t i, size_t j, size_t k)
 {

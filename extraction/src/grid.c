@@ -3,6 +3,26 @@
 
 #include <math.h>
 
+void tt_grid_snap_spacing_(double spacing[3])
+{
+    /* pairs within the tolerance of each other, transitively (a 3-axis
+     * cluster takes the mean of all three) */
+    int grp[3] = {0, 1, 2};
+    for (int a = 0; a < 3; ++a)
+        for (int b = a + 1; b < 3; ++b)
+            if (fabs(spacing[a] - spacing[b]) <=
+                TT_GEOMETRY_TOL_ * fmax(spacing[a], spacing[b]))
+                grp[b] = grp[a];
+    double mean[3] = {0, 0, 0};
+    int cnt[3] = {0, 0, 0};
+    for (int a = 0; a < 3; ++a) {
+        mean[grp[a]] += spacing[a];
+        cnt[grp[a]]++;
+    }
+    for (int a = 0; a < 3; ++a)
+        spacing[a] = mean[grp[a]] / cnt[grp[a]];
+}
+
 void tt_grid_to_lps_(const tt_grid_ *g, const double ijk[3], double lps[3])
 {
     for (int r = 0; r < 3; ++r) {

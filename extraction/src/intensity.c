@@ -168,7 +168,7 @@ tt_status tt_surroundings_(tt_context *ctx, const tt_grid_ *g, const float *f, s
 {
     size_t r[3], cnt = 1;
     for (int a = 0; a < 3; ++a) {
-        r[a] = (size_t)ceil(half_mm / g->spacing[a]);
+        r[a] = (size_t)tt_ceil_tol_(half_mm / g->spacing[a]);
         size_t w = 2 * r[a] + 1;
         cnt *= w < g->dim[a] ? w : g->dim[a];
     }

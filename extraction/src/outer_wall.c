@@ -76,7 +76,7 @@ static double ray_edge(const tt_outer_wall_ *w, const double c[3], const double 
                        double step, double cap, double exit_max)
 {
     enum { WMAX = 64, LMAX = 1024 };
-    int in_lumen = 1, nwin = (int)ceil(w->soft_mm / step), filled = 0, head = 0;
+    int in_lumen = 1, nwin = (int)tt_ceil_tol_(w->soft_mm / step), filled = 0, head = 0;
     if (nwin < 1)
         nwin = 1;
     if (nwin > WMAX)
@@ -84,7 +84,12 @@ static double ray_edge(const tt_outer_wall_ *w, const double c[3], const double 
     double win[WMAX], wsum = 0, lay[LMAX], t0 = 0; /* lay[i]: the layer at t0 + i step */
     int nl = 0, stop = -1;
     double outside = 0, lsum = 0, ln = 0, peak = -INFINITY;
-    for (double t = 0; t <= cap; t += step) {
+    /* samples i step for i = 0..cap/step, counted (not t += step, whose
+     * rounding decided whether the last one was taken as the spacing's last
+     * digits changed) */
+    const int nsamples = (int)floor(cap / step + TT_GEOMETRY_TOL_ * fmax(1.0, cap / step)) + 1;
+    for (int si = 0; si < nsamples; ++si) {
+        const double t = si * step;
         double v = sample3(w, c, du, t, step);
         if (isnan(v))
             return -1;
@@ -136,7 +141,8 @@ static double ray_edge(const tt_outer_wall_ *w, const double c[3], const double 
      * just inside (the brightest of the voxel before the stop) and the
      * outside; a lumen without a layer has its edge right at the lumen's */
     double inside = -INFINITY;
-    int back = (int)ceil(fmax(w->g->spacing[0], fmax(w->g->spacing[1], w->g->spacing[2])) / step);
+    int back = (int)tt_ceil_tol_(
+        fmax(w->g->spacing[0], fmax(w->g->spacing[1], w->g->spacing[2])) / step);
     for (int i = stop; i >= 0 && i >= stop - back; --i)
         inside = lay[i] > inside ? lay[i] : inside;
     double half = 0.5 * (inside + (outside < w->fat_hu ? fmax(outside, -200.0) : outside));

@@ -37,7 +37,11 @@ static double ray(const field_ *F, const double c[3], const double u[3], double 
     double x[3];
     if (!(at(F, c) > 0))
         return -1.0;
-    for (double t = step; t <= rmax; t += step) {
+    /* counted steps (t += step rounds differently as the spacing's last
+     * digits change: the last step was taken or not) */
+    const int nsteps = (int)floor(rmax / step + TT_GEOMETRY_TOL_ * fmax(1.0, rmax / step));
+    for (int si = 1; si <= nsteps; ++si) {
+        const double t = si * step;
         for (int a = 0; a < 3; ++a)
             x[a] = c[a] + t * u[a];
         if (!(at(F, x) > 0)) {

@@ -18,7 +18,7 @@ tt_status tt_smooth_(tt_context *ctx, const tt_grid_ *g, float *f, double sigma_
         double s = sigma_mm / g->spacing[a];
         if (s < 0.2 || g->dim[a] < 2)
             continue;
-        int r = (int)ceil(3.0 * s);
+        int r = (int)tt_ceil_tol_(3.0 * s);
         if (r > 31)
             r = 31;
         float w[63];
