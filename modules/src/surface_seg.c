@@ -5,6 +5,8 @@
 #define _POSIX_C_SOURCE 200809L
 #include "tubetree/modules.h"
 
+#include "tubetree/extraction.h"
+
 #include "gdcm_seg.h"
 #include "seg_identity.h"
 
@@ -294,11 +296,8 @@ done:
     return st;
 }
 
-tt_status tt_read_surface_segmentation(tt_context *ctx, const char *path, tt_mesh *out,
-                                       tt_seg_info *info)
+static tt_status read_here(tt_context *ctx, const char *path, tt_mesh *out, tt_seg_info *info)
 {
-    if (!path || !out)
-        return tt_error(ctx, TT_ERR_USAGE, "tt_read_surface_segmentation: no path or mesh");
     tt_gdcm_seg_read r;
     char err[512] = "";
     int rc = tt_gdcm_read_surface_seg(ctx, path, &r, err, sizeof err);
@@ -339,4 +338,74 @@ done:
     tt_free(ctx, r.points);
     tt_free(ctx, r.triangles);
     return st;
+}
+
+/* With isolation enabled (extraction.h) GDCM reads in a child, like the
+ * other third-party readers: its mesh (points, triangles) and info come back
+ * through isolate.c, and a crash, abort, hang or memory blow-up in GDCM is
+ * TT_ERR_PARSE naming the file. */
+typedef struct seg_job {
+    const char *path;
+    tt_mesh *out;
+    tt_seg_info *info;
+} seg_job;
+
+typedef struct seg_head {
+    uint64_t points, faces;
+    tt_seg_info info;
+} seg_head;
+
+static tt_status seg_child(tt_context *ctx, void *arg, int fd)
+{
+    seg_job *j = arg;
+    tt_mesh m;
+    tt_mesh_init(&m);
+    seg_head h;
+    memset(&h, 0, sizeof h);
+    tt_status st = read_here(ctx, j->path, &m, &h.info);
+    if (st)
+        return st;
+    h.points = m.point_count;
+    h.faces = m.face_count;
+    if (!(st = tt_fd_write_(ctx, fd, &h, sizeof h)) &&
+        !(st = tt_fd_write_(ctx, fd, m.points, 3 * m.point_count * sizeof(double))))
+        st = tt_fd_write_(ctx, fd, m.faces, 3 * m.face_count * sizeof(uint32_t));
+    tt_mesh_free(&m); /* the child exits, but leak checkers (valgrind) follow it */
+    return st;
+}
+
+static tt_status seg_load(tt_context *ctx, void *arg, int fd)
+{
+    seg_job *j = arg;
+    seg_head h;
+    tt_status st = tt_fd_read_(ctx, fd, &h, sizeof h);
+    if (st)
+        return st;
+    tt_mesh_free(j->out);
+    st = tt_mesh_reserve(ctx, j->out, (size_t)h.points, (size_t)h.faces, 3, 0, 0);
+    if (!st)
+        st = tt_fd_read_(ctx, fd, j->out->points, 3 * (size_t)h.points * sizeof(double));
+    if (!st)
+        st = tt_fd_read_(ctx, fd, j->out->faces, 3 * (size_t)h.faces * sizeof(uint32_t));
+    if (st) {
+        tt_mesh_free(j->out);
+        return st;
+    }
+    j->out->point_count = (size_t)h.points;
+    j->out->face_count = (size_t)h.faces;
+    if (j->info)
+        *j->info = h.info;
+    return TT_OK;
+}
+
+tt_status tt_read_surface_segmentation(tt_context *ctx, const char *path, tt_mesh *out,
+                                       tt_seg_info *info)
+{
+    if (!path || !out)
+        return tt_error(ctx, TT_ERR_USAGE, "tt_read_surface_segmentation: no path or mesh");
+    if (!tt_isolated_enabled_())
+        return read_here(ctx, path, out, info);
+    seg_job j = {path, out, info};
+    return tt_isolated_(ctx, path, "DICOM (GDCM)", "DICOM Surface Segmentation", seg_child,
+                        seg_load, &j);
 }

@@ -1,6 +1,8 @@
 /* DICOM Surface Segmentation: validity (dciodvfy), read-back of points,
  * triangles and UIDs, reproducible UIDs, no half-written files. */
+#define _POSIX_C_SOURCE 200809L
 #include "tt_test.h"
+#include "tubetree/extraction.h"
 #include "tt_tube_fixture.h"
 #include "tubetree/modules.h"
 
@@ -213,6 +215,53 @@ TEST(surface_seg_errors_leave_no_file)
     CHECK(tt_read_surface_segmentation(ctx, path, &back, NULL) == TT_ERR_PARSE);
     CHECK(strstr(tt_context_message(ctx), "bad.dcm") != NULL);
     tt_mesh_free(&back);
+    tt_mesh_free(&tube);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+/* With isolation on (as the command line reads), GDCM reads the Surface
+ * Segmentation in a child like the other third-party readers: the mesh and
+ * its identity come back unchanged, and a reader that crashes there
+ * (TUBETREE_TEST_READER_FAULT, honoured in the child only) is TT_ERR_PARSE
+ * naming the file, the caller's mesh untouched. */
+TEST(surface_seg_read_in_the_isolated_child)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_mesh tube, here, there;
+    CHECK(ctx && make_tube(ctx, &tube, 12, 5, 0.0) == 0);
+    tt_mesh_init(&here);
+    tt_mesh_init(&there);
+    const char *path = tt_test_tmp("iso-seg.dcm");
+    CHECK_OK(ctx, tt_write_surface_segmentation(ctx, &tube, NULL, NULL, path));
+    tt_seg_info a, b;
+    CHECK_OK(ctx, tt_read_surface_segmentation(ctx, path, &here, &a));
+    tt_isolation saved, iso = {1, 60.0, 0};
+    tt_isolation_get(&saved);
+    tt_isolation_set(&iso);
+    CHECK(tt_isolated_enabled_());
+    tt_status st = tt_read_surface_segmentation(ctx, path, &there, &b);
+    setenv("TUBETREE_TEST_READER_FAULT", "abort", 1);
+    tt_mesh untouched;
+    tt_mesh_init(&untouched);
+    tt_status faulted = tt_read_surface_segmentation(ctx, path, &untouched, NULL);
+    char msg[1024];
+    snprintf(msg, sizeof msg, "%s", tt_context_message(ctx));
+    unsetenv("TUBETREE_TEST_READER_FAULT");
+    tt_isolation_set(&saved);
+    CHECK_OK(ctx, st);
+    CHECK_EQ(there.point_count, here.point_count);
+    CHECK_EQ(there.face_count, here.face_count);
+    CHECK(memcmp(there.points, here.points, 3 * here.point_count * sizeof(double)) == 0);
+    CHECK(memcmp(there.faces, here.faces, 3 * here.face_count * sizeof(uint32_t)) == 0);
+    CHECK(memcmp(&a, &b, sizeof a) == 0);
+    CHECK_MSG(faulted == TT_ERR_PARSE, "status %d: %s", (int)faulted, msg);
+    CHECK_MSG(strstr(msg, "iso-seg.dcm: the DICOM (GDCM) reader crashed on this file") != NULL,
+              "%s", msg);
+    CHECK_EQ(untouched.point_count, 0);
+    tt_mesh_free(&untouched);
+    tt_mesh_free(&here);
+    tt_mesh_free(&there);
     tt_mesh_free(&tube);
     tt_context_destroy(ctx);
     return 0;
