@@ -749,165 +749,210 @@ static tt_status read_stack(tt_context *ctx, const char *label, const char *cons
     return st;
 }
 
-tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *paths, size_t n,
-                         const char *only_file, const tt_read_options *opt, tt_volume *out)
-{
-    tt_status st = TT_OK;
-    tt_itk_dicom_header *hdr = NULL;
-    size_t *file_group = NULL;
-    group *groups = NULL;
-    size_t *table = NULL;
-    slice *sl = NULL;
-    float *stack = NULL;
-    tt_volume vol;
-    tt_volume_init(&vol);
-    tt_volume_meta *meta = NULL;
-    unsigned char *named = NULL; /* corrupt files already named in a warning */
-    size_t ng = 0;
+/* The working state of one series read (tt_dicom_read_ and its steps). */
+typedef struct series_read {
+    const char *label;
+    const char *const *paths;
+    size_t n;
+    const char *only_file;
+    const tt_read_options *opt;
+    tt_itk_dicom_header *hdr;  /* per file                                   */
+    size_t *file_group;        /* per file: its group                        */
+    group *groups;
+    size_t *table, table_size; /* the grouping's hash table                  */
+    unsigned char *named;      /* corrupt files already named in a warning   */
+    size_t ng, chosen;         /* groups; the chosen one                     */
+    slice *sl;                 /* the chosen series' slices, in order        */
+    size_t ns;
+    const tt_itk_dicom_header *h0; /* its first slice                        */
+    float *stack, vmin;        /* the pixels in slice order; their minimum   */
+    size_t dropped, first_drop; /* duplicate slices dropped                   */
+} series_read;
 
-    if (n == 0)
-        return tt_error(ctx, TT_ERR_NOT_FOUND, "%s: no files", label);
-    hdr = tt_calloc(ctx, n, sizeof *hdr);
-    file_group = tt_calloc(ctx, n, sizeof *file_group);
-    groups = tt_calloc(ctx, n, sizeof *groups);
-    size_t table_size = 16;
-    while (table_size < 2 * n)
-        table_size *= 2;
-    table = tt_calloc(ctx, table_size, sizeof *table);
-    if (!hdr || !file_group || !groups || !table) {
-        st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", label);
-        goto done;
-    }
-    named = tt_calloc(ctx, n, 1);
-    if (!named) {
-        st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", label);
-        goto done;
-    }
-    st = scan_sound_files(ctx, label, paths, n, only_file, hdr, named);
+static tt_status alloc_tables(tt_context *ctx, series_read *r)
+{
+    r->hdr = tt_calloc(ctx, r->n, sizeof *r->hdr);
+    r->file_group = tt_calloc(ctx, r->n, sizeof *r->file_group);
+    r->groups = tt_calloc(ctx, r->n, sizeof *r->groups);
+    r->table_size = 16;
+    while (r->table_size < 2 * r->n)
+        r->table_size *= 2;
+    r->table = tt_calloc(ctx, r->table_size, sizeof *r->table);
+    r->named = tt_calloc(ctx, r->n, 1);
+    if (!r->hdr || !r->file_group || !r->groups || !r->table || !r->named)
+        return tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", r->label);
+    return TT_OK;
+}
+
+/* Scan the files, group the images by series, choose one (a CT series
+ * unless any modality is allowed). */
+static tt_status scan_and_choose(tt_context *ctx, series_read *r)
+{
+    const char *label = r->label, *const *paths = r->paths;
+    tt_status st = scan_sound_files(ctx, label, paths, r->n, r->only_file, r->hdr, r->named);
     if (st)
-        goto done;
-    /* group the image files */
+        return st;
     file_tally t;
-    group_files(hdr, n, named, groups, table, table_size, file_group, &ng, &t);
-    size_t unparsed = t.unparsed, nonimage = t.nonimage, first_unparsed = t.first_unparsed,
-           unnamed = t.unnamed, first_unnamed = t.first_unnamed;
+    group_files(r->hdr, r->n, r->named, r->groups, r->table, r->table_size, r->file_group, &r->ng,
+                &t);
     char reason[REASON_MAX];
-    if (unnamed && !only_file)
+    if (t.unnamed && !r->only_file)
         tt_warn(ctx, "%s: skipped %zu file%s that are not readable DICOM (e.g. %s: %s)", label,
-                unnamed, unnamed > 1 ? "s" : "", base_name(paths[first_unnamed]),
-                unparsed_reason(paths[first_unnamed], reason));
-    size_t chosen = 0;
-    st = choose_group(ctx, label, paths, hdr, groups, ng, file_group, n, only_file, opt, &chosen);
-    if (st == TT_ERR_NOT_FOUND && ng == 0) {
-        if (unparsed)
-            st = tt_error(ctx, TT_ERR_PARSE, "%s: no DICOM images: %zu file%s unreadable (e.g. %s: %s)",
-                          label, unparsed, unparsed > 1 ? "s" : "",
-                          base_name(paths[first_unparsed]), unparsed_reason(paths[first_unparsed], reason));
-        else
-            st = tt_error(ctx, TT_ERR_NOT_FOUND, "%s: no DICOM images (%zu DICOM files without "
-                                                 "pixels)", label, nonimage);
+                t.unnamed, t.unnamed > 1 ? "s" : "", base_name(paths[t.first_unnamed]),
+                unparsed_reason(paths[t.first_unnamed], reason));
+    st = choose_group(ctx, label, paths, r->hdr, r->groups, r->ng, r->file_group, r->n,
+                      r->only_file, r->opt, &r->chosen);
+    if (st == TT_ERR_NOT_FOUND && r->ng == 0) {
+        if (t.unparsed)
+            return tt_error(ctx, TT_ERR_PARSE,
+                            "%s: no DICOM images: %zu file%s unreadable (e.g. %s: %s)", label,
+                            t.unparsed, t.unparsed > 1 ? "s" : "",
+                            base_name(paths[t.first_unparsed]),
+                            unparsed_reason(paths[t.first_unparsed], reason));
+        return tt_error(ctx, TT_ERR_NOT_FOUND,
+                        "%s: no DICOM images (%zu DICOM files without pixels)", label,
+                        t.nonimage);
     }
     if (st)
-        goto done;
-    const tt_itk_dicom_header *h0 = &hdr[groups[chosen].first];
-    if (!opt->any_modality && !same_text_ci(h0->modality, "CT")) {
-        st = tt_error(ctx, TT_ERR_UNSUPPORTED,
-                      "%s: series %s has modality '%s', not CT; pass modality 'any' "
-                      "(--modality any) to read it anyway",
-                      label, series_label(h0), h0->modality);
-        goto done;
-    }
-    /* the slices of the chosen series, localizers dropped */
-    sl = tt_calloc(ctx, groups[chosen].count, sizeof *sl);
-    if (!sl) {
-        st = tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", label);
-        goto done;
-    }
-    size_t ns = 0, localizers = 0;
-    for (size_t i = 0; i < n; ++i) {
-        if (!is_image(&hdr[i]) || file_group[i] != chosen)
+        return st;
+    const tt_itk_dicom_header *h0 = &r->hdr[r->groups[r->chosen].first];
+    if (!r->opt->any_modality && !same_text_ci(h0->modality, "CT"))
+        return tt_error(ctx, TT_ERR_UNSUPPORTED,
+                        "%s: series %s has modality '%s', not CT; pass modality 'any' "
+                        "(--modality any) to read it anyway",
+                        label, series_label(h0), h0->modality);
+    r->h0 = h0;
+    return TT_OK;
+}
+
+/* The chosen series' slices, localizers dropped; one geometry and one pixel
+ * format for all; at least two unless a single slice is allowed. */
+static tt_status series_slices(tt_context *ctx, series_read *r)
+{
+    const group *g = &r->groups[r->chosen];
+    r->sl = tt_calloc(ctx, g->count, sizeof *r->sl);
+    if (!r->sl)
+        return tt_error(ctx, TT_ERR_NOMEM, "%s: out of memory", r->label);
+    size_t localizers = 0;
+    r->ns = 0;
+    for (size_t i = 0; i < r->n; ++i) {
+        if (!is_image(&r->hdr[i]) || r->file_group[i] != r->chosen)
             continue;
-        if (strstr(hdr[i].image_type, "LOCALIZER") && groups[chosen].count > 1) {
+        if (strstr(r->hdr[i].image_type, "LOCALIZER") && g->count > 1) {
             ++localizers;
             continue;
         }
-        sl[ns++].file = i;
+        r->sl[r->ns++].file = i;
     }
-    if (ns == 0) {
-        st = tt_error(ctx, TT_ERR_NOT_FOUND, "%s: series %s holds only localizer images", label,
-                      series_label(h0));
-        goto done;
-    }
+    if (r->ns == 0)
+        return tt_error(ctx, TT_ERR_NOT_FOUND, "%s: series %s holds only localizer images",
+                        r->label, series_label(r->h0));
     if (localizers)
-        tt_warn(ctx, "%s: dropped %zu localizer image%s from series %s", label, localizers,
-                localizers > 1 ? "s" : "", series_label(h0));
-    h0 = &hdr[sl[0].file];
-    /* one geometry and one pixel format for all slices */
-    if ((st = check_slices(ctx, paths, hdr, sl, ns)) != TT_OK)
-        goto done;
-    if (ns == 1 && !opt->allow_single_slice) {
-        st = tt_error(ctx, TT_ERR_INVALID,
-                      "%s: series %s has a single slice (%s); a volume needs at least 2 slices",
-                      label, series_label(h0), base_name(paths[sl[0].file]));
-        goto done;
-    }
-    /* slice axes */
-    double row[3] = {1, 0, 0}, col[3] = {0, 1, 0}, nrm[3] = {0, 0, 1}, sx = 1.0, sy = 1.0;
-    if ((st = slice_axes(ctx, paths, hdr, sl, ns, row, col, nrm, &sx, &sy)) != TT_OK)
-        goto done;
+        tt_warn(ctx, "%s: dropped %zu localizer image%s from series %s", r->label, localizers,
+                localizers > 1 ? "s" : "", series_label(r->h0));
+    r->h0 = &r->hdr[r->sl[0].file];
+    tt_status st = check_slices(ctx, r->paths, r->hdr, r->sl, r->ns);
+    if (st)
+        return st;
+    if (r->ns == 1 && !r->opt->allow_single_slice)
+        return tt_error(ctx, TT_ERR_INVALID,
+                        "%s: series %s has a single slice (%s); a volume needs at least 2 slices",
+                        r->label, series_label(r->h0), base_name(r->paths[r->sl[0].file]));
+    return TT_OK;
+}
 
-    /* read the pixels in slice order (HU: per-slice rescale) */
-    size_t plane = (size_t)h0->cols * h0->rows;
-    float vmin = INFINITY;
-    if ((st = read_stack(ctx, label, paths, hdr, sl, ns, plane, &stack, &vmin)) != TT_OK)
-        goto done;
-    /* duplicate positions: identical copies are dropped, different ones refused */
+/* The pixels in slice order, identical copies at one position dropped
+ * (different ones refused); still at least two positions. */
+static tt_status pixels_of_slices(tt_context *ctx, series_read *r, double sx, double sy)
+{
+    size_t plane = (size_t)r->h0->cols * r->h0->rows;
+    tt_status st = read_stack(ctx, r->label, r->paths, r->hdr, r->sl, r->ns, plane, &r->stack,
+                              &r->vmin);
+    if (st)
+        return st;
     double tol_dup = 0.05 * (sx < sy ? sx : sy);
-    size_t dropped = 0, first_drop = 0;
-    st = drop_duplicates(ctx, label, paths, sl, &ns, stack, plane, tol_dup, &dropped, &first_drop);
+    st = drop_duplicates(ctx, r->label, r->paths, r->sl, &r->ns, r->stack, plane, tol_dup,
+                         &r->dropped, &r->first_drop);
     if (st)
-        goto done;
-    if (dropped)
+        return st;
+    if (r->dropped)
         tt_warn(ctx, "%s: dropped %zu duplicate slice%s (identical pixels at the same position, "
-                     "e.g. %s)", label, dropped, dropped > 1 ? "s" : "",
-                base_name(paths[first_drop]));
-    if (ns == 1 && !opt->allow_single_slice) {
-        st = tt_error(ctx, TT_ERR_INVALID, "%s: series %s has a single distinct slice position; a "
-                                           "volume needs at least 2", label, series_label(h0));
-        goto done;
-    }
-    if ((st = fill_meta(ctx, label, h0, hdr, sl, ns, &meta)) != TT_OK)
-        goto done;
-    if (ng > 1 && !only_file) {
-        char note[512];
-        snprintf(note, sizeof note, "%s holds %zu series; took %s (%s, %zu slices, the %s)", label,
-                 ng, series_label(h0), h0->modality, ns,
-                 opt->series_uid && opt->series_uid[0] ? "one asked for"
-                                                       : "CT series with the most slices");
-        tt_warn(ctx, "%s", note);
-        tt_volume_meta_note(meta, "%s", note);
-    }
-    if (dropped)
-        tt_volume_meta_note(meta, "dropped %zu duplicate slices", dropped);
+                     "e.g. %s)", r->label, r->dropped, r->dropped > 1 ? "s" : "",
+                base_name(r->paths[r->first_drop]));
+    if (r->ns == 1 && !r->opt->allow_single_slice)
+        return tt_error(ctx, TT_ERR_INVALID,
+                        "%s: series %s has a single distinct slice position; a volume needs at "
+                        "least 2", r->label, series_label(r->h0));
+    return TT_OK;
+}
 
-    st = place_on_grid(ctx, label, paths, hdr, sl, ns, h0, row, col, nrm, sx, sy, &stack, vmin,
-                       opt, meta, &vol);
+/* The series' identity, with notes on the series chosen and the slices
+ * dropped. */
+static tt_status describe(tt_context *ctx, const series_read *r, tt_volume_meta **meta)
+{
+    tt_status st = fill_meta(ctx, r->label, r->h0, r->hdr, r->sl, r->ns, meta);
     if (st)
-        goto done;
-    vol.meta = meta;
-    meta = NULL;
-    tt_volume_free(out);
-    *out = vol;
+        return st;
+    if (r->ng > 1 && !r->only_file) {
+        char note[512];
+        snprintf(note, sizeof note, "%s holds %zu series; took %s (%s, %zu slices, the %s)",
+                 r->label, r->ng, series_label(r->h0), r->h0->modality, r->ns,
+                 r->opt->series_uid && r->opt->series_uid[0] ? "one asked for"
+                                                             : "CT series with the most slices");
+        tt_warn(ctx, "%s", note);
+        tt_volume_meta_note(*meta, "%s", note);
+    }
+    if (r->dropped)
+        tt_volume_meta_note(*meta, "dropped %zu duplicate slices", r->dropped);
+    return TT_OK;
+}
+
+tt_status tt_dicom_read_(tt_context *ctx, const char *label, const char *const *paths, size_t n,
+                         const char *only_file, const tt_read_options *opt, tt_volume *out)
+{
+    if (n == 0)
+        return tt_error(ctx, TT_ERR_NOT_FOUND, "%s: no files", label);
+    series_read r;
+    memset(&r, 0, sizeof r);
+    r.label = label;
+    r.paths = paths;
+    r.n = n;
+    r.only_file = only_file;
+    r.opt = opt;
+    r.vmin = INFINITY;
+    tt_volume vol;
     tt_volume_init(&vol);
-done:
+    tt_volume_meta *meta = NULL;
+    double row[3] = {1, 0, 0}, col[3] = {0, 1, 0}, nrm[3] = {0, 0, 1}, sx = 1.0, sy = 1.0;
+    tt_status st = alloc_tables(ctx, &r);
+    if (!st)
+        st = scan_and_choose(ctx, &r);
+    if (!st)
+        st = series_slices(ctx, &r);
+    if (!st)
+        st = slice_axes(ctx, paths, r.hdr, r.sl, r.ns, row, col, nrm, &sx, &sy);
+    if (!st)
+        st = pixels_of_slices(ctx, &r, sx, sy);
+    if (!st)
+        st = describe(ctx, &r, &meta);
+    if (!st)
+        st = place_on_grid(ctx, label, paths, r.hdr, r.sl, r.ns, r.h0, row, col, nrm, sx, sy,
+                           &r.stack, r.vmin, opt, meta, &vol);
+    if (!st) {
+        vol.meta = meta;
+        meta = NULL;
+        tt_volume_free(out);
+        *out = vol;
+        tt_volume_init(&vol);
+    }
     tt_volume_free(&vol);
     tt_volume_meta_free(meta);
-    tt_free(ctx, stack);
-    tt_free(ctx, sl);
-    tt_free(ctx, groups);
-    tt_free(ctx, table);
-    tt_free(ctx, file_group);
-    tt_free(ctx, hdr);
-    tt_free(ctx, named);
+    tt_free(ctx, r.stack);
+    tt_free(ctx, r.sl);
+    tt_free(ctx, r.groups);
+    tt_free(ctx, r.table);
+    tt_free(ctx, r.file_group);
+    tt_free(ctx, r.hdr);
+    tt_free(ctx, r.named);
     return st;
 }
