@@ -229,7 +229,9 @@ static void print_intensity(const cli *c, const tt_job *job)
         return;
     int ct = !strcmp(mod, "ct");
     fprintf(stderr, "tubetree %s: %s, from %s; lumen %.4g..%.4g%s, vessel %.4g, surroundings %.4g\n",
-            c->command, ct ? "CT (values in HU)" : "MR or other units (band learnt from the data)",
+            c->command, ct ? "CT (values in HU)"
+                        : !strcmp(mod, "unknown") ? "unknown units (band learnt from the data)"
+                                                  : "MR (band learnt from the data)",
             why, lo, hi, ct ? " HU" : "", vessel, around);
 }
 

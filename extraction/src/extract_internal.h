@@ -173,7 +173,7 @@ float tt_otsu_(const float *f, size_t n, float lo, float hi);
 
 /* intensity.c: what the volume is and the statistics the band is learnt from. */
 typedef struct tt_intensity_ {
-    int modality;          /* TT_MODALITY_CT or TT_MODALITY_MR (other units)     */
+    int modality;          /* TT_MODALITY_CT, _MR or _UNKNOWN (not HU)           */
     char why[160];         /* the evidence, for the message and the report        */
     float p001, p01, p50, p99, p999; /* quantiles of the (sampled) volume         */
     double air_share, fat_share, water_share, negative_share;

@@ -121,10 +121,12 @@ tt_status tt_intensity_classify_(tt_context *ctx, const float *f, size_t n,
                  "its values: %.1f %% air (-1200..-800), %.1f %% fat, %.0f %% water/soft tissue",
                  100 * m->air_share, 100 * m->fat_share, 100 * m->water_share);
     } else if (m->negative_share < 0.001 && m->p999 > m->p50) {
-        m->modality = TT_MODALITY_MR;
+        /* not HU, but nothing says MR either (a NIfTI, NRRD or MHA has no
+         * modality): unknown units, read with the data-driven band */
+        m->modality = TT_MODALITY_UNKNOWN;
         snprintf(m->why, sizeof m->why,
-                 "its values %.0f..%.0f (0.1-99.9 %%): nothing negative, no air at -1000",
-                 m->p001, m->p999);
+                 "no modality, and its values %.4g..%.4g (0.1-99.9 %%) are not HU: nothing "
+                 "negative, no air at -1000", m->p001, m->p999);
     } else {
         /* neither: CT-like units without air or fat (a tight crop, a
          * phantom); HU rules are the cautious reading */

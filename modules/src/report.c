@@ -59,6 +59,7 @@ static const char *warning_code(const char *text)
         {"no instances", "seg_no_referenced_instances"},
         {"duplicate points removed", "duplicate_points_removed"},
         {"prepare:", "prepare_repair"},
+        {"unknown units", "units_unknown"},
     };
     for (size_t i = 0; i < sizeof kinds / sizeof kinds[0]; i++)
         if (strstr(text, kinds[i].words))

@@ -116,7 +116,10 @@ static tt_status extract_seeds(tt_context *ctx, const tt_volume *vol, tt_extract
     return st;
 }
 
-static const char *modality_name(int m) { return m == TT_MODALITY_MR ? "mr" : "ct"; }
+static const char *modality_name(int m)
+{
+    return m == TT_MODALITY_MR ? "mr" : m == TT_MODALITY_UNKNOWN ? "unknown" : "ct";
+}
 
 static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
 {
@@ -191,6 +194,10 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
     if (kind != TT_INPUT_LABELMAP && kind != TT_INPUT_LEVELSET) { /* intensities read */
         tt_job_fact_text(job, "modality", modality_name(stats.modality));
         tt_job_fact_text(job, "modality_evidence", stats.modality_why);
+        if (stats.modality == TT_MODALITY_UNKNOWN)
+            tt_warn(ctx, "extract: unknown units: %s; nothing says MR, so the lumen band is learnt "
+                    "from the data as for MR (--modality ct|mr says what the study is)",
+                    stats.modality_why);
     }
     tt_job_fact(job, "vessel_value", stats.vessel_value);
     tt_job_fact(job, "surroundings_value", stats.tissue_value);

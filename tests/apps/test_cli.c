@@ -301,3 +301,35 @@ TEST(cli_phantom_extract_run_and_slicer)
     CHECK_EQ(tt_test_tubetree(args), 0);
     return 0;
 }
+
+/* A volume whose values are not HU and that has no modality (an MHA) is
+ * "unknown units", said on stderr and in report.json's warnings; --modality
+ * mr says what it is and the warning goes. */
+TEST(cli_unknown_units_said)
+{
+    const char *src = tt_test_shared("carotid-mra/carotid.mha");
+    if (!src)
+        SKIP("../shared/data/carotid-mra is absent");
+    char args[8192];
+    for (int forced = 0; forced <= 1; ++forced) {
+        const char *dir = tt_test_tmp(forced ? "u1" : "u0");
+        snprintf(args, sizeof args, "run %s -o %s --level 1%s", src, dir,
+                 forced ? " --modality mr" : "");
+        CHECK_EQ(tt_test_tubetree(args), 0);
+        CHECK_EQ(tt_test_stderr_has("unknown units"), !forced);
+        char path[4096];
+        snprintf(path, sizeof path, "%s/report.json", dir);
+        cJSON *r = read_json(path);
+        CHECK(r);
+        cJSON *mod = cJSON_GetObjectItem(cJSON_GetObjectItem(cJSON_GetObjectItem(r, "facts"),
+                                                              "extract"), "modality");
+        CHECK(cJSON_IsString(mod) && !strcmp(mod->valuestring, forced ? "mr" : "unknown"));
+        int coded = 0;
+        cJSON *w;
+        cJSON_ArrayForEach(w, cJSON_GetObjectItem(r, "warning_details"))
+            coded += !strcmp(cJSON_GetObjectItem(w, "code")->valuestring, "units_unknown");
+        CHECK_EQ(coded, !forced);
+        cJSON_Delete(r);
+    }
+    return 0;
+}

@@ -26,8 +26,10 @@ static tt_status phantom(tt_context *ctx, const tt_phantom_options *o, tt_tree *
 }
 
 /* An MR angiogram (arbitrary units, no air, a bias field, bright fat) is
- * found, from its root and automatically, with the CT phantom's accuracy;
- * without the DICOM modality its values say MR. */
+ * found, from its root and automatically, with the CT phantom's accuracy.
+ * With its DICOM modality it is MR; without one (a NIfTI) its values only
+ * say it is not HU: unknown units, the same data-driven band; --modality mr
+ * overrides. */
 TEST(extract_mr_phantom_found)
 {
     tt_context *ctx = tt_context_create(NULL);
@@ -46,12 +48,17 @@ TEST(extract_mr_phantom_found)
     }
     CHECK_EQ(neg, (size_t)0);
     CHECK(!strcmp(vol.meta->modality, "MR"));
-    tt_volume_meta_free(vol.meta); /* a NIfTI: only the values tell */
-    vol.meta = NULL;
-    for (int seeded = 1; seeded >= 0; --seeded) {
+    tt_volume_meta *meta = vol.meta;
+    /* 2: the DICOM modality MR, root seed; 1: no modality (a NIfTI), root
+     * seed; 0: no modality, automatic, --modality mr */
+    for (int run = 2; run >= 0; --run) {
+        int seeded = run > 0;
+        vol.meta = run == 2 ? meta : NULL;
         tt_extract_options eo;
         tt_extract_options_default(&eo);
         eo.has_seed = seeded;
+        if (run == 0)
+            eo.modality = TT_MODALITY_MR;
         memcpy(eo.seed, tt_tree_sections(truth)[0].c, sizeof eo.seed);
         tt_tree *got = NULL;
         tt_extract_stats st;
@@ -66,12 +73,15 @@ TEST(extract_mr_phantom_found)
                 seeded ? "root seed" : "automatic", lo, hi, st.modality_why, st.low_hu,
                 st.high_hu, st.vessel_value, st.tissue_value, r.ov, r.radius_error_median,
                 r.ref_branches_found, r.ref_branches);
-        CHECK_EQ(st.modality, TT_MODALITY_MR);
+        CHECK_EQ(st.modality, run == 1 ? TT_MODALITY_UNKNOWN : TT_MODALITY_MR);
+        if (run == 1)
+            CHECK(strstr(st.modality_why, "not HU") != NULL);
         CHECK_MSG(r.ov >= 0.95, "OV %.3f < 0.95", r.ov);
         CHECK_MSG(r.ref_branches_found == r.ref_branches, "found %zu of %zu branches",
                   r.ref_branches_found, r.ref_branches);
         tt_tree_destroy(got);
     }
+    vol.meta = meta;
     tt_tree_destroy(truth);
     tt_volume_free(&vol);
     tt_context_destroy(ctx);
@@ -183,8 +193,9 @@ TEST(extract_noncontrast_ct_refused)
     return 0;
 }
 
-/* The shared phase-contrast MRA (no modality, values 0-580): read as MR. */
-TEST(extract_carotid_mra_is_mr)
+/* The shared phase-contrast MRA (an MHA: no modality, values 0-580): not
+ * HU, nothing says MR: unknown units, the data-driven band. */
+TEST(extract_carotid_mra_unknown_units)
 {
     const char *src = tt_test_shared("carotid-mra/carotid.mha");
     if (!src)
@@ -199,7 +210,7 @@ TEST(extract_carotid_mra_is_mr)
     fprintf(stderr, "carotid: %s; band %.0f..%g, vessel %.0f, surroundings %.0f, %zu segments, "
             "lumen %zu voxels\n", st.modality_why, st.low_hu, st.high_hu, st.vessel_value,
             st.tissue_value, st.branches, st.lumen_voxels);
-    CHECK_EQ(st.modality, TT_MODALITY_MR);
+    CHECK_EQ(st.modality, TT_MODALITY_UNKNOWN);
     CHECK_MSG(st.branches >= 3, "%zu segments: not a bifurcation", st.branches);
     CHECK_MSG((double)st.lumen_voxels < 0.1 * (double)tt_volume_voxel_count(&vol),
               "the lumen is %zu of %zu voxels: leaked", st.lumen_voxels,

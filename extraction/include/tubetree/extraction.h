@@ -236,9 +236,12 @@ int tt_phantom_bone_box(const tt_phantom_options *opt, double center[3], double 
 /* ------------------------------------------------------------------------ */
 /* What the voxel values are: HU (CT) or arbitrary units (MR and other). */
 typedef enum tt_modality {
-    TT_MODALITY_AUTO = 0, /* from the DICOM modality, else from the values */
+    TT_MODALITY_AUTO = 0,   /* from the DICOM modality, else from the values */
     TT_MODALITY_CT = 1,
-    TT_MODALITY_MR = 2
+    TT_MODALITY_MR = 2,
+    TT_MODALITY_UNKNOWN = 3 /* decided only: no modality says MR and the values
+                               are not HU (no air, nothing negative); the band
+                               is learnt from the data as for MR */
 } tt_modality;
 /* Default floor of a CT vessel's enhancement (median HU of its lumen). */
 #define TT_ENHANCEMENT_FLOOR_HU 150.0
@@ -318,7 +321,7 @@ typedef struct tt_extract_stats {
                                  parent's tubes, given the branch's own radius */
     double seed_used[3];      /* LPS mm                                        */
     double low_hu, high_hu;   /* the lumen window used (volume units)          */
-    int modality;             /* TT_MODALITY_CT or _MR: as decided             */
+    int modality;             /* TT_MODALITY_CT, _MR or _UNKNOWN: as decided   */
     char modality_why[160];   /* the evidence ("the DICOM modality CT", ...)   */
     double vessel_value;      /* median of the lumen (HU for CT): enhancement  */
     double vessel_spread;     /* interquartile range of the lumen's values     */
