@@ -312,7 +312,8 @@ static tt_status centerlines(tt_context *ctx, const tt_grid_ *g0, const uint8_t 
         tt_clean_stats_ cs;
         st = tt_tree_create(ctx, &raw);
         if (st == TT_OK)
-            st = tt_branches_to_tree_(ctx, &g, &br, dist, f, level, outer, raw);
+            st = tt_branches_to_tree_(ctx, &g, &br, dist, f, level, o->modality == TT_MODALITY_MR
+                                      || o->modality == TT_MODALITY_UNKNOWN, outer, raw);
         if (st == TT_OK)
             st = tt_tree_clean_(ctx, raw, hmin_of(g.spacing), tree, &cs);
         if (st == TT_OK) {
@@ -579,6 +580,7 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
     if (st != TT_OK)
         goto done;
     stats.modality = im.modality;
+    o.modality = im.modality; /* as decided: radii.c's half maximum for MR and unknown units */
     memcpy(stats.modality_why, im.why, sizeof stats.modality_why);
     tt_band_ band;
     size_t core = 0;

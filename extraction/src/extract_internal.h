@@ -124,9 +124,11 @@ tt_status tt_outer_wall_branch_(tt_context *ctx, tt_outer_wall_ *w, const tt_gri
 
 /* radii.c: sub-voxel centres and radii along the branches on the field f
  * whose boundary is f = level (f > level inside), appended to `tree` (LPS).
+ * half_max: each section's boundary is its own half maximum (between its
+ * peak and its local background; MR and unknown units), else `level`.
  * outer (may be NULL): the outer wall where there is one (outer_wall.c). */
 tt_status tt_branches_to_tree_(tt_context *ctx, const tt_grid_ *g, const tt_branches_ *b,
-                               const float *dist, const float *f, float level,
+                               const float *dist, const float *f, float level, int half_max,
                                tt_outer_wall_ *outer, tt_tree *tree);
 
 /* tree_clean.c: the tracked tree `in` cleaned (free-end tips inside their

@@ -9,6 +9,10 @@
  * median) are ignored.  Where rays fail the radius is the distance map's
  * value plus half a voxel (Maurer distances are between voxel centres, the
  * boundary lies half a voxel beyond the last inside centre).
+ * MR and unknown units (half_max): the boundary of each section is its own
+ * half maximum, between its peak and its local background, so that radii
+ * are half-widths at half maximum under a bias field or inflow brightening
+ * (one global level made the MR phantom's radii 19.5 % off, now 5 %).
  * Work is in "box mm": ijk * spacing, an isometry of LPS. */
 #include "extract_internal.h"
 
@@ -21,7 +25,8 @@ typedef struct field_ {
     const tt_grid_ *g;
     const float *f;
     float level;
-    double hmin; /* smallest spacing */
+    double hmin;  /* smallest spacing */
+    int half_max; /* the boundary is each section's own half maximum */
 } field_;
 
 static float at(const field_ *F, const double x[3])
@@ -67,17 +72,59 @@ static double ray(const field_ *F, const double c[3], const double u[3], double 
     return -1.0;
 }
 
+/* The half maximum of the cross-section at c (plane e1, e2; radius guess
+ * r0): half-way between its peak (the brightest of c and 8 points at 0.4 r0
+ * around it) and its local background (per ray the median value between
+ * 1.5 r0 and 2.5 r0 + 2 voxels, past the blurred wall; the median over the
+ * rays, so that a neighbour on a few rays does not count).  The global level when the section
+ * shows no contrast of its own (peak - background below a quarter of the
+ * global level's height over that background).  Values, not f - level. */
+static float section_half_max(const field_ *F, const double c[3], const double e1[3],
+                              const double e2[3], double r0)
+{
+    double peak = at(F, c), step = 0.25 * F->hmin, rb = 2.5 * r0 + 2.0 * F->hmin;
+    double bgs[NRAYS], x[3];
+    for (int k = 0; k < NRAYS; ++k) {
+        double a = 2.0 * M_PI * k / NRAYS, u[3];
+        for (int d = 0; d < 3; ++d)
+            u[d] = cos(a) * e1[d] + sin(a) * e2[d];
+        if (k % 2 == 0) {
+            for (int d = 0; d < 3; ++d)
+                x[d] = c[d] + 0.4 * r0 * u[d];
+            peak = fmax(peak, at(F, x));
+        }
+        double prof[64];
+        size_t np = 0;
+        for (double t = 1.5 * r0; t <= rb && np < 64; t += step) {
+            for (int d = 0; d < 3; ++d)
+                x[d] = c[d] + t * u[d];
+            double v = at(F, x);
+            if (isfinite(v))
+                prof[np++] = v;
+        }
+        bgs[k] = np ? tt_median_(prof, np) : INFINITY;
+    }
+    double bg = tt_median_(bgs, NRAYS);
+    if (!isfinite(peak) || !isfinite(bg) || -bg <= 0 || peak - bg < 0.25 * -bg)
+        return F->level;
+    return (float)((double)F->level + 0.5 * (peak + bg));
+}
+
 /* Re-centre c (in place) in the plane normal to t and return the radius,
  * or -1 when the rays do not see a closed boundary. */
-static double section(const field_ *F, double c[3], const double t_in[3], double r0, int iters)
+static double section(const field_ *F0, double c[3], const double t_in[3], double r0, int iters)
 {
     double t[3], e1[3], e2[3];
     tt_section_plane_(t_in, t, e1, e2);
-    double rmax = fmax(3.0 * r0, r0 + 4.0 * F->hmin);
+    double rmax = fmax(3.0 * r0, r0 + 4.0 * F0->hmin);
     double radius = -1.0;
+    field_ local = *F0;
+    const field_ *F = &local;
     for (int it = 0; it <= iters; ++it) {
         double len[NRAYS], u[NRAYS][3], sorted[NRAYS];
         int ok = 0;
+        if (F0->half_max)
+            local.level = section_half_max(F0, c, e1, e2, radius > 0 ? radius : r0);
         for (int k = 0; k < NRAYS; ++k) {
             double a = 2.0 * M_PI * k / NRAYS;
             for (int d = 0; d < 3; ++d)
@@ -165,12 +212,12 @@ static int swallowed(const tt_tree *tree, const tt_section *s, size_t n, double 
 }
 
 tt_status tt_branches_to_tree_(tt_context *ctx, const tt_grid_ *g, const tt_branches_ *b,
-                               const float *dist, const float *f, float level,
+                               const float *dist, const float *f, float level, int half_max,
                                tt_outer_wall_ *outer, tt_tree *tree)
 {
     if (b->nbranch == 0)
         return TT_OK;
-    field_ F = {g, f, level, fmin(g->spacing[0], fmin(g->spacing[1], g->spacing[2]))};
+    field_ F = {g, f, level, fmin(g->spacing[0], fmin(g->spacing[1], g->spacing[2])), half_max};
     size_t maxc = 0;
     for (size_t i = 0; i < b->nbranch; ++i)
         if (b->count[i] > maxc)

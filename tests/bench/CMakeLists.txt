@@ -75,3 +75,10 @@ if(NOT TT_MESHER_ONLY)
     USES_TERMINAL
     COMMENT "side-by-side benchmarks -> tests/bench/results.md")
 endif()
+if(NOT TT_MESHER_ONLY)
+  # lumen: MR radii against the half-width at half maximum across the vessel
+  add_executable(bench_mr_radii bench_mr_radii.c)
+  target_link_libraries(bench_mr_radii PRIVATE tt_extraction tt_mesher m)
+  target_compile_definitions(bench_mr_radii PRIVATE TT_SHARED_DATA_DEFAULT="${PROJECT_SOURCE_DIR}/../shared/data")
+  tt_strict(bench_mr_radii)
+endif()

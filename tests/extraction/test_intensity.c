@@ -26,7 +26,8 @@ static tt_status phantom(tt_context *ctx, const tt_phantom_options *o, tt_tree *
 }
 
 /* An MR angiogram (arbitrary units, no air, a bias field, bright fat) is
- * found, from its root and automatically, with the CT phantom's accuracy.
+ * found, from its root and automatically, with the CT phantom's accuracy
+ * (radii within 10 % of the truth: each section's own half maximum).
  * With its DICOM modality it is MR; without one (a NIfTI) its values only
  * say it is not HU: unknown units, the same data-driven band; --modality mr
  * overrides. */
@@ -79,6 +80,10 @@ TEST(extract_mr_phantom_found)
         CHECK_MSG(r.ov >= 0.95, "OV %.3f < 0.95", r.ov);
         CHECK_MSG(r.ref_branches_found == r.ref_branches, "found %zu of %zu branches",
                   r.ref_branches_found, r.ref_branches);
+        /* each section's own half maximum (radii.c): 5 %; one global level
+         * under the bias field gave 19.5 % */
+        CHECK_MSG(r.radius_error_median <= 0.10, "radius error median %.3f > 0.10",
+                  r.radius_error_median);
         tt_tree_destroy(got);
     }
     vol.meta = meta;
