@@ -33,6 +33,10 @@ static const tt_param_def own[] = {
      "cta: contrast CT; ct-plain: CT without contrast (vessels 40 HU in tissue 55); mr: MR "
      "angiogram in arbitrary units (lumen 900 in tissue 200, a smooth bias field, bright fat, "
      "written as an MR series)", "Kind", 0, 0, NULL, NULL},
+    {"vein", TT_PARAM_BOOL, "false", 0, 0, NULL,
+     "add a vein of the root's radius and nearly the vessel's value touching the root vessel "
+     "along its length (not in truth.swc: the lumen must not leak into it)", "Vein", 0, 0, NULL,
+     NULL},
     {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0, NULL, NULL},
 };
 
@@ -66,6 +70,7 @@ static tt_status phantom_options(tt_context *ctx, const tt_params *p, tt_phantom
         tt_phantom_oblique_direction(v[0], v[1], v[2], o->direction);
     o->noise_sigma = tt_params_double(p, "noise");
     o->bone = tt_params_bool(p, "bone");
+    o->vein = tt_params_bool(p, "vein");
     o->max_segments = (size_t)tt_params_int(p, "max-segments");
     o->r_max = tt_params_double(p, "root-radius");
     o->r_min = tt_params_double(p, "min-radius");

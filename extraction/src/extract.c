@@ -22,6 +22,7 @@ void tt_extract_options_default(tt_extract_options *o)
     o->threads = 2;
     o->widening_factor = 1.6;
     o->outer_wall = 1;
+    o->cut_necks = 1;
     o->modality = TT_MODALITY_AUTO;
     o->enhancement_floor_hu = TT_ENHANCEMENT_FLOOR_HU;
 }
@@ -623,6 +624,9 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
         }
     }
     st = cut_wide(ctx, &g, lumen, o.radius_max_mm, o.threads, seed, &core, &stats);
+    if (st == TT_OK && o.cut_necks && !(o.outer_wall && im.modality == TT_MODALITY_CT))
+        st = tt_lumen_cut_necks_(ctx, &g, lumen, seed, o.threads, &core, &stats.neck_voxels_cut,
+                                 &stats.necks_cut);
     if (st != TT_OK)
         goto done;
     stats.lumen_voxels = core;

@@ -122,6 +122,12 @@ tt_status tt_outer_wall_branch_(tt_context *ctx, tt_outer_wall_ *w, const tt_gri
                                 uint8_t tail[TT_OUTER_WINDOW_], const double parent_shift[3],
                                 double last_shift[3]);
 
+/* lumen_neck.c: neighbours that touch the seed's vessel through a waist
+ * much narrower than either (a vein alongside, an organ met side-on) leave
+ * the lumen; voxels updated, cut_voxels and necks (pieces cut) reported. */
+tt_status tt_lumen_cut_necks_(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen, size_t seed,
+                              int threads, size_t *voxels, size_t *cut_voxels, size_t *necks);
+
 /* radii.c: sub-voxel centres and radii along the branches on the field f
  * whose boundary is f = level (f > level inside), appended to `tree` (LPS).
  * half_max: each section's boundary is its own half maximum (between its

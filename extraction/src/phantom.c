@@ -9,7 +9,7 @@
 #include <string.h>
 
 /* phantom_kinds.c */
-void tt_phantom_kind_voxels_(const tt_phantom_options *o, tt_volume *v);
+void tt_phantom_kind_voxels_(const tt_phantom_options *o, const tt_tree *tree, tt_volume *v);
 tt_status tt_phantom_kind_finish_(tt_context *ctx, const tt_phantom_options *o, tt_volume *v);
 
 #define PI 3.14159265358979323846
@@ -732,7 +732,7 @@ tt_status tt_phantom_volume(tt_context *ctx, const tt_phantom_options *o, const 
         }
     }
     /* MR: the bias field and bright fat (phantom_kinds.c) */
-    tt_phantom_kind_voxels_(o, &v);
+    tt_phantom_kind_voxels_(o, tree, &v);
     /* pass 4: noise (table of normal quantiles, four per random word) */
     if (o->noise_sigma > 0) {
         enum { NT = 65536 };

@@ -32,11 +32,66 @@ void tt_phantom_options_kind(tt_phantom_options *o, int kind)
     }
 }
 
-/* MR, before the noise: multiply by a smooth bias field across the volume
- * and put bright fat in a 3 mm shell 2 mm outside the ball that holds the
- * tree (like subcutaneous fat in TOF). */
-void tt_phantom_kind_voxels_(const tt_phantom_options *o, tt_volume *v)
+/* The vein (o->vein): a straight tube of the root's radius beside the root
+ * segment, touching it along its length and running on past both ends,
+ * at 0.95 of the vessel's contrast, blurred as the scanner's blur (an error
+ * function edge); voxels take the brighter of it and what is there. */
+static void add_vein(const tt_phantom_options *o, const tt_tree *tree, tt_volume *v)
 {
+    if (!tree || !tt_tree_segment_count(tree))
+        return;
+    const tt_segment *s = tt_tree_segments(tree);
+    const tt_section *a = tt_tree_sections(tree) + s[0].first, *b = a + s[0].count - 1;
+    double ia[3], ib[3], pa[3], u[3], len = 0;
+    tt_volume_lps_to_index(v, a->c, ia);
+    tt_volume_lps_to_index(v, b->c, ib);
+    for (int k = 0; k < 3; ++k) {
+        pa[k] = ia[k] * v->spacing[k];
+        u[k] = (ib[k] - ia[k]) * v->spacing[k];
+        len += u[k] * u[k];
+    }
+    len = sqrt(len);
+    if (!(len > 0))
+        return;
+    for (int k = 0; k < 3; ++k)
+        u[k] /= len;
+    /* sideways: the index axis least along the segment, made normal to it */
+    int ax = fabs(u[0]) <= fabs(u[1]) && fabs(u[0]) <= fabs(u[2]) ? 0 : fabs(u[1]) <= fabs(u[2]) ? 1 : 2;
+    double e[3] = {0, 0, 0}, el = 0;
+    e[ax] = 1;
+    for (int k = 0; k < 3; ++k)
+        e[k] -= u[ax] * u[k];
+    for (int k = 0; k < 3; ++k)
+        el += e[k] * e[k];
+    el = sqrt(el);
+    double rv = a->r, off = a->r + rv, blur = fmax(o->blur_mm, 0.3);
+    float contrast = (float)(0.95 * (o->vessel_hu - o->tissue_hu));
+    for (size_t z = 0; z < v->dim[2]; ++z)
+        for (size_t y = 0; y < v->dim[1]; ++y)
+            for (size_t x = 0; x < v->dim[0]; ++x) {
+                double q[3] = {(double)x * v->spacing[0] - pa[0] - off * e[0] / el,
+                               (double)y * v->spacing[1] - pa[1] - off * e[1] / el,
+                               (double)z * v->spacing[2] - pa[2] - off * e[2] / el};
+                double t = q[0] * u[0] + q[1] * u[1] + q[2] * u[2], d2 = 0;
+                if (t < -0.5 * len || t > 1.5 * len)
+                    continue;
+                for (int k = 0; k < 3; ++k)
+                    d2 += (q[k] - t * u[k]) * (q[k] - t * u[k]);
+                double w = 0.5 * (1.0 + erf((rv - sqrt(d2)) / (1.41421356237309505 * blur)));
+                float val = (float)o->tissue_hu + contrast * (float)w;
+                float *p = &TT_VOXEL(v, x, y, z);
+                if (val > *p)
+                    *p = val;
+            }
+}
+
+/* Before the noise: the vein (any kind); MR: multiply by a smooth bias
+ * field across the volume and put bright fat in a 3 mm shell 2 mm outside
+ * the ball that holds the tree (like subcutaneous fat in TOF). */
+void tt_phantom_kind_voxels_(const tt_phantom_options *o, const tt_tree *tree, tt_volume *v)
+{
+    if (o->vein)
+        add_vein(o, tree, v);
     if (o->kind != TT_PHANTOM_MR)
         return;
     double half[3], R = INFINITY;

@@ -60,6 +60,7 @@ static const char *warning_code(const char *text)
         {"duplicate points removed", "duplicate_points_removed"},
         {"prepare:", "prepare_repair"},
         {"unknown units", "units_unknown"},
+        {"lumen leak cut", "lumen_leak_cut"},
     };
     for (size_t i = 0; i < sizeof kinds / sizeof kinds[0]; i++)
         if (strstr(text, kinds[i].words))

@@ -208,6 +208,8 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
     tt_job_fact(job, "widening_pruned", (double)stats.widening_pruned);
     tt_job_fact(job, "wide_removed", (double)stats.wide_removed);
     tt_job_fact(job, "leak_stopped", (double)stats.leak_stopped);
+    tt_job_fact(job, "necks_cut", (double)stats.necks_cut);
+    tt_job_fact(job, "neck_voxels_cut", (double)stats.neck_voxels_cut);
     tt_job_fact(job, "low_hu", stats.low_hu);
     tt_job_fact(job, "high_hu", stats.high_hu);
     tt_job_fact(job, "seed_l", stats.seed_used[0]);

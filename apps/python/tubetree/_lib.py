@@ -44,7 +44,7 @@ class PhantomOptions(Structure):  # tt_phantom_options
                 ("tissue_hu", c_double), ("blur_mm", c_double), ("bone", c_int),
                 ("bone_hu", c_double), ("r_max", c_double), ("r_min", c_double),
                 ("max_segments", c_size_t), ("kind", c_int), ("bias", c_double),
-                ("fat_value", c_double)]
+                ("fat_value", c_double), ("vein", c_int)]
 
 
 _P = c_void_p  # opaque pointers: tt_context*, tt_params*, tt_job*, tt_tree*

@@ -194,6 +194,11 @@ typedef struct tt_phantom_options {
     double bias;             /* MR: amplitude of the smooth bias field (0.3) */
     double fat_value;        /* MR: bright (TOF-like) fat outside the tree's
                                 ball (0 = none) */
+    int vein;                /* 1: a straight vein of the root's radius and
+                                0.95 of the vessel's value touching the root
+                                segment along its length (not in the truth:
+                                a neighbour the lumen must not leak into);
+                                default 0 */
 } tt_phantom_options;
 void tt_phantom_options_default(tt_phantom_options *opt);
 /* What the phantom's voxels are like. */
@@ -284,6 +289,11 @@ typedef struct tt_extract_options {
                                  neck (valve, contact) into a chamber or a
                                  neighbour: the branch ends there and its
                                  subtree goes (default 1.6; 0 = off)         */
+    int cut_necks;            /* 1 (default): a neighbour that touches the
+                                 vessel through a waist narrower than 0.6 of
+                                 both (a vein alongside) leaves the lumen; on
+                                 a CT with outer_wall it is not cut (a
+                                 dissection's channels meet the same way) */
     int outer_wall;           /* 1 (default): where the lumen lies inside a
                                  thick layer of poorly enhanced blood above
                                  soft tissue's HU (a dissection's false
@@ -314,6 +324,9 @@ typedef struct tt_extract_stats {
     int leak_stopped;         /* the lower growth level leaked and was dropped */
     size_t widening_pruned;   /* branches removed by widening_factor          */
     size_t wide_removed;      /* lumen voxels of blobs wider than radius_max  */
+    size_t necks_cut;         /* neighbours cut off at a narrow waist (a vein
+                                 or organ touching the vessel: leaks)         */
+    size_t neck_voxels_cut;   /* ... and the lumen voxels they held           */
     size_t outer_wall_sections; /* sections given the outer wall's radius    */
     size_t leaves_swallowed;  /* leaves lying inside the other tubes (spurs,
                                  duplicate channels), removed after the radii */
