@@ -22,6 +22,7 @@ void tt_extract_options_default(tt_extract_options *o)
     o->threads = 2;
     o->widening_factor = 1.6;
     o->outer_wall = 1;
+    o->cut_necks = 1;
     o->modality = TT_MODALITY_AUTO;
     o->enhancement_floor_hu = TT_ENHANCEMENT_FLOOR_HU;
 }
@@ -333,7 +334,8 @@ static tt_status centerlines(tt_context *ctx, const tt_grid_ *g0, const uint8_t 
         tt_clean_stats_ cs;
         st = tt_tree_create(ctx, &raw);
         if (st == TT_OK)
-            st = tt_branches_to_tree_(ctx, &g, &br, dist, f, level, outer, raw);
+            st = tt_branches_to_tree_(ctx, &g, &br, dist, f, level, o->modality == TT_MODALITY_MR
+                                      || o->modality == TT_MODALITY_UNKNOWN, outer, raw);
         if (st == TT_OK)
             st = tt_tree_clean_(ctx, raw, hmin_of(g.spacing), tree, &cs);
         if (st == TT_OK) {
@@ -601,6 +603,7 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
     if (st != TT_OK)
         goto done;
     stats.modality = im.modality;
+    o.modality = im.modality; /* as decided: radii.c's half maximum for MR and unknown units */
     memcpy(stats.modality_why, im.why, sizeof stats.modality_why);
     tt_band_ band;
     size_t core = 0;
@@ -643,6 +646,9 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
         }
     }
     st = cut_wide(ctx, &g, lumen, o.radius_max_mm, o.threads, seed, &core, &stats);
+    if (st == TT_OK && o.cut_necks && !(o.outer_wall && im.modality == TT_MODALITY_CT))
+        st = tt_lumen_cut_necks_(ctx, &g, lumen, seed, o.threads, &core, &stats.neck_voxels_cut,
+                                 &stats.necks_cut);
     if (st != TT_OK)
         goto done;
     stats.lumen_voxels = core;

@@ -137,11 +137,19 @@ tt_status tt_outer_wall_branch_(tt_context *ctx, tt_outer_wall_ *w, const tt_gri
                                 uint8_t tail[TT_OUTER_WINDOW_], const double parent_shift[3],
                                 double last_shift[3]);
 
+/* lumen_neck.c: neighbours that touch the seed's vessel through a waist
+ * much narrower than either (a vein alongside, an organ met side-on) leave
+ * the lumen; voxels updated, cut_voxels and necks (pieces cut) reported. */
+tt_status tt_lumen_cut_necks_(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen, size_t seed,
+                              int threads, size_t *voxels, size_t *cut_voxels, size_t *necks);
+
 /* radii.c: sub-voxel centres and radii along the branches on the field f
  * whose boundary is f = level (f > level inside), appended to `tree` (LPS).
+ * half_max: each section's boundary is its own half maximum (between its
+ * peak and its local background; MR and unknown units), else `level`.
  * outer (may be NULL): the outer wall where there is one (outer_wall.c). */
 tt_status tt_branches_to_tree_(tt_context *ctx, const tt_grid_ *g, const tt_branches_ *b,
-                               const float *dist, const float *f, float level,
+                               const float *dist, const float *f, float level, int half_max,
                                tt_outer_wall_ *outer, tt_tree *tree);
 
 /* tree_clean.c: the tracked tree `in` cleaned (free-end tips inside their
@@ -188,7 +196,7 @@ float tt_otsu_(const float *f, size_t n, float lo, float hi);
 
 /* intensity.c: what the volume is and the statistics the band is learnt from. */
 typedef struct tt_intensity_ {
-    int modality;          /* TT_MODALITY_CT or TT_MODALITY_MR (other units)     */
+    int modality;          /* TT_MODALITY_CT, _MR or _UNKNOWN (not HU)           */
     char why[160];         /* the evidence, for the message and the report        */
     float p001, p01, p50, p99, p999; /* quantiles of the (sampled) volume         */
     double air_share, fat_share, water_share, negative_share;
