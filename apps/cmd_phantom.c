@@ -29,10 +29,11 @@ static const tt_param_def own[] = {
      "Smallest radius", 0, 0, NULL, NULL},
     {"max-segments", TT_PARAM_INT, "80", 1, 100000, NULL, "cap on vessel segments",
      "Segments", 0, 0, NULL, NULL},
-    {"kind", TT_PARAM_ENUM, "cta", 0, 0, "cta|ct-plain|mr",
+    {"kind", TT_PARAM_ENUM, "cta", 0, 0, "cta|ct-plain|mr|split",
      "cta: contrast CT; ct-plain: CT without contrast (vessels 40 HU in tissue 55); mr: MR "
      "angiogram in arbitrary units (lumen 900 in tissue 200, a smooth bias field, bright fat, "
-     "written as an MR series)", "Kind", 0, 0, NULL, NULL},
+     "written as an MR series); split: contrast CT whose tree is cut into three unconnected trees "
+     "(two of the root's children occluded by a 4 mm tissue gap)", "Kind", 0, 0, NULL, NULL},
     {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0, NULL, NULL},
 };
 
@@ -70,8 +71,10 @@ static tt_status phantom_options(tt_context *ctx, const tt_params *p, tt_phantom
     o->r_max = tt_params_double(p, "root-radius");
     o->r_min = tt_params_double(p, "min-radius");
     int kind = tt_params_enum(p, "kind");
-    tt_phantom_options_kind(o, kind == 1 ? TT_PHANTOM_CT_PLAIN : kind == 2 ? TT_PHANTOM_MR
-                                                                          : TT_PHANTOM_CTA);
+    tt_phantom_options_kind(o, kind == 1   ? TT_PHANTOM_CT_PLAIN
+                               : kind == 2 ? TT_PHANTOM_MR
+                               : kind == 3 ? TT_PHANTOM_SPLIT
+                                           : TT_PHANTOM_CTA);
     if (o->r_min > o->r_max)
         return tt_error(ctx, TT_ERR_USAGE, "--min-radius (%g) is above --root-radius (%g)", o->r_min,
                         o->r_max);

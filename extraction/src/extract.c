@@ -17,7 +17,7 @@ void tt_extract_options_default(tt_extract_options *o)
     o->use_vesselness = 1;
     o->spur_factor = 2.0;
     o->min_branch_mm = 0.0;
-    o->max_trees = 1;
+    o->max_trees = 0; /* every tree above the size floor */
     o->close_mm = 0.0;
     o->threads = 2;
     o->widening_factor = 1.6;
@@ -410,17 +410,18 @@ tt_status tt_mask_centerlines(tt_context *ctx, const tt_volume *grid, const uint
 
 /* Chambers and other blobs wider than the widest vessel: where the lumen is
  * deeper than r_max (distance map), that core and everything within
- * r_max + 1.5 voxels of it leaves the lumen; the seed's component stays.
+ * r_max + 1.5 voxels of it leaves the lumen; the seeds' components stay.
  * A seed inside such a blob keeps the lumen as it was. */
 static tt_status cut_wide(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen, double r_max,
-                          int threads, size_t seed, size_t *voxels, tt_extract_stats *stats)
+                          int threads, const size_t *seeds, size_t nseeds, size_t *voxels,
+                          tt_extract_stats *stats)
 {
     const size_t n = tt_grid_count_(g);
     float *d = tt_alloc(ctx, n * sizeof *d);
-    uint8_t *keep = tt_alloc(ctx, n);
+    uint8_t *keep = tt_alloc(ctx, n), *one = nseeds > 1 ? tt_alloc(ctx, n) : NULL;
     tt_status st = TT_OK;
     char err[512];
-    if (!d || !keep) {
+    if (!d || !keep || (nseeds > 1 && !one)) {
         st = tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for the wide-blob cut");
         goto done;
     }
@@ -447,7 +448,22 @@ static tt_status cut_wide(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen, do
     for (size_t i = 0; i < n; ++i)
         keep[i] = lumen[i] && !(d[i] > -reach);
     size_t left = 0;
-    st = tt_lumen_keep_component_(ctx, g, keep, seed, &left);
+    if (nseeds > 1) { /* every seed's component: one at a time, joined in d's bytes */
+        uint8_t *all = (uint8_t *)d;
+        memset(all, 0, n);
+        for (size_t k = 0; k < nseeds && st == TT_OK; ++k) {
+            size_t got = 0;
+            memcpy(one, keep, n);
+            st = tt_lumen_keep_component_(ctx, g, one, seeds[k], &got);
+            for (size_t i = 0; i < n && got; ++i)
+                all[i] |= one[i];
+        }
+        left = 0;
+        for (size_t i = 0; i < n; ++i)
+            left += (keep[i] = all[i]);
+    } else {
+        st = tt_lumen_keep_component_(ctx, g, keep, seeds[0], &left);
+    }
     if (st == TT_OK && left > 0) {
         memcpy(lumen, keep, n);
         stats->wide_removed = *voxels - left;
@@ -456,6 +472,7 @@ static tt_status cut_wide(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen, do
 done:
     tt_free(ctx, d);
     tt_free(ctx, keep);
+    tt_free(ctx, one);
     return st;
 }
 
@@ -588,6 +605,13 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
     size_t seed = band.seed;
     float low = band.low, grow_low = band.grow_low, high = band.high;
     int tube_root = band.tube_root;
+    size_t seeds[TT_MAX_TREES_] = {seed}, nseeds = 1;
+    if (!o.has_seed && tube_root) { /* every tree: the unconnected ones too */
+        st = tt_more_trees_(ctx, &g, f, &im, &o, low, high, lumen, &core, seeds, &nseeds,
+                            TT_MAX_TREES_, &stats);
+        if (st != TT_OK)
+            goto done;
+    }
     tt_grid_to_lps_(&g, (double[3]){(double)(seed % g.dim[0]), (double)((seed / g.dim[0]) % g.dim[1]),
                                     (double)(seed / (g.dim[0] * g.dim[1]))}, stats.seed_used);
     stats.low_hu = grow_low;
@@ -613,6 +637,11 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
             size_t sx = seed % g.dim[0], sy = (seed / g.dim[0]) % g.dim[1],
                    sz = seed / (g.dim[0] * g.dim[1]);
             seed = tt_grid_index_(&gb, sx - blo[0], sy - blo[1], sz - blo[2]);
+            for (size_t k = 0; k < nseeds; ++k) {
+                size_t kx = seeds[k] % g.dim[0], ky = (seeds[k] / g.dim[0]) % g.dim[1],
+                       kz = seeds[k] / (g.dim[0] * g.dim[1]);
+                seeds[k] = tt_grid_index_(&gb, kx - blo[0], ky - blo[1], kz - blo[2]);
+            }
             tt_free(ctx, f);
             tt_free(ctx, lumen);
             f = fb;
@@ -620,7 +649,7 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
             g = gb;
         }
     }
-    st = cut_wide(ctx, &g, lumen, o.radius_max_mm, o.threads, seed, &core, &stats);
+    st = cut_wide(ctx, &g, lumen, o.radius_max_mm, o.threads, seeds, nseeds, &core, &stats);
     if (st != TT_OK)
         goto done;
     stats.lumen_voxels = core;

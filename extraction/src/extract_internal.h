@@ -63,6 +63,11 @@ typedef struct tt_branches_ {
     size_t spurs_pruned, cycles_broken, trees;
 } tt_branches_;
 
+/* Trees kept when max_trees is 0 (every tree above the size floor) */
+#define TT_MAX_TREES_ 16
+/* ... whose centerline is at least this many (smallest) voxel steps long */
+#define TT_TREE_FLOOR_VOXELS_ 20.0
+
 typedef struct tt_skeleton_params_ {
     double spur_factor, min_branch_mm;
     size_t max_trees;
@@ -207,6 +212,18 @@ const char *tt_tissue_name_(float hu);
 size_t tt_seed_tubular_(tt_context *ctx, const tt_grid_ *g, const float *f, float low,
                         float high, double gamma, const uint8_t *exclude,
                         const tt_extract_options *o, tt_extract_stats *stats, tt_status *st);
+/* Up to max automatic seeds, one per bright tubular cluster, the best
+ * (largest objectness x scale^2 sum) first, with their scores; the count. */
+size_t tt_seed_tubular_list_(tt_context *ctx, const tt_grid_ *g, const float *f, float low,
+                             float high, double gamma, const tt_extract_options *o,
+                             tt_extract_stats *stats, size_t *seeds, double *scores, size_t max,
+                             tt_status *st);
+/* more_trees.c: the automatic lumen's unconnected fellow trees, added to
+ * lumen (their seeds appended to seeds, up to max_seeds or --max-trees). */
+tt_status tt_more_trees_(tt_context *ctx, const tt_grid_ *g, const float *f,
+                         const tt_intensity_ *im, const tt_extract_options *o, float low,
+                         float high, uint8_t *lumen, size_t *voxels, size_t *seeds,
+                         size_t *nseeds, size_t max_seeds, tt_extract_stats *stats);
 size_t tt_seed_largest_component_(tt_context *ctx, const tt_grid_ *g, const float *f, float low,
                                   float high, size_t *size);
 

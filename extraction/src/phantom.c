@@ -10,6 +10,7 @@
 
 /* phantom_kinds.c */
 void tt_phantom_kind_voxels_(const tt_phantom_options *o, tt_volume *v);
+void tt_phantom_kind_gaps_(const tt_phantom_options *o, const tt_tree *tree, tt_volume *v);
 tt_status tt_phantom_kind_finish_(tt_context *ctx, const tt_phantom_options *o, tt_volume *v);
 
 #define PI 3.14159265358979323846
@@ -717,6 +718,8 @@ tt_status tt_phantom_volume(tt_context *ctx, const tt_phantom_options *o, const 
             grow_box(r0, r1, b0, b1, &any);
         }
     }
+    /* the split kind's occlusions (phantom_kinds.c) */
+    tt_phantom_kind_gaps_(o, tree, &v);
     /* pass 3: the scanner's blur, only where something is not flat tissue */
     if (any && o->blur_mm > 0) {
         double sigma[3];

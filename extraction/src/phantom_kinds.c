@@ -32,6 +32,66 @@ void tt_phantom_options_kind(tt_phantom_options *o, int kind)
     }
 }
 
+/* The split kind, before the blur: a tissue gap (a disk GAP_MM thick, two
+ * voxels wider than the lumen) across two of the root's children half-way
+ * along them; each child's subtree is then a tree of its own. */
+#define GAP_MM 4.0
+void tt_phantom_kind_gaps_(const tt_phantom_options *o, const tt_tree *tree, tt_volume *v)
+{
+    if (o->kind != TT_PHANTOM_SPLIT)
+        return;
+    const tt_segment *segs = tt_tree_segments(tree);
+    const tt_section *secs = tt_tree_sections(tree);
+    const size_t ns = tt_tree_segment_count(tree);
+    double h = fmax(v->spacing[0], fmax(v->spacing[1], v->spacing[2]));
+    int gaps = 0;
+    for (size_t r = 0; r < ns && gaps == 0; ++r) {
+        if (segs[r].parent >= 0)
+            continue;
+        for (int32_t c = segs[r].first_child; c >= 0 && gaps < 2; c = segs[c].next_sibling, ++gaps) {
+            const tt_segment *s = &segs[c];
+            const tt_section *A = &secs[s->first + s->count / 2 - (s->count > 2 ? 1 : 0)],
+                             *B = &secs[s->first + s->count / 2];
+            double m[3], t[3], len = 0;
+            for (int a = 0; a < 3; ++a) {
+                m[a] = 0.5 * (A->c[a] + B->c[a]);
+                t[a] = B->c[a] - A->c[a];
+                len += t[a] * t[a];
+            }
+            len = sqrt(len);
+            if (!(len > 0))
+                continue;
+            for (int a = 0; a < 3; ++a)
+                t[a] /= len;
+            double rad = fmax(A->r, B->r) + 2.0 * h, reach = rad + GAP_MM;
+            double ijk[3];
+            tt_volume_lps_to_index(v, m, ijk);
+            long lo[3], hi[3];
+            for (int a = 0; a < 3; ++a) {
+                long w = (long)ceil(reach / v->spacing[a]);
+                lo[a] = (long)floor(ijk[a]) - w;
+                hi[a] = (long)ceil(ijk[a]) + w;
+                if (lo[a] < 0) lo[a] = 0;
+                if (hi[a] > (long)v->dim[a] - 1) hi[a] = (long)v->dim[a] - 1;
+            }
+            for (long z = lo[2]; z <= hi[2]; ++z)
+                for (long y = lo[1]; y <= hi[1]; ++y)
+                    for (long x = lo[0]; x <= hi[0]; ++x) {
+                        double q[3], p[3] = {(double)x, (double)y, (double)z}, ax = 0, r2 = 0;
+                        tt_volume_index_to_lps(v, p, q);
+                        for (int a = 0; a < 3; ++a)
+                            ax += (q[a] - m[a]) * t[a];
+                        for (int a = 0; a < 3; ++a) {
+                            double e = q[a] - m[a] - ax * t[a];
+                            r2 += e * e;
+                        }
+                        if (fabs(ax) <= 0.5 * GAP_MM && r2 <= rad * rad)
+                            TT_VOXEL(v, (size_t)x, (size_t)y, (size_t)z) = (float)o->tissue_hu;
+                    }
+        }
+    }
+}
+
 /* MR, before the noise: multiply by a smooth bias field across the volume
  * and put bright fat in a 3 mm shell 2 mm outside the ball that holds the
  * tree (like subcutaneous fat in TOF). */

@@ -60,9 +60,82 @@ static float block_min(const tt_grid_ *g, const float *f, size_t s, const size_t
  * more tube length.)  Without a wide voxel the bright components are the
  * clusters.  Returns SIZE_MAX when there is no bright voxel. */
 #define SEED_SCALES 8 /* vesselness scales of the automatic seed, logarithmic */
-size_t tt_seed_tubular_(tt_context *ctx, const tt_grid_ *g, const float *f, float low,
-                        float high, double gamma, const uint8_t *exclude,
-                        const tt_extract_options *o, tt_extract_stats *stats, tt_status *st)
+typedef struct cluster_ {
+    double score;
+    size_t start, arg;
+} cluster_;
+
+static int cmp_cluster(const void *a, const void *b)
+{
+    double x = ((const cluster_ *)a)->score, y = ((const cluster_ *)b)->score;
+    return (x < y) - (x > y); /* descending */
+}
+
+/* Among the blocks of the cluster holding block `start` (state 1) with at
+ * least half the cluster's largest objectness x scale^2 (at arg), the one
+ * whose least voxel is brightest: all lumen (no wall, no poorly enhanced
+ * layer), and spikes (calcium, noise) do not raise it.  Marks the cluster
+ * 3; returns the block. */
+static size_t widest_block(const tt_grid_ *g, const float *f, const tt_grid_ *gd, size_t s,
+                           const size_t d[3], const float *ves, const float *sig,
+                           uint8_t *state, size_t *q, size_t start, size_t arg)
+{
+    const double wmax = (double)ves[arg] * sig[arg] * sig[arg];
+    size_t best = arg;
+    float best_min = block_min(g, f, s, d, best);
+    size_t h = 0, tl = 0;
+    q[tl++] = start;
+    state[start] = 3;
+    while (h < tl) {
+        size_t i = q[h++];
+        if ((double)ves[i] * sig[i] * sig[i] >= 0.5 * wmax) {
+            float m = block_min(g, f, s, d, i);
+            if (m > best_min) {
+                best_min = m;
+                best = i;
+            }
+        }
+        size_t nb[6];
+        int k = tt_grid_neighbours6_(gd, i, nb);
+        for (int m = 0; m < k; ++m)
+            if (state[nb[m]] == 1) {
+                state[nb[m]] = 3;
+                q[tl++] = nb[m];
+            }
+    }
+    return best;
+}
+
+/* Block `best` back to full resolution: its brightest voxel in the window
+ * that growth may start from (not next to a voxel above the window, whose
+ * top tt_extract raises to the seed + 300 HU as for a given seed), else
+ * its brightest in the window; SIZE_MAX when none. */
+static size_t block_voxel(const tt_grid_ *g, const float *f, size_t s, const size_t d[3],
+                          size_t best, float low, float high, const tt_extract_options *o)
+{
+    size_t bx = best % d[0], by = (best / d[0]) % d[1], bz = best / (d[0] * d[1]);
+    size_t fb = SIZE_MAX, any = SIZE_MAX; /* any: the brightest, next to bone or not */
+    for (size_t z = bz * s; z < (bz + 1) * s && z < g->dim[2]; ++z)
+        for (size_t y = by * s; y < (by + 1) * s && y < g->dim[1]; ++y)
+            for (size_t x = bx * s; x < (bx + 1) * s && x < g->dim[0]; ++x) {
+                size_t i = tt_grid_index_(g, x, y, z);
+                if (!(f[i] >= low && f[i] <= high))
+                    continue;
+                float top_i = isfinite(o->lumen_high_hu) ? high : fmaxf(high, f[i] + 300.0f);
+                if (any == SIZE_MAX || f[i] > f[any])
+                    any = i;
+                if ((fb == SIZE_MAX || f[i] > f[fb]) && !near_above(g, f, x, y, z, top_i))
+                    fb = i;
+            }
+    return fb != SIZE_MAX ? fb : any;
+}
+
+/* The worker of tt_seed_tubular_ and tt_seed_tubular_list_: up to max
+ * seeds, one per cluster, best cluster first, with their scores. */
+static size_t seed_tubular(tt_context *ctx, const tt_grid_ *g, const float *f, float low,
+                           float high, double gamma, const uint8_t *exclude,
+                           const tt_extract_options *o, tt_extract_stats *stats, tt_status *st,
+                           size_t *out, double *out_score, size_t max)
 {
     const size_t n = tt_grid_count_(g);
     size_t s = 1;
@@ -79,10 +152,11 @@ size_t tt_seed_tubular_(tt_context *ctx, const tt_grid_ *g, const float *f, floa
     float *sig = tt_alloc(ctx, nd * sizeof *sig);
     uint8_t *state = tt_alloc(ctx, nd);
     size_t *q = tt_alloc(ctx, nd * sizeof *q), *cnt = tt_calloc(ctx, nd, sizeof *cnt);
-    size_t best = SIZE_MAX;
+    cluster_ *cl = NULL;
+    size_t ncl = 0, cap = 0, nout = 0;
     *st = TT_OK;
     if (!v || !ves || !sig || !state || !q || !cnt) {
-        *st = tt_error(ctx, TT_ERR_NOMEM, "seed.c: out of memory for the vesselness copy");
+        *st = tt_error(ctx, TT_ERR_NOMEM, "automatic seed: out of memory for the vesselness copy");
         goto done;
     }
     for (size_t z = 0; z < g->dim[2]; ++z)
@@ -136,12 +210,11 @@ size_t tt_seed_tubular_(tt_context *ctx, const tt_grid_ *g, const float *f, floa
     float wide = -1.0f; /* -1: no wide voxel, the bright components are the clusters */
     for (int l = SEED_SCALES - 1; l >= 0 && wide < 0; --l)
         if (support[l] >= 5)
-            wide = (float)(0.5 * vp.sigma_min_mm * pow(ratio, l));
+            wide = max > 1 ? 0.0f /* every tree: tubes of any width */
+                           : (float)(0.5 * vp.sigma_min_mm * pow(ratio, l));
     for (size_t i = 0; i < nd; ++i)
         if (!state[i] && wide >= 0 && !(ves[i] >= 0.5f && sig[i] >= wide && sig[i] < top))
             state[i] = 2;
-    double best_score = 0;
-    size_t best_start = 0;
     for (size_t s0 = 0; s0 < nd; ++s0) {
         if (state[s0])
             continue;
@@ -163,54 +236,31 @@ size_t tt_seed_tubular_(tt_context *ctx, const tt_grid_ *g, const float *f, floa
                     q[tl++] = nb[m];
                 }
         }
-        if (score > best_score) {
-            best_score = score;
-            best = arg;
-            best_start = s0;
-        }
-    }
-    if (best != SIZE_MAX) { /* among its widest blocks the one of the highest minimum:
-                               all lumen (no wall, no poorly enhanced layer), and
-                               spikes (calcium, noise) do not raise it */
-        const double wmax = (double)ves[best] * sig[best] * sig[best];
-        float best_min = block_min(g, f, s, d, best);
-        size_t h = 0, tl = 0;
-        q[tl++] = best_start;
-        state[best_start] = 3;
-        while (h < tl) {
-            size_t i = q[h++];
-            if ((double)ves[i] * sig[i] * sig[i] >= 0.5 * wmax) {
-                float m = block_min(g, f, s, d, i);
-                if (m > best_min) {
-                    best_min = m;
-                    best = i;
-                }
+        if (!(score > 0))
+            continue;
+        if (ncl == cap) {
+            size_t nc = cap ? 2 * cap : 64;
+            cluster_ *grown = tt_realloc(ctx, cl, nc * sizeof *cl);
+            if (!grown) {
+                *st = tt_error(ctx, TT_ERR_NOMEM, "automatic seed: out of memory for the clusters");
+                goto done;
             }
-            size_t nb[6];
-            int k = tt_grid_neighbours6_(&gd, i, nb);
-            for (int m = 0; m < k; ++m)
-                if (state[nb[m]] == 1) {
-                    state[nb[m]] = 3;
-                    q[tl++] = nb[m];
-                }
+            cl = grown;
+            cap = nc;
         }
+        cl[ncl++] = (cluster_){score, s0, arg};
     }
-    if (best != SIZE_MAX) { /* back to full resolution */
-        size_t bx = best % d[0], by = (best / d[0]) % d[1], bz = best / (d[0] * d[1]);
-        size_t fb = SIZE_MAX, any = SIZE_MAX; /* any: the brightest, next to bone or not */
-        for (size_t z = bz * s; z < (bz + 1) * s && z < g->dim[2]; ++z)
-            for (size_t y = by * s; y < (by + 1) * s && y < g->dim[1]; ++y)
-                for (size_t x = bx * s; x < (bx + 1) * s && x < g->dim[0]; ++x) {
-                    size_t i = tt_grid_index_(g, x, y, z);
-                    if (!(f[i] >= low && f[i] <= high))
-                        continue;
-                    float top_i = isfinite(o->lumen_high_hu) ? high : fmaxf(high, f[i] + 300.0f);
-                    if (any == SIZE_MAX || f[i] > f[any])
-                        any = i;
-                    if ((fb == SIZE_MAX || f[i] > f[fb]) && !near_above(g, f, x, y, z, top_i))
-                        fb = i;
-                }
-        best = fb != SIZE_MAX ? fb : any;
+    if (ncl)
+        qsort(cl, ncl, sizeof *cl, cmp_cluster);
+    for (size_t c = 0; c < ncl && nout < max; ++c) {
+        size_t b = widest_block(g, f, &gd, s, d, ves, sig, state, q, cl[c].start, cl[c].arg);
+        size_t vox = block_voxel(g, f, s, d, b, low, high, o);
+        if (vox == SIZE_MAX)
+            continue;
+        out[nout] = vox;
+        if (out_score)
+            out_score[nout] = cl[c].score;
+        nout++;
     }
 done:
     tt_free(ctx, v);
@@ -219,7 +269,25 @@ done:
     tt_free(ctx, state);
     tt_free(ctx, q);
     tt_free(ctx, cnt);
-    return best;
+    tt_free(ctx, cl);
+    return nout;
+}
+
+size_t tt_seed_tubular_(tt_context *ctx, const tt_grid_ *g, const float *f, float low,
+                        float high, double gamma, const uint8_t *exclude,
+                        const tt_extract_options *o, tt_extract_stats *stats, tt_status *st)
+{
+    size_t seed = SIZE_MAX;
+    return seed_tubular(ctx, g, f, low, high, gamma, exclude, o, stats, st, &seed, NULL, 1) ? seed
+                                                                                           : SIZE_MAX;
+}
+
+size_t tt_seed_tubular_list_(tt_context *ctx, const tt_grid_ *g, const float *f, float low,
+                             float high, double gamma, const tt_extract_options *o,
+                             tt_extract_stats *stats, size_t *seeds, double *scores, size_t max,
+                             tt_status *st)
+{
+    return seed_tubular(ctx, g, f, low, high, gamma, NULL, o, stats, st, seeds, scores, max);
 }
 
 /* Largest 6-connected component of the voxels growth may enter

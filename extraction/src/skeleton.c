@@ -381,7 +381,11 @@ tt_status tt_skeleton_branches_(tt_context *ctx, const tt_grid_ *g, const uint8_
         st = NOMEM();
         goto done;
     }
-    size_t max_trees = p->max_trees ? p->max_trees : 1;
+    /* 0: every tree whose centerline is at least TT_TREE_FLOOR_VOXELS_ long */
+    size_t max_trees = p->max_trees ? p->max_trees : TT_MAX_TREES_;
+    const float floor_len = p->max_trees ? 0.0f
+                                         : (float)(TT_TREE_FLOOR_VOXELS_ *
+                                                   fmin(g->spacing[0], fmin(g->spacing[1], g->spacing[2])));
     size_t ntrees = 0;
     uint32_t seed_comp = UINT32_MAX;
     if (p->has_root) {
@@ -398,7 +402,7 @@ tt_status tt_skeleton_branches_(tt_context *ctx, const tt_grid_ *g, const uint8_
                 bl = clen[c];
                 bc = c;
             }
-        if (bc == UINT32_MAX || bl <= 0.0f)
+        if (bc == UINT32_MAX || bl <= 0.0f || (ntrees > 0 && bl < floor_len))
             break;
         keep_comp[bc] = 1;
         roots[ntrees++] = widest_node(dist, vox, n, comp, bc);

@@ -53,7 +53,9 @@ static const tt_param_def params[] = {
     {"min-branch", TT_PARAM_DOUBLE, "0", 0, 1000, NULL,
      "leaf branches shorter than this (mm) are pruned (0: 1.5 voxels)", "Minimum branch (mm)", 0,
      TT_PARAM_ADVANCED, NULL, NULL},
-    {"max-trees", TT_PARAM_INT, "1", 1, 1000, NULL, "keep this many largest trees",
+    {"max-trees", TT_PARAM_INT, "0", 0, 1000, NULL,
+     "keep this many largest trees (0: every tree whose centerline is at least 20 voxels long, "
+     "up to 16)",
      "Trees kept", 0, TT_PARAM_ADVANCED, NULL, NULL},
     {"threads", TT_PARAM_INT, "2", 0, 256, NULL, "threads for the image filters (0: 2)",
      "Threads", 0, TT_PARAM_ADVANCED, NULL, NULL},

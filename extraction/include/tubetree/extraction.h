@@ -200,10 +200,14 @@ void tt_phantom_options_default(tt_phantom_options *opt);
 typedef enum tt_phantom_kind {
     TT_PHANTOM_CTA = 0,     /* contrast CT: vessels 350 HU in tissue 60, bone 1000 */
     TT_PHANTOM_CT_PLAIN = 1, /* CT without contrast: vessels 40 HU in tissue 55   */
-    TT_PHANTOM_MR = 2       /* MR angiogram: arbitrary units, nothing negative, no
+    TT_PHANTOM_MR = 2,      /* MR angiogram: arbitrary units, nothing negative, no
                                air; lumen 900 in tissue 200, dark bone, a smooth
                                bias field (+-30 %), bright fat (TOF) at 700 in a
                                3 mm shell outside the tree's ball */
+    TT_PHANTOM_SPLIT = 3    /* contrast CT whose tree is split into unconnected
+                               trees: two of the root's children are occluded
+                               (a 4 mm tissue gap across the lumen half-way
+                               along them), as past a stenosis */
 } tt_phantom_kind;
 /* Set opt's kind and its intensities (vessel, tissue, bone, noise scaled). */
 void tt_phantom_options_kind(tt_phantom_options *opt, int kind);
@@ -269,7 +273,9 @@ typedef struct tt_extract_options {
                                  (default 2)                                   */
     double min_branch_mm;     /* leaf branches shorter than this go (default 0:
                                  3 voxels)                                      */
-    size_t max_trees;         /* keep this many largest trees (default 1)     */
+    size_t max_trees;         /* keep this many largest trees (default 0: every
+                                 tree, unconnected ones too, whose centerline
+                                 is >= 20 voxels long, up to 16)              */
     double close_mm;          /* closing radius (mm) bridging thin dark gaps in
                                  the lumen, e.g. a dissection flap (default 0 =
                                  off: it can merge vessels that run close)     */
