@@ -5,7 +5,7 @@
  * its own tree.  A cluster counts when its tube score (objectness x scale^2
  * summed over it) is at least TREE_SCORE_SHARE of the best cluster's; on a CT
  * its lumen must also be enhanced blood, not bone (the rules of the first
- * candidate, lumen_band.c). */
+ * candidate, lumen_band.c), and enhanced like the first tree (SAME_BOLUS). */
 #include "extract_internal.h"
 
 #include <string.h>
@@ -14,10 +14,16 @@
 #define TREE_CANDIDATES 32    /* clusters looked at                          */
 #define MORE_BONE_SHELL 0.3   /* as lumen_band.c's BONE_SHELL_MAX           */
 #define MORE_HETERO 0.4       /* as lumen_band.c's HETERO_MAX               */
+#define SAME_BOLUS 0.4        /* on a CT another arterial tree is enhanced by the
+                                 same bolus: its lumen's height over the tissue
+                                 within this share of the first tree's (a
+                                 contrast phantom's occluded subtree: 0.12; the
+                                 skull vertex beside a head CT's first
+                                 candidate: 0.44) */
 
 /* Whether the candidate lumen m (nv voxels) is bone or unenhanced on a CT. */
 static tt_status refused_ct(tt_context *ctx, const tt_grid_ *g, const float *f, const uint8_t *m,
-                            double floor_hu, double tissue, int *refused)
+                            double floor_hu, double tissue, double first, int *refused)
 {
     const size_t n = tt_grid_count_(g);
     float q[3], qi[3];
@@ -40,7 +46,11 @@ static tt_status refused_ct(tt_context *ctx, const tt_grid_ *g, const float *f, 
         memcpy(qi, q, sizeof q);
     double height = fmax((double)qi[1] - (isfinite(tissue) ? tissue : 50.0), 1e-6);
     double hetero = ((double)qi[2] - qi[0]) / height;
-    *refused = shell > MORE_BONE_SHELL || hetero > MORE_HETERO || !((double)q[1] >= floor_hu);
+    double t = isfinite(tissue) ? tissue : 50.0, h1 = first - t, bolus = 0;
+    if (isfinite(first) && h1 > 0)
+        bolus = fabs(((double)q[1] - t) - h1) / h1;
+    *refused = shell > MORE_BONE_SHELL || hetero > MORE_HETERO || !((double)q[1] >= floor_hu) ||
+               bolus > SAME_BOLUS;
     return TT_OK;
 }
 
@@ -87,7 +97,8 @@ tt_status tt_more_trees_(tt_context *ctx, const tt_grid_ *g, const float *f,
             continue;
         if (im->modality == TT_MODALITY_CT) {
             int refused = 0;
-            st = refused_ct(ctx, g, f, m, o->enhancement_floor_hu, stats->tissue_value, &refused);
+            st = refused_ct(ctx, g, f, m, o->enhancement_floor_hu, stats->tissue_value,
+                            stats->vessel_value, &refused);
             if (st != TT_OK)
                 break;
             if (refused)
