@@ -17,7 +17,7 @@ void tt_extract_options_default(tt_extract_options *o)
     o->use_vesselness = 1;
     o->spur_factor = 2.0;
     o->min_branch_mm = 0.0;
-    o->max_trees = 1;
+    o->max_trees = 0; /* every tree above the size floor */
     o->close_mm = 0.0;
     o->threads = 2;
     o->widening_factor = 1.6;
@@ -434,10 +434,11 @@ tt_status tt_mask_centerlines(tt_context *ctx, const tt_volume *grid, const uint
 
 /* Chambers and other blobs wider than the widest vessel: where the lumen is
  * deeper than r_max (distance map), that core and everything within
- * r_max + 1.5 voxels of it leaves the lumen; the seed's component stays.
+ * r_max + 1.5 voxels of it leaves the lumen; the seeds' components stay.
  * A seed inside such a blob keeps the lumen as it was. */
 static tt_status cut_wide(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen, double r_max,
-                          int threads, size_t seed, size_t *voxels, tt_extract_stats *stats)
+                          int threads, const size_t *seeds, size_t nseeds, size_t *voxels,
+                          tt_extract_stats *stats)
 {
     const size_t n = tt_grid_count_(g);
     float *d = tt_alloc(ctx, n * sizeof *d);
@@ -471,7 +472,7 @@ static tt_status cut_wide(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen, do
     for (size_t i = 0; i < n; ++i)
         keep[i] = lumen[i] && !(d[i] > -reach);
     size_t left = 0;
-    st = tt_lumen_keep_component_(ctx, g, keep, seed, &left);
+    st = tt_lumen_keep_components_(ctx, g, keep, seeds, nseeds, &left);
     if (st == TT_OK && left > 0) {
         memcpy(lumen, keep, n);
         stats->wide_removed = *voxels - left;
@@ -613,6 +614,13 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
     size_t seed = band.seed;
     float low = band.low, grow_low = band.grow_low, high = band.high;
     int tube_root = band.tube_root;
+    size_t seeds[TT_MAX_TREES_] = {seed}, nseeds = 1;
+    if (!o.has_seed && tube_root) { /* every tree: the unconnected ones too */
+        st = tt_more_trees_(ctx, &g, f, &im, &o, low, high, lumen, &core, seeds, &nseeds,
+                            TT_MAX_TREES_, &stats);
+        if (st != TT_OK)
+            goto done;
+    }
     tt_grid_to_lps_(&g, (double[3]){(double)(seed % g.dim[0]), (double)((seed / g.dim[0]) % g.dim[1]),
                                     (double)(seed / (g.dim[0] * g.dim[1]))}, stats.seed_used);
     stats.low_hu = grow_low;
@@ -638,6 +646,11 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
             size_t sx = seed % g.dim[0], sy = (seed / g.dim[0]) % g.dim[1],
                    sz = seed / (g.dim[0] * g.dim[1]);
             seed = tt_grid_index_(&gb, sx - blo[0], sy - blo[1], sz - blo[2]);
+            for (size_t k = 0; k < nseeds; ++k) {
+                size_t kx = seeds[k] % g.dim[0], ky = (seeds[k] / g.dim[0]) % g.dim[1],
+                       kz = seeds[k] / (g.dim[0] * g.dim[1]);
+                seeds[k] = tt_grid_index_(&gb, kx - blo[0], ky - blo[1], kz - blo[2]);
+            }
             tt_free(ctx, f);
             tt_free(ctx, lumen);
             f = fb;
@@ -645,9 +658,9 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
             g = gb;
         }
     }
-    st = cut_wide(ctx, &g, lumen, o.radius_max_mm, o.threads, seed, &core, &stats);
+    st = cut_wide(ctx, &g, lumen, o.radius_max_mm, o.threads, seeds, nseeds, &core, &stats);
     if (st == TT_OK && o.cut_necks && !(o.outer_wall && im.modality == TT_MODALITY_CT))
-        st = tt_lumen_cut_necks_(ctx, &g, lumen, seed, o.threads, &core, &stats.neck_voxels_cut,
+        st = tt_lumen_cut_necks_(ctx, &g, lumen, seeds, nseeds, o.threads, &core, &stats.neck_voxels_cut,
                                  &stats.necks_cut);
     if (st != TT_OK)
         goto done;

@@ -78,6 +78,11 @@ typedef struct tt_branches_ {
     size_t spurs_pruned, cycles_broken, trees;
 } tt_branches_;
 
+/* Trees kept when max_trees is 0 (every tree above the size floor) */
+#define TT_MAX_TREES_ 16
+/* ... whose centerline is at least this many (smallest) voxel steps long */
+#define TT_TREE_FLOOR_VOXELS_ 20.0
+
 typedef struct tt_skeleton_params_ {
     double spur_factor, min_branch_mm;
     size_t max_trees;
@@ -140,8 +145,9 @@ tt_status tt_outer_wall_branch_(tt_context *ctx, tt_outer_wall_ *w, const tt_gri
 /* lumen_neck.c: neighbours that touch the seed's vessel through a waist
  * much narrower than either (a vein alongside, an organ met side-on) leave
  * the lumen; voxels updated, cut_voxels and necks (pieces cut) reported. */
-tt_status tt_lumen_cut_necks_(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen, size_t seed,
-                              int threads, size_t *voxels, size_t *cut_voxels, size_t *necks);
+tt_status tt_lumen_cut_necks_(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen,
+                              const size_t *seeds, size_t nseeds, int threads, size_t *voxels,
+                              size_t *cut_voxels, size_t *necks);
 
 /* radii.c: sub-voxel centres and radii along the branches on the field f
  * whose boundary is f = level (f > level inside), appended to `tree` (LPS).
@@ -189,6 +195,10 @@ void tt_lumen_blocked_(const tt_grid_ *g, const float *f, float low, float high,
  * seed is outside); *voxels = its size. */
 tt_status tt_lumen_keep_component_(tt_context *ctx, const tt_grid_ *g, uint8_t *mask, size_t seed,
                                    size_t *voxels);
+/* The same for several seeds: the union of the components holding any of
+ * seeds[0..nseeds) (seeds outside the mask hold none). */
+tt_status tt_lumen_keep_components_(tt_context *ctx, const tt_grid_ *g, uint8_t *mask,
+                                    const size_t *seeds, size_t nseeds, size_t *voxels);
 /* Fill cavities (background components not touching the box border). */
 tt_status tt_lumen_fill_holes_(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen);
 /* Otsu threshold of the values in [lo, hi] (256 bins). */
@@ -230,6 +240,18 @@ const char *tt_tissue_name_(float hu);
 size_t tt_seed_tubular_(tt_context *ctx, const tt_grid_ *g, const float *f, float low,
                         float high, double gamma, const uint8_t *exclude,
                         const tt_extract_options *o, tt_extract_stats *stats, tt_status *st);
+/* Up to max automatic seeds, one per bright tubular cluster, the best
+ * (largest objectness x scale^2 sum) first, with their scores; the count. */
+size_t tt_seed_tubular_list_(tt_context *ctx, const tt_grid_ *g, const float *f, float low,
+                             float high, double gamma, const tt_extract_options *o,
+                             tt_extract_stats *stats, size_t *seeds, double *scores, size_t max,
+                             tt_status *st);
+/* more_trees.c: the automatic lumen's unconnected fellow trees, added to
+ * lumen (their seeds appended to seeds, up to max_seeds or --max-trees). */
+tt_status tt_more_trees_(tt_context *ctx, const tt_grid_ *g, const float *f,
+                         const tt_intensity_ *im, const tt_extract_options *o, float low,
+                         float high, uint8_t *lumen, size_t *voxels, size_t *seeds,
+                         size_t *nseeds, size_t max_seeds, tt_extract_stats *stats);
 size_t tt_seed_largest_component_(tt_context *ctx, const tt_grid_ *g, const float *f, float low,
                                   float high, size_t *size);
 

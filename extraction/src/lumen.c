@@ -251,21 +251,20 @@ tt_status tt_lumen_fill_holes_(tt_context *ctx, const tt_grid_ *g, uint8_t *lume
     return TT_OK;
 }
 
-tt_status tt_lumen_keep_component_(tt_context *ctx, const tt_grid_ *g, uint8_t *mask, size_t seed,
-                                   size_t *voxels)
+tt_status tt_lumen_keep_components_(tt_context *ctx, const tt_grid_ *g, uint8_t *mask,
+                                    const size_t *seeds, size_t nseeds, size_t *voxels)
 {
     const size_t n = tt_grid_count_(g);
     *voxels = 0;
-    if (seed >= n || !mask[seed]) {
-        memset(mask, 0, n);
-        return TT_OK;
-    }
     size_t *q = tt_alloc(ctx, n * sizeof *q);
     if (!q)
-        return tt_error(ctx, TT_ERR_NOMEM, "lumen.c: out of memory");
+        return tt_error(ctx, TT_ERR_NOMEM, "lumen: out of memory keeping the seeds' components");
     size_t head = 0, tail = 0;
-    q[tail++] = seed;
-    mask[seed] = 2;
+    for (size_t k = 0; k < nseeds; ++k)
+        if (seeds[k] < n && mask[seeds[k]] == 1) {
+            mask[seeds[k]] = 2;
+            q[tail++] = seeds[k];
+        }
     while (head < tail) {
         size_t i = q[head++];
         size_t nb[6];
@@ -281,4 +280,16 @@ tt_status tt_lumen_keep_component_(tt_context *ctx, const tt_grid_ *g, uint8_t *
     *voxels = tail;
     tt_free(ctx, q);
     return TT_OK;
+}
+
+tt_status tt_lumen_keep_component_(tt_context *ctx, const tt_grid_ *g, uint8_t *mask, size_t seed,
+                                   size_t *voxels)
+{
+    const size_t n = tt_grid_count_(g);
+    *voxels = 0;
+    if (seed >= n || !mask[seed]) {
+        memset(mask, 0, n);
+        return TT_OK;
+    }
+    return tt_lumen_keep_components_(ctx, g, mask, &seed, 1, voxels);
 }

@@ -97,7 +97,8 @@ typedef struct neck_work_ {
 /* One scale: cores deeper than rho, labels grown over the lumen, labels
  * joined where they touch deep enough; those not joined to the seed's
  * label leave the lumen (their core's tube).  Adds to *cut and *necks. */
-static tt_status cut_level(tt_context *ctx, neck_work_ *w, uint8_t *lumen, size_t seed, float rho,
+static tt_status cut_level(tt_context *ctx, neck_work_ *w, uint8_t *lumen, const size_t *seeds,
+                           size_t nseeds, float rho,
                            size_t *cut_voxels, size_t *necks)
 {
     const tt_grid_ *g = w->g;
@@ -122,7 +123,7 @@ static tt_status cut_level(tt_context *ctx, neck_work_ *w, uint8_t *lumen, size_
                 w->q[t++] = nb[e];
             }
     }
-    if (!lab[seed])
+    if (!lab[seeds[0]])
         return TT_OK;
     /* where labels touch: the deepest touching pair */
     size_t m = (size_t)nl + 1;
@@ -149,12 +150,16 @@ static tt_status cut_level(tt_context *ctx, neck_work_ *w, uint8_t *lumen, size_
             if (meet[a * m + b] > 0 &&
                 meet[a * m + b] >= NECK_RATIO * fminf(w->peak[a], w->peak[b]))
                 parent[find(parent, a)] = find(parent, b);
-    uint32_t keep = find(parent, lab[seed]);
-    uint8_t cut[MAX_LABELS];
+    /* kept: the labels joined to any seed's (every tree of the study) */
+    uint8_t cut[MAX_LABELS], kept[MAX_LABELS];
+    memset(kept, 0, sizeof kept);
+    for (size_t k = 0; k < nseeds; ++k)
+        if (seeds[k] < n && lab[seeds[k]])
+            kept[find(parent, lab[seeds[k]])] = 1;
     size_t nc = 0;
     float deep_cut = 0;
     for (uint32_t a = 1; a <= nl; ++a) {
-        cut[a] = find(parent, a) != keep;
+        cut[a] = !kept[find(parent, a)];
         nc += cut[a];
     }
     if (!nc)
@@ -185,10 +190,12 @@ static tt_status cut_level(tt_context *ctx, neck_work_ *w, uint8_t *lumen, size_
     return TT_OK;
 }
 
-tt_status tt_lumen_cut_necks_(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen, size_t seed,
-                              int threads, size_t *voxels, size_t *cut_voxels, size_t *necks)
+tt_status tt_lumen_cut_necks_(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen,
+                              const size_t *seeds, size_t nseeds, int threads, size_t *voxels,
+                              size_t *cut_voxels, size_t *necks)
 {
     const size_t n = tt_grid_count_(g);
+    const size_t seed = nseeds ? seeds[0] : n;
     *cut_voxels = 0;
     *necks = 0;
     if (seed >= n || !lumen[seed])
@@ -237,12 +244,12 @@ tt_status tt_lumen_cut_necks_(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen
     double hmin = fmin(g->spacing[0], fmin(g->spacing[1], g->spacing[2]));
     float floor_rho = fmaxf((float)(RHO_SHARE * at_seed), (float)(1.5 * hmin));
     for (float rho = (float)(RHO_SHARE * top); rho >= floor_rho && st == TT_OK; rho /= 1.5f)
-        st = cut_level(ctx, &w, lumen, seed, rho, cut_voxels, necks);
+        st = cut_level(ctx, &w, lumen, seeds, nseeds, rho, cut_voxels, necks);
     if (st != TT_OK || !*necks)
         goto done;
-    /* what the cut left unconnected to the seed goes too */
+    /* what the cut left unconnected to every seed goes too */
     size_t left = 0;
-    st = tt_lumen_keep_component_(ctx, g, lumen, seed, &left);
+    st = tt_lumen_keep_components_(ctx, g, lumen, seeds, nseeds, &left);
     if (st == TT_OK) {
         *cut_voxels = *voxels > left ? *voxels - left : *cut_voxels;
         *voxels = left;
