@@ -3,7 +3,7 @@
 add_library(tt_extraction STATIC
   src/volume.c
   src/grid.c src/lumen.c src/thinning.c src/skeleton.c src/radii.c src/outer_wall.c src/cross_section.c src/tree_clean.c src/tree_roots.c src/extract.c src/seed.c src/intensity.c src/lumen_band.c src/plausible.c src/evaluate.c src/smooth.c
-  src/phantom.c src/phantom_kinds.c src/read.c src/volume_check.c src/volume_isolated.c src/isolate.c src/dicom_series.c src/dicom_precheck.c src/dicom_write.c src/labelmap.c
+  src/phantom.c src/phantom_kinds.c src/read.c src/volume_check.c src/volume_isolated.c src/isolate.c src/dicom_series.c src/dicom_precheck.c src/dicom_write.c src/labelmap.c src/mask_wall.c
 )
 target_include_directories(tt_extraction PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                          PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)

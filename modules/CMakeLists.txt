@@ -18,7 +18,7 @@ tt_strict(tt_modules)
 target_sources(tt_modules PRIVATE src/params.c src/job.c src/pipeline.c
   src/stage_read.c src/stage_extract.c src/stage_prepare.c src/stage_tile.c
   src/stage_subdivide.c src/stage_export.c src/run.c src/report.c src/slicer_xml.c
-  src/prepare_surface.c)
+  src/prepare_surface.c src/stage_mask.c)
 # install: the surface voxelised on the CT's grid (pure C).
 target_sources(tt_modules PRIVATE src/labelmap.c)
 target_link_libraries(tt_modules PRIVATE cjson)

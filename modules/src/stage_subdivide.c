@@ -1,5 +1,6 @@
 /* Stage "subdivide": the base mesh -> the smooth surface (Catmull–Clark). */
 #include "stages.h"
+#include "tubetree/extraction.h"
 
 #include <string.h>
 
@@ -12,8 +13,33 @@ static const tt_param_def params[] = {
     {"fit", TT_PARAM_ENUM, "ideal", 0, 0, "ideal|none",
      "fit the surface to the measured radii (ideal) or keep plain Catmull-Clark (none)",
      "Radius fit", 0, TT_PARAM_ADVANCED, NULL, NULL},
+    {"mask-wall", TT_PARAM_BOOL, "true", 0, 0, NULL,
+     "from a segmentation: pull the surface onto the mask's wall (sections as segmented, not "
+     "round)", "Surface on the mask's wall", 0, TT_PARAM_ADVANCED, "Round tubes",
+     "from a segmentation: keep the round tubes of the centerline radii"},
     {NULL, 0, NULL, 0, 0, NULL, NULL, NULL, 0, 0, NULL, NULL},
 };
+
+/* A segmentation's surface onto its mask's wall (tt_mesh_to_mask_wall). */
+static tt_status mask_wall(tt_context *ctx, const tt_params *p, tt_job *job, tt_mesh *surface)
+{
+    if (!tt_params_bool(p, "mask-wall"))
+        return TT_OK;
+    uint8_t *mask = NULL;
+    tt_status st = tt_job_segmentation_mask_(ctx, p, job, &mask);
+    if (st || !mask)
+        return st;
+    tt_mask_wall_stats w;
+    st = tt_mesh_to_mask_wall(ctx, tt_job_volume(job), mask, surface, 0.0, &w);
+    tt_free(ctx, mask);
+    if (st)
+        return st;
+    tt_job_fact(job, "wall_points_moved", (double)w.moved);
+    tt_job_fact(job, "wall_median_mm", w.median_mm);
+    tt_job_fact(job, "wall_max_mm", w.max_mm);
+    tt_job_fact(job, "wall_pairs_restored", (double)w.restored);
+    return TT_OK;
+}
 
 static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
 {
@@ -44,7 +70,7 @@ static tt_status run(tt_context *ctx, const tt_params *p, tt_job *job)
         tt_job_fact(job, "tube_p95", s.after_fit.tube_p95);
         tt_job_fact(job, "joint_p95", s.after_fit.joint_p95);
     }
-    return TT_OK;
+    return mask_wall(ctx, p, job, surface);
 }
 
 const tt_stage tt_stage_subdivide = {"subdivide", "subdivide the base mesh into a smooth surface",

@@ -31,6 +31,12 @@ static inline void tt_opt_bool_(const tt_params *p, const char *name, int *field
         *field = tt_params_bool(p, name);
 }
 
+/* The binary mask of the segmentation the job's tree was extracted from
+ * (stage_mask.c): *mask tt_alloc'ed [voxel count], or NULL when the input
+ * was an image or a centerline file. */
+tt_status tt_job_segmentation_mask_(tt_context *ctx, const tt_params *p, tt_job *job,
+                                    uint8_t **mask);
+
 /* The stage tt_pipeline_run is running (for tt_job_fact's group); set by the
  * runner. */
 void tt_job_begin_stage_(tt_job *job, const tt_stage *stage, int index, int count);

@@ -365,6 +365,27 @@ const char *tt_input_kind_name(tt_input_kind kind);
  * message lists the labels present). */
 tt_status tt_volume_mask(tt_context *ctx, const tt_volume *vol, tt_input_kind kind, int label,
                          uint8_t **mask, size_t *inside);
+/* The two radii of a mask (mask_wall.c).  The inscribed radius at LPS p: the
+ * radius of the largest ball centred at p inside the mask (its voxels taken
+ * as whole boxes), searched to `reach` mm (returned when nothing outside is
+ * nearer); 0 when p lies in a voxel outside.  VMTK's
+ * MaximumInscribedSphereRadius where p is on the medial axis. */
+double tt_mask_inscribed_radius(const tt_volume *grid, const uint8_t *mask, const double p[3],
+                                double reach);
+/* The wall: every point of `mesh` (a closed surface built from the mask's
+ * tree) moves along its normal to the 0.5 level of the mask (trilinear: the
+ * voxels' faces), at most `reach` mm (<= 0: 3 voxels); each step is averaged
+ * once with its neighbours' (half the voxel staircase), and points
+ * whose step would make faces intersect that did not are moved less or not
+ * at all (tt_selfint_delta).  Round tubes become the mask's own sections. */
+typedef struct tt_mask_wall_stats {
+    size_t moved;     /* points moved                                   */
+    size_t restored;  /* face pairs whose points went back to the start  */
+    double median_mm; /* median |step| over all points                   */
+    double max_mm;    /* largest |step|                                  */
+} tt_mask_wall_stats;
+tt_status tt_mesh_to_mask_wall(tt_context *ctx, const tt_volume *grid, const uint8_t *mask,
+                               tt_mesh *mesh, double reach, tt_mask_wall_stats *stats);
 
 /* Topology-preserving 3-D thinning (26-connected object, 6-connected
  * background; Lee, Kashyap, Chu 1994) of mask[dim] in place to a curve
