@@ -112,4 +112,53 @@ done:
     return rc;
 }
 
+/* The maximal inscribed radius near p: the largest inscribed radius over
+ * centres within one voxel of p (a lattice of half-voxel steps), so that a
+ * centre off the medial axis counts against the radius given there. */
+static inline double maximal_inscribed_radius_(const tt_volume *grid, const uint8_t *mask,
+                                               const double p[3], double reach)
+{
+    double best = 0.0;
+    for (int k = -2; k <= 2; ++k)
+        for (int j = -2; j <= 2; ++j)
+            for (int i = -2; i <= 2; ++i) {
+                if (i * i + j * j + k * k > 4)
+                    continue;
+                const double q[3] = {p[0] + 0.5 * i * grid->spacing[0],
+                                     p[1] + 0.5 * j * grid->spacing[1],
+                                     p[2] + 0.5 * k * grid->spacing[2]};
+                double r = inscribed_radius_(grid, mask, q, reach);
+                best = r > best ? r : best;
+            }
+    return best;
+}
+
+/* The radii a user gets: centerlines.vtp (MaximumInscribedSphereRadius)
+ * against the mask's maximal inscribed radius at each point; *median and
+ * *p90 of |r - R| / R over the points inside the mask.  0 on success. */
+static inline int written_radius_error(tt_context *ctx, const tt_volume *grid, const uint8_t *mask,
+                                       const char *vtp, double *median, double *p90)
+{
+    tt_tree *t = NULL;
+    *median = *p90 = NAN;
+    if (tt_vmtk_read(ctx, vtp, NULL, 0.5, &t) != TT_OK)
+        return 1;
+    const tt_section *sc = tt_tree_sections(t);
+    size_t ns = tt_tree_section_count(t), ne = 0;
+    double *err = malloc((ns + 1) * sizeof *err);
+    for (size_t k = 0; err && k < ns; ++k) {
+        double R = maximal_inscribed_radius_(grid, mask, sc[k].c, 2.0 * sc[k].r + 6.0);
+        if (R > 0 && isfinite(R))
+            err[ne++] = fabs(sc[k].r - R) / R;
+    }
+    if (err && ne) {
+        qsort(err, ne, sizeof *err, inside_cmp_double_);
+        *median = err[ne / 2];
+        *p90 = err[(size_t)(0.9 * (double)(ne - 1))];
+    }
+    free(err);
+    tt_tree_destroy(t);
+    return err ? 0 : 1;
+}
+
 #endif

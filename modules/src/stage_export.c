@@ -98,13 +98,42 @@ static tt_status removed_branches(tt_context *ctx, const tt_tree *fit, const tt_
     return TT_OK;
 }
 
+/* centerlines.vtp.  From a segmentation its radii are the mask's inscribed
+ * radii (MaximumInscribedSphereRadius is what it says; centerlines.swc keeps
+ * the tube radii the surface was fitted to). */
+static tt_status write_vmtk(tt_context *ctx, const tt_params *p, tt_job *job, const tt_tree *fit,
+                            const char *dir, const tt_export_options *opt)
+{
+    char path[4096];
+    uint8_t *mask = NULL;
+    tt_tree *inscribed = NULL;
+    size_t outside = 0;
+    tt_status st = join(ctx, path, sizeof path, dir, TT_OUT_CENTERLINES_VTP);
+    if (!st)
+        st = tt_job_segmentation_mask_(ctx, p, job, &mask);
+    if (!st && mask)
+        st = tt_tree_inscribed_radii_(ctx, tt_job_volume(job), mask, fit, &inscribed, &outside);
+    if (!st && inscribed) {
+        tt_job_fact(job, "centerlines_inscribed_radii", 1.0);
+        tt_job_fact(job, "centerlines_points_outside_mask", (double)outside);
+    }
+    if (!st)
+        st = tt_vmtk_write_space(ctx, inscribed ? inscribed : fit, path, opt->space);
+    if (!st)
+        st = tt_job_add_file(job, path);
+    tt_tree_destroy(inscribed);
+    tt_free(ctx, mask);
+    return st;
+}
+
 /* centerlines.swc/.vtp: the tree the surface is fitted to (the fit target:
  * the cleaned input), so that its round cones are the surface's shape;
  * branches preparation removed (no tube on the surface) are named in the
  * SWC header and counted in report.json.  centerlines-prepared.swc: the
  * prepared tree the surface was tiled from (when it differs). */
-static tt_status write_centerlines(tt_context *ctx, tt_job *job, const tt_volume *vol,
-                                   const tt_export_options *opt, const char *dir)
+static tt_status write_centerlines(tt_context *ctx, const tt_params *p, tt_job *job,
+                                   const tt_volume *vol, const tt_export_options *opt,
+                                   const char *dir)
 {
     const tt_tree *tree = tt_job_tree(job), *fit = tt_job_fit_tree(job);
     char path[4096], header[4096], list[3072];
@@ -125,8 +154,7 @@ static tt_status write_centerlines(tt_context *ctx, tt_job *job, const tt_volume
     if ((st = join(ctx, path, sizeof path, dir, TT_OUT_CENTERLINES_SWC)) ||
         (st = tt_swc_write(ctx, fit, path, header)) || (st = tt_job_add_file(job, path)))
         return st;
-    if ((st = join(ctx, path, sizeof path, dir, TT_OUT_CENTERLINES_VTP)) ||
-        (st = tt_vmtk_write_space(ctx, fit, path, opt->space)) || (st = tt_job_add_file(job, path)))
+    if ((st = write_vmtk(ctx, p, job, fit, dir, opt)))
         return st;
     if ((st = join(ctx, path, sizeof path, dir, TT_OUT_CENTERLINES_MRK)) ||
         (st = tt_markups_write_curves(ctx, fit, path, opt->space)) ||
@@ -186,7 +214,7 @@ static tt_status write_outdir(tt_context *ctx, const tt_params *p, tt_job *job, 
         (st = write_mesh(ctx, job, m, path, opt)) || (st = tt_job_progress(ctx, job, 0.6)))
         return st;
     tt_volume *vol = tt_job_volume(job);
-    if (tt_job_tree(job) && (st = write_centerlines(ctx, job, vol, opt, dir)))
+    if (tt_job_tree(job) && (st = write_centerlines(ctx, p, job, vol, opt, dir)))
         return st;
     if ((st = tt_job_progress(ctx, job, 0.7)))
         return st;

@@ -37,6 +37,13 @@ static inline void tt_opt_bool_(const tt_params *p, const char *name, int *field
 tt_status tt_job_segmentation_mask_(tt_context *ctx, const tt_params *p, tt_job *job,
                                     uint8_t **mask);
 
+/* tree with every radius replaced by the mask's inscribed radius at the
+ * point (tt_mask_inscribed_radius; half a voxel where the point lies
+ * outside the mask, counted in *outside): VMTK's MaximumInscribedSphereRadius
+ * for centerlines.vtp.  *out is NULL for an empty tree. */
+tt_status tt_tree_inscribed_radii_(tt_context *ctx, const tt_volume *grid, const uint8_t *mask,
+                                   const tt_tree *tree, tt_tree **out, size_t *outside);
+
 /* The stage tt_pipeline_run is running (for tt_job_fact's group); set by the
  * runner. */
 void tt_job_begin_stage_(tt_job *job, const tt_stage *stage, int index, int count);

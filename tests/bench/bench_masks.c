@@ -1,10 +1,11 @@
 /* bench_masks: segmentations in (issue 14 item 7).  Each mask of the chest
  * CTA (made by a segmentation model) and their aortic union as one label
  * image goes through `tubetree run` as a user's label image would; printed
- * per mask: the tree (segments, trees), Dice of the level-2 surface with the
- * mask, the share of the mask's medial axis inside the tree's tubes and the
- * median radius error against the mask's inscribed radius
- * (tests/segmentation_fixture.h), and the time.
+ * per mask, against the targets of issue 14: Dice of the level-2 surface
+ * with the mask, the share of the mask's medial axis inside the tree's
+ * tubes, and the median error of centerlines.vtp's radii against the mask's
+ * maximal inscribed radius (tests/segmentation_fixture.h); then the tree,
+ * the round cones' Dice at each step and the time.
  *   bench_masks [SHARED_DATA_DIR [OUT_PREFIX]]   (skips when the data is absent) */
 #include "../segmentation_fixture.h"
 
@@ -39,11 +40,18 @@ static int run_mask(const char *path, const char *label, const char *outdir)
     segmentation_score_ s;
     if (segmentation_score(ctx, &grid, mask, job, &s))
         goto done;
-    printf("  %-32s label %-2s %3zu segments %2zu trees  surface Dice %.3f (cones: raw %.3f, fit "
-           "target %.3f, prepared %.3f)  medial axis covered %.1f %% (%zu voxels)  radius error "
-           "median %.1f %%  %.1f s\n",
-           strrchr(path, '/') + 1, label, s.segments, s.trees, s.dice, s.dice_raw, s.dice_target,
-           s.dice_prepared, 100.0 * s.axis_covered, s.axis_voxels, 100.0 * s.radius_error, secs);
+    char vtp[4200];
+    double med = NAN, p90 = NAN;
+    snprintf(vtp, sizeof vtp, "%s/centerlines.vtp", outdir);
+    if (written_radius_error(ctx, &grid, mask, vtp, &med, &p90))
+        goto done;
+    printf("  %-34s Dice %.3f %s  axis %5.1f %% %s  radius error %4.1f %% %s (p90 %.1f %%)  | "
+           "%zu segments, %zu trees, %zu axis voxels; cones Dice raw %.3f, fit target %.3f, "
+           "prepared %.3f; tube radius vs inscribed at the raw centres %.1f %%; %.1f s\n",
+           strrchr(path, '/') + 1, s.dice, s.dice >= 0.92 ? "ok " : "LOW", 100.0 * s.axis_covered,
+           s.axis_covered >= 0.95 ? "ok " : "LOW", 100.0 * med, med <= 0.05 ? "ok " : "HIGH",
+           100.0 * p90, s.segments, s.trees, s.axis_voxels, s.dice_raw, s.dice_target,
+           s.dice_prepared, 100.0 * s.radius_error, secs);
     rc = 0;
 done:
     if (rc && ctx)
@@ -71,7 +79,11 @@ int main(int argc, char **argv)
         return 0;
     }
     fclose(probe);
-    printf("bench_masks: the chest CTA's masks as label images, tubetree run at level 2\n");
+    printf("bench_masks: the chest CTA's masks as label images, tubetree run at level 2\n"
+           "  targets: surface Dice >= 0.92 with the mask; medial axis (thinned mask) >= 95 %% "
+           "inside the tree's tubes; radius error <= 5 %%: centerlines.vtp's "
+           "MaximumInscribedSphereRadius against the mask's maximal inscribed radius (largest "
+           "ball inside, centre within a voxel), median over the points\n");
     int rc = 0;
     for (size_t m = 0; m < sizeof names / sizeof names[0]; ++m) {
         snprintf(path, sizeof path, "%s/chest-cta/masks/%s.nii.gz", base, names[m]);
