@@ -394,6 +394,9 @@ tt_status tt_mask_centerlines(tt_context *ctx, const tt_volume *grid, const uint
     st = tt_tree_create(ctx, &tree);
     if (st == TT_OK)
         st = centerlines(ctx, &g, m, f, 0.5f, &o, o.has_seed, root, 0.0, NULL, tree, &stats);
+    size_t ends = 0; /* the tree to the mask's ends (mask_wall.c) */
+    if (st == TT_OK)
+        st = tt_mask_extend_ends_(ctx, grid, m, &tree, &ends);
     tt_free(ctx, f);
     tt_free(ctx, m);
     if (st != TT_OK) {

@@ -227,4 +227,12 @@ void tt_extract_plausibility_(tt_context *ctx, const tt_grid_ *g, const tt_tree 
                               const tt_extract_options *o, double volume_voxels,
                               tt_extract_stats *stats);
 
+/* mask_wall.c: a tree from a mask reaches the mask's ends.  Each free end
+ * (a leaf, a root with one child) goes on along its direction while the
+ * centre stays inside the mask, at most 1.5 r + 2 voxels (thinning stops
+ * about a radius short of a tube's end or of the grid's border); *tree is
+ * replaced when an end moved, *extended counts them. */
+tt_status tt_mask_extend_ends_(tt_context *ctx, const tt_volume *grid, const uint8_t *mask,
+                               tt_tree **tree, size_t *extended);
+
 #endif

@@ -3,6 +3,7 @@
  *    point that stays inside the mask (VMTK's MaximumInscribedSphereRadius).
  *  - tt_mesh_to_mask_wall: a surface built from the mask's tree (round
  *    tubes) pulled onto the mask's wall, where sections are not round. */
+#include "extract_internal.h"
 #include "tubetree/extraction.h"
 
 #include <math.h>
@@ -206,7 +207,7 @@ tt_status tt_mesh_to_mask_wall(tt_context *ctx, const tt_volume *grid, const uin
         return TT_OK;
     double hmin = fmin(grid->spacing[0], fmin(grid->spacing[1], grid->spacing[2]));
     if (!(reach > 0))
-        reach = 3.0 * hmin;
+        reach = 6.0 * hmin;
     float *f = NULL;
     tt_status st = as_field(ctx, grid, mask, &f);
     if (st)
@@ -287,5 +288,133 @@ done:
     tt_free(ctx, nrm);
     tt_free(ctx, from);
     tt_free(ctx, f);
+    return st;
+}
+
+/* ---- the ends ------------------------------------------------------------ */
+
+static int inside_at(const tt_volume *grid, const uint8_t *mask, const double p[3])
+{
+    double ijk[3];
+    if (!tt_volume_lps_to_index(grid, p, ijk))
+        return 0;
+    long v[3];
+    for (int a = 0; a < 3; ++a) {
+        v[a] = lround(ijk[a]);
+        if (v[a] < 0 || v[a] >= (long)grid->dim[a])
+            return 0;
+    }
+    return mask[vox(grid->dim, v[0], v[1], v[2])] != 0;
+}
+
+/* How far the mask goes on from end point e in direction d (unit): the
+ * centre walks in quarter voxels while it is inside, at most `reach` mm. */
+static double run_on(const tt_volume *grid, const uint8_t *mask, const double e[3],
+                     const double d[3], double reach, double step)
+{
+    double t = 0.0, x[3];
+    for (double s = step; s <= reach + 1e-9; s += step) {
+        for (int a = 0; a < 3; ++a)
+            x[a] = e[a] + s * d[a];
+        if (!inside_at(grid, mask, x))
+            break;
+        t = s;
+    }
+    return t;
+}
+
+tt_status tt_mask_extend_ends_(tt_context *ctx, const tt_volume *grid, const uint8_t *mask,
+                               tt_tree **tree, size_t *extended)
+{
+    size_t n = 0;
+    double *xyz = NULL, *r = NULL;
+    int64_t *parent = NULL;
+    *extended = 0;
+    tt_status st = tt_tree_to_points(ctx, *tree, &n, &xyz, &r, &parent);
+    if (st || n < 2) {
+        tt_free(ctx, xyz);
+        tt_free(ctx, r);
+        tt_free(ctx, parent);
+        return st;
+    }
+    size_t cap = 2 * n;
+    double *X = tt_alloc(ctx, 3 * cap * sizeof *X), *R = tt_alloc(ctx, cap * sizeof *R);
+    int64_t *P = tt_alloc(ctx, cap * sizeof *P);
+    int *kids = tt_calloc(ctx, n, sizeof *kids);
+    int64_t *child = tt_alloc(ctx, n * sizeof *child);
+    if (!X || !R || !P || !kids || !child) {
+        st = tt_error(ctx, TT_ERR_NOMEM, "mask: out of memory for the tree's ends");
+        goto done;
+    }
+    memcpy(X, xyz, 3 * n * sizeof *X);
+    memcpy(R, r, n * sizeof *R);
+    memcpy(P, parent, n * sizeof *P);
+    for (size_t i = 0; i < n; ++i)
+        if (parent[i] >= 0) {
+            kids[parent[i]]++;
+            child[parent[i]] = (int64_t)i;
+        }
+    double hmin = fmin(grid->spacing[0], fmin(grid->spacing[1], grid->spacing[2]));
+    size_t m = n;
+    for (size_t i = 0; i < n; ++i) {
+        int leaf = kids[i] == 0 && parent[i] >= 0, root = parent[i] < 0 && kids[i] == 1;
+        if (!leaf && !root)
+            continue;
+        /* the end's direction over about a radius of the path behind it */
+        int64_t j = (int64_t)i;
+        double back = 0.0;
+        for (int k = 0; k < 64 && back < fmax(r[i], 2.0 * hmin); ++k) {
+            int64_t nx = leaf ? parent[j] : (kids[j] == 1 ? child[j] : -1);
+            if (nx < 0)
+                break;
+            double dd = 0;
+            for (int a = 0; a < 3; ++a)
+                dd += (xyz[3 * nx + a] - xyz[3 * j + a]) * (xyz[3 * nx + a] - xyz[3 * j + a]);
+            back += sqrt(dd);
+            j = nx;
+        }
+        double d[3], len = 0;
+        for (int a = 0; a < 3; ++a) {
+            d[a] = xyz[3 * i + a] - xyz[3 * j + a];
+            len += d[a] * d[a];
+        }
+        len = sqrt(len);
+        if (!(len > 0))
+            continue;
+        for (int a = 0; a < 3; ++a)
+            d[a] /= len;
+        /* thinning stops about a radius short of a tube's end */
+        double t = run_on(grid, mask, xyz + 3 * i, d, 1.5 * r[i] + 2.0 * hmin, 0.25 * hmin);
+        if (t < 0.5 * hmin)
+            continue;
+        for (int a = 0; a < 3; ++a)
+            X[3 * m + a] = xyz[3 * i + a] + t * d[a];
+        R[m] = r[i];
+        if (leaf) {
+            P[m] = (int64_t)i;
+        } else {
+            P[m] = -1;
+            P[i] = (int64_t)m;
+        }
+        m++;
+        (*extended)++;
+    }
+    if (*extended) {
+        tt_tree *out = NULL;
+        st = tt_tree_from_points(ctx, m, X, R, P, NULL, &out);
+        if (st == TT_OK) {
+            tt_tree_destroy(*tree);
+            *tree = out;
+        }
+    }
+done:
+    tt_free(ctx, X);
+    tt_free(ctx, R);
+    tt_free(ctx, P);
+    tt_free(ctx, kids);
+    tt_free(ctx, child);
+    tt_free(ctx, xyz);
+    tt_free(ctx, r);
+    tt_free(ctx, parent);
     return st;
 }

@@ -196,6 +196,140 @@ TEST(segmentation_level_set_is_read_inside_negative)
     return 0;
 }
 
+/* An elliptic tube (semi-axes 4 and 2 mm along x and y, 30 mm along z, label
+ * 1) on a 0.5 mm grid: not round, so its two radii differ. */
+static int make_ellipse(tt_context *ctx, tt_volume *vol)
+{
+    size_t dim[3] = {24, 16, 70};
+    double origin[3] = {-5.75, -3.75, -17.25}, spacing[3] = {0.5, 0.5, 0.5};
+    if (tt_volume_alloc(ctx, vol, dim, origin, spacing, NULL))
+        return 1;
+    for (size_t i = 0; i < tt_volume_voxel_count(vol); ++i) {
+        double ijk[3] = {(double)(i % dim[0]), (double)(i / dim[0] % dim[1]),
+                         (double)(i / (dim[0] * dim[1]))}, p[3];
+        tt_volume_index_to_lps(vol, ijk, p);
+        vol->data[i] = p[0] * p[0] / 16 + p[1] * p[1] / 4 <= 1 && fabs(p[2]) <= 15 ? 1.0f : 0.0f;
+    }
+    return 0;
+}
+
+/* Median radius of the tree's points in the middle of the tube (|z| < 8). */
+static double mid_radius(const tt_tree *t)
+{
+    const tt_section *s = tt_tree_sections(t);
+    size_t n = tt_tree_section_count(t), m = 0;
+    double *r = malloc((n + 1) * sizeof *r), med = NAN;
+    for (size_t k = 0; r && k < n; ++k)
+        if (fabs(s[k].c[2]) < 8)
+            r[m++] = s[k].r;
+    if (m) {
+        qsort(r, m, sizeof *r, inside_cmp_double_);
+        med = r[m / 2];
+    }
+    free(r);
+    return med;
+}
+
+/* The two radii of a mask: centerlines.vtp's MaximumInscribedSphereRadius is
+ * the largest ball inside (2 mm, the short semi-axis), the surface follows
+ * the mask's wall (an ellipse, not the round tube of the SWC radius). */
+TEST(segmentation_inscribed_radius_and_surface_on_the_wall)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_volume vol;
+    tt_volume_init(&vol);
+    CHECK(ctx && make_ellipse(ctx, &vol) == 0);
+    const char *path = tt_test_tmp("ellipse.nii.gz");
+    CHECK_OK(ctx, tt_volume_write(ctx, &vol, path));
+    uint8_t *mask = NULL;
+    CHECK_OK(ctx, tt_volume_mask(ctx, &vol, TT_INPUT_LABELMAP, 0, &mask, NULL));
+    double dice[2] = {0, 0};
+    for (int round = 0; round < 2; ++round) {
+        static const char *const wall[] = {"mask-wall", "true", NULL};
+        static const char *const no_wall[] = {"mask-wall", "false", NULL};
+        char out[4096], vtp[4200];
+        snprintf(out, sizeof out, "%s", tt_test_tmp(round ? "ellipse-round" : "ellipse-wall"));
+        tt_params *p = NULL;
+        tt_job *job = NULL;
+        CHECK_OK(ctx, run_on(ctx, path, out, round ? no_wall : wall, &p, &job));
+        segmentation_score_ s;
+        CHECK(segmentation_score(ctx, &vol, mask, job, &s) == 0);
+        dice[round] = s.dice;
+        snprintf(vtp, sizeof vtp, "%s/centerlines.vtp", out);
+        tt_tree *written = NULL;
+        CHECK_OK(ctx, tt_vmtk_read(ctx, vtp, NULL, 0.5, &written));
+        double inscribed = mid_radius(written), tube = mid_radius(tt_job_fit_tree(job));
+        fprintf(stderr, "ellipse 4 x 2 mm (%s): MaximumInscribedSphereRadius %.3f mm, tube radius "
+                "%.3f mm, surface Dice %.3f\n", round ? "round tubes" : "on the wall", inscribed,
+                tube, s.dice);
+        CHECK_MSG(fabs(inscribed - 2.0) <= 0.1, "inscribed radius %.3f mm, not 2", inscribed);
+        CHECK_MSG(tube > 2.4, "tube radius %.3f mm", tube);
+        tt_tree_destroy(written);
+        tt_job_destroy(job);
+        tt_params_destroy(p);
+    }
+    CHECK_MSG(dice[0] >= 0.95, "surface on the wall: Dice %.3f", dice[0]);
+    CHECK_MSG(dice[0] > dice[1] + 0.05, "the wall (Dice %.3f) is no better than round tubes (%.3f)",
+              dice[0], dice[1]);
+    tt_free(ctx, mask);
+    tt_volume_free(&vol);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+/* A Slicer segmentation file (.seg.nrrd: a label volume with Segment<N>_*
+ * header fields) is a label image like any other. */
+TEST(segmentation_slicer_seg_nrrd_is_read)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    tt_volume vol;
+    tt_volume_init(&vol);
+    CHECK(ctx && make_y(ctx, &vol, 0) == 0);
+    const char *plain = tt_test_tmp("y.nrrd");
+    CHECK_OK(ctx, tt_volume_write(ctx, &vol, plain));
+    /* the header fields Slicer writes, inserted before the blank line */
+    FILE *in = fopen(plain, "rb");
+    CHECK(in != NULL);
+    fseek(in, 0, SEEK_END);
+    long size = ftell(in);
+    fseek(in, 0, SEEK_SET);
+    char *buf = malloc((size_t)size + 1);
+    CHECK(buf && fread(buf, 1, (size_t)size, in) == (size_t)size);
+    fclose(in);
+    buf[size] = 0;
+    char *blank = strstr(buf, "\n\n");
+    CHECK(blank != NULL);
+    static const char fields[] =
+        "\nSegment0_ID:=Segment_1\nSegment0_Name:=vessel\nSegment0_LabelValue:=1\n"
+        "Segment0_Layer:=0\nSegment0_Color:=0.9 0.3 0.3\nSegment1_ID:=Segment_2\n"
+        "Segment1_Name:=other\nSegment1_LabelValue:=2\nSegment1_Layer:=0\n"
+        "Segmentation_MasterRepresentation:=Binary labelmap\n"
+        "Segmentation_ContainedRepresentationNames:=Binary labelmap|";
+    const char *path = tt_test_tmp("y.seg.nrrd");
+    FILE *o = fopen(path, "wb");
+    CHECK(o != NULL);
+    fwrite(buf, 1, (size_t)(blank - buf), o);
+    fputs(fields, o);
+    fwrite(blank, 1, (size_t)(size - (blank - buf)), o);
+    fclose(o);
+    free(buf);
+    tt_params *p = NULL;
+    tt_job *job = NULL;
+    static const char *const kv[] = {"label", "1", NULL};
+    CHECK_OK(ctx, run_on(ctx, path, tt_test_tmp("out-seg"), kv, &p, &job));
+    const char *kind = fact_text(job, "input_kind");
+    CHECK_MSG(kind && strcmp(kind, "labelmap") == 0, "input_kind %s", kind ? kind : "(none)");
+    CHECK_EQ(tt_tree_segment_count(tt_job_raw_tree(job)), 3);
+    CHECK_EQ(tt_tree_component_count(tt_job_raw_tree(job)), 1);
+    CHECK_MSG(y_radius_error(tt_job_raw_tree(job)) <= 0.05, "radius error %.1f %%",
+              100 * y_radius_error(tt_job_raw_tree(job)));
+    tt_job_destroy(job);
+    tt_params_destroy(p);
+    tt_volume_free(&vol);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
 /* A real segmentation (the chest CTA's aorta mask, made by a segmentation
  * model): one tree, the medial axis inside its tubes, the surface close to
  * the mask (bench_masks prints every mask). */
@@ -219,7 +353,14 @@ TEST(segmentation_chest_aorta_mask)
             s.segments, s.dice, 100 * s.axis_covered);
     CHECK_EQ(s.trees, 1);
     CHECK_MSG(s.axis_covered >= 0.95, "medial axis covered %.1f %%", 100 * s.axis_covered);
-    CHECK_MSG(s.dice >= 0.88, "surface Dice %.3f", s.dice);
+    CHECK_MSG(s.dice >= 0.92, "surface Dice %.3f", s.dice);
+    char vtp[4200];
+    double med = NAN, p90 = NAN;
+    snprintf(vtp, sizeof vtp, "%s/centerlines.vtp", tt_test_tmp("out"));
+    CHECK(written_radius_error(ctx, &vol, mask, vtp, &med, &p90) == 0);
+    fprintf(stderr, "chest aorta mask: MaximumInscribedSphereRadius error %.1f %% (p90 %.1f %%)\n",
+            100 * med, 100 * p90);
+    CHECK_MSG(med <= 0.05, "radius error %.1f %%", 100 * med);
     tt_free(ctx, mask);
     tt_job_destroy(job);
     tt_params_destroy(p);

@@ -374,7 +374,7 @@ double tt_mask_inscribed_radius(const tt_volume *grid, const uint8_t *mask, cons
                                 double reach);
 /* The wall: every point of `mesh` (a closed surface built from the mask's
  * tree) moves along its normal to the 0.5 level of the mask (trilinear: the
- * voxels' faces), at most `reach` mm (<= 0: 3 voxels); each step is averaged
+ * voxels' faces), at most `reach` mm (<= 0: 6 voxels); each step is averaged
  * once with its neighbours' (half the voxel staircase), and points
  * whose step would make faces intersect that did not are moved less or not
  * at all (tt_selfint_delta).  Round tubes become the mask's own sections. */
