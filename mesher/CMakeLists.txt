@@ -12,7 +12,7 @@ add_library(tt_mesher
   src/mesh_ply.c
   src/example_tree.c
   src/ideal.c
-  src/selfint.c
+  src/selfint.c src/move_guarded.c
   src/prepare.c
   src/prepare_poly.c
   src/prepare_joint.c

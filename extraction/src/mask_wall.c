@@ -184,15 +184,6 @@ static void smooth_steps(const tt_mesh *m, double *t, double *sum, double *cnt)
             t[i] = 0.5 * t[i] + 0.5 * sum[i] / cnt[i];
 }
 
-/* Place the points at from + scale * t * n. */
-static void place(tt_mesh *m, const double *from, const double *nrm, const double *t,
-                  const double *scale)
-{
-    for (size_t i = 0; i < m->point_count; ++i)
-        for (int a = 0; a < 3; ++a)
-            m->points[3 * i + a] = from[3 * i + a] + scale[i] * t[i] * nrm[3 * i + a];
-}
-
 tt_status tt_mesh_to_mask_wall(tt_context *ctx, const tt_volume *grid, const uint8_t *mask,
                                tt_mesh *mesh, double reach, tt_mask_wall_stats *stats)
 {
@@ -213,12 +204,9 @@ tt_status tt_mesh_to_mask_wall(tt_context *ctx, const tt_volume *grid, const uin
     if (st)
         return st;
     double *from = tt_alloc(ctx, 3 * np * sizeof *from), *nrm = tt_alloc(ctx, 3 * np * sizeof *nrm);
-    double *t = tt_alloc(ctx, np * sizeof *t), *scale = tt_alloc(ctx, np * sizeof *scale);
+    double *t = tt_alloc(ctx, np * sizeof *t), *to = tt_alloc(ctx, 3 * np * sizeof *to);
     double *sum = tt_alloc(ctx, np * sizeof *sum), *cnt = tt_alloc(ctx, np * sizeof *cnt);
-    uint8_t *dirty = tt_alloc(ctx, mesh->face_count);
-    uint32_t *pairs = NULL;
-    tt_selfint_delta *index = NULL;
-    if (!from || !nrm || !t || !scale || !sum || !cnt || !dirty) {
+    if (!from || !nrm || !t || !to || !sum || !cnt) {
         st = tt_error(ctx, TT_ERR_NOMEM, "mask: out of memory for the wall of %zu points", np);
         goto done;
     }
@@ -229,40 +217,18 @@ tt_status tt_mesh_to_mask_wall(tt_context *ctx, const tt_volume *grid, const uin
         t[i] = to_wall(&W, from + 3 * i, nrm + 3 * i, reach, 0.25 * hmin);
     smooth_steps(mesh, t, sum, cnt); /* the staircase's steps halved */
     for (size_t i = 0; i < np; ++i)
-        scale[i] = 1.0;
-    place(mesh, from, nrm, t, scale);
-    /* no new self-intersection: halve the steps of the faces that meet,
-     * then put what still meets back where it was */
-    st = tt_selfint_delta_create(ctx, mesh, from, &index);
-    const size_t max_pairs = 4096;
-    pairs = st ? NULL : tt_alloc(ctx, 2 * max_pairs * sizeof *pairs);
-    if (!st && !pairs)
-        st = tt_error(ctx, TT_ERR_NOMEM, "mask: out of memory for the wall's checks");
-    for (int round = 0; !st && round <= 6; ++round) {
-        size_t count = 0;
-        st = tt_selfint_delta_new_pairs(ctx, index, mesh, NULL, &count, pairs, max_pairs);
-        if (st || count == 0)
-            break;
-        memset(dirty, 0, mesh->face_count);
-        for (size_t k = 0; k < 2 * (count < max_pairs ? count : max_pairs); ++k)
-            dirty[pairs[k]] = 1;
-        for (size_t fc = 0; fc < mesh->face_count; ++fc)
-            if (dirty[fc] || count > max_pairs)
-                for (unsigned k = 0; k < mesh->face_size; ++k) {
-                    uint32_t v = mesh->faces[(size_t)mesh->face_size * fc + k];
-                    scale[v] = round == 6 ? 0.0 : 0.5 * scale[v];
-                }
-        place(mesh, from, nrm, t, scale);
-        if (round == 6)
-            s.restored = count;
-    }
-    if (st) {
-        memcpy(mesh->points, from, 3 * np * sizeof *from);
+        for (int a = 0; a < 3; ++a)
+            to[3 * i + a] = from[3 * i + a] + t[i] * nrm[3 * i + a];
+    /* no new self-intersection (tt_mesh_move_guarded) */
+    if ((st = tt_mesh_move_guarded(ctx, mesh, to, &s.restored, &s.held)))
         goto done;
-    }
     double *moved = sum; /* reuse: |step| of every point */
     for (size_t i = 0; i < np; ++i) {
-        moved[i] = fabs(scale[i] * t[i]);
+        double e2 = 0.0;
+        for (int a = 0; a < 3; ++a)
+            e2 += (mesh->points[3 * i + a] - from[3 * i + a]) *
+                  (mesh->points[3 * i + a] - from[3 * i + a]);
+        moved[i] = sqrt(e2);
         s.moved += moved[i] > 1e-9;
         s.max_mm = fmax(s.max_mm, moved[i]);
     }
@@ -278,12 +244,9 @@ tt_status tt_mesh_to_mask_wall(tt_context *ctx, const tt_volume *grid, const uin
     if (stats)
         *stats = s;
 done:
-    tt_selfint_delta_destroy(index);
-    tt_free(ctx, pairs);
-    tt_free(ctx, dirty);
     tt_free(ctx, cnt);
     tt_free(ctx, sum);
-    tt_free(ctx, scale);
+    tt_free(ctx, to);
     tt_free(ctx, t);
     tt_free(ctx, nrm);
     tt_free(ctx, from);

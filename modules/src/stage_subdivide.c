@@ -38,6 +38,7 @@ static tt_status mask_wall(tt_context *ctx, const tt_params *p, tt_job *job, tt_
     tt_job_fact(job, "wall_median_mm", w.median_mm);
     tt_job_fact(job, "wall_max_mm", w.max_mm);
     tt_job_fact(job, "wall_pairs_restored", (double)w.restored);
+    tt_job_fact(job, "wall_points_held", (double)w.held);
     return TT_OK;
 }
 

@@ -200,3 +200,40 @@ TEST(check_counts_folds)
     tt_context_destroy(ctx);
     return 0;
 }
+
+/* tt_mesh_move_guarded: a square tipped through another square it faces is
+ * held back (no new pair), while a move that makes no pair is made in full. */
+TEST(move_guarded_makes_no_new_intersection)
+{
+    tt_context *ctx = tt_context_create(NULL);
+    /* A at z = 0 over [0,2]^2; B at z = 1 over [0.5,1.5] x [0.5,1.5] */
+    static const double p[] = {0, 0, 0, 2, 0, 0, 2, 2, 0, 0, 2, 0,
+                               0.5, 0.5, 1, 1.5, 0.5, 1, 1.5, 1.5, 1, 0.5, 1.5, 1};
+    static const uint32_t f[] = {0, 1, 2, 3, 4, 5, 6, 7};
+    tt_mesh m;
+    CHECK(ctx && build(ctx, &m, 8, p, 2, 4, f) == 0);
+    double to[24];
+    memcpy(to, p, sizeof to);
+    to[3 * 4 + 2] = to[3 * 7 + 2] = -1.0; /* B's left edge through A */
+    size_t restored = 9, held = 0, count = 0;
+    CHECK_OK(ctx, tt_mesh_move_guarded(ctx, &m, to, &restored, &held));
+    CHECK_OK(ctx, tt_mesh_self_intersections_(ctx, &m, &count));
+    CHECK_EQ(count, 0);
+    CHECK(held > 0);
+    CHECK(m.points[3 * 4 + 2] > 0.0); /* held above A */
+    /* the same target without the guard meets A: the test can see a miss */
+    memcpy(m.points, to, sizeof to);
+    CHECK_OK(ctx, tt_mesh_self_intersections_(ctx, &m, &count));
+    CHECK(count > 0);
+    /* a harmless move (B up by 1) is made in full */
+    memcpy(m.points, p, sizeof to);
+    memcpy(to, p, sizeof to);
+    for (int k = 4; k < 8; ++k)
+        to[3 * k + 2] = 2.0;
+    CHECK_OK(ctx, tt_mesh_move_guarded(ctx, &m, to, &restored, &held));
+    CHECK_EQ(held, 0);
+    CHECK(fabs(m.points[3 * 5 + 2] - 2.0) < 1e-12);
+    tt_mesh_free(&m);
+    tt_context_destroy(ctx);
+    return 0;
+}

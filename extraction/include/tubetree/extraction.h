@@ -377,10 +377,11 @@ double tt_mask_inscribed_radius(const tt_volume *grid, const uint8_t *mask, cons
  * voxels' faces), at most `reach` mm (<= 0: 6 voxels); each step is averaged
  * once with its neighbours' (half the voxel staircase), and points
  * whose step would make faces intersect that did not are moved less or not
- * at all (tt_selfint_delta).  Round tubes become the mask's own sections. */
+ * at all (tt_mesh_move_guarded).  Round tubes become the mask's own sections. */
 typedef struct tt_mask_wall_stats {
     size_t moved;     /* points moved                                   */
     size_t restored;  /* face pairs whose points went back to the start  */
+    size_t held;      /* points moved less than to the wall (the guard)  */
     double median_mm; /* median |step| over all points                   */
     double max_mm;    /* largest |step|                                  */
 } tt_mask_wall_stats;

@@ -509,6 +509,14 @@ typedef struct tt_mesh_report {
 tt_status tt_mesh_check(tt_context *ctx, const tt_mesh *mesh, const tt_check_options *opt,
                         tt_mesh_report *report);
 
+/* Move every point of mesh to to[3 * point_count] without new
+ * self-intersections (move_guarded.c): the points of faces that would meet
+ * where they did not move half as far, up to six times; what still meets
+ * stays where it was (*restored: those face pairs, may be NULL).  *held (may
+ * be NULL): points that moved less than asked.  Topology is untouched. */
+tt_status tt_mesh_move_guarded(tt_context *ctx, tt_mesh *mesh, const double *to,
+                               size_t *restored, size_t *held);
+
 /* ------------------------------------------------------------------------ */
 /* Files.  Readers never modify their input; writers write to a temporary    */
 /* name beside the target and rename it at the end, so a failure leaves no  */
