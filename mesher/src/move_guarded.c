@@ -11,7 +11,7 @@
 static void place(tt_mesh *m, const double *from, const double *to, const double *scale)
 {
     for (size_t i = 0; i < m->point_count; ++i)
-        for (int a = 0; a < 3; ++a)
+        for (size_t a = 0; a < 3; ++a)
             m->points[3 * i + a] =
                 from[3 * i + a] + scale[i] * (to[3 * i + a] - from[3 * i + a]);
 }
