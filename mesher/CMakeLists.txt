@@ -13,6 +13,7 @@ add_library(tt_mesher
   src/example_tree.c
   src/ideal.c
   src/selfint.c
+  src/selfint_cache.c
   src/prepare.c
   src/prepare_poly.c
   src/prepare_joint.c

@@ -12,6 +12,7 @@
  *   6. radius-slope limit on the result, build the tree (parents first). */
 #include "prepare_internal.h"
 #include "tree_internal.h"
+#include "selfint_cache.h"
 
 #include <math.h>
 #include <string.h>
@@ -86,6 +87,7 @@ static void work_free(pp_work *w)
     tt_free(w->ctx, w->wmap);
     tt_free(w->ctx, w->keep);
     tt_free(w->ctx, w->kept_bad);
+    tt_selfint_cache_destroy(w->ctx, w->si_cache);
 }
 
 static tt_status load(pp_work *w, const tt_tree *t)

@@ -39,6 +39,7 @@ typedef struct pp_work {
     char *keep; /* pp_mark_keep: 1 = never removed (a main vessel, see tt_prepare_options) */
     char *kept_bad; /* pp_verify: main vessels taking part in pairs between main vessels */
     size_t nkeep;   /* size of keep and kept_bad (w->n grows when branches are re-attached) */
+    struct tt_selfint_cache *si_cache; /* pp_verify: the last round's surface and its pairs */
 } pp_work;
 
 /* prepare_poly.c: one polyline at a time */

@@ -17,7 +17,7 @@
  * with no joint within JOINT_REACH joint radii (branches that cross away
  * from any joint: a precondition) are left and reported. */
 #include "prepare_internal.h"
-#include "selfint.h"
+#include "selfint_cache.h"
 #include "vec3.h"
 
 #include <math.h>
@@ -392,14 +392,14 @@ tt_status pp_verify(pp_work *w, const tt_tree *built, int drop_only, size_t *pai
     if (!st && !(pr = tt_alloc(w->ctx, 2 * maxp * sizeof *pr)))
         st = tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory");
     if (!st)
-        st = tt_mesh_self_intersection_pairs_(w->ctx, &m, &n, pr, maxp);
+        st = tt_selfint_cache_pairs(w->ctx, &w->si_cache, &m, -1, &n, pr, maxp);
     if (!st && n > maxp) {
         tt_free(w->ctx, pr);
         maxp = n;
         if (!(pr = tt_alloc(w->ctx, 2 * maxp * sizeof *pr)))
             st = tt_error(w->ctx, TT_ERR_NOMEM, "prepare: out of memory for %zu face pairs", n);
         else
-            st = tt_mesh_self_intersection_pairs_(w->ctx, &m, &n, pr, maxp);
+            st = tt_selfint_cache_pairs(w->ctx, &w->si_cache, &m, -1, &n, pr, maxp);
     }
     if (st || !n)
         goto done;

@@ -496,24 +496,48 @@ tt_status tt_mesh_self_intersection_pairs_(tt_context *ctx, const tt_mesh *m, si
 tt_status tt_mesh_self_intersection_pairs_split_(tt_context *ctx, const tt_mesh *m, size_t *count,
                                                  uint32_t *pairs, size_t max_pairs, int own_split)
 {
+    uint64_t *found = NULL;
+    size_t nfound = 0;
+    tt_status st = tt_selfint_pairs_known_(ctx, m, own_split, NULL, count, pairs ? &found : NULL,
+                                           &nfound);
+    if (!st && pairs)
+        for (size_t i = 0; i < nfound && i < max_pairs; i++) {
+            pairs[2 * i] = (uint32_t)(found[i] >> 32);
+            pairs[2 * i + 1] = (uint32_t)found[i];
+        }
+    tt_free(ctx, found);
+    return st;
+}
+
+tt_status tt_selfint_pairs_known_(tt_context *ctx, const tt_mesh *m, int own_split,
+                                  const uint8_t *known, size_t *count, uint64_t **found_out,
+                                  size_t *nfound_out)
+{
     *count = 0;
+    if (found_out)
+        *found_out = NULL, *nfound_out = 0;
+    if (own_split < 0)
+        own_split = SELFINT_OWN_SPLIT;
     size_t nf = m->face_count;
     if (nf == 0)
         return TT_OK;
     tt_status st = check_faces(ctx, m);
     if (st)
         return st;
+    uint64_t *found = NULL;
+    size_t nfound = 0, capfound = 0;
     if (nf == 1) { /* no pair of faces: the face against itself */
-        *count = own_split ? 0 : (size_t)face_self_folds(m, 0);
-        if (pairs && *count && max_pairs)
-            pairs[0] = pairs[1] = 0;
-        return TT_OK;
+        if (!own_split && !(known && known[0]) && face_self_folds(m, 0))
+            st = add_pair(ctx, found_out ? &found : NULL, &nfound, &capfound, 0, 0, count);
+        if (found_out)
+            *found_out = found, *nfound_out = nfound;
+        return st;
     }
     double *box = tt_calloc(ctx, 6 * nf, sizeof(double)), *ext = tt_calloc(ctx, nf, sizeof(double));
     uint32_t *cl = NULL, *slot = NULL, *ent = NULL, *cellf = NULL, *tri = NULL;
     uint8_t *ntri = NULL;
-    uint64_t *ckey = NULL, *found = NULL;
-    size_t *start = NULL, nfound = 0, capfound = 0;
+    uint64_t *ckey = NULL;
+    size_t *start = NULL;
     if (!box || !ext) {
         st = tt_error(ctx, TT_ERR_NOMEM, "self-intersections: out of memory for %zu faces", nf);
         goto done;
@@ -613,12 +637,22 @@ tt_status tt_mesh_self_intersection_pairs_split_(tt_context *ctx, const tt_mesh 
     for (size_t c = 0; c < ncell; c++) {
         uint32_t cx = (uint32_t)(ckey[c] & GRID_MAX), cy = (uint32_t)(ckey[c] >> GRID_BITS & GRID_MAX),
                  cz = (uint32_t)(ckey[c] >> (2 * GRID_BITS));
+        if (known) { /* a cell of known faces only: every pair in it is known */
+            size_t i = start[c];
+            while (i < start[c + 1] && known[cellf[i]])
+                i++;
+            if (i == start[c + 1])
+                continue;
+        }
         for (size_t i = start[c]; i < start[c + 1]; i++) {
             uint32_t f = cellf[i];
             const double *bf = box + 6 * (size_t)f;
             const uint32_t *lf = cl + 6 * (size_t)f;
+            const int fk = known && known[f];
             for (size_t j = i + 1; j < start[c + 1]; j++) {
                 uint32_t g = cellf[j];
+                if (fk && known[g])
+                    continue; /* both known: the caller has their result */
                 const double *bg = box + 6 * (size_t)g;
                 if (bf[0] > bg[3] || bg[0] > bf[3] || bf[1] > bg[4] || bg[1] > bf[4] || bf[2] > bg[5] ||
                     bg[2] > bf[5])
@@ -633,24 +667,24 @@ tt_status tt_mesh_self_intersection_pairs_split_(tt_context *ctx, const tt_mesh 
                     for (int b = 0; b < ntri[g] && !meet; b++)
                         meet = tri_tri(m->points, tri + 12 * (size_t)f + 3 * a, tri + 12 * (size_t)g + 3 * b);
                 /* f < g: cells list faces in order */
-                if (meet && (st = add_pair(ctx, pairs ? &found : NULL, &nfound, &capfound, f, g, count)))
+                if (meet && (st = add_pair(ctx, found_out ? &found : NULL, &nfound, &capfound, f, g, count)))
                     goto done;
             }
         }
     }
 #undef CELL
     for (size_t f = 0; f < nf && !own_split; f++)
-        if (face_self_folds(m, f) &&
-            (st = add_pair(ctx, pairs ? &found : NULL, &nfound, &capfound, (uint32_t)f, (uint32_t)f, count)))
+        if (!(known && known[f]) && face_self_folds(m, f) &&
+            (st = add_pair(ctx, found_out ? &found : NULL, &nfound, &capfound, (uint32_t)f, (uint32_t)f, count)))
             goto done;
-    if (pairs && nfound) {
+    if (found_out && nfound)
         qsort(found, nfound, sizeof *found, cmp_pair);
-        for (size_t i = 0; i < nfound && i < max_pairs; i++) {
-            pairs[2 * i] = (uint32_t)(found[i] >> 32);
-            pairs[2 * i + 1] = (uint32_t)found[i];
-        }
-    }
 done:
+    if (found_out && !st) {
+        *found_out = found;
+        *nfound_out = nfound;
+        found = NULL;
+    }
     tt_free(ctx, box);
     tt_free(ctx, ext);
     tt_free(ctx, cl);

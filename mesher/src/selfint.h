@@ -42,4 +42,14 @@ tt_status tt_selfint_delta_new_pairs(tt_context *ctx, const tt_selfint_delta *in
                                      uint32_t *pairs, size_t max_pairs);
 void tt_selfint_delta_destroy(tt_selfint_delta *index);
 
+/* The core of the first three above, for selfint_cache.c: every pair is tested
+ * except those of two faces with known[f] != 0 (known may be NULL: none;
+ * a known face's fold with itself is not tested either).  *count pairs;
+ * with found_out, all of them as (f << 32 | g), f <= g, sorted, in a new
+ * array (*found_out, tt_free; NULL when none) of *nfound_out entries.
+ * own_split < 0: the pipeline's definition (tt_mesh_self_intersection_pairs_'s). */
+tt_status tt_selfint_pairs_known_(tt_context *ctx, const tt_mesh *mesh, int own_split,
+                                  const uint8_t *known, size_t *count, uint64_t **found_out,
+                                  size_t *nfound_out);
+
 #endif

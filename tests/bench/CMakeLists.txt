@@ -11,7 +11,8 @@ if(NOT TT_MESHER_ONLY)
   # osd: subdivision and mesh export; fit: the radius-exact fit vs --fit none
   # fit_joints: the fit at the synthetic joints (Y, T, 45° side, trifurcations)
   # stars: n-furcations through preparation (children lost, repairs)
-  foreach(b bench_subdivide bench_export bench_extract bench_fit bench_fit_joints bench_stars)
+  foreach(b bench_subdivide bench_export bench_extract bench_fit bench_fit_joints bench_stars
+          bench_prepare)
     add_executable(${b} ${b}.c)
     target_link_libraries(${b} PRIVATE tt_modules tt_extraction tt_mesher m)
     tt_strict(${b})
