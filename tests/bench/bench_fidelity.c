@@ -2,6 +2,7 @@
  * of round cones of the INPUT tree), per case, relative to the local radius.
  *
  *   bench_fidelity [--no-verify] [--fit-prepared] [shared-data-dir]
+ *   bench_fidelity --two-way [N2 N3]   only the two-way figures (two_way())
  *
  * The tree is prepared for each surface: level 0 with tt_prepare's default
  * verification of the base mesh, level 2 verifying the plain subdivided surface
@@ -26,6 +27,7 @@
 #include "../../mesher/src/selfint.h"
 #include "../prepare_fixture.h"
 #include "../joint_fixture.h"
+#include "twoway.h"
 #ifndef TT_MESHER_ONLY
 #include "tubetree/modules.h"
 #endif
@@ -183,6 +185,12 @@ static void measure(tt_context *ctx, const char *name, const tt_tree *input, con
            rep.manifold, rep.components, secs);
     printf("%-22s L%d  vs fit target: tube mean %6.2f %%  p95 %6.2f %%  joint p95 %6.2f %% (%zu v)\n",
            name, level, zk.tube_mean, zk.tube_p95, zk.joint_p95, zk.joint_vertices);
+    tw_figures tw;
+    if (!tw_measure(ctx, &m, input, 0.25, &tw))
+        printf("%-22s L%d  two-way vs the input: samples->mesh tube p95 %6.2f %% (max %6.2f %%)  "
+               "joint p95 %6.2f %% (max %6.2f %%), %zu samples\n",
+               name, level, tw.s_tube_p95, tw.s_tube_max, tw.s_joint_p95, tw.s_joint_max,
+               tw.samples);
     tt_mesh_free(&m);
 }
 
@@ -354,8 +362,118 @@ static void guarantee_family(tt_context *ctx, size_t n)
 #endif
 }
 
+/* Both directions (twoway.h) at levels 2 and 3 on the guarantee family
+ * (n2 / n3 trees) and on three random 300-slab trees of radii 0.3..5 mm:
+ * mesh vertices -> the input's round-cone union and points sampled on that
+ * union -> the mesh, tube and joint p95 in % of the radius, median and
+ * worst tree.  Targets (issue 15): level 2 tube <= 3 %, joint <= 10 %;
+ * level 3 tube <= 0.5 %, joint <= 2 % (both directions). */
+static void two_way(tt_context *ctx, size_t n2, size_t n3)
+{
+#ifndef TT_MESHER_ONLY
+    for (int level = 2; level <= 3; level++) {
+        size_t n = level == 2 ? n2 : n3, used = 0, removed = 0;
+        const size_t nr = 3, all = n + nr;
+        double *v[4];
+        int ok = 1;
+        for (int k = 0; k < 4; k++)
+            ok &= (v[k] = malloc((all + 1) * sizeof(double))) != NULL;
+        double worst_s[2] = {0, 0};
+        char worst_name[2][64] = {"", ""};
+        for (uint64_t seed = 1, r = 0; ok && (used < n || r < nr) && seed <= 50 * n + 10; ) {
+            tt_tree *t;
+            char name[64];
+            if (used < n) {
+                t = guarantee_tree(ctx, seed);
+                snprintf(name, sizeof name, "guarantee seed %llu", (unsigned long long)seed);
+                seed++;
+                if (!t)
+                    continue;
+            } else {
+                tt_random_tree_options ro;
+                tt_random_tree_options_default(&ro);
+                ro.seed = ++r;
+                ro.target_slabs = 300;
+                ro.min_radius = 0.3;
+                ro.max_radius = 5;
+                t = NULL;
+                snprintf(name, sizeof name, "random 300 seed %llu r 0.3-5", (unsigned long long)r);
+                if (tt_tree_random(ctx, &ro, &t))
+                    continue;
+            }
+            tt_tree *p = NULL, *fit = NULL;
+            tt_prepare_stats ps;
+            tt_mesh m;
+            tt_mesh_init(&m);
+            tw_figures f;
+            if (!prepare_for(ctx, t, level, &p, &fit, &ps) && !make_mesh(ctx, p, fit, level, &m) &&
+                !tw_measure(ctx, &m, t, 0.25, &f)) {
+                size_t i = used;
+                v[0][i] = f.v_tube_p95, v[1][i] = f.v_joint_p95;
+                v[2][i] = f.s_tube_p95, v[3][i] = f.s_joint_p95;
+                for (int z = 0; z < 2; z++)
+                    if ((z ? f.s_joint_p95 : f.s_tube_p95) > worst_s[z]) {
+                        worst_s[z] = z ? f.s_joint_p95 : f.s_tube_p95;
+                        snprintf(worst_name[z], sizeof worst_name[z], "%s", name);
+                    }
+                removed += ps.branches_removed;
+                used++;
+                if (getenv("FIDELITY_TREES"))
+                    printf("  L%d %-30s faces %7zu  vertices->union tube %6.2f joint %6.2f %%  "
+                           "samples->mesh tube %6.2f joint %6.2f %% (max %5.1f / %5.1f %%, %zu "
+                           "samples, %zu farther than 0.5 r)  branches removed %zu, short "
+                           "leaves %zu, merged %zu\n",
+                           level, name, m.face_count, f.v_tube_p95, f.v_joint_p95, f.s_tube_p95,
+                           f.s_joint_p95, f.s_tube_max, f.s_joint_max, f.samples, f.s_far,
+                           ps.branches_removed, ps.short_leaves_removed, ps.joints_merged);
+            } else {
+                printf("  L%d %s: %s\n", level, name, tt_context_message(ctx));
+                if (used >= n)
+                    used++; /* a random tree that failed: counted as tried */
+            }
+            tt_mesh_free(&m);
+            tt_tree_destroy(p);
+            tt_tree_destroy(fit);
+            tt_tree_destroy(t);
+            tt_clear_warnings(ctx);
+            if (used >= n && r >= nr)
+                break;
+        }
+        if (used) {
+            for (int k = 0; k < 4; k++)
+                qsort(v[k], used, sizeof(double), cmp);
+            const double tt = level == 2 ? 3 : 0.5, tj = level == 2 ? 10 : 2;
+            printf("two-way L%d, %zu trees (median / worst): vertices->union tube p95 %.2f / %.2f %%, "
+                   "joint p95 %.2f / %.2f %%; samples->union->mesh tube p95 %.2f / %.2f %%, joint "
+                   "p95 %.2f / %.2f %% (targets tube <= %g %%, joint <= %g %%: %s); branches "
+                   "removed %zu; worst tube %s, worst joint %s\n",
+                   level, used, v[0][used / 2], v[0][used - 1], v[1][used / 2], v[1][used - 1],
+                   v[2][used / 2], v[2][used - 1], v[3][used / 2], v[3][used - 1], tt, tj,
+                   v[2][used - 1] <= tt && v[3][used - 1] <= tj && v[0][used - 1] <= tt &&
+                           v[1][used - 1] <= tj
+                       ? "met on every tree"
+                       : "not met",
+                   removed, worst_name[0], worst_name[1]);
+            fflush(stdout);
+        }
+        for (int k = 0; k < 4; k++)
+            free(v[k]);
+    }
+#else
+    (void)ctx;
+    (void)n2;
+    (void)n3;
+#endif
+}
+
 int main(int argc, char **argv)
 {
+    if (argc > 1 && !strcmp(argv[1], "--two-way")) { /* only the two-way figures */
+        tt_context *c2 = tt_context_create(NULL);
+        two_way(c2, argc > 2 ? (size_t)atoi(argv[2]) : 25, argc > 3 ? (size_t)atoi(argv[3]) : 10);
+        tt_context_destroy(c2);
+        return 0;
+    }
     while (argc > 1 && (!strcmp(argv[1], "--no-verify") || !strcmp(argv[1], "--fit-prepared"))) {
         if (!strcmp(argv[1], "--no-verify"))
             no_verify = 1;
@@ -376,6 +494,8 @@ int main(int argc, char **argv)
     run_case(ctx, "bifurcation 45 side", main_and_side(ctx, 45, 1, 2, 1));
     run_case(ctx, "trifurcation 3x45", star(ctx, 45, 3, 2, 1.2));
     run_case(ctx, "trifurcation main+2", main_and_side(ctx, 60, 2, 2, 1));
+    if (getenv("FIDELITY_CASES_ONLY"))
+        return 0;
     for (uint64_t seed = 1; seed <= 3; seed++) {
         tt_random_tree_options ro;
         tt_random_tree_options_default(&ro);
@@ -388,6 +508,7 @@ int main(int argc, char **argv)
             run_case(ctx, name, t);
     }
     guarantee_family(ctx, 25);
+    two_way(ctx, 25, 10);
 #ifndef TT_MESHER_ONLY
     const char *dir = argc > 1 ? argv[1] : TT_SHARED_DATA_DEFAULT;
     const char *files[] = {"simvascular-demo-centerlines.vtp", "simvascular-rom-centerlines.vtp"};
