@@ -12,6 +12,7 @@ pkgs=(
   clang-14 libclang-rt-14-dev valgrind
   snakemake slurm-wlm munge orthanc orthanc-dev curl iproute2
   libcgal-dev libgmp-dev libmpfr-dev
+  libopenvdb-dev
 )
 missing=()
 for p in "${pkgs[@]}"; do

@@ -31,6 +31,7 @@ typedef struct tw_figures {
     double s_tube_p95, s_joint_p95;    /* union samples -> mesh, % of r  */
     double s_tube_max, s_joint_max;
     size_t samples, vertices;
+    double s_all_p95;                  /* all samples -> mesh, % of r    */
     size_t s_far;                      /* samples farther than 0.5 r from the mesh:
                                           surface the mesh lacks (a dropped branch) */
 } tw_figures;
@@ -439,6 +440,18 @@ static int tw_measure(tt_context *ctx, const tt_mesh *m, const tt_tree *tree, do
         f->s_far += a.tube[i] > 0.5;
     for (size_t i = 0; i < a.nj; i++)
         f->s_far += a.joint[i] > 0.5;
+    {
+        double *all = malloc((a.nt + a.nj + 1) * sizeof *all);
+        if (all) {
+            memcpy(all, a.tube, a.nt * sizeof *all);
+            if (a.nj)
+                memcpy(all + a.nt, a.joint, a.nj * sizeof *all);
+            f->s_all_p95 = 100 * tw_p95(all, a.nt + a.nj);
+            free(all);
+        } else {
+            a.fail = 1;
+        }
+    }
     f->s_tube_p95 = 100 * tw_p95(a.tube, a.nt);
     f->s_joint_p95 = 100 * tw_p95(a.joint, a.nj);
     f->s_tube_max = a.nt ? 100 * a.tube[a.nt - 1] : 0;
