@@ -3,7 +3,9 @@
  *   bench_tree convert IN.{vtp,tre,swc} SCALE OUT.swc
  *                                          read (VMTK .vtp: radius array found
  *                                          automatically), scale (cm -> mm: 10)
- * Prints slabs, segments, r_min and r_max. */
+ *   bench_tree obj MESH.{ply,obj,vtp,vtk,stl} OUT.obj
+ *                                          a mesh as OBJ (for tests/cgal/cgal_selfint)
+ * Prints slabs, segments, r_min and r_max (obj: faces). */
 #include "bench_peer.h"
 #include "tubetree/modules.h"
 
@@ -11,11 +13,22 @@
 
 int main(int argc, char **argv)
 {
-    if (argc < 5 || (strcmp(argv[1], "random") && strcmp(argv[1], "convert"))) {
+    if ((argc < 5 || (strcmp(argv[1], "random") && strcmp(argv[1], "convert"))) &&
+        !(argc == 4 && !strcmp(argv[1], "obj"))) {
         fprintf(stderr, "usage: bench_tree random SLABS SEED OUT.swc | convert IN SCALE OUT.swc\n");
         return 1;
     }
     tt_context *ctx = tt_context_create(NULL);
+    if (argc == 4 && !strcmp(argv[1], "obj")) {
+        tt_mesh m;
+        tt_mesh_init(&m);
+        if (tt_import_mesh(ctx, argv[2], &m, NULL) || tt_mesh_write(ctx, &m, argv[3], NULL))
+            return peer_fail("bench_tree", ctx);
+        printf("faces=%zu\n", m.face_count);
+        tt_mesh_free(&m);
+        tt_context_destroy(ctx);
+        return 0;
+    }
     tt_tree *t = NULL;
     tt_status st;
     if (!strcmp(argv[1], "random")) {

@@ -157,13 +157,21 @@ row() {
   else
     tris=?; man="check failed/timeout"; si=?
   fi
+  # CGAL's exact count beside tubetree's own (tests/cgal/cgal_selfint: pairs with
+  # quads split 0-2 / 1-3; "-" where the tool is not built)
+  local cg=-
+  if [ -x "$bin/cgal_selfint" ] && "$bin/bench_tree" obj "$out" "$work/cgal.obj" > /dev/null 2>&1; then
+    cg=$(timeout "$TMO" nice -n 5 "$bin/cgal_selfint" "$work/cgal.obj" 2> /dev/null |
+         awk '{ print ($5 == $7) ? $5 : $5 " / " $7 }')
+    [ -n "$cg" ] || cg="failed/timeout"
+  fi
   mean=-; p95=-
   if [ "$truth" != - ] && timeout "$TMO" "$bin/bench_distance" "$out" "$truth" > "$work/dist.txt" 2>&1; then
     mean=$(calc "%.2f" "$(kv mean "$work/dist.txt") * 100"); p95=$(calc "%.2f" "$(kv p95 "$work/dist.txt") * 100")
     local sm; sm=$(calc "%+.2f" "$(kv signed_mean "$work/dist.txt") * 100")
     mean="$mean ($sm)"
   fi
-  say "| $lbl | $meth | $med | $ratio | $tris | $man | $si | $mean | $p95 |"
+  say "| $lbl | $meth | $med | $ratio | $tris | $man | $si | $cg | $mean | $p95 |"
 }
 
 if has trees; then
@@ -176,11 +184,12 @@ say "with \`--fit none\`: plain Catmull-Clark of the radius-true base mesh)."
 say "grids above $MAXVOX voxels are skipped (the dense grid over the tree's bounding box is the limit)."
   say "vtkTubeFilter: one polyline per segment, 16 sides, no caps. Blender 3.4: Skin (no X symmetry,"
   say "one root) + Subdivision Surface level 2.  Checks: \`tubetree check --self-intersections\`"
-  say "(intersecting face pairs); distance: |d|/r of the vertices to the input tree's ideal surface"
+  say "(intersecting face pairs); CGAL pairs: \`cgal_selfint\` (CGAL's exact self_intersections on the written"
+  say "file as OBJ, quads split 0-2 / 1-3, one figure when both agree); distance: |d|/r of the vertices to the input tree's ideal surface"
   say "(union of round cones), r = radius of the closest cone, in % (mean (signed mean), p95)."
   say ""
-  say "| tree | method | time s | x tt | triangles | closed 2-manifold | self-isect | dist mean % | dist p95 % |"
-  say "|---|---|---:|---:|---:|---|---:|---:|---:|"
+  say "| tree | method | time s | x tt | triangles | closed 2-manifold | self-isect | CGAL pairs | dist mean % | dist p95 % |"
+  say "|---|---|---:|---:|---:|---|---:|---:|---:|---:|"
   trees=()
   for S in $TREES; do
     "$bin/bench_tree" random "$S" 1 "$work/random-$S.swc" > "$work/tree.txt" && trees+=("random-$S")
@@ -232,8 +241,8 @@ if has volumes; then
   say "Distance (phantom only): to the ideal surface of the phantom's true tree; the row in"
 say "parentheses meshes the true tree itself (the mesher alone, without extraction)."
   say ""
-  say "| volume | method | time s | x tt | triangles | closed 2-manifold | self-isect | dist mean % | dist p95 % |"
-  say "|---|---|---:|---:|---:|---|---:|---:|---:|"
+  say "| volume | method | time s | x tt | triangles | closed 2-manifold | self-isect | CGAL pairs | dist mean % | dist p95 % |"
+  say "|---|---|---:|---:|---:|---|---:|---:|---:|---:|"
   vols=()
   if "$bin/tubetree" phantom -o "$work/phantom" --quiet > /dev/null 2> "$work/phantom.err"; then
     vols+=("phantom|$work/phantom/dicom|$work/phantom/truth.swc")
