@@ -17,6 +17,7 @@ add_library(tt_mesher
   src/prepare.c
   src/prepare_poly.c
   src/prepare_joint.c
+  src/prepare_memo.c
   src/prepare_verify.c
   src/prepare_check.c
   src/paths_to_tree.c

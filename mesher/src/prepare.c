@@ -88,6 +88,7 @@ static void work_free(pp_work *w)
     tt_free(w->ctx, w->keep);
     tt_free(w->ctx, w->kept_bad);
     tt_selfint_cache_destroy(w->ctx, w->si_cache);
+    pp_memo_free(w);
 }
 
 static tt_status load(pp_work *w, const tt_tree *t)

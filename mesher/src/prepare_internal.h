@@ -9,6 +9,8 @@
 
 #include "tubetree/mesher.h"
 
+typedef struct pp_memo pp_memo;
+
 typedef struct pp_seg {
     tt_section *p; /* dense polyline */
     size_t n, cap;
@@ -40,7 +42,16 @@ typedef struct pp_work {
     char *kept_bad; /* pp_verify: main vessels taking part in pairs between main vessels */
     size_t nkeep;   /* size of keep and kept_bad (w->n grows when branches are re-attached) */
     struct tt_selfint_cache *si_cache; /* pp_verify: the last round's surface and its pairs */
+    pp_memo *memo;                     /* pp_joint_offsets: offsets of unchanged joints */
 } pp_work;
+
+/* prepare_memo.c: a joint's clear offsets tb[0..nb) (branch order: the
+ * parent segs[0], then the children) remembered with their inputs.
+ * pp_memo_get: 1 and tb when joint s had exactly these inputs last time;
+ * pp_memo_put (right after a get that returned 0): remember tb for them. */
+int pp_memo_get(pp_work *w, size_t s, const int32_t *segs, size_t nb, double clr, double *tb);
+void pp_memo_put(pp_work *w, size_t s, size_t nb, const double *tb);
+void pp_memo_free(pp_work *w);
 
 /* prepare_poly.c: one polyline at a time */
 tt_status pp_reserve(tt_context *ctx, pp_seg *g, size_t n);

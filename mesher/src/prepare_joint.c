@@ -196,6 +196,9 @@ static double front_of_joint(const pp_work *w, const branch *h, const tt_section
     return fmin(tmax, clr * s * fmax(J->r, x.r / c));
 }
 
+static void joint_offsets(pp_work *w, branch *br, size_t nb, const tt_section *J, double clr,
+                          double *tb);
+
 tt_status pp_joint_offsets(pp_work *w)
 {
     for (size_t i = 0; i < w->n; i++)
@@ -224,6 +227,30 @@ tt_status pp_joint_offsets(pp_work *w)
             br[nb].len = pp_length(w->s[c].p, w->s[c].n);
             nb++;
         }
+        double tb[MAX_BRANCHES];
+        double clr = w->opt->clearance * (g->clear_mul > 0 ? g->clear_mul : 1.0);
+        int32_t segs[MAX_BRANCHES];
+        for (size_t b = 0; b < nb; b++)
+            segs[b] = br[b].seg;
+        if (!pp_memo_get(w, s, segs, nb, clr, tb)) {
+            joint_offsets(w, br, nb, J, clr, tb);
+            pp_memo_put(w, s, nb, tb);
+        }
+        for (size_t b = 0; b < nb; b++) {
+            pp_seg *h = &w->s[br[b].seg];
+            if (br[b].reversed) h->t1 = tb[b];
+            else h->t0 = tb[b];
+        }
+    }
+    return TT_OK;
+}
+
+/* The clear offsets tb[0..nb) of joint J (branches br: the parent, then
+ * the children; clearance clr). */
+static void joint_offsets(pp_work *w, branch *br, size_t nb, const tt_section *J, double clr,
+                          double *tb)
+{
+    {
         double rmax = 0;
         for (size_t b = 0; b < nb; b++) {
             init_dir(w, &br[b], J->r);
@@ -237,8 +264,6 @@ tt_status pp_joint_offsets(pp_work *w)
         long sstar = straightest_branch(br, nb, navg);
         if (sstar > 0 && -v3_dot(br[sstar].dir, br[0].dir) <= 0.5)
             sstar = -1;
-        double tb[MAX_BRANCHES];
-        double clr = w->opt->clearance * (g->clear_mul > 0 ? g->clear_mul : 1.0);
         for (size_t b = 0; b < nb; b++) {
             long skip = -1;
             if (b == 0) skip = sstar;
@@ -286,13 +311,7 @@ tt_status pp_joint_offsets(pp_work *w)
                 t = fmin(tb[hb], fmax(t, front_of_joint(w, &br[hb], J, navg, tb[hb], clr)));
             tb[hb] = t;
         }
-        for (size_t b = 0; b < nb; b++) {
-            pp_seg *h = &w->s[br[b].seg];
-            if (br[b].reversed) h->t1 = tb[b];
-            else h->t0 = tb[b];
-        }
     }
-    return TT_OK;
 }
 
 /* ---- bends: consecutive cross-sections must not cross -------------------- */
