@@ -10,7 +10,10 @@
  * level 3 (verification of the plain level-3 surface), tile, subdivide with
  * the radius-exact fit (what `tubetree mesh --level 3` does before writing).
  * Distance both ways (twoway.h): surface samples -> mesh p95 of the radius
- * over all samples (the figure matched), and mesh vertices -> surface.
+ * over all samples, and mesh vertices -> surface.  The figure matched is the
+ * samples' p95 over the surface tubetree's mesh has (samples within 0.5 r of
+ * it): where preparation dropped branches the all-samples p95 is that of
+ * the missing surface (printed, with the share of such samples).
  * OpenVDB: the voxel step is searched (halved from r_min, then refined by
  * bisection) for the largest step whose samples -> mesh p95 is at most
  * tubetree's; its time is sampling + meshing at that step.  Prints time,
@@ -58,13 +61,13 @@ static int vdb_run(const tt_tree *t, slabs *sl, const double *boxes, double h, t
         if (!tw_measure(ctx, &m, t, 0.25, &f)) {
             *secs = pm.seconds_sample + pm.seconds_mesh;
             *tris = pm.ntris;
-            *p95 = f.s_all_p95;
+            *p95 = f.s_near_p95;
             *area_vox = (double)pm.active_voxels;
             printf("    OpenVDB step %.4f mm: %.2f s (sample %.2f, mesh %.2f), %zu active voxels, %zu "
-                   "triangles, samples->mesh p95 %.3f %% (tube %.3f, joint %.3f), vertices->union "
-                   "tube p95 %.3f %%\n",
+                   "triangles, samples->mesh p95 %.3f %% (within 0.5 r %.3f; tube %.3f, joint %.3f), "
+                   "vertices->union tube p95 %.3f %%\n",
                    h, *secs, pm.seconds_sample, pm.seconds_mesh, pm.active_voxels, pm.ntris,
-                   f.s_all_p95, f.s_tube_p95, f.s_joint_p95, f.v_tube_p95);
+                   f.s_all_p95, f.s_near_p95, f.s_tube_p95, f.s_joint_p95, f.v_tube_p95);
             fflush(stdout);
             rc = 0;
         }
@@ -113,10 +116,11 @@ static void run(tt_context *ctx, size_t S, double max_eval)
     const double tt_secs = t2 - t0;
     const size_t tt_tris = 2 * m.face_count;
     printf("random %zu slabs (r 0.3-5 mm): tubetree level 3 %.2f s (prepare %.2f, tile+subdivide+fit "
-           "%.2f), %zu quads = %zu triangles, samples->mesh p95 %.3f %% (tube %.3f, joint %.3f), "
-           "vertices->union tube p95 %.3f %%\n",
-           S, tt_secs, t1 - t0, t2 - t1, m.face_count, tt_tris, f.s_all_p95, f.s_tube_p95,
-           f.s_joint_p95, f.v_tube_p95);
+           "%.2f), %zu quads = %zu triangles, samples->mesh p95 %.3f %% (within 0.5 r %.3f; tube "
+           "%.3f, joint %.3f; %zu of %zu samples farther than 0.5 r), vertices->union tube p95 "
+           "%.3f %%\n",
+           S, tt_secs, t1 - t0, t2 - t1, m.face_count, tt_tris, f.s_all_p95, f.s_near_p95,
+           f.s_tube_p95, f.s_joint_p95, f.s_far, f.samples, f.v_tube_p95);
     fflush(stdout);
     /* OpenVDB: the slabs of the input (the union tubetree is measured against) */
     {
@@ -156,7 +160,7 @@ static void run(tt_context *ctx, size_t S, double max_eval)
             size_t tris;
             if (vdb_run(t, &sl, boxes, h, ctx, &secs, &tris, &p95, &av))
                 break;
-            if (p95 <= f.s_all_p95) {
+            if (p95 <= f.s_near_p95) {
                 good = h, gs = secs, gt = tris, ga = av;
                 break;
             }
@@ -167,7 +171,7 @@ static void run(tt_context *ctx, size_t S, double max_eval)
             size_t tris;
             if (vdb_run(t, &sl, boxes, h, ctx, &secs, &tris, &p95, &av))
                 break;
-            if (p95 <= f.s_all_p95)
+            if (p95 <= f.s_near_p95)
                 good = h, gs = secs, gt = tris, ga = av;
             else
                 bad = h;
@@ -176,10 +180,10 @@ static void run(tt_context *ctx, size_t S, double max_eval)
             printf("random %zu: OpenVDB at step %.4f mm (p95 <= tubetree's %.3f %%): %.2f s, %zu "
                    "triangles, %.0f active voxels; tubetree %.2fx faster, %.2fx fewer triangles "
                    "(targets >= 10x, >= 10x)\n",
-                   S, good, f.s_all_p95, gs, gt, ga, gs / tt_secs, (double)gt / (double)tt_tris);
+                   S, good, f.s_near_p95, gs, gt, ga, gs / tt_secs, (double)gt / (double)tt_tris);
         else
             printf("random %zu: OpenVDB reached no step with p95 <= tubetree's %.3f %% within the "
-                   "limits\n", S, f.s_all_p95);
+                   "limits\n", S, f.s_near_p95);
     vdone:
         free(sl.a);
         free(sl.b);

@@ -32,6 +32,8 @@ typedef struct tw_figures {
     double s_tube_max, s_joint_max;
     size_t samples, vertices;
     double s_all_p95;                  /* all samples -> mesh, % of r    */
+    double s_near_p95;                 /* ... of the samples within 0.5 r (the surface
+                                          the mesh has), % of r          */
     size_t s_far;                      /* samples farther than 0.5 r from the mesh:
                                           surface the mesh lacks (a dropped branch) */
 } tw_figures;
@@ -447,6 +449,11 @@ static int tw_measure(tt_context *ctx, const tt_mesh *m, const tt_tree *tree, do
             if (a.nj)
                 memcpy(all + a.nt, a.joint, a.nj * sizeof *all);
             f->s_all_p95 = 100 * tw_p95(all, a.nt + a.nj);
+            size_t nn = 0;
+            for (size_t i = 0; i < a.nt + a.nj; i++)
+                if (all[i] <= 0.5)
+                    all[nn++] = all[i];
+            f->s_near_p95 = 100 * tw_p95(all, nn);
             free(all);
         } else {
             a.fail = 1;
