@@ -37,7 +37,8 @@ static int put_bytes(pp_memo *m, const void *p, size_t n, tt_context *ctx)
         m->scratch = t;
         m->cap = c;
     }
-    memcpy(m->scratch + m->nscratch, p, n);
+    if (n)
+        memcpy(m->scratch + m->nscratch, p, n);
     m->nscratch += n;
     return 1;
 }

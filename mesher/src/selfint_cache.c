@@ -208,7 +208,8 @@ static tt_status merge_pairs(tt_context *ctx, const tt_selfint_cache *c, const u
             continue;
         out[n++] = a <= b ? (uint64_t)a << 32 | b : (uint64_t)b << 32 | a;
     }
-    memcpy(out + n, tested, ntested * sizeof *out);
+    if (ntested)
+        memcpy(out + n, tested, ntested * sizeof *out);
     n += ntested;
     qsort(out, n, sizeof *out, cmp_u64);
     tt_free(ctx, back);
@@ -230,8 +231,10 @@ static tt_status remember(tt_context *ctx, tt_selfint_cache *c, const tt_mesh *m
         return tt_error(ctx, TT_ERR_NOMEM, "self-intersections: out of memory for %zu points",
                         m->point_count);
     }
-    memcpy(p, m->points, 3 * m->point_count * sizeof *p);
-    memcpy(f, m->faces, (size_t)m->face_size * m->face_count * sizeof *f);
+    if (m->point_count)
+        memcpy(p, m->points, 3 * m->point_count * sizeof *p);
+    if (m->face_count)
+        memcpy(f, m->faces, (size_t)m->face_size * m->face_count * sizeof *f);
     tt_free(ctx, c->points);
     tt_free(ctx, c->faces);
     tt_free(ctx, c->found);
