@@ -13,9 +13,11 @@ add_library(tt_mesher
   src/example_tree.c
   src/ideal.c
   src/selfint.c src/move_guarded.c
+  src/selfint_cache.c
   src/prepare.c
   src/prepare_poly.c
   src/prepare_joint.c
+  src/prepare_memo.c
   src/prepare_verify.c
   src/prepare_check.c
   src/paths_to_tree.c
