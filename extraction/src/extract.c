@@ -715,7 +715,11 @@ done:
         return st;
     }
     stats.branches = tt_tree_segment_count(tree);
-    tt_extract_plausibility_(ctx, &gv, tree, &o, (double)n, &stats);
+    st = tt_extract_plausibility_(ctx, &gv, tree, &o, (double)n, &stats);
+    if (st != TT_OK) {
+        tt_tree_destroy(tree);
+        return st;
+    }
     stats.seconds_total = tt_now_() - t0;
     if (stats_out)
         *stats_out = stats;

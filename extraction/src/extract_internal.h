@@ -267,10 +267,11 @@ tt_status tt_lumen_find_(tt_context *ctx, const tt_grid_ *g, const float *f,
                          size_t *core, tt_band_ *b, tt_extract_stats *stats);
 
 /* plausible.c: warnings (tt_warn, counted in stats->warnings) for a result
- * that is not plausible. */
-void tt_extract_plausibility_(tt_context *ctx, const tt_grid_ *g, const tt_tree *tree,
-                              const tt_extract_options *o, double volume_voxels,
-                              tt_extract_stats *stats);
+ * that is not plausible; TT_ERR_NOT_FOUND when an automatic run's tree is no
+ * vessel tree (mostly unresolved wires whose tubes hold little of the lumen). */
+tt_status tt_extract_plausibility_(tt_context *ctx, const tt_grid_ *g, const tt_tree *tree,
+                                   const tt_extract_options *o, double volume_voxels,
+                                   tt_extract_stats *stats);
 
 /* mask_wall.c: a tree from a mask reaches the mask's ends.  Each free end
  * (a leaf, a root with one child) goes on along its direction while the

@@ -31,9 +31,9 @@ static int cmp_double(const void *x, const void *y)
     return (a > b) - (a < b);
 }
 
-void tt_extract_plausibility_(tt_context *ctx, const tt_grid_ *g, const tt_tree *tree,
-                              const tt_extract_options *o, double volume_voxels,
-                              tt_extract_stats *stats)
+tt_status tt_extract_plausibility_(tt_context *ctx, const tt_grid_ *g, const tt_tree *tree,
+                                   const tt_extract_options *o, double volume_voxels,
+                                   tt_extract_stats *stats)
 {
     const double h = fmin(g->spacing[0], fmin(g->spacing[1], g->spacing[2]));
     const double vmm = g->spacing[0] * g->spacing[1] * g->spacing[2];
@@ -78,7 +78,21 @@ void tt_extract_plausibility_(tt_context *ctx, const tt_grid_ *g, const tt_tree 
         warn(ctx, stats, "the lumen is %.1f %% of the volume: growth has probably leaked into "
              "tissue or organs", 100.0 * (double)stats->lumen_voxels / volume_voxels);
     double lumen_mm3 = (double)stats->lumen_voxels * vmm;
-    if (lumen_mm3 > 0 && tube < KEPT_MIN * lumen_mm3)
+    const int lost = lumen_mm3 > 0 && tube < KEPT_MIN * lumen_mm3;
+    if (lost)
         warn(ctx, stats, "the tree's tubes hold %.0f %% of the lumen's volume: a main vessel "
              "may have been lost between the skeleton and the tree", 100.0 * tube / lumen_mm3);
+    /* Not a vessel tree at all: a lumen the tubes do not describe (a sheet,
+     * a rim, a shell) traced by wires no scanner resolves.  Found by the
+     * automatic search (no seed, no band given), it is refused rather than
+     * meshed; a seed or a band the user gives is honoured with the warnings. */
+    const int automatic = !o->has_seed && !isfinite(o->lumen_low_hu) && !isfinite(o->lumen_high_hu);
+    if (automatic && lost && nsec && (double)thin > THIN_SHARE_MAX * (double)nsec)
+        return tt_error(ctx, TT_ERR_NOT_FOUND,
+                        "no vessel found: the most vessel-like structure is not a tube tree (%zu of "
+                        "%zu cross-sections below half a voxel, its tubes %.0f %% of the lumen it "
+                        "was grown in: a sheet, rim or bone edge, not a vessel); a --seed in a "
+                        "vessel or --lumen-low/--lumen-high force a run",
+                        thin, nsec, 100.0 * tube / lumen_mm3);
+    return TT_OK;
 }

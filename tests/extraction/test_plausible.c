@@ -27,8 +27,8 @@ static tt_tree *tube(tt_context *ctx, double len, double r)
 /* Warnings of the tube (len, r) with a lumen of lumen_share x its tube
  * volume and the given bone shell, in a 100^3 box of 1 mm voxels; *warned
  * gets whether a warning holds `what`. */
-static size_t warnings(double len, double r, double lumen_share, double bone, const char *what,
-                       int *warned)
+static size_t warnings_st(double len, double r, double lumen_share, double bone, int has_seed,
+                          const char *what, int *warned, tt_status *status)
 {
     tt_context *ctx = tt_context_create(NULL);
     tt_tree *t = tube(ctx, len, r);
@@ -41,11 +41,12 @@ static size_t warnings(double len, double r, double lumen_share, double bone, co
     }
     tt_extract_options o;
     tt_extract_options_default(&o);
+    o.has_seed = has_seed;
     tt_extract_stats st;
     memset(&st, 0, sizeof st);
     st.lumen_voxels = (size_t)(lumen_share * M_PI * r * r * len);
     st.bone_shell = bone;
-    tt_extract_plausibility_(ctx, &g, t, &o, 1e6, &st);
+    *status = tt_extract_plausibility_(ctx, &g, t, &o, 1e6, &st);
     *warned = 0;
     for (size_t i = 0; i < tt_warning_count(ctx); ++i) {
         fprintf(stderr, "  warning: %s\n", tt_warning(ctx, i));
@@ -54,6 +55,15 @@ static size_t warnings(double len, double r, double lumen_share, double bone, co
     size_t n = st.warnings;
     tt_tree_destroy(t);
     tt_context_destroy(ctx);
+    return n;
+}
+
+static size_t warnings(double len, double r, double lumen_share, double bone, const char *what,
+                       int *warned)
+{
+    tt_status status = TT_OK;
+    size_t n = warnings_st(len, r, lumen_share, bone, 0, what, warned, &status);
+    CHECK_EQ(status, TT_OK);
     return n;
 }
 
@@ -77,5 +87,26 @@ TEST(plausibility_warnings_each_for_its_case)
     /* a lumen of 20 % of the volume (and so also mostly not in the tree) */
     CHECK(warnings(60, 3, 0.2e6 / (M_PI * 9 * 60), 0.0, "of the volume", &w) >= 1);
     CHECK(w);
+    return 0;
+}
+
+/* No vessel tree at all: unresolved wires (0.4 mm in 1 mm voxels) whose
+ * tubes hold a tenth of the lumen.  The automatic search refuses it (a sheet
+ * or bone edge, e.g. a non-contrast CT's skull rim); a given seed is
+ * honoured with the warnings. */
+TEST(plausibility_refuses_an_automatic_tree_of_wires_in_a_sheet)
+{
+    int w = 0;
+    tt_status status = TT_OK;
+    warnings_st(30, 0.4, 10.0, 0.0, 0, "below half a voxel", &w, &status);
+    CHECK_EQ(status, TT_ERR_NOT_FOUND);
+    warnings_st(30, 0.4, 10.0, 0.0, 1, "below half a voxel", &w, &status);
+    CHECK_EQ(status, TT_OK);
+    CHECK(w);
+    /* wires alone (the lumen is their own) or a lost vessel alone: warnings only */
+    warnings_st(30, 0.4, 1.0, 0.0, 0, NULL, &w, &status);
+    CHECK_EQ(status, TT_OK);
+    warnings_st(60, 3, 10.0, 0.0, 0, NULL, &w, &status);
+    CHECK_EQ(status, TT_OK);
     return 0;
 }
