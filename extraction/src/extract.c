@@ -143,7 +143,7 @@ static tt_status prune_widening(tt_context *ctx, const tt_grid_ *g, const float 
         tt_free(ctx, map);
         tt_free(ctx, ended);
         tt_free(ctx, buf);
-        return tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for %zu branches", nb);
+        return tt_error(ctx, TT_ERR_NOMEM, "extract: out of memory for %zu branches", nb);
     }
     /* the seed's voxel: branch sb, index sq (sb and the branches between
      * it and the root are marked upstream, ended[] = 2, for the pass) */
@@ -274,7 +274,7 @@ static tt_status centerlines(tt_context *ctx, const tt_grid_ *g0, const uint8_t 
     tt_status st = TT_OK;
     size_t lo[3], dim[3];
     if (!mask_box(g0, lumen0, 4, lo, dim))
-        return tt_error(ctx, TT_ERR_NOT_FOUND, "extract.c: the lumen is empty");
+        return tt_error(ctx, TT_ERR_NOT_FOUND, "extract: the lumen is empty");
     tt_grid_ g;
     sub_grid(g0, lo, dim, &g);
     size_t n = tt_grid_count_(&g);
@@ -283,7 +283,7 @@ static tt_status centerlines(tt_context *ctx, const tt_grid_ *g0, const uint8_t 
     tt_branches_ br;
     memset(&br, 0, sizeof br);
     if (!lumen || !skel || !f || !dist) {
-        st = tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for a %zux%zux%zu lumen box",
+        st = tt_error(ctx, TT_ERR_NOMEM, "extract: out of memory for a %zux%zux%zu lumen box",
                       dim[0], dim[1], dim[2]);
         goto done;
     }
@@ -346,7 +346,7 @@ static tt_status centerlines(tt_context *ctx, const tt_grid_ *g0, const uint8_t 
     }
     stats->seconds_centerline += tt_now_() - t;
     if (st == TT_OK && tt_tree_segment_count(tree) == 0)
-        st = tt_error(ctx, TT_ERR_NOT_FOUND, "extract.c: the lumen (%zu voxels) has no centerline "
+        st = tt_error(ctx, TT_ERR_NOT_FOUND, "extract: the lumen (%zu voxels) has no centerline "
                       "longer than one voxel", stats->lumen_voxels);
 done:
     tt_branches_free_(ctx, &br);
@@ -360,11 +360,11 @@ done:
 static tt_status check_grid(tt_context *ctx, const tt_volume *v, const char *what)
 {
     if (!v || v->dim[0] < 3 || v->dim[1] < 3 || v->dim[2] < 3)
-        return tt_error(ctx, TT_ERR_INVALID, "extract.c: %s needs a volume of at least 3x3x3 voxels",
+        return tt_error(ctx, TT_ERR_INVALID, "extract: %s needs a volume of at least 3x3x3 voxels",
                         what);
     for (int a = 0; a < 3; ++a)
         if (!(v->spacing[a] > 0) || !isfinite(v->spacing[a]))
-            return tt_error(ctx, TT_ERR_INVALID, "extract.c: %s: spacing[%d] = %g is not positive",
+            return tt_error(ctx, TT_ERR_INVALID, "extract: %s: spacing[%d] = %g is not positive",
                             what, a, v->spacing[a]);
     return TT_OK;
 }
@@ -394,7 +394,7 @@ tt_status tt_mask_centerlines(tt_context *ctx, const tt_volume *grid, const uint
     if (st != TT_OK)
         return st;
     if (!mask || !out)
-        return tt_error(ctx, TT_ERR_USAGE, "extract.c: tt_mask_centerlines needs a mask and out");
+        return tt_error(ctx, TT_ERR_USAGE, "extract: tt_mask_centerlines needs a mask and out");
     *out = NULL;
     tt_grid_ g;
     grid_of(grid, &g);
@@ -404,7 +404,7 @@ tt_status tt_mask_centerlines(tt_context *ctx, const tt_volume *grid, const uint
     if (!f || !m) {
         tt_free(ctx, f);
         tt_free(ctx, m);
-        return tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for %zu voxels", n);
+        return tt_error(ctx, TT_ERR_NOMEM, "extract: out of memory for %zu voxels", n);
     }
     for (size_t i = 0; i < n; ++i) {
         m[i] = mask[i] != 0;
@@ -449,7 +449,7 @@ static tt_status cut_wide(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen, do
     tt_status st = TT_OK;
     char err[512];
     if (!d || !keep) {
-        st = tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for the wide-blob cut");
+        st = tt_error(ctx, TT_ERR_NOMEM, "extract: out of memory for the wide-blob cut");
         goto done;
     }
     int r_ = distance_mm(lumen, g, threads, d, err, sizeof err);
@@ -500,7 +500,7 @@ static tt_status close_lumen(tt_context *ctx, const tt_grid_ *g, uint8_t *lumen,
     tt_status st = TT_OK;
     char err[512];
     if (!d || !m) {
-        st = tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for the closing");
+        st = tt_error(ctx, TT_ERR_NOMEM, "extract: out of memory for the closing");
         goto done;
     }
     double h = hmin_of(g->spacing);
@@ -547,9 +547,9 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
     if (st != TT_OK)
         return st;
     if (!vol->data || !out)
-        return tt_error(ctx, TT_ERR_USAGE, "extract.c: tt_extract needs voxel data and out");
+        return tt_error(ctx, TT_ERR_USAGE, "extract: tt_extract needs voxel data and out");
     if (!(o.radius_min_mm > 0) || !(o.radius_max_mm >= o.radius_min_mm))
-        return tt_error(ctx, TT_ERR_USAGE, "extract.c: radius range %g..%g mm is not valid",
+        return tt_error(ctx, TT_ERR_USAGE, "extract: radius range %g..%g mm is not valid",
                         o.radius_min_mm, o.radius_max_mm);
     *out = NULL;
     tt_grid_ gv, g;
@@ -563,7 +563,7 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
                            c & 4 ? o.roi_max[2] : o.roi_min[2]};
             double ijk[3];
             if (!tt_grid_from_lps_(&gv, p, ijk))
-                return tt_error(ctx, TT_ERR_INVALID, "extract.c: the volume's direction is singular");
+                return tt_error(ctx, TT_ERR_INVALID, "extract: the volume's direction is singular");
             for (int k = 0; k < 3; ++k) {
                 a[k] = fmin(a[k], ijk[k]);
                 b[k] = fmax(b[k], ijk[k]);
@@ -573,7 +573,7 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
             double l = fmax(0.0, floor(a[k])), h = fmin((double)vol->dim[k] - 1, ceil(b[k]));
             if (h - l < 2)
                 return tt_error(ctx, TT_ERR_INVALID,
-                                "extract.c: the region of interest misses the volume (axis %d)", k);
+                                "extract: the region of interest misses the volume (axis %d)", k);
             lo[k] = (size_t)l;
             dim[k] = (size_t)(h - l) + 1;
         }
@@ -585,7 +585,7 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
     uint8_t *lumen = tt_alloc(ctx, n);
     tt_tree *tree = NULL;
     if (!f || !lumen) {
-        st = tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for a %zux%zux%zu box",
+        st = tt_error(ctx, TT_ERR_NOMEM, "extract: out of memory for a %zux%zux%zu box",
                       dim[0], dim[1], dim[2]);
         goto done;
     }
@@ -641,7 +641,7 @@ tt_status tt_extract(tt_context *ctx, const tt_volume *vol, const tt_extract_opt
             if (!fb || !lb) {
                 tt_free(ctx, fb);
                 tt_free(ctx, lb);
-                st = tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for the lumen box");
+                st = tt_error(ctx, TT_ERR_NOMEM, "extract: out of memory for the lumen box");
                 goto done;
             }
             crop(&g, f, sizeof *f, blo, bdim, fb);

@@ -78,7 +78,7 @@ tt_status tt_intensity_classify_(tt_context *ctx, const float *f, size_t n,
     size_t stride = n > (1u << 20) ? n / (1u << 20) : 1, ns = (n + stride - 1) / stride;
     float *s = tt_alloc(ctx, (ns ? ns : 1) * sizeof *s);
     if (!s)
-        return tt_error(ctx, TT_ERR_NOMEM, "intensity.c: out of memory for the value sample");
+        return tt_error(ctx, TT_ERR_NOMEM, "extract: out of memory for the value sample");
     size_t k = 0;
     for (size_t i = 0; i < n && k < ns; i += stride)
         s[k++] = f[i];
@@ -176,7 +176,7 @@ tt_status tt_surroundings_(tt_context *ctx, const tt_grid_ *g, const float *f, s
     }
     float *b = tt_alloc(ctx, cnt * sizeof *b);
     if (!b)
-        return tt_error(ctx, TT_ERR_NOMEM, "intensity.c: out of memory for the seed's surroundings");
+        return tt_error(ctx, TT_ERR_NOMEM, "extract: out of memory for the seed's surroundings");
     size_t k = box_values(g, f, seed, r, b);
     *level = tt_otsu_(b, k, lo, hi);
     size_t w = 0;

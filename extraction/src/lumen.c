@@ -98,7 +98,7 @@ tt_status tt_lumen_grow_(tt_context *ctx, const tt_grid_ *g, const float *f,
     if (!cur || !next) {
         tt_free(ctx, cur);
         tt_free(ctx, next);
-        return tt_error(ctx, TT_ERR_NOMEM, "lumen.c: out of memory");
+        return tt_error(ctx, TT_ERR_NOMEM, "extract: out of memory");
     }
     double vmm = g->spacing[0] * g->spacing[1] * g->spacing[2];
     double hmin = fmin(g->spacing[0], fmin(g->spacing[1], g->spacing[2]));
@@ -132,7 +132,7 @@ tt_status tt_lumen_grow_(tt_context *ctx, const tt_grid_ *g, const float *f,
                 if (nn == cap_next) {
                     size_t *n2 = tt_realloc(ctx, next, 2 * cap_next * sizeof *n2);
                     if (!n2) {
-                        st = tt_error(ctx, TT_ERR_NOMEM, "lumen.c: out of memory");
+                        st = tt_error(ctx, TT_ERR_NOMEM, "extract: out of memory");
                         goto done;
                     }
                     next = n2;
@@ -150,7 +150,7 @@ tt_status tt_lumen_grow_(tt_context *ctx, const tt_grid_ *g, const float *f,
             if (nn > cap_comp) {
                 size_t *c2 = tt_realloc(ctx, comp, nn * sizeof *c2);
                 if (!c2) {
-                    st = tt_error(ctx, TT_ERR_NOMEM, "lumen.c: out of memory");
+                    st = tt_error(ctx, TT_ERR_NOMEM, "extract: out of memory");
                     goto done;
                 }
                 comp = c2;
@@ -221,7 +221,7 @@ tt_status tt_lumen_fill_holes_(tt_context *ctx, const tt_grid_ *g, uint8_t *lume
     const size_t nx = g->dim[0], ny = g->dim[1], nz = g->dim[2];
     size_t *q = tt_alloc(ctx, (n ? n : 1) * sizeof *q);
     if (!q)
-        return tt_error(ctx, TT_ERR_NOMEM, "lumen.c: out of memory filling holes");
+        return tt_error(ctx, TT_ERR_NOMEM, "extract: out of memory filling holes");
     size_t head = 0, tail = 0;
     /* mark background reachable from the border as 2 */
     for (size_t z = 0; z < nz; ++z)

@@ -35,13 +35,13 @@ static tt_status given_seed(tt_context *ctx, const tt_grid_ *g, const float *f,
     const int ct = im->modality == TT_MODALITY_CT;
     double ijk[3];
     if (!tt_grid_from_lps_(g, o->seed, ijk))
-        return tt_error(ctx, TT_ERR_INVALID, "extract.c: the volume's direction is singular");
+        return tt_error(ctx, TT_ERR_INVALID, "extract: the volume's direction is singular");
     long c[3];
     for (int k = 0; k < 3; ++k) {
         c[k] = lround(ijk[k]);
         if (c[k] < 0 || c[k] >= (long)g->dim[k])
             return tt_error(ctx, TT_ERR_NOT_FOUND,
-                            "extract.c: the seed (%.1f, %.1f, %.1f) LPS mm is outside the %s",
+                            "extract: the seed (%.1f, %.1f, %.1f) LPS mm is outside the %s",
                             o->seed[0], o->seed[1], o->seed[2],
                             o->has_roi ? "region of interest" : "volume");
     }
@@ -63,21 +63,21 @@ static tt_status given_seed(tt_context *ctx, const tt_grid_ *g, const float *f,
     float there = tt_neighbourhood_median_(g, f, at);
     if (*seed == SIZE_MAX)
         return tt_error(ctx, TT_ERR_NOT_FOUND,
-                        "extract.c: the seed (%.1f, %.1f, %.1f) LPS mm is in bone (%.0f HU there, "
+                        "extract: the seed (%.1f, %.1f, %.1f) LPS mm is in bone (%.0f HU there, "
                         "above %.0f)", o->seed[0], o->seed[1], o->seed[2], (double)there,
                         (double)high);
     *vessel = ct ? best : tt_neighbourhood_median_(g, f, *seed);
     int band_given = isfinite(o->lumen_low_hu);
     if (!band_given && ct && there < (float)o->enhancement_floor_hu)
         return tt_error(ctx, TT_ERR_NOT_FOUND,
-                        "extract.c: the seed (%.1f, %.1f, %.1f) LPS mm reads %.0f HU (median of "
+                        "extract: the seed (%.1f, %.1f, %.1f) LPS mm reads %.0f HU (median of "
                         "its 3x3x3 neighbourhood): %s, not a contrast-filled lumen (the floor is "
                         "%.0f HU; --lumen-low/--lumen-high force a band)",
                         o->seed[0], o->seed[1], o->seed[2], (double)there,
                         tt_tissue_name_(there), o->enhancement_floor_hu);
     if (!band_given && !ct && there < im->tube_floor)
         return tt_error(ctx, TT_ERR_NOT_FOUND,
-                        "extract.c: the seed (%.1f, %.1f, %.1f) LPS mm reads %.4g (median of its "
+                        "extract: the seed (%.1f, %.1f, %.1f) LPS mm reads %.4g (median of its "
                         "3x3x3 neighbourhood), below this study's bright-vessel population "
                         "(from %.4g; the body's median is %.4g): not in a vessel lumen",
                         o->seed[0], o->seed[1], o->seed[2], (double)there,
@@ -105,7 +105,7 @@ static tt_status candidate_values(tt_context *ctx, const tt_grid_ *g, const floa
     stats->vessel_spread = q[2] - q[0];
     uint8_t *inner = tt_alloc(ctx, n);
     if (!inner)
-        return tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for the lumen's interior");
+        return tt_error(ctx, TT_ERR_NOMEM, "extract: out of memory for the lumen's interior");
     for (size_t i = 0; i < n; ++i) {
         size_t nb[6];
         int k = tt_grid_neighbours6_(g, i, nb), all = lumen[i] && k == 6;
@@ -183,7 +183,7 @@ static tt_status grow_band(tt_context *ctx, const tt_grid_ *g, const float *f,
         int lk = 0;
         lp.low = b->grow_low;
         if (!wide)
-            st = tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory for the lumen");
+            st = tt_error(ctx, TT_ERR_NOMEM, "extract: out of memory for the lumen");
         else
             st = tt_lumen_grow_(ctx, g, f, &lp, wide, &nw, &lk);
         if (st == TT_OK && (!ct || (double)nw <= 1.6 * (double)*core)) {
@@ -229,13 +229,13 @@ tt_status tt_lumen_find_(tt_context *ctx, const tt_grid_ *g, const float *f,
             b->low = vessel;
     }
     if (!(b->low < b->high))
-        return tt_error(ctx, TT_ERR_INVALID, "extract.c: lumen window %.0f..%.0f is empty",
+        return tt_error(ctx, TT_ERR_INVALID, "extract: lumen window %.0f..%.0f is empty",
                         (double)b->low, (double)b->high);
     if (o->has_seed) {
         st = grow_band(ctx, g, f, o, im, b->seed, vessel, b, lumen, core, stats);
         if (st == TT_ERR_NOT_FOUND)
             return tt_error(ctx, TT_ERR_NOT_FOUND,
-                            "extract.c: the seed (%.1f, %.1f, %.1f) LPS mm is not in a lumen of "
+                            "extract: the seed (%.1f, %.1f, %.1f) LPS mm is not in a lumen of "
                             "%.4g..%.4g (%.4g there)", o->seed[0], o->seed[1], o->seed[2],
                             (double)b->low, (double)b->high, (double)f[b->seed]);
         if (st == TT_OK) {
@@ -288,7 +288,7 @@ tt_status tt_lumen_find_(tt_context *ctx, const tt_grid_ *g, const float *f,
             stats->candidates_refused++;
             worst = isfinite(worst) ? fmaxf(worst, med) : med;
             if (!exclude && !(exclude = tt_calloc(ctx, n, 1))) {
-                st = tt_error(ctx, TT_ERR_NOMEM, "extract.c: out of memory");
+                st = tt_error(ctx, TT_ERR_NOMEM, "extract: out of memory");
                 break;
             }
             for (size_t i = 0; i < n; ++i)
@@ -301,7 +301,7 @@ tt_status tt_lumen_find_(tt_context *ctx, const tt_grid_ *g, const float *f,
             double lps[3];
             seed_lps(g, b->seed, lps);
             st = tt_error(ctx, TT_ERR_NOT_FOUND,
-                          "extract.c: no arterial contrast: the most tubular bright structure (LPS "
+                          "extract: no arterial contrast: the most tubular bright structure (LPS "
                           "%.1f, %.1f, %.1f mm) reads %.0f HU (median of its lumen), below the %.0f "
                           "HU floor of contrast-enhanced blood; the study has no arterial contrast "
                           "(--lumen-low/--lumen-high force a run)", lps[0], lps[1], lps[2],
@@ -316,7 +316,7 @@ tt_status tt_lumen_find_(tt_context *ctx, const tt_grid_ *g, const float *f,
     if (b->seed == SIZE_MAX) {
         if (stats->candidates_refused)
             return tt_error(ctx, TT_ERR_NOT_FOUND,
-                            "extract.c: no arterial contrast: the %zu most tubular structures "
+                            "extract: no arterial contrast: the %zu most tubular structures "
                             "above %.0f HU are bone (reading up to %.0f HU, not a homogeneous "
                             "lumen) and the soft tissue and blood around them read %.0f HU; the "
                             "study has no contrast-enhanced vessel (--lumen-low/--lumen-high "
@@ -324,8 +324,8 @@ tt_status tt_lumen_find_(tt_context *ctx, const tt_grid_ *g, const float *f,
                             stats->candidates_refused, (double)low_auto, (double)worst,
                             stats->tissue_value);
         return tt_error(ctx, TT_ERR_NOT_FOUND,
-                        ct ? "extract.c: no voxel between %.0f and %.0f HU: no contrast-filled vessel"
-                           : "extract.c: no voxel between %.4g and %.4g: no bright vessel",
+                        ct ? "extract: no voxel between %.0f and %.0f HU: no contrast-filled vessel"
+                           : "extract: no voxel between %.4g and %.4g: no bright vessel",
                         (double)b->low, (double)b->high);
     }
     return TT_OK;

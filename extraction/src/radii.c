@@ -240,7 +240,7 @@ tt_status tt_branches_to_tree_(tt_context *ctx, const tt_grid_ *g, const tt_bran
     tt_status st = TT_OK;
     if (!p || !r || !sec || !seg_of || !last || !has_child ||
         (outer && (!tails || !took || !p_lumen || !r_lumen || !shifts))) {
-        st = tt_error(ctx, TT_ERR_NOMEM, "radii.c: out of memory (%zu branches)", b->nbranch);
+        st = tt_error(ctx, TT_ERR_NOMEM, "extract: out of memory (%zu branches)", b->nbranch);
         goto done;
     }
     for (size_t i = 0; i < b->nbranch; ++i)

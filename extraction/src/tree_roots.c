@@ -79,7 +79,7 @@ static tt_status hold_push(work_ *w, hold_ *h, const pt_ *q)
         size_t cap = 2 * h->cap + 16;
         pt_ *p = tt_realloc(w->ctx, h->p, cap * sizeof *p);
         if (!p)
-            return tt_error(w->ctx, TT_ERR_NOMEM, "tree_clean.c: out of memory");
+            return tt_error(w->ctx, TT_ERR_NOMEM, "extract: out of memory");
         h->p = p;
         h->cap = cap;
     }
@@ -263,7 +263,7 @@ tt_status tt_clean_own_roots_(work_ *w, size_t *changed)
     hold_ anc = {0}, cont = {0}, none = {0};
     size_t *order = tt_alloc(w->ctx, (w->ns + 1) * sizeof *order);
     if (!order)
-        return tt_error(w->ctx, TT_ERR_NOMEM, "tree_clean.c: out of memory");
+        return tt_error(w->ctx, TT_ERR_NOMEM, "extract: out of memory");
     tt_clean_count_children_(w);
     size_t no = tt_clean_tree_order_(w, order);
     for (size_t q = 0; q < no; ++q) {

@@ -132,15 +132,15 @@ tt_status tt_mesh_check(tt_context *ctx, const tt_mesh *mesh, const tt_check_opt
     rep->vertices = V;
     rep->faces = F;
     if (F && fs != 3 && fs != 4)
-        return tt_error(ctx, TT_ERR_USAGE, "check.c: face size %u is not 3 or 4", fs);
+        return tt_error(ctx, TT_ERR_USAGE, "check: face size %u is not 3 or 4", fs);
     if (V > UINT32_MAX - 1 || (F && F > (UINT32_MAX - 1) / fs))
-        return tt_error(ctx, TT_ERR_LIMIT, "check.c: mesh of %zu points and %zu faces is too large",
+        return tt_error(ctx, TT_ERR_LIMIT, "check: mesh of %zu points and %zu faces is too large",
                         V, F);
     size_t NC = F * fs;
     for (size_t i = 0; i < NC; i++)
         if (mesh->faces[i] >= V)
             return tt_error(ctx, TT_ERR_INVALID,
-                            "check.c: face %zu refers to vertex %u, but the mesh has %zu", i / fs,
+                            "check: face %zu refers to vertex %u, but the mesh has %zu", i / fs,
                             mesh->faces[i], V);
     tt_status st = TT_OK;
     uint32_t *off = tt_calloc(ctx, V + 1, sizeof *off);
@@ -152,7 +152,7 @@ tt_status tt_mesh_check(tt_context *ctx, const tt_mesh *mesh, const tt_check_opt
     uint32_t *lpar = NULL;
     size_t capent = 0;
     if (!off || !crn || !fpar || !vpar || !onb) {
-        st = tt_error(ctx, TT_ERR_NOMEM, "check.c: out of memory checking %zu faces", F);
+        st = tt_error(ctx, TT_ERR_NOMEM, "check: out of memory checking %zu faces", F);
         goto done;
     }
     for (size_t i = 0; i < NC; i++)
@@ -186,7 +186,7 @@ tt_status tt_mesh_check(tt_context *ctx, const tt_mesh *mesh, const tt_check_opt
             if (nl)
                 lpar = nl;
             if (!ne || !nl) {
-                st = tt_error(ctx, TT_ERR_NOMEM, "check.c: out of memory at vertex %zu", v);
+                st = tt_error(ctx, TT_ERR_NOMEM, "check: out of memory at vertex %zu", v);
                 goto done;
             }
         }

@@ -485,7 +485,7 @@ static tt_status tile_joint(tiler *T, int32_t list, size_t nlist, int32_t host, 
         return TT_OK;
     }
     if (!tt_grow_(T->ctx, (void **)&T->js, &T->capjs, nlist + 2, sizeof *T->js))
-        return tt_error(T->ctx, TT_ERR_NOMEM, "tile.c: out of memory for a joint of %zu children",
+        return tt_error(T->ctx, TT_ERR_NOMEM, "tile: out of memory for a joint of %zu children",
                         nlist);
     v3_copy(t, T->top_t);
     v3_copy(u, T->top_u);
@@ -711,7 +711,7 @@ static tt_status tile_segment(tiler *T, int32_t s, const double d0[3])
             nk = tt_child_count_(t, s);
             if (!tt_grow_(T->ctx, (void **)&T->kids, &T->capkids, nk, sizeof *T->kids) ||
                 !tt_grow_(T->ctx, (void **)&T->next, &T->capnext, nk, sizeof *T->next))
-                return tt_error(T->ctx, TT_ERR_NOMEM, "tile.c: out of memory for %zu children",
+                return tt_error(T->ctx, TT_ERR_NOMEM, "tile: out of memory for %zu children",
                                 nk);
         }
         nk = J.count;
@@ -830,7 +830,7 @@ tt_status tt_tile_bound(tt_context *ctx, const tt_tree *tree, const tt_tile_opti
     size_t caps = (opt && opt->caps) ? leaves + roots : 0;
     if (S > (SIZE_MAX - caps) / 4 - roots) {
         if (ctx)
-            tt_error(ctx, TT_ERR_LIMIT, "tile.c: tree of %zu slabs is too large", S);
+            tt_error(ctx, TT_ERR_LIMIT, "tile: tree of %zu slabs is too large", S);
         return TT_ERR_LIMIT;
     }
     *points = 4 * S + 4 * roots;
@@ -884,13 +884,13 @@ tt_status tt_tile(tt_context *ctx, const tt_tree *tree, const tt_tile_options *o
      * page-faulted in every call cost as much as the tiling itself) */
     T.rec = tt_scratch_(ctx, (tree->nseg + 1) * sizeof *T.rec);
     if (!T.rec) {
-        st = tt_error(ctx, TT_ERR_NOMEM, "tile.c: out of memory for %zu segments", tree->nseg);
+        st = tt_error(ctx, TT_ERR_NOMEM, "tile: out of memory for %zu segments", tree->nseg);
         goto done;
     }
     if (opt.straightest == TT_STRAIGHTEST_SUBTREE && tree->nseg) {
         T.subtree = tt_alloc(ctx, tree->nseg * sizeof *T.subtree);
         if (!T.subtree) {
-            st = tt_error(ctx, TT_ERR_NOMEM, "tile.c: out of memory for %zu segments", tree->nseg);
+            st = tt_error(ctx, TT_ERR_NOMEM, "tile: out of memory for %zu segments", tree->nseg);
             goto done;
         }
         tt_subtree_sections_(tree, T.subtree);
@@ -935,7 +935,7 @@ tt_status tt_tile(tt_context *ctx, const tt_tree *tree, const tt_tile_options *o
     }
     if (T.nv != P || T.nf != F) {
         st = tt_error(ctx, TT_ERR_INTERNAL,
-                      "tile.c: produced %u points and %u faces, expected %zu and %zu", T.nv, T.nf,
+                      "tile: produced %u points and %u faces, expected %zu and %zu", T.nv, T.nf,
                       P, F);
         goto done;
     }

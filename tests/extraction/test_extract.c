@@ -254,7 +254,9 @@ TEST(extract_refuses_bad_input)
     tt_tree *t = NULL;
     CHECK_EQ(tt_extract(ctx, &vol, NULL, &t, NULL), TT_ERR_NOT_FOUND);
     CHECK(t == NULL);
-    CHECK(strstr(tt_context_message(ctx), "extract.c") != NULL);
+    /* the message names the stage and the problem, not a source file */
+    CHECK(strstr(tt_context_message(ctx), "extract: ") != NULL);
+    CHECK(strstr(tt_context_message(ctx), ".c:") == NULL);
     tt_extract_options eo;
     tt_extract_options_default(&eo);
     eo.has_seed = 1;
