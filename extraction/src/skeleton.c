@@ -214,51 +214,54 @@ static int tip_inside(const tt_grid_ *g, const size_t *vox, const float *dist,
 
 #define NOMEM() tt_error(ctx, TT_ERR_NOMEM, "skeleton: out of memory (%zu skeleton voxels)", (size_t)n)
 
-tt_status tt_skeleton_branches_(tt_context *ctx, const tt_grid_ *g, const uint8_t *skel,
-                                const float *dist, const tt_skeleton_params_ *p,
-                                tt_branches_ *out)
+/* The working arrays of one tt_skeleton_branches_ call; every step reads
+ * and fills them, the caller frees them. */
+typedef struct sk_ {
+    const tt_grid_ *g;
+    const float *dist;
+    uint32_t n;                                    /* skeleton voxels (nodes)        */
+    uint32_t *node;                                /* per voxel: node id or MAX      */
+    size_t *vox;                                   /* per node: voxel index          */
+    edge_ *edges;                                  /* all, then the forest's first nt */
+    size_t ne, nt;
+    uint32_t *uf, *adj_start, *adj, *parent, *order, *comp, *nchild, *roots;
+    uint8_t *removed, *keep_comp;
+    float *clen;
+    int32_t *node_branch;
+    uint32_t ncomp, seed_comp;
+    size_t ntrees, norder;
+} sk_;
+
+/* Node ids for the skeleton voxels. */
+static tt_status index_nodes(tt_context *ctx, sk_ *s, const uint8_t *skel, size_t total)
 {
-    memset(out, 0, sizeof *out);
-    const size_t total = tt_grid_count_(g);
-    tt_status st = TT_OK;
-    uint32_t n = 0;
-    for (size_t i = 0; i < total; ++i)
-        n += skel[i] != 0;
-    if (n == 0)
-        return TT_OK;
-    /* node ids */
-    uint32_t *node = NULL, *uf = NULL, *adj_start = NULL, *adj = NULL, *parent = NULL,
-             *order = NULL, *comp = NULL, *nchild = NULL;
-    size_t *vox = NULL;
-    edge_ *edges = NULL;
-    uint8_t *removed = NULL, *keep_comp = NULL;
-    float *clen = NULL;
-    int32_t *node_branch = NULL;
-    node = tt_alloc(ctx, total * sizeof *node);
-    vox = tt_alloc(ctx, (size_t)n * sizeof *vox);
-    if (!node || !vox) {
-        st = NOMEM();
-        goto done;
-    }
-    {
-        uint32_t k = 0;
-        for (size_t i = 0; i < total; ++i) {
-            node[i] = UINT32_MAX;
-            if (skel[i]) {
-                vox[k] = i;
-                node[i] = k++;
-            }
+    const uint32_t n = s->n;
+    s->node = tt_alloc(ctx, total * sizeof *s->node);
+    s->vox = tt_alloc(ctx, (size_t)n * sizeof *s->vox);
+    if (!s->node || !s->vox)
+        return NOMEM();
+    uint32_t k = 0;
+    for (size_t i = 0; i < total; ++i) {
+        s->node[i] = UINT32_MAX;
+        if (skel[i]) {
+            s->vox[k] = i;
+            s->node[i] = k++;
         }
     }
-    /* edges to the 13 forward neighbours */
+    return TT_OK;
+}
+
+/* Edges to the 13 forward neighbours, sorted widest first. */
+static tt_status collect_edges(tt_context *ctx, sk_ *s)
+{
+    const tt_grid_ *g = s->g;
+    const uint32_t n = s->n;
     size_t ne = 0, cape = (size_t)n * 4 + 16;
-    edges = tt_alloc(ctx, cape * sizeof *edges);
-    if (!edges) {
-        st = NOMEM();
-        goto done;
-    }
+    s->edges = tt_alloc(ctx, cape * sizeof *s->edges);
+    if (!s->edges)
+        return NOMEM();
     for (uint32_t u = 0; u < n; ++u) {
-        size_t i = vox[u];
+        size_t i = s->vox[u];
         size_t x = i % g->dim[0], y = (i / g->dim[0]) % g->dim[1], z = i / (g->dim[0] * g->dim[1]);
         for (int dz = 0; dz <= 1; ++dz)
             for (int dy = -1; dy <= 1; ++dy)
@@ -270,58 +273,74 @@ tt_status tt_skeleton_branches_(tt_context *ctx, const tt_grid_ *g, const uint8_
                         zz >= (long)g->dim[2])
                         continue;
                     size_t j = tt_grid_index_(g, (size_t)xx, (size_t)yy, (size_t)zz);
-                    if (node[j] == UINT32_MAX)
+                    if (s->node[j] == UINT32_MAX)
                         continue;
                     if (ne == cape) {
-                        edge_ *e2 = tt_realloc(ctx, edges, 2 * cape * sizeof *edges);
+                        edge_ *e2 = tt_realloc(ctx, s->edges, 2 * cape * sizeof *s->edges);
                         if (!e2) {
-                            st = NOMEM();
-                            goto done;
+                            s->ne = ne;
+                            return NOMEM();
                         }
-                        edges = e2;
+                        s->edges = e2;
                         cape *= 2;
                     }
                     double lx = dx * g->spacing[0], ly = dy * g->spacing[1], lz = dz * g->spacing[2];
-                    edges[ne].a = u;
-                    edges[ne].b = node[j];
-                    edges[ne].w = fminf(dist[i], dist[j]);
-                    edges[ne].len = (float)sqrt(lx * lx + ly * ly + lz * lz);
+                    s->edges[ne].a = u;
+                    s->edges[ne].b = s->node[j];
+                    s->edges[ne].w = fminf(s->dist[i], s->dist[j]);
+                    s->edges[ne].len = (float)sqrt(lx * lx + ly * ly + lz * lz);
                     ++ne;
                 }
     }
-    qsort(edges, ne, sizeof *edges, edge_cmp);
-    uf = tt_alloc(ctx, (size_t)n * sizeof *uf);
-    adj_start = tt_calloc(ctx, (size_t)n + 1, sizeof *adj_start);
-    if (!uf || !adj_start) {
-        st = NOMEM();
-        goto done;
-    }
+    s->ne = ne;
+    qsort(s->edges, ne, sizeof *s->edges, edge_cmp);
+    return TT_OK;
+}
+
+/* Do skeleton voxels ia and ib (26-neighbours) share a skeleton neighbour?
+ * (Then their edge closes a staircase triangle, not a real cycle.) */
+static int common_neighbour(const sk_ *s, size_t ia, size_t ib)
+{
+    const tt_grid_ *g = s->g;
+    long ax = (long)(ia % g->dim[0]), ay = (long)((ia / g->dim[0]) % g->dim[1]),
+         az = (long)(ia / (g->dim[0] * g->dim[1]));
+    long bx = (long)(ib % g->dim[0]), by = (long)((ib / g->dim[0]) % g->dim[1]),
+         bz = (long)(ib / (g->dim[0] * g->dim[1]));
+    int common = 0;
+    for (long z = az - 1; z <= az + 1 && !common; ++z)
+        for (long y = ay - 1; y <= ay + 1 && !common; ++y)
+            for (long x = ax - 1; x <= ax + 1 && !common; ++x) {
+                if (x < 0 || y < 0 || z < 0 || x >= (long)g->dim[0] || y >= (long)g->dim[1] ||
+                    z >= (long)g->dim[2])
+                    continue;
+                if (labs(x - bx) > 1 || labs(y - by) > 1 || labs(z - bz) > 1)
+                    continue;
+                size_t j = tt_grid_index_(g, (size_t)x, (size_t)y, (size_t)z);
+                if (j != ia && j != ib && s->node[j] != UINT32_MAX)
+                    common = 1;
+            }
+    return common;
+}
+
+/* Kruskal: the maximum spanning forest (its edges kept in place as the first
+ * nt), the real cycles it broke counted, and its adjacency as CSR. */
+static tt_status spanning_forest(tt_context *ctx, sk_ *s, tt_branches_ *out)
+{
+    const uint32_t n = s->n;
+    s->uf = tt_alloc(ctx, (size_t)n * sizeof *s->uf);
+    s->adj_start = tt_calloc(ctx, (size_t)n + 1, sizeof *s->adj_start);
+    if (!s->uf || !s->adj_start)
+        return NOMEM();
+    uint32_t *uf = s->uf, *adj_start = s->adj_start;
+    edge_ *edges = s->edges;
     for (uint32_t u = 0; u < n; ++u)
         uf[u] = u;
     size_t nt = 0;
-    for (size_t e = 0; e < ne; ++e) {
+    for (size_t e = 0; e < s->ne; ++e) {
         uint32_t ra = find(uf, edges[e].a), rb = find(uf, edges[e].b);
         if (ra == rb) {
             /* A real cycle, not a staircase triangle: no common neighbour. */
-            size_t ia = vox[edges[e].a], ib = vox[edges[e].b];
-            long ax = (long)(ia % g->dim[0]), ay = (long)((ia / g->dim[0]) % g->dim[1]),
-                 az = (long)(ia / (g->dim[0] * g->dim[1]));
-            long bx = (long)(ib % g->dim[0]), by = (long)((ib / g->dim[0]) % g->dim[1]),
-                 bz = (long)(ib / (g->dim[0] * g->dim[1]));
-            int common = 0;
-            for (long z = az - 1; z <= az + 1 && !common; ++z)
-                for (long y = ay - 1; y <= ay + 1 && !common; ++y)
-                    for (long x = ax - 1; x <= ax + 1 && !common; ++x) {
-                        if (x < 0 || y < 0 || z < 0 || x >= (long)g->dim[0] ||
-                            y >= (long)g->dim[1] || z >= (long)g->dim[2])
-                            continue;
-                        if (labs(x - bx) > 1 || labs(y - by) > 1 || labs(z - bz) > 1)
-                            continue;
-                        size_t j = tt_grid_index_(g, (size_t)x, (size_t)y, (size_t)z);
-                        if (j != ia && j != ib && node[j] != UINT32_MAX)
-                            common = 1;
-                    }
-            if (!common)
+            if (!common_neighbour(s, s->vox[edges[e].a], s->vox[edges[e].b]))
                 out->cycles_broken++;
             continue;
         }
@@ -330,178 +349,285 @@ tt_status tt_skeleton_branches_(tt_context *ctx, const tt_grid_ *g, const uint8_
         adj_start[edges[e].a + 1]++;
         adj_start[edges[e].b + 1]++;
     }
+    s->nt = nt;
     for (uint32_t u = 0; u < n; ++u)
         adj_start[u + 1] += adj_start[u];
-    adj = tt_alloc(ctx, (2 * nt + 1) * sizeof *adj);
-    nchild = tt_calloc(ctx, (size_t)n, sizeof *nchild); /* used as fill cursor first */
-    if (!adj || !nchild) {
-        st = NOMEM();
-        goto done;
-    }
+    s->adj = tt_alloc(ctx, (2 * nt + 1) * sizeof *s->adj);
+    s->nchild = tt_calloc(ctx, (size_t)n, sizeof *s->nchild); /* used as fill cursor first */
+    if (!s->adj || !s->nchild)
+        return NOMEM();
     for (size_t e = 0; e < nt; ++e) {
         uint32_t a = edges[e].a, b = edges[e].b;
-        adj[adj_start[a] + nchild[a]++] = b;
-        adj[adj_start[b] + nchild[b]++] = a;
+        s->adj[adj_start[a] + s->nchild[a]++] = b;
+        s->adj[adj_start[b] + s->nchild[b]++] = a;
     }
-    /* components: label, size in mm (sum of edge lengths) */
-    comp = tt_alloc(ctx, (size_t)n * sizeof *comp);
-    parent = tt_alloc(ctx, (size_t)n * sizeof *parent);
-    order = tt_alloc(ctx, (size_t)n * sizeof *order);
-    clen = tt_calloc(ctx, (size_t)n, sizeof *clen);
-    if (!comp || !parent || !order || !clen) {
-        st = NOMEM();
-        goto done;
-    }
-    uint32_t ncomp = 0;
+    return TT_OK;
+}
+
+/* Components of the forest: label, size in mm (sum of edge lengths). */
+static tt_status label_components(tt_context *ctx, sk_ *s)
+{
+    const uint32_t n = s->n;
+    s->comp = tt_alloc(ctx, (size_t)n * sizeof *s->comp);
+    s->parent = tt_alloc(ctx, (size_t)n * sizeof *s->parent);
+    s->order = tt_alloc(ctx, (size_t)n * sizeof *s->order);
+    s->clen = tt_calloc(ctx, (size_t)n, sizeof *s->clen);
+    if (!s->comp || !s->parent || !s->order || !s->clen)
+        return NOMEM();
+    uint32_t *comp = s->comp, *order = s->order, ncomp = 0;
     for (uint32_t u = 0; u < n; ++u)
         comp[u] = UINT32_MAX;
-    for (uint32_t s = 0; s < n; ++s) {
-        if (comp[s] != UINT32_MAX)
+    for (uint32_t r = 0; r < n; ++r) {
+        if (comp[r] != UINT32_MAX)
             continue;
         size_t head = 0, tail = 0;
-        order[tail++] = s;
-        comp[s] = ncomp;
+        order[tail++] = r;
+        comp[r] = ncomp;
         while (head < tail) {
             uint32_t u = order[head++];
-            for (uint32_t k = adj_start[u]; k < adj_start[u + 1]; ++k)
-                if (comp[adj[k]] == UINT32_MAX) {
-                    comp[adj[k]] = ncomp;
-                    order[tail++] = adj[k];
+            for (uint32_t k = s->adj_start[u]; k < s->adj_start[u + 1]; ++k)
+                if (comp[s->adj[k]] == UINT32_MAX) {
+                    comp[s->adj[k]] = ncomp;
+                    order[tail++] = s->adj[k];
                 }
         }
         ncomp++;
     }
-    for (size_t e = 0; e < nt; ++e)
-        clen[comp[edges[e].a]] += edges[e].len;
-    /* choose trees: the one at the root point first, then the longest */
-    keep_comp = tt_calloc(ctx, ncomp, 1);
-    uint32_t *roots = tt_alloc(ctx, (size_t)ncomp * sizeof *roots);
-    if (!keep_comp || !roots) {
-        tt_free(ctx, roots);
-        st = NOMEM();
-        goto done;
-    }
+    s->ncomp = ncomp;
+    for (size_t e = 0; e < s->nt; ++e)
+        s->clen[comp[s->edges[e].a]] += s->edges[e].len;
+    return TT_OK;
+}
+
+/* Choose the trees (the one at the root point first, then the longest) and
+ * root them provisionally at their widest voxels (inside, so no end is
+ * protected from pruning); the final roots are chosen after pruning. */
+static tt_status choose_trees(tt_context *ctx, sk_ *s, const tt_skeleton_params_ *p,
+                              tt_branches_ *out)
+{
+    const uint32_t n = s->n;
+    s->keep_comp = tt_calloc(ctx, s->ncomp, 1);
+    s->roots = tt_alloc(ctx, (size_t)s->ncomp * sizeof *s->roots);
+    if (!s->keep_comp || !s->roots)
+        return NOMEM();
     size_t max_trees = p->max_trees ? p->max_trees : 1;
     size_t ntrees = 0;
-    uint32_t seed_comp = UINT32_MAX;
+    s->seed_comp = UINT32_MAX;
     if (p->has_root) {
-        uint32_t bu = nearest_node(g, vox, n, NULL, UINT32_MAX, comp, p->root_ijk);
-        seed_comp = comp[bu];
-        keep_comp[seed_comp] = 1;
-        roots[ntrees++] = widest_node(dist, vox, n, comp, seed_comp);
+        uint32_t bu = nearest_node(s->g, s->vox, n, NULL, UINT32_MAX, s->comp, p->root_ijk);
+        s->seed_comp = s->comp[bu];
+        s->keep_comp[s->seed_comp] = 1;
+        s->roots[ntrees++] = widest_node(s->dist, s->vox, n, s->comp, s->seed_comp);
     }
     while (ntrees < max_trees) {
         float bl = -1.0f;
         uint32_t bc = UINT32_MAX;
-        for (uint32_t c = 0; c < ncomp; ++c)
-            if (!keep_comp[c] && clen[c] > bl) {
-                bl = clen[c];
+        for (uint32_t c = 0; c < s->ncomp; ++c)
+            if (!s->keep_comp[c] && s->clen[c] > bl) {
+                bl = s->clen[c];
                 bc = c;
             }
         if (bc == UINT32_MAX || bl <= 0.0f)
             break;
-        keep_comp[bc] = 1;
-        roots[ntrees++] = widest_node(dist, vox, n, comp, bc);
+        s->keep_comp[bc] = 1;
+        s->roots[ntrees++] = widest_node(s->dist, s->vox, n, s->comp, bc);
     }
+    s->ntrees = ntrees;
     out->trees = ntrees;
-    /* provisional roots at the widest voxels (inside, so no end is protected
-     * from pruning); the final roots are chosen after pruning */
-    removed = tt_calloc(ctx, (size_t)n, 1);
-    if (!removed) {
-        tt_free(ctx, roots);
-        st = NOMEM();
-        goto done;
+    s->removed = tt_calloc(ctx, (size_t)n, 1);
+    if (!s->removed)
+        return NOMEM();
+    s->norder = root_all(s->adj_start, s->adj, s->removed, s->roots, ntrees, s->parent, s->order, n);
+    return TT_OK;
+}
+
+/* nchild = the live children of every node under the current rooting. */
+static void count_children(sk_ *s)
+{
+    memset(s->nchild, 0, (size_t)s->n * sizeof *s->nchild);
+    for (size_t k = 0; k < s->norder; ++k) {
+        uint32_t u = s->order[k];
+        if (!s->removed[u] && s->parent[u] != u)
+            s->nchild[s->parent[u]]++;
     }
-    size_t norder = root_all(adj_start, adj, removed, roots, ntrees, parent, order, n);
-    /* Prune, choose the final roots, and prune again from them: re-rooting
-     * turns paths that led to the provisional root into leaves. */
+}
+
+/* One round of spur pruning: leaf branches shorter than spur_factor x the
+ * radius at their junction (or whose tip stays in the lumen there) are
+ * removed, all but the longest when all of a junction's leaves are short.
+ * Returns the number pruned. */
+static size_t prune_round(sk_ *s, const tt_skeleton_params_ *p, double hmin, double min_len)
+{
+    const tt_grid_ *g = s->g;
+    const uint32_t *parent = s->parent, *order = s->order, *nchild = s->nchild;
+    const size_t *vox = s->vox;
+    float *best_short = s->clen; /* per junction: its longest short leaf branch */
+    uint32_t *short_count = s->uf; /* per junction: short leaf branches; bit 31 = one kept */
+    count_children(s);
+    for (uint32_t u = 0; u < s->n; ++u) {
+        best_short[u] = -1.0f;
+        short_count[u] = 0;
+    }
+    size_t pruned = 0;
+    for (int pass = 0; pass < 2; ++pass)
+        for (size_t k = 0; k < s->norder; ++k) {
+            uint32_t leaf = order[k];
+            if (s->removed[leaf] || nchild[leaf] != 0 || parent[leaf] == leaf)
+                continue;
+            double len = 0;
+            uint32_t v = leaf;
+            for (;;) {
+                uint32_t q = parent[v];
+                len += step_mm(g, vox[v], vox[q]);
+                if (q == parent[q] || nchild[q] != 1)
+                    break;
+                v = q;
+            }
+            uint32_t j = parent[v];
+            double limit = fmax(p->spur_factor * (double)s->dist[vox[j]], min_len);
+            if (nchild[j] < 2) /* the path ends at the root: not a spur */
+                continue;
+            /* long, but its tip never leaves the lumen around the
+             * junction (inside an inscribed ball of the path near j):
+             * a spur of a wide vessel's rough wall or a cut loop */
+            if (len >= limit && !tip_inside(g, vox, s->dist, parent, vox[leaf], j, hmin))
+                continue;
+            if (pass == 0) {
+                short_count[j]++;
+                if ((float)len > best_short[j])
+                    best_short[j] = (float)len;
+                continue;
+            }
+            int all_short = (short_count[j] & 0x7fffffffu) >= nchild[j];
+            if (all_short && (float)len == best_short[j] && !(short_count[j] & 0x80000000u)) {
+                short_count[j] |= 0x80000000u; /* keep the longest */
+                continue;
+            }
+            for (uint32_t w = leaf;; w = parent[w]) {
+                s->removed[w] = 1;
+                if (w == v)
+                    break;
+            }
+            pruned++;
+        }
+    return pruned;
+}
+
+/* Prune, choose the final roots, and prune again from them: re-rooting
+ * turns paths that led to the provisional root into leaves. */
+static void prune_and_root(sk_ *s, const tt_skeleton_params_ *p, tt_branches_ *out)
+{
+    const tt_grid_ *g = s->g;
+    const uint32_t n = s->n;
     for (int again = 0; again < 2; ++again) {
         /* spur pruning in rounds */
         double hmin = fmin(g->spacing[0], fmin(g->spacing[1], g->spacing[2]));
         double min_len = p->min_branch_mm > 0 ? p->min_branch_mm
                                               : 3.0 * fmin(g->spacing[0], fmin(g->spacing[1], g->spacing[2]));
-        float *best_short = clen; /* per junction: its longest short leaf branch */
-        uint32_t *short_count = uf; /* per junction: short leaf branches; bit 31 = one kept */
         for (int round = 0; round < 100000; ++round) {
-            memset(nchild, 0, (size_t)n * sizeof *nchild);
-            for (size_t k = 0; k < norder; ++k) {
-                uint32_t u = order[k];
-                if (!removed[u] && parent[u] != u)
-                    nchild[parent[u]]++;
-            }
-            for (uint32_t u = 0; u < n; ++u) {
-                best_short[u] = -1.0f;
-                short_count[u] = 0;
-            }
-            size_t pruned = 0;
-            for (int pass = 0; pass < 2; ++pass)
-                for (size_t k = 0; k < norder; ++k) {
-                    uint32_t leaf = order[k];
-                    if (removed[leaf] || nchild[leaf] != 0 || parent[leaf] == leaf)
-                        continue;
-                    double len = 0;
-                    uint32_t v = leaf;
-                    for (;;) {
-                        uint32_t q = parent[v];
-                        len += step_mm(g, vox[v], vox[q]);
-                        if (q == parent[q] || nchild[q] != 1)
-                            break;
-                        v = q;
-                    }
-                    uint32_t j = parent[v];
-                    double limit = fmax(p->spur_factor * (double)dist[vox[j]], min_len);
-                    if (nchild[j] < 2) /* the path ends at the root: not a spur */
-                        continue;
-                    /* long, but its tip never leaves the lumen around the
-                     * junction (inside an inscribed ball of the path near j):
-                     * a spur of a wide vessel's rough wall or a cut loop */
-                    if (len >= limit && !tip_inside(g, vox, dist, parent, vox[leaf], j, hmin))
-                        continue;
-                    if (pass == 0) {
-                        short_count[j]++;
-                        if ((float)len > best_short[j])
-                            best_short[j] = (float)len;
-                        continue;
-                    }
-                    int all_short = (short_count[j] & 0x7fffffffu) >= nchild[j];
-                    if (all_short && (float)len == best_short[j] && !(short_count[j] & 0x80000000u)) {
-                        short_count[j] |= 0x80000000u; /* keep the longest */
-                        continue;
-                    }
-                    for (uint32_t w = leaf;; w = parent[w]) {
-                        removed[w] = 1;
-                        if (w == v)
-                            break;
-                    }
-                    pruned++;
-                }
+            size_t pruned = prune_round(s, p, hmin, min_len);
             out->spurs_pruned += pruned;
             if (!pruned)
                 break;
         }
         /* final roots: near the requested point (moved to the nearest end when
          * that is inside a vessel), else the widest end */
-        for (size_t t = 0; t < ntrees; ++t) {
-            uint32_t c = comp[roots[t]];
+        for (size_t t = 0; t < s->ntrees; ++t) {
+            uint32_t c = s->comp[s->roots[t]];
             uint32_t r;
-            if (c == seed_comp) {
-                r = nearest_node(g, vox, n, removed, c, comp, p->root_ijk);
-                r = nearest_end(adj_start, adj, removed, dist, vox, r, parent, nchild, order, n);
+            if (c == s->seed_comp) {
+                r = nearest_node(g, s->vox, n, s->removed, c, s->comp, p->root_ijk);
+                r = nearest_end(s->adj_start, s->adj, s->removed, s->dist, s->vox, r, s->parent,
+                                s->nchild, s->order, n);
             } else {
-                r = widest_end(adj_start, adj, removed, dist, vox, n, comp, c);
+                r = widest_end(s->adj_start, s->adj, s->removed, s->dist, s->vox, n, s->comp, c);
             }
-            roots[t] = r;
+            s->roots[t] = r;
         }
-        norder = root_all(adj_start, adj, removed, roots, ntrees, parent, order, n);
+        s->norder = root_all(s->adj_start, s->adj, s->removed, s->roots, s->ntrees, s->parent,
+                             s->order, n);
     }
-    /* branches: cut at nodes with != 1 child (after pruning) */
-    memset(nchild, 0, (size_t)n * sizeof *nchild);
-    for (size_t k = 0; k < norder; ++k) {
-        uint32_t u = order[k];
-        if (!removed[u] && parent[u] != u)
-            nchild[parent[u]]++;
+}
+
+/* The child lists as CSR: cstart reuses adj_start (size n+1), the lists
+ * reuse adj (its size 2*nt >= n-1), uf is the fill cursor. */
+static void child_lists(sk_ *s)
+{
+    const uint32_t n = s->n;
+    uint32_t *cstart = s->adj_start;
+    memset(cstart, 0, ((size_t)n + 1) * sizeof *cstart);
+    for (size_t k = 0; k < s->norder; ++k) {
+        uint32_t u = s->order[k];
+        if (!s->removed[u] && s->parent[u] != u)
+            cstart[s->parent[u] + 1]++;
     }
-    node_branch = tt_alloc(ctx, (size_t)n * sizeof *node_branch);
+    for (uint32_t u = 0; u < n; ++u)
+        cstart[u + 1] += cstart[u];
+    uint32_t *fill = s->uf;
+    for (uint32_t u = 0; u < n; ++u)
+        fill[u] = 0;
+    for (size_t k = 0; k < s->norder; ++k) {
+        uint32_t u = s->order[k];
+        if (!s->removed[u] && s->parent[u] != u)
+            s->adj[cstart[s->parent[u]] + fill[s->parent[u]]++] = u;
+    }
+}
+
+/* The walk's stack of (start node, parent branch, joint node). */
+typedef struct branch_stack_ {
+    size_t sp, cap;
+    uint32_t *sn;
+    int32_t *sb;
+    uint32_t *sj;
+} branch_stack_;
+
+static void stack_free(tt_context *ctx, branch_stack_ *k)
+{
+    tt_free(ctx, k->sn);
+    tt_free(ctx, k->sb);
+    tt_free(ctx, k->sj);
+}
+
+/* Room for `more` entries; 0 when out of memory. */
+static int stack_reserve(tt_context *ctx, branch_stack_ *k, size_t more)
+{
+    if (k->sp + more <= k->cap)
+        return 1;
+    k->cap = (k->sp + more) * 2;
+    uint32_t *a1 = tt_realloc(ctx, k->sn, k->cap * sizeof *a1);
+    if (a1) k->sn = a1;
+    int32_t *a2 = tt_realloc(ctx, k->sb, k->cap * sizeof *a2);
+    if (a2) k->sb = a2;
+    uint32_t *a3 = tt_realloc(ctx, k->sj, k->cap * sizeof *a3);
+    if (a3) k->sj = a3;
+    return a1 && a2 && a3;
+}
+
+/* Room for one more branch; 0 when out of memory. */
+static int branches_reserve(tt_context *ctx, tt_branches_ *out, size_t *cap_b)
+{
+    if (out->nbranch != *cap_b)
+        return 1;
+    *cap_b *= 2;
+    int32_t *a1 = tt_realloc(ctx, out->parent, *cap_b * sizeof *a1);
+    if (a1) out->parent = a1;
+    int32_t *a2 = tt_realloc(ctx, out->tree, *cap_b * sizeof *a2);
+    if (a2) out->tree = a2;
+    size_t *a3 = tt_realloc(ctx, out->first, *cap_b * sizeof *a3);
+    if (a3) out->first = a3;
+    size_t *a4 = tt_realloc(ctx, out->count, *cap_b * sizeof *a4);
+    if (a4) out->count = a4;
+    return a1 && a2 && a3 && a4;
+}
+
+/* Branches: cut at nodes with != 1 child (after pruning), parent before
+ * child: from each root, a branch starts at a root or at each child of a
+ * node with != 1 children and runs (from its joint) down single children. */
+static tt_status cut_branches(tt_context *ctx, sk_ *s, tt_branches_ *out)
+{
+    const uint32_t n = s->n;
+    count_children(s);
+    s->node_branch = tt_alloc(ctx, (size_t)n * sizeof *s->node_branch);
     size_t cap_b = 64, cap_v = (size_t)n + 64;
     out->parent = tt_alloc(ctx, cap_b * sizeof *out->parent);
     out->tree = tt_alloc(ctx, cap_b * sizeof *out->tree);
@@ -509,147 +635,124 @@ tt_status tt_skeleton_branches_(tt_context *ctx, const tt_grid_ *g, const uint8_
     out->count = tt_alloc(ctx, cap_b * sizeof *out->count);
     out->vox = tt_alloc(ctx, cap_v * 2 * sizeof *out->vox);
     cap_v *= 2;
-    if (!node_branch || !out->parent || !out->tree || !out->first || !out->count || !out->vox) {
-        tt_free(ctx, roots);
-        st = NOMEM();
-        goto done;
+    if (!s->node_branch || !out->parent || !out->tree || !out->first || !out->count || !out->vox)
+        return NOMEM();
+    child_lists(s);
+    const uint32_t *cstart = s->adj_start, *adj = s->adj;
+    branch_stack_ k = {0, 64, NULL, NULL, NULL};
+    k.sn = tt_alloc(ctx, k.cap * sizeof *k.sn);
+    k.sb = tt_alloc(ctx, k.cap * sizeof *k.sb);
+    k.sj = tt_alloc(ctx, k.cap * sizeof *k.sj);
+    if (!k.sn || !k.sb || !k.sj) {
+        stack_free(ctx, &k);
+        return NOMEM();
     }
-    /* parent-before-child: walk nodes in BFS order; a branch starts at a root
-     * or at each child of a node with != 1 children. Child lists are built by
-     * scanning: for each node, children = nodes whose parent is it (CSR). */
-    {
-        /* child CSR reusing adj (its size 2*nt >= n-1) */
-        uint32_t *cstart = adj_start; /* size n+1 */
-        memset(cstart, 0, ((size_t)n + 1) * sizeof *cstart);
-        for (size_t k = 0; k < norder; ++k) {
-            uint32_t u = order[k];
-            if (!removed[u] && parent[u] != u)
-                cstart[parent[u] + 1]++;
-        }
-        for (uint32_t u = 0; u < n; ++u)
-            cstart[u + 1] += cstart[u];
-        uint32_t *fill = uf;
-        for (uint32_t u = 0; u < n; ++u)
-            fill[u] = 0;
-        for (size_t k = 0; k < norder; ++k) {
-            uint32_t u = order[k];
-            if (!removed[u] && parent[u] != u)
-                adj[cstart[parent[u]] + fill[parent[u]]++] = u;
-        }
-        /* stack of (start node, parent branch) */
-        uint32_t *stack_node = order; /* reuse after this point is unsafe: copy roots first */
-        (void)stack_node;
-        size_t sp = 0, cap_s = 64;
-        uint32_t *sn = tt_alloc(ctx, cap_s * sizeof *sn);
-        int32_t *sb = tt_alloc(ctx, cap_s * sizeof *sb);
-        uint32_t *sj = tt_alloc(ctx, cap_s * sizeof *sj);
-        if (!sn || !sb || !sj) {
-            tt_free(ctx, sn); tt_free(ctx, sb); tt_free(ctx, sj); tt_free(ctx, roots);
-            st = NOMEM();
-            goto done;
-        }
-        for (size_t t = ntrees; t-- > 0;) {
-            sn[sp] = roots[t];
-            sb[sp] = -1;
-            sj[sp] = UINT32_MAX;
-            sp++;
-            (void)t;
-        }
-        int32_t tree_of_root = -1;
-        while (sp) {
-            --sp;
-            uint32_t u = sn[sp];
-            int32_t pb = sb[sp];
-            uint32_t joint = sj[sp];
-            /* a root that is a lone voxel or whose tree has < 2 nodes: skip */
-            if (pb < 0 && cstart[u + 1] == cstart[u])
-                continue;
-            if (out->nbranch == cap_b) {
-                cap_b *= 2;
-                int32_t *a1 = tt_realloc(ctx, out->parent, cap_b * sizeof *a1);
-                if (a1) out->parent = a1;
-                int32_t *a2 = tt_realloc(ctx, out->tree, cap_b * sizeof *a2);
-                if (a2) out->tree = a2;
-                size_t *a3 = tt_realloc(ctx, out->first, cap_b * sizeof *a3);
-                if (a3) out->first = a3;
-                size_t *a4 = tt_realloc(ctx, out->count, cap_b * sizeof *a4);
-                if (a4) out->count = a4;
-                if (!a1 || !a2 || !a3 || !a4) {
-                    tt_free(ctx, sn); tt_free(ctx, sb); tt_free(ctx, sj); tt_free(ctx, roots);
-                    st = NOMEM();
-                    goto done;
-                }
-            }
-            size_t b = out->nbranch++;
-            if (pb < 0)
-                tree_of_root++;
-            out->parent[b] = pb;
-            out->tree[b] = pb < 0 ? tree_of_root : out->tree[pb];
-            out->first[b] = out->nvox;
-            /* walk: joint, u, then single children */
-            if (out->nvox + n + 1 > cap_v) {
-                size_t *v2 = tt_realloc(ctx, out->vox, (cap_v * 2 + n) * sizeof *v2);
-                if (!v2) {
-                    tt_free(ctx, sn); tt_free(ctx, sb); tt_free(ctx, sj); tt_free(ctx, roots);
-                    st = NOMEM();
-                    goto done;
-                }
-                out->vox = v2;
-                cap_v = cap_v * 2 + n;
-            }
-            if (joint != UINT32_MAX)
-                out->vox[out->nvox++] = vox[joint];
-            uint32_t w = u;
-            for (;;) {
-                out->vox[out->nvox++] = vox[w];
-                if (cstart[w + 1] - cstart[w] != 1)
-                    break;
-                w = adj[cstart[w]];
-            }
-            out->count[b] = out->nvox - out->first[b];
-            uint32_t nc = cstart[w + 1] - cstart[w];
-            if (sp + nc > cap_s) {
-                cap_s = (sp + nc) * 2;
-                uint32_t *a1 = tt_realloc(ctx, sn, cap_s * sizeof *a1);
-                if (a1) sn = a1;
-                int32_t *a2 = tt_realloc(ctx, sb, cap_s * sizeof *a2);
-                if (a2) sb = a2;
-                uint32_t *a3 = tt_realloc(ctx, sj, cap_s * sizeof *a3);
-                if (a3) sj = a3;
-                if (!a1 || !a2 || !a3) {
-                    tt_free(ctx, sn); tt_free(ctx, sb); tt_free(ctx, sj); tt_free(ctx, roots);
-                    st = NOMEM();
-                    goto done;
-                }
-            }
-            for (uint32_t k = cstart[w]; k < cstart[w + 1]; ++k) {
-                sn[sp] = adj[k];
-                sb[sp] = (int32_t)b;
-                sj[sp] = w;
-                sp++;
-            }
-        }
-        tt_free(ctx, sn);
-        tt_free(ctx, sb);
-        tt_free(ctx, sj);
+    for (size_t t = s->ntrees; t-- > 0;) {
+        k.sn[k.sp] = s->roots[t];
+        k.sb[k.sp] = -1;
+        k.sj[k.sp] = UINT32_MAX;
+        k.sp++;
     }
-    tt_free(ctx, roots);
-done:
+    int32_t tree_of_root = -1;
+    while (k.sp) {
+        --k.sp;
+        uint32_t u = k.sn[k.sp];
+        int32_t pb = k.sb[k.sp];
+        uint32_t joint = k.sj[k.sp];
+        /* a root that is a lone voxel or whose tree has < 2 nodes: skip */
+        if (pb < 0 && cstart[u + 1] == cstart[u])
+            continue;
+        if (!branches_reserve(ctx, out, &cap_b)) {
+            stack_free(ctx, &k);
+            return NOMEM();
+        }
+        size_t b = out->nbranch++;
+        if (pb < 0)
+            tree_of_root++;
+        out->parent[b] = pb;
+        out->tree[b] = pb < 0 ? tree_of_root : out->tree[pb];
+        out->first[b] = out->nvox;
+        /* walk: joint, u, then single children */
+        if (out->nvox + n + 1 > cap_v) {
+            size_t *v2 = tt_realloc(ctx, out->vox, (cap_v * 2 + n) * sizeof *v2);
+            if (!v2) {
+                stack_free(ctx, &k);
+                return NOMEM();
+            }
+            out->vox = v2;
+            cap_v = cap_v * 2 + n;
+        }
+        if (joint != UINT32_MAX)
+            out->vox[out->nvox++] = s->vox[joint];
+        uint32_t w = u;
+        for (;;) {
+            out->vox[out->nvox++] = s->vox[w];
+            if (cstart[w + 1] - cstart[w] != 1)
+                break;
+            w = adj[cstart[w]];
+        }
+        out->count[b] = out->nvox - out->first[b];
+        uint32_t nc = cstart[w + 1] - cstart[w];
+        if (!stack_reserve(ctx, &k, nc)) {
+            stack_free(ctx, &k);
+            return NOMEM();
+        }
+        for (uint32_t c = cstart[w]; c < cstart[w + 1]; ++c) {
+            k.sn[k.sp] = adj[c];
+            k.sb[k.sp] = (int32_t)b;
+            k.sj[k.sp] = w;
+            k.sp++;
+        }
+    }
+    stack_free(ctx, &k);
+    return TT_OK;
+}
+
+tt_status tt_skeleton_branches_(tt_context *ctx, const tt_grid_ *g, const uint8_t *skel,
+                                const float *dist, const tt_skeleton_params_ *p,
+                                tt_branches_ *out)
+{
+    memset(out, 0, sizeof *out);
+    const size_t total = tt_grid_count_(g);
+    uint32_t n = 0;
+    for (size_t i = 0; i < total; ++i)
+        n += skel[i] != 0;
+    if (n == 0)
+        return TT_OK;
+    sk_ s;
+    memset(&s, 0, sizeof s);
+    s.g = g;
+    s.dist = dist;
+    s.n = n;
+    tt_status st = index_nodes(ctx, &s, skel, total);
+    if (st == TT_OK)
+        st = collect_edges(ctx, &s);
+    if (st == TT_OK)
+        st = spanning_forest(ctx, &s, out);
+    if (st == TT_OK)
+        st = label_components(ctx, &s);
+    if (st == TT_OK)
+        st = choose_trees(ctx, &s, p, out);
+    if (st == TT_OK) {
+        prune_and_root(&s, p, out);
+        st = cut_branches(ctx, &s, out);
+    }
     if (st != TT_OK)
         tt_branches_free_(ctx, out);
-    tt_free(ctx, node);
-    tt_free(ctx, uf);
-    tt_free(ctx, adj_start);
-    tt_free(ctx, adj);
-    tt_free(ctx, parent);
-    tt_free(ctx, order);
-    tt_free(ctx, comp);
-    tt_free(ctx, nchild);
-    tt_free(ctx, vox);
-    tt_free(ctx, edges);
-    tt_free(ctx, removed);
-    tt_free(ctx, keep_comp);
-    tt_free(ctx, clen);
-    tt_free(ctx, node_branch);
+    tt_free(ctx, s.node);
+    tt_free(ctx, s.uf);
+    tt_free(ctx, s.adj_start);
+    tt_free(ctx, s.adj);
+    tt_free(ctx, s.parent);
+    tt_free(ctx, s.order);
+    tt_free(ctx, s.comp);
+    tt_free(ctx, s.nchild);
+    tt_free(ctx, s.vox);
+    tt_free(ctx, s.edges);
+    tt_free(ctx, s.removed);
+    tt_free(ctx, s.keep_comp);
+    tt_free(ctx, s.clen);
+    tt_free(ctx, s.node_branch);
+    tt_free(ctx, s.roots);
     return st;
 }
