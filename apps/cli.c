@@ -364,32 +364,3 @@ void cli_remove_tree(const char *dir)
 {
     nftw(dir, rm_entry, 16, FTW_DEPTH | FTW_PHYS);
 }
-
-tt_status cli_replace_dir(tt_context *ctx, const char *tmp, const char *dir)
-{
-    mode_t um = umask(0);
-    umask(um);
-    chmod(tmp, 0777 & ~um); /* mkdtemp made it 0700 */
-    struct stat sb;
-    if (stat(dir, &sb) == 0) { /* --force: the old one goes only after the new one is complete */
-        char old[4096];
-        if ((size_t)snprintf(old, sizeof old, "%s.old-%ld-XXXXXX", dir, (long)getpid()) >=
-                sizeof old || !mkdtemp(old))
-            return tt_error(ctx, TT_ERR_IO, "%s: cannot move the old one aside", dir);
-        if (rename(dir, old) != 0) {
-            int e = errno;
-            rmdir(old);
-            return tt_error(ctx, TT_ERR_IO, "%s: cannot move the old one aside: %s", dir, strerror(e));
-        }
-        if (rename(tmp, dir) != 0) {
-            int e = errno;
-            rename(old, dir);
-            return tt_error(ctx, TT_ERR_IO, "%s: cannot rename into place: %s", dir, strerror(e));
-        }
-        cli_remove_tree(old);
-        return TT_OK;
-    }
-    if (rename(tmp, dir) != 0)
-        return tt_error(ctx, TT_ERR_IO, "%s: cannot rename into place: %s", dir, strerror(errno));
-    return TT_OK;
-}

@@ -65,9 +65,6 @@ void cli_summary(FILE *f, const tt_job *job, const char *outdir, double seconds)
 tt_status cli_join(tt_context *ctx, char *buf, size_t size, const char *dir, const char *name);
 /* Remove a directory tree this program created. */
 void cli_remove_tree(const char *dir);
-/* Rename the finished directory tmp onto dir (an existing dir is moved aside
- * first and removed after; the caller decided that it may go). */
-tt_status cli_replace_dir(tt_context *ctx, const char *tmp, const char *dir);
 /* The phantom study into dir: dir/dicom/ (series path into `series`) and
  * dir/truth.swc. */
 tt_status cli_write_phantom(cli *c, const tt_phantom_options *o, const char *dir, char *series,

@@ -99,7 +99,7 @@ static tt_status write_phantom(cli *c, const char *dir, char *input, size_t size
     if (!st)
         st = cli_write_phantom(c, &o, tmp, series, sizeof series);
     if (!st)
-        st = cli_replace_dir(c->ctx, tmp, pdir);
+        st = tt_replace_dir(c->ctx, tmp, pdir);
     if (st)
         cli_remove_tree(tmp);
     if (!st)

@@ -144,7 +144,7 @@ int cmd_phantom(int argc, char **argv)
         st = cli_write_phantom(&c, &o, tmp, series, sizeof series);
     }
     if (!st)
-        st = cli_replace_dir(c.ctx, tmp, dir);
+        st = tt_replace_dir(c.ctx, tmp, dir);
     if (st && made)
         cli_remove_tree(tmp);
     if (!st)

@@ -1,5 +1,6 @@
 /* tt_run: input path -> a complete output directory, built under a temporary
- * name beside it and renamed into place at the end. */
+ * name beside it and renamed into place at the end (tt_replace_dir, which the
+ * CLI's phantom and demo directories use as well). */
 #define _XOPEN_SOURCE 700
 #include "stages.h"
 #include "tubetree/pipeline.h"
@@ -61,6 +62,34 @@ static tt_status make_sibling(tt_context *ctx, const char *outdir, const char *t
     return TT_OK;
 }
 
+tt_status tt_replace_dir(tt_context *ctx, const char *tmp, const char *dir)
+{
+    mode_t um = umask(0); /* mkdtemp made it 0700; the output gets the usual mode */
+    umask(um);
+    chmod(tmp, 0777 & ~um);
+    struct stat sb;
+    char *old = NULL;
+    tt_status st = TT_OK;
+    if (stat(dir, &sb) == 0) { /* move the old one aside, then the new one in */
+        st = make_sibling(ctx, dir, "old", "cannot move the old output aside", &old);
+        if (!st && rename(dir, old) != 0) {
+            st = tt_error(ctx, TT_ERR_IO, "%s: cannot move the old output aside: %s", dir,
+                          strerror(errno));
+            rmdir(old);
+        }
+    }
+    if (!st && rename(tmp, dir) != 0) {
+        st = tt_error(ctx, TT_ERR_IO, "%s: cannot rename the finished directory into place: %s",
+                      dir, strerror(errno));
+        if (old)
+            rename(old, dir); /* put the old output back */
+    }
+    if (!st && old)
+        remove_tree(old);
+    tt_free(ctx, old);
+    return st;
+}
+
 tt_status tt_run(tt_context *ctx, const tt_params *params, const char *input,
                  const char *outdir, int force, tt_job *job)
 {
@@ -106,30 +135,14 @@ tt_status tt_run(tt_context *ctx, const tt_params *params, const char *input,
         if (!st)
             st = tt_write_report(ctx, job, params, path);
     }
-    char *old = NULL;
-    if (!st && exists) { /* move the old output aside, then the new one in */
-        st = make_sibling(ctx, outdir, "old", "cannot move the old output aside", &old);
-        if (!st && rename(outdir, old) != 0)
-            st = tt_error(ctx, TT_ERR_IO, "%s: cannot move the old output aside: %s", outdir,
-                          strerror(errno));
-    }
-    if (!st && rename(tmp, outdir) != 0) {
-        st = tt_error(ctx, TT_ERR_IO, "%s: cannot rename the finished directory into place: %s",
-                      outdir, strerror(errno));
-        if (old)
-            rename(old, outdir); /* put the old output back */
-    }
+    if (!st)
+        st = tt_replace_dir(ctx, tmp, outdir);
     if (st) {
         remove_tree(tmp);
         tt_job_set_outdir(job, NULL);
-        if (old)
-            rmdir(old);
     } else {
-        if (old)
-            remove_tree(old);
         st = tt_job_set_outdir(job, outdir);
     }
-    tt_free(ctx, old);
     tt_free(ctx, tmp);
     return st;
 }

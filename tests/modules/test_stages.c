@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 /* ---- registry ---------------------------------------------------------- */
 
@@ -357,6 +358,44 @@ TEST(run_failure_leaves_no_outdir_and_refuses_existing)
     CHECK(message_has(ctx, "/nonexistent/in.swc"));
     tt_job_destroy(job);
     tt_params_destroy(p);
+    tt_context_destroy(ctx);
+    return 0;
+}
+
+/* tt_replace_dir: the new directory in, the old one gone; when the rename
+ * fails, the old one back in place and dir named. */
+TEST(run_replace_dir_swaps_and_restores)
+{
+    const char *tmp = tt_test_tmpdir();
+    char dir[4096], fresh[4096], path[4200], missing[4096];
+    snprintf(dir, sizeof dir, "%s/rd", tmp);
+    CHECK(mkdir(dir, 0777) == 0);
+    snprintf(path, sizeof path, "%s/old.txt", dir);
+    CHECK(tt_test_write_text(path, "old"));
+    snprintf(fresh, sizeof fresh, "%s/rd.tmp-%ld-XXXXXX", tmp, (long)getpid());
+    CHECK(mkdtemp(fresh) != NULL);
+    snprintf(path, sizeof path, "%s/new.txt", fresh);
+    CHECK(tt_test_write_text(path, "new"));
+    tt_context *ctx = tt_context_create(NULL);
+    CHECK_OK(ctx, tt_replace_dir(ctx, fresh, dir));
+    CHECK(!tt_test_file_exists(fresh));
+    snprintf(path, sizeof path, "%s/new.txt", dir);
+    CHECK(tt_test_file_exists(path));
+    snprintf(path, sizeof path, "%s/old.txt", dir);
+    CHECK(!tt_test_file_exists(path));
+    CHECK_EQ(count_entries_with(tmp, "rd.old-"), 0);
+    mode_t um = umask(0);
+    umask(um);
+    struct stat sb;
+    CHECK(stat(dir, &sb) == 0);
+    CHECK_EQ(sb.st_mode & 0777, 0777 & ~um); /* not mkdtemp's 0700 */
+    /* the rename fails (no such tmp): the old directory is back */
+    snprintf(missing, sizeof missing, "%s/rd.tmp-missing", tmp);
+    CHECK_EQ(tt_replace_dir(ctx, missing, dir), TT_ERR_IO);
+    CHECK(message_has(ctx, dir) && message_has(ctx, "into place"));
+    snprintf(path, sizeof path, "%s/new.txt", dir);
+    CHECK(tt_test_file_exists(path));
+    CHECK_EQ(count_entries_with(tmp, "rd.old-"), 0);
     tt_context_destroy(ctx);
     return 0;
 }

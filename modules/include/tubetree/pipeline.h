@@ -53,6 +53,14 @@ extern "C" {
 tt_status tt_run(tt_context *ctx, const tt_params *params, const char *input,
                  const char *outdir, int force, tt_job *job);
 
+/* Rename the finished directory `tmp` (made beside `dir`, e.g. by mkdtemp as
+ * "<dir>.tmp-<pid>-XXXXXX") onto `dir`, giving it the usual mode (0777 less
+ * the umask).  An existing dir (the caller decided that it may go) is first
+ * moved aside as "<dir>.old-<pid>-XXXXXX", put back if the rename fails and
+ * removed after it succeeds.  On failure tmp is left for the caller to
+ * remove; the message names dir. */
+tt_status tt_replace_dir(tt_context *ctx, const char *tmp, const char *dir);
+
 /* Write report.json for a job (atomically): tubetree version, input (path,
  * kind, series UID, size, spacing, origin, orientation), parameters with
  * their values, per-stage seconds / CPU seconds / peak and current memory,
