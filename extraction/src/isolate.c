@@ -77,6 +77,44 @@ tt_status tt_fd_read_(tt_context *ctx, int fd, void *p, size_t n)
     return TT_OK;
 }
 
+tt_status tt_fd_write_mesh_(tt_context *ctx, int fd, const tt_mesh *m)
+{
+    uint64_t h[4] = {m->point_count, m->face_count, m->face_size, m->normals != NULL};
+    tt_status st = tt_fd_write_(ctx, fd, h, sizeof h);
+    if (!st)
+        st = tt_fd_write_(ctx, fd, m->points, 3 * m->point_count * sizeof(double));
+    if (!st)
+        st = tt_fd_write_(ctx, fd, m->faces, m->face_size * m->face_count * sizeof(uint32_t));
+    if (!st && m->normals)
+        st = tt_fd_write_(ctx, fd, m->normals, 3 * m->point_count * sizeof(float));
+    return st;
+}
+
+tt_status tt_fd_read_mesh_(tt_context *ctx, int fd, const char *path, tt_mesh *out)
+{
+    uint64_t h[4];
+    tt_status st = tt_fd_read_(ctx, fd, h, sizeof h);
+    if (st)
+        return st;
+    if (h[2] != 3 && h[2] != 4)
+        return tt_error(ctx, TT_ERR_INTERNAL, "%s: reader child: corrupt mesh", path);
+    tt_mesh_free(out);
+    st = tt_mesh_reserve(ctx, out, (size_t)h[0], (size_t)h[1], (unsigned)h[2], h[3] != 0, 0);
+    if (!st)
+        st = tt_fd_read_(ctx, fd, out->points, 3 * (size_t)h[0] * sizeof(double));
+    if (!st)
+        st = tt_fd_read_(ctx, fd, out->faces, (size_t)(h[2] * h[1]) * sizeof(uint32_t));
+    if (!st && h[3])
+        st = tt_fd_read_(ctx, fd, out->normals, 3 * (size_t)h[0] * sizeof(float));
+    if (st) {
+        tt_mesh_free(out);
+        return st;
+    }
+    out->point_count = (size_t)h[0];
+    out->face_count = (size_t)h[1];
+    return TT_OK;
+}
+
 static int memory_file(void)
 {
 #ifdef MFD_CLOEXEC

@@ -350,26 +350,16 @@ typedef struct seg_job {
     tt_seg_info *info;
 } seg_job;
 
-typedef struct seg_head {
-    uint64_t points, faces;
-    tt_seg_info info;
-} seg_head;
-
 static tt_status seg_child(tt_context *ctx, void *arg, int fd)
 {
     seg_job *j = arg;
     tt_mesh m;
     tt_mesh_init(&m);
-    seg_head h;
-    memset(&h, 0, sizeof h);
-    tt_status st = read_here(ctx, j->path, &m, &h.info);
-    if (st)
-        return st;
-    h.points = m.point_count;
-    h.faces = m.face_count;
-    if (!(st = tt_fd_write_(ctx, fd, &h, sizeof h)) &&
-        !(st = tt_fd_write_(ctx, fd, m.points, 3 * m.point_count * sizeof(double))))
-        st = tt_fd_write_(ctx, fd, m.faces, 3 * m.face_count * sizeof(uint32_t));
+    tt_seg_info info;
+    memset(&info, 0, sizeof info);
+    tt_status st = read_here(ctx, j->path, &m, &info);
+    if (!st && !(st = tt_fd_write_(ctx, fd, &info, sizeof info)))
+        st = tt_fd_write_mesh_(ctx, fd, &m);
     tt_mesh_free(&m); /* the child exits, but leak checkers (valgrind) follow it */
     return st;
 }
@@ -377,25 +367,13 @@ static tt_status seg_child(tt_context *ctx, void *arg, int fd)
 static tt_status seg_load(tt_context *ctx, void *arg, int fd)
 {
     seg_job *j = arg;
-    seg_head h;
-    tt_status st = tt_fd_read_(ctx, fd, &h, sizeof h);
-    if (st)
-        return st;
-    tt_mesh_free(j->out);
-    st = tt_mesh_reserve(ctx, j->out, (size_t)h.points, (size_t)h.faces, 3, 0, 0);
+    tt_seg_info info;
+    tt_status st = tt_fd_read_(ctx, fd, &info, sizeof info);
     if (!st)
-        st = tt_fd_read_(ctx, fd, j->out->points, 3 * (size_t)h.points * sizeof(double));
-    if (!st)
-        st = tt_fd_read_(ctx, fd, j->out->faces, 3 * (size_t)h.faces * sizeof(uint32_t));
-    if (st) {
-        tt_mesh_free(j->out);
-        return st;
-    }
-    j->out->point_count = (size_t)h.points;
-    j->out->face_count = (size_t)h.faces;
-    if (j->info)
-        *j->info = h.info;
-    return TT_OK;
+        st = tt_fd_read_mesh_(ctx, fd, j->path, j->out);
+    if (!st && j->info)
+        *j->info = info;
+    return st;
 }
 
 tt_status tt_read_surface_segmentation(tt_context *ctx, const char *path, tt_mesh *out,

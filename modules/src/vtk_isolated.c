@@ -88,30 +88,16 @@ typedef struct mesh_job {
     char *space;
 } mesh_job;
 
-typedef struct mesh_head {
-    uint64_t points, faces, face_size, normals;
-    char space[8];
-} mesh_head;
-
 static tt_status mesh_child(tt_context *ctx, void *arg, int fd)
 {
     mesh_job *j = arg;
     tt_mesh m;
     tt_mesh_init(&m);
-    mesh_head h;
-    memset(&h, 0, sizeof h);
-    tt_status st = tt_vtk_read(ctx, j->path, (tt_vtk_format)j->format, &m, h.space);
-    if (st)
-        return st;
-    h.points = m.point_count;
-    h.faces = m.face_count;
-    h.face_size = m.face_size;
-    h.normals = m.normals != NULL;
-    if (!(st = tt_fd_write_(ctx, fd, &h, sizeof h)) &&
-        !(st = tt_fd_write_(ctx, fd, m.points, 3 * m.point_count * sizeof(double))) &&
-        !(st = tt_fd_write_(ctx, fd, m.faces, m.face_size * m.face_count * sizeof(uint32_t))) &&
-        m.normals)
-        st = tt_fd_write_(ctx, fd, m.normals, 3 * m.point_count * sizeof(float));
+    char space[8];
+    memset(space, 0, sizeof space);
+    tt_status st = tt_vtk_read(ctx, j->path, (tt_vtk_format)j->format, &m, space);
+    if (!st && !(st = tt_fd_write_(ctx, fd, space, sizeof space)))
+        st = tt_fd_write_mesh_(ctx, fd, &m);
     tt_mesh_free(&m); /* the child exits, but leak checkers (valgrind) follow it */
     return st;
 }
@@ -119,30 +105,13 @@ static tt_status mesh_child(tt_context *ctx, void *arg, int fd)
 static tt_status mesh_load(tt_context *ctx, void *arg, int fd)
 {
     mesh_job *j = arg;
-    mesh_head h;
-    tt_status st = tt_fd_read_(ctx, fd, &h, sizeof h);
-    if (st)
-        return st;
-    if (h.face_size != 3 && h.face_size != 4)
-        return tt_error(ctx, TT_ERR_INTERNAL, "%s: reader child: corrupt mesh", j->path);
-    tt_mesh_free(j->out);
-    st = tt_mesh_reserve(ctx, j->out, (size_t)h.points, (size_t)h.faces, (unsigned)h.face_size,
-                         h.normals != 0, 0);
+    char space[8];
+    tt_status st = tt_fd_read_(ctx, fd, space, sizeof space);
     if (!st)
-        st = tt_fd_read_(ctx, fd, j->out->points, 3 * (size_t)h.points * sizeof(double));
-    if (!st)
-        st = tt_fd_read_(ctx, fd, j->out->faces, (size_t)(h.face_size * h.faces) * sizeof(uint32_t));
-    if (!st && h.normals)
-        st = tt_fd_read_(ctx, fd, j->out->normals, 3 * (size_t)h.points * sizeof(float));
-    if (st) {
-        tt_mesh_free(j->out);
-        return st;
-    }
-    j->out->point_count = (size_t)h.points;
-    j->out->face_count = (size_t)h.faces;
-    if (j->space)
-        memcpy(j->space, h.space, sizeof h.space);
-    return TT_OK;
+        st = tt_fd_read_mesh_(ctx, fd, j->path, j->out);
+    if (!st && j->space)
+        memcpy(j->space, space, sizeof space);
+    return st;
 }
 
 tt_status tt_vtk_read_guarded_(tt_context *ctx, const char *path, int format, tt_mesh *out,

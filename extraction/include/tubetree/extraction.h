@@ -140,6 +140,10 @@ tt_status tt_isolated_(tt_context *ctx, const char *path, const char *reader, co
                        tt_isolated_fn_ run, tt_isolated_fn_ load, void *arg);
 tt_status tt_fd_write_(tt_context *ctx, int fd, const void *p, size_t n);
 tt_status tt_fd_read_(tt_context *ctx, int fd, void *p, size_t n);
+/* A mesh through fd (points, faces, normals when present): what a reader
+ * child sends and its parent reads back into *out (freed on failure). */
+tt_status tt_fd_write_mesh_(tt_context *ctx, int fd, const tt_mesh *m);
+tt_status tt_fd_read_mesh_(tt_context *ctx, int fd, const char *path, tt_mesh *out);
 
 /* Write .nii, .nii.gz, .nrrd, .nhdr, .mha or .mhd (float32), atomically. */
 tt_status tt_volume_write(tt_context *ctx, const tt_volume *vol, const char *path);
