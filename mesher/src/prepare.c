@@ -173,6 +173,55 @@ static tt_status join_chains(pp_work *w)
 
 /* Drop leaves that never clear their joint, merge too-short inner segments
  * into their start joint.  *changed = something happened. */
+/* A root whose open end lies on its own end joint (its polyline goes out
+ * and comes back: a re-rooted tree whose first leaf was dropped) has no
+ * direction, and its tube would tile into degenerate faces.  It is given
+ * one: straight back from the joint, against its children's mean
+ * direction, two of the joint's largest radii long.  Returns how many. */
+static size_t lengthen_point_roots(pp_work *w)
+{
+    size_t done = 0;
+    for (size_t i = 0; i < w->n; i++) {
+        pp_seg *g = &w->s[i];
+        if (!g->alive || g->parent >= 0 || g->n < 2)
+            continue;
+        const tt_section *e = &g->p[g->n - 1];
+        double chord = 0;
+        for (int k = 0; k < 3; k++)
+            chord += (e->c[k] - g->p[0].c[k]) * (e->c[k] - g->p[0].c[k]);
+        if (sqrt(chord) > 1e-3 * (1.0 + e->r))
+            continue;
+        double dir[3] = {0, 0, 0}, rmax = e->r;
+        for (size_t j = 0; j < w->n; j++) {
+            const pp_seg *c = &w->s[j];
+            if (!c->alive || c->parent != (int32_t)i || c->n < 2)
+                continue;
+            double d[3], len = 0;
+            for (int k = 0; k < 3; k++) {
+                d[k] = c->p[c->n - 1].c[k] - c->p[0].c[k];
+                len += d[k] * d[k];
+            }
+            len = sqrt(len);
+            for (int k = 0; k < 3 && len > 0; k++)
+                dir[k] += d[k] / len;
+            rmax = fmax(rmax, c->p[0].r);
+        }
+        double dl = sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2]);
+        if (!(dl > 1e-12)) {
+            dir[0] = dir[1] = 0;
+            dir[2] = dl = 1;
+        }
+        const double L = 2.0 * fmax(rmax, 1e-3);
+        for (size_t k = 0; k + 1 < g->n; k++) {
+            double f = L * (double)(g->n - 1 - k) / (double)(g->n - 1);
+            for (int a = 0; a < 3; a++)
+                g->p[k].c[a] = e->c[a] - dir[a] / dl * f;
+        }
+        done++;
+    }
+    return done;
+}
+
 static tt_status merge_and_drop(pp_work *w, int *changed)
 {
     *changed = 0;
@@ -441,6 +490,8 @@ tt_status tt_prepare_with_target(tt_context *ctx, const tt_tree *in,
                 break;
         }
         if ((st = join_chains(&w)) || (st = pp_joint_offsets(&w)))
+            goto done;
+        if (lengthen_point_roots(&w) && (st = pp_joint_offsets(&w)))
             goto done;
         /* 4: resample */
         for (size_t i = 0; i < w.n; i++) {
