@@ -155,6 +155,13 @@ static tt_status tag(tt_context *ctx, const char *path, scan *s, const char *t, 
         uint64_t off;
         char o[8];
         int has_fmt = attribute(t, "format", fmt, sizeof fmt);
+        /* VTK reads an array of any other format from its offset too, as
+         * appended, unchecked: refused */
+        if (has_fmt && strcmp(fmt, "ascii") != 0 && strcmp(fmt, "binary") != 0 &&
+            strcmp(fmt, "appended") != 0)
+            return tt_error(ctx, TT_ERR_PARSE,
+                            "%s: a DataArray's format \"%s\" is not ascii, binary or appended "
+                            "(a damaged file)", path, fmt);
         /* VTK reads an array without a format from its offset, as appended */
         if ((has_fmt && strcmp(fmt, "appended") == 0) ||
             (!has_fmt && attribute(t, "offset", o, sizeof o))) {
